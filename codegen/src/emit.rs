@@ -1,0 +1,894 @@
+//! Emission: stage functions to a formatted, deterministic Rust module.
+//!
+//! Kernels are straight-line code. Every graph node a kernel needs is emitted once: a node used
+//! more than once is bound to a `let`, a node used once is inlined into its user, so the code reads
+//! as formulas. `sin` and `cos` of the same argument become one `sin_cos`. Only structural
+//! nonzeros are written. Items are built as tokens with `quote`, parsed into a `syn::File` (a
+//! malformed emit fails here, not in the user's crate) and printed with `prettyplease`.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use mpc_spec::Problem;
+
+use crate::ocp::{Sizes, StageFunctions};
+use crate::sym::{Arg, Graph, Id, Node};
+
+/// Why emission failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EmitError {
+    /// Two names map to the same Rust identifier.
+    NameCollision(String),
+    /// A number that must be finite is not.
+    NonFinite(String),
+    /// The emitted tokens did not parse (a generator bug).
+    Syntax(String),
+}
+
+impl std::fmt::Display for EmitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EmitError::NameCollision(s) => write!(f, "name collision in generated code: {s}"),
+            EmitError::NonFinite(s) => write!(f, "non-finite number in generated code: {s}"),
+            EmitError::Syntax(s) => write!(f, "generated code does not parse (generator bug): {s}"),
+        }
+    }
+}
+
+impl std::error::Error for EmitError {}
+
+/// Statistics of one emitted module, for `check` and the closing report.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct EmitStats {
+    /// Structural nonzeros and dense size of each block, by block name.
+    pub blocks: Vec<(String, usize, usize)>,
+    /// Operation counts per kernel.
+    pub kernel_ops: Vec<(String, OpCount)>,
+    /// Lines of the formatted module.
+    pub lines: usize,
+}
+
+/// Operations in one kernel.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct OpCount {
+    /// Additions and subtractions.
+    pub add: usize,
+    /// Multiplications.
+    pub mul: usize,
+    /// Negations.
+    pub neg: usize,
+    /// `sin`, `cos` or `sin_cos` calls.
+    pub trig: usize,
+    /// `wrap_angle` calls.
+    pub wrap: usize,
+}
+
+impl std::fmt::Display for OpCount {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} add/sub, {} mul, {} neg, {} trig, {} wrap",
+            self.add, self.mul, self.neg, self.trig, self.wrap
+        )
+    }
+}
+
+/// The module's Rust names: module (snake case) and type (camel case).
+pub fn names(problem: &Problem) -> (String, String) {
+    let module = problem.name.to_lowercase();
+    let ty: String = problem
+        .name
+        .split('_')
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            let mut c = p.chars();
+            match c.next() {
+                Some(first) => first.to_ascii_uppercase().to_string() + c.as_str(),
+                None => String::new(),
+            }
+        })
+        .collect();
+    (module, ty)
+}
+
+/// Emits the module for `problem` and returns its formatted source with statistics.
+///
+/// `spec_label` is how the header names the spec (a file name, never an absolute path).
+pub fn emit(
+    problem: &Problem,
+    funcs: &StageFunctions,
+    spec_label: &str,
+) -> Result<(String, EmitStats), EmitError> {
+    let sz = funcs.sizes;
+    let (module, ty) = names(problem);
+    let module_ident = ident(&module)?;
+    let ty_ident = ident(&ty)?;
+    let mut stats = EmitStats::default();
+
+    // Sizes.
+    let usize_lit = |v: usize| Literal::usize_unsuffixed(v);
+    let (n, nx, nu, ns, nw) =
+        (usize_lit(sz.n), usize_lit(sz.nx), usize_lit(sz.nu), usize_lit(sz.ns), usize_lit(sz.nw));
+    let (nobs, ng, m, np) = (usize_lit(sz.nobs), usize_lit(sz.ng), usize_lit(sz.m), usize_lit(sz.np));
+    let (p_xref, p_obs, p_obs_next) = (usize_lit(sz.p_xref), usize_lit(sz.p_obs), usize_lit(sz.p_obs_next));
+    let dt = float(problem.dt, "horizon.dt")?;
+
+    // Names.
+    let mut state_consts = Vec::new();
+    let mut seen = BTreeMap::new();
+    for (i, s) in problem.states.iter().enumerate() {
+        let id = const_ident(&s.name, &mut seen, "state")?;
+        let doc = format!("Index of state `{}` in `x` (and of its slack in `s`).", s.name);
+        let lit = usize_lit(i);
+        state_consts.push(quote!(#[doc = #doc] pub const #id: usize = #lit;));
+    }
+    let mut control_consts = Vec::new();
+    let mut seen = BTreeMap::new();
+    for (i, c) in problem.controls.iter().enumerate() {
+        let id = const_ident(&c.name, &mut seen, "control")?;
+        let doc = format!("Index of control `{}` in `u`.", c.name);
+        let lit = usize_lit(i);
+        control_consts.push(quote!(#[doc = #doc] pub const #id: usize = #lit;));
+    }
+    let state_names: Vec<&str> = problem.states.iter().map(|s| s.name.as_str()).collect();
+    let control_names: Vec<&str> = problem.controls.iter().map(|c| c.name.as_str()).collect();
+    let wraps: Vec<bool> = problem.states.iter().map(|s| s.wraps).collect();
+
+    // Bounds of w = [x, u, s] and x_N.
+    let mut lower = Vec::with_capacity(sz.nw);
+    let mut upper = Vec::with_capacity(sz.nw);
+    for s in &problem.states {
+        let (l, u) =
+            if s.bounded { (s.position_lower, s.position_upper) } else { (f64::NEG_INFINITY, f64::INFINITY) };
+        lower.push(l);
+        upper.push(u);
+    }
+    let xn_lower = lower.clone();
+    let xn_upper = upper.clone();
+    for c in &problem.controls {
+        lower.push(c.lower);
+        upper.push(c.upper);
+    }
+    if let Some(slack) = &problem.dynamics_slack {
+        for _ in 0..sz.ns {
+            lower.push(slack.lower);
+            upper.push(slack.upper);
+        }
+    }
+    let bound_tokens = |v: &[f64]| -> Vec<TokenStream> { v.iter().map(|&b| bound(b)).collect() };
+    let (w_lower, w_upper) = (bound_tokens(&lower), bound_tokens(&upper));
+    let (xn_lower, xn_upper) = (bound_tokens(&xn_lower), bound_tokens(&xn_upper));
+    let g_soft = float(problem.obstacles.as_ref().map_or(0.0, |o| o.slack_weight), "obstacles.slack_weight")?;
+    let d = problem.solver;
+    let tol = float(d.tolerance, "solver.tolerance")?;
+    let acc = float(d.acceptable_tolerance, "solver.acceptable_tolerance")?;
+    let maxit = usize_lit(d.max_iterations);
+    let tlim = float(d.time_limit, "solver.time_limit")?;
+
+    // Sparsity.
+    let g = &funcs.graph;
+    let pattern = |ids: &[Id], cols: usize, lower_only: bool| -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        for (k, &id) in ids.iter().enumerate() {
+            let (r, c) = (k / cols, k % cols);
+            if !g.is_zero(id) && (!lower_only || r >= c) {
+                out.push((r, c));
+            }
+        }
+        out
+    };
+    let pairs = |p: &[(usize, usize)]| -> Vec<TokenStream> {
+        p.iter()
+            .map(|&(r, c)| {
+                let (r, c) = (Literal::u16_unsuffixed(r as u16), Literal::u16_unsuffixed(c as u16));
+                quote!((#r, #c))
+            })
+            .collect()
+    };
+    let singles = |ids: &[Id]| -> Vec<Literal> {
+        ids.iter()
+            .enumerate()
+            .filter(|(_, &id)| !g.is_zero(id))
+            .map(|(k, _)| Literal::u16_unsuffixed(k as u16))
+            .collect()
+    };
+    let phi_jac_nz = pattern(&funcs.phi_jac, sz.nw, false);
+    let g_jac_nz = pattern(&funcs.g_jac, sz.nw.max(1), false);
+    let hess_nz = pattern(&funcs.hess, sz.nw, true);
+    let thess_nz = pattern(&funcs.terminal_hess, sz.nx, true);
+    let cost_grad_nz = singles(&funcs.cost_grad);
+    let tgrad_nz = singles(&funcs.terminal_grad);
+    let count_nz = |ids: &[Id]| ids.iter().filter(|&&id| !g.is_zero(id)).count();
+    stats.blocks = vec![
+        ("cost gradient".into(), count_nz(&funcs.cost_grad), sz.nw),
+        ("dynamics Jacobian".into(), count_nz(&funcs.phi_jac), sz.nx * sz.nw),
+        ("CBF Jacobian".into(), count_nz(&funcs.g_jac), sz.ng * sz.nw),
+        ("Lagrangian Hessian".into(), count_nz(&funcs.hess), sz.nw * sz.nw),
+        ("terminal gradient".into(), count_nz(&funcs.terminal_grad), sz.nx),
+        ("terminal Hessian".into(), count_nz(&funcs.terminal_hess), sz.nx * sz.nx),
+    ];
+    let (phi_jac_tokens, g_jac_tokens, hess_tokens, thess_tokens) =
+        (pairs(&phi_jac_nz), pairs(&g_jac_nz), pairs(&hess_nz), pairs(&thess_nz));
+    let (n_phi_jac, n_g_jac, n_hess, n_thess) = (
+        usize_lit(phi_jac_nz.len()),
+        usize_lit(g_jac_nz.len()),
+        usize_lit(hess_nz.len()),
+        usize_lit(thess_nz.len()),
+    );
+    let (n_cost_grad, n_tgrad) = (usize_lit(cost_grad_nz.len()), usize_lit(tgrad_nz.len()));
+
+    // Kernels.
+    let names = InputNames::new(problem, sz);
+    let flat = |target: &'static str, ids: &[Id]| -> Vec<Write> {
+        ids.iter().enumerate().map(|(k, &id)| Write { target, index: Index::Flat(k), id }).collect()
+    };
+    let block = |target: &'static str, ids: &[Id], cols: usize, helper: &'static str| -> Vec<Write> {
+        ids.iter()
+            .enumerate()
+            .map(|(k, &id)| Write { target, index: Index::At(helper, k / cols, k % cols), id })
+            .collect()
+    };
+    let kernels = [
+        KernelDef {
+            name: "stage_values",
+            doc: "Stage values: writes `phi(w)` and the soft rows `g(w, p)`, returns the stage cost.",
+            params: vec![
+                Param::input("w", Arg::W, "NW"),
+                Param::input("p", Arg::P, "NP"),
+                Param::output("phi", "NX"),
+                Param::output("g", "NG"),
+            ],
+            ret: Some(funcs.cost),
+            writes: [flat("phi", &funcs.phi), flat("g", &funcs.g)].concat(),
+        },
+        KernelDef {
+            name: "stage_jacobians",
+            doc: "Stage first derivatives: cost gradient, `d phi / d w` and `d g / d w` (row-major).",
+            params: vec![
+                Param::input("w", Arg::W, "NW"),
+                Param::input("p", Arg::P, "NP"),
+                Param::output("grad", "NW"),
+                Param::output("phi_jac", "NX * NW"),
+                Param::output("g_jac", "NG * NW"),
+            ],
+            ret: None,
+            writes: [
+                flat("grad", &funcs.cost_grad),
+                block("phi_jac", &funcs.phi_jac, sz.nw, "w_at"),
+                block("g_jac", &funcs.g_jac, sz.nw, "w_at"),
+            ]
+            .concat(),
+        },
+        KernelDef {
+            name: "stage_hessian",
+            doc: "Hessian of `l + lam_phi' phi + lam_g' g` with respect to `w` (row-major, both triangles).",
+            params: vec![
+                Param::input("w", Arg::W, "NW"),
+                Param::input("p", Arg::P, "NP"),
+                Param::input("lam_phi", Arg::LamPhi, "NX"),
+                Param::input("lam_g", Arg::LamG, "NG"),
+                Param::output("hess", "NW * NW"),
+            ],
+            ret: None,
+            writes: block("hess", &funcs.hess, sz.nw, "w_at"),
+        },
+        KernelDef {
+            name: "terminal_value",
+            doc: "Terminal cost `l_N(x, p)`.",
+            params: vec![Param::input("x", Arg::W, "NX"), Param::input("p", Arg::P, "NP")],
+            ret: Some(funcs.terminal),
+            writes: vec![],
+        },
+        KernelDef {
+            name: "terminal_gradient",
+            doc: "Gradient of the terminal cost.",
+            params: vec![
+                Param::input("x", Arg::W, "NX"),
+                Param::input("p", Arg::P, "NP"),
+                Param::output("grad", "NX"),
+            ],
+            ret: None,
+            writes: flat("grad", &funcs.terminal_grad),
+        },
+        KernelDef {
+            name: "terminal_hessian",
+            doc: "Hessian of the terminal cost (row-major, both triangles).",
+            params: vec![
+                Param::input("x", Arg::W, "NX"),
+                Param::input("p", Arg::P, "NP"),
+                Param::output("hess", "NX * NX"),
+            ],
+            ret: None,
+            writes: block("hess", &funcs.terminal_hess, sz.nx, "x_at"),
+        },
+    ];
+    let mut kernel_fns = Vec::new();
+    let mut trait_fns = Vec::new();
+    for k in &kernels {
+        let (tokens, ops) = kernel(g, k, &names)?;
+        stats.kernel_ops.push((k.name.to_string(), ops));
+        kernel_fns.push(tokens);
+        trait_fns.push(trait_forward(k));
+    }
+
+    let uses_helper = |h: &str| {
+        kernels.iter().any(|k| {
+            k.writes.iter().any(|w| matches!(w.index, Index::At(n, ..) if n == h) && !g.is_zero(w.id))
+        })
+    };
+    let mut helpers = Vec::new();
+    if uses_helper("w_at") {
+        helpers.push(quote! {
+            /// Row-major index into a block with `NW` columns.
+            #[inline(always)]
+            const fn w_at(row: usize, col: usize) -> usize {
+                row * NW + col
+            }
+        });
+    }
+    if uses_helper("x_at") {
+        helpers.push(quote! {
+            /// Row-major index into a block with `NX` columns.
+            #[inline(always)]
+            const fn x_at(row: usize, col: usize) -> usize {
+                row * NX + col
+            }
+        });
+    }
+
+    let module_doc = format!(
+        "Whole-body MPC of `{}`, generated from `{}`: N = {}, NX = {}, NU = {}, NS = {}, {} obstacle points, CBF on {} stages.",
+        problem.name, spec_label, sz.n, sz.nx, sz.nu, sz.ns, sz.nobs, sz.m
+    );
+    let ty_doc = format!("The generated problem of `{}`; implements [`mpc_runtime::Ocp`].", problem.name);
+    let name_lit = problem.name.as_str();
+
+    let file = quote! {
+        #[doc = #module_doc]
+        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::too_many_lines, clippy::unreadable_literal, non_snake_case)]
+        pub mod #module_ident {
+            /// Horizon length (control intervals).
+            pub const N: usize = #n;
+            /// States per stage.
+            pub const NX: usize = #nx;
+            /// Controls per stage.
+            pub const NU: usize = #nu;
+            /// Dynamics slacks per stage (0 or NX).
+            pub const NS: usize = #ns;
+            /// Stage vector length: `w = [x (NX), u (NU), s (NS)]`.
+            pub const NW: usize = #nw;
+            /// Obstacle points per stage.
+            pub const NOBS: usize = #nobs;
+            /// Soft CBF rows per stage.
+            pub const NG: usize = #ng;
+            /// Stages `0..M` that carry the CBF rows.
+            pub const M: usize = #m;
+            /// Parameters per stage: `[xref (NX), o_k (2 NOBS), o_{k+1} (2 NOBS)]`.
+            pub const NP: usize = #np;
+            /// Offset of `xref` in the stage parameters.
+            pub const P_XREF: usize = #p_xref;
+            /// Offset of the stage's obstacle points `(x, y)` in the stage parameters.
+            pub const P_OBS: usize = #p_obs;
+            /// Offset of the next stage's obstacle points in the stage parameters.
+            pub const P_OBS_NEXT: usize = #p_obs_next;
+            /// Offset of the state in `w`.
+            pub const W_STATE: usize = 0;
+            /// Offset of the control in `w`.
+            pub const W_CONTROL: usize = NX;
+            /// Offset of the dynamics slack in `w`.
+            pub const W_SLACK: usize = NX + NU;
+            /// Sampling time (s).
+            pub const DT: f64 = #dt;
+
+            const _: () = {
+                assert!(NW == NX + NU + NS);
+                assert!(NP == NX + 4 * NOBS);
+                assert!(M <= N);
+                assert!(STATE_NAMES.len() == NX && CONTROL_NAMES.len() == NU);
+            };
+
+            /// Indices of the states in `x`.
+            pub mod state {
+                #(#state_consts)*
+            }
+            /// Indices of the controls in `u`.
+            pub mod control {
+                #(#control_consts)*
+            }
+
+            /// State names, in order.
+            pub const STATE_NAMES: [&str; NX] = [#(#state_names),*];
+            /// Control names, in order.
+            pub const CONTROL_NAMES: [&str; NU] = [#(#control_names),*];
+            /// Whether each state's tracking error wraps to (-pi, pi].
+            pub const STATE_WRAPS: [bool; NX] = [#(#wraps),*];
+            /// Lower bounds of `w = [x, u, s]`.
+            pub const W_LOWER: [f64; NW] = [#(#w_lower),*];
+            /// Upper bounds of `w = [x, u, s]`.
+            pub const W_UPPER: [f64; NW] = [#(#w_upper),*];
+            /// Lower bounds of the terminal state.
+            pub const XN_LOWER: [f64; NX] = [#(#xn_lower),*];
+            /// Upper bounds of the terminal state.
+            pub const XN_UPPER: [f64; NX] = [#(#xn_upper),*];
+            /// Weight alpha2 of the CBF slacks (`alpha2 * sigma^2` per row).
+            pub const G_SOFT_WEIGHT: f64 = #g_soft;
+
+            /// Structural nonzeros `(row, col)` of `d phi / d w`.
+            pub const PHI_JAC_NZ: [(u16, u16); #n_phi_jac] = [#(#phi_jac_tokens),*];
+            /// Structural nonzeros `(row, col)` of `d g / d w`.
+            pub const G_JAC_NZ: [(u16, u16); #n_g_jac] = [#(#g_jac_tokens),*];
+            /// Structural nonzeros of the stage cost gradient.
+            pub const COST_GRAD_NZ: [u16; #n_cost_grad] = [#(#cost_grad_nz),*];
+            /// Structural nonzeros `(row, col)`, lower triangle, of the stage Lagrangian Hessian.
+            pub const HESS_NZ: [(u16, u16); #n_hess] = [#(#hess_tokens),*];
+            /// Structural nonzeros of the terminal cost gradient.
+            pub const TERMINAL_GRAD_NZ: [u16; #n_tgrad] = [#(#tgrad_nz),*];
+            /// Structural nonzeros `(row, col)`, lower triangle, of the terminal cost Hessian.
+            pub const TERMINAL_HESS_NZ: [(u16, u16); #n_thess] = [#(#thess_tokens),*];
+
+            #[doc = #ty_doc]
+            #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+            pub struct #ty_ident;
+
+            impl ::mpc_runtime::Ocp for #ty_ident {
+                const NAME: &'static str = #name_lit;
+                const N: usize = N;
+                const NX: usize = NX;
+                const NU: usize = NU;
+                const NS: usize = NS;
+                const NW: usize = NW;
+                const NOBS: usize = NOBS;
+                const NG: usize = NG;
+                const M: usize = M;
+                const NP: usize = NP;
+                const P_XREF: usize = P_XREF;
+                const P_OBS: usize = P_OBS;
+                const P_OBS_NEXT: usize = P_OBS_NEXT;
+                const DT: f64 = DT;
+                const STATE_NAMES: &'static [&'static str] = &STATE_NAMES;
+                const CONTROL_NAMES: &'static [&'static str] = &CONTROL_NAMES;
+                const STATE_WRAPS: &'static [bool] = &STATE_WRAPS;
+                const W_LOWER: &'static [f64] = &W_LOWER;
+                const W_UPPER: &'static [f64] = &W_UPPER;
+                const XN_LOWER: &'static [f64] = &XN_LOWER;
+                const XN_UPPER: &'static [f64] = &XN_UPPER;
+                const G_SOFT_WEIGHT: f64 = G_SOFT_WEIGHT;
+                const DEFAULTS: ::mpc_runtime::SolverDefaults = ::mpc_runtime::SolverDefaults {
+                    tolerance: #tol,
+                    acceptable_tolerance: #acc,
+                    max_iterations: #maxit,
+                    time_limit: #tlim,
+                };
+                const PHI_JAC_NZ: &'static [(u16, u16)] = &PHI_JAC_NZ;
+                const G_JAC_NZ: &'static [(u16, u16)] = &G_JAC_NZ;
+                const COST_GRAD_NZ: &'static [u16] = &COST_GRAD_NZ;
+                const HESS_NZ: &'static [(u16, u16)] = &HESS_NZ;
+                const TERMINAL_GRAD_NZ: &'static [u16] = &TERMINAL_GRAD_NZ;
+                const TERMINAL_HESS_NZ: &'static [(u16, u16)] = &TERMINAL_HESS_NZ;
+                #(#trait_fns)*
+            }
+
+            /// The kernels on fixed-size arrays: straight-line code, no allocation, no panic.
+            pub mod kernels {
+                use super::{NG, NP, NW, NX};
+
+                #(#helpers)*
+
+                #(#kernel_fns)*
+            }
+        }
+    };
+    let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
+    let body = prettyplease::unparse(&parsed);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "// @generated by mpc-codegen {} from the spec `{}` (robot `{}`). Do not edit: edit the spec.",
+        env!("CARGO_PKG_VERSION"),
+        spec_label,
+        problem.name
+    );
+    let _ = writeln!(
+        out,
+        "// N = {}, NX = {}, NU = {}, NS = {}, NOBS = {}, NG = {}, M = {}; structural nonzeros: {}.",
+        sz.n,
+        sz.nx,
+        sz.nu,
+        sz.ns,
+        sz.nobs,
+        sz.ng,
+        sz.m,
+        stats
+            .blocks
+            .iter()
+            .map(|(name, nz, dense)| format!("{name} {nz}/{dense}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    out.push_str(&body);
+    stats.lines = out.lines().count();
+    Ok((out, stats))
+}
+
+/// One parameter of a kernel.
+struct Param {
+    name: &'static str,
+    arg: Option<Arg>,
+    len: &'static str,
+}
+
+impl Param {
+    fn input(name: &'static str, arg: Arg, len: &'static str) -> Param {
+        Param { name, arg: Some(arg), len }
+    }
+    fn output(name: &'static str, len: &'static str) -> Param {
+        Param { name, arg: None, len }
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Index {
+    Flat(usize),
+    At(&'static str, usize, usize),
+}
+
+#[derive(Clone, Copy)]
+struct Write {
+    target: &'static str,
+    index: Index,
+    id: Id,
+}
+
+struct KernelDef {
+    name: &'static str,
+    doc: &'static str,
+    params: Vec<Param>,
+    ret: Option<Id>,
+    writes: Vec<Write>,
+}
+
+/// Readable local names for kernel inputs.
+struct InputNames {
+    w: Vec<String>,
+    p: Vec<String>,
+}
+
+impl InputNames {
+    fn new(problem: &Problem, sz: Sizes) -> InputNames {
+        let lower = |s: &str| s.to_lowercase();
+        let mut w: Vec<String> = problem.states.iter().map(|s| format!("x_{}", lower(&s.name))).collect();
+        w.extend(problem.controls.iter().map(|c| format!("u_{}", lower(&c.name))));
+        w.extend(problem.states.iter().take(sz.ns).map(|s| format!("s_{}", lower(&s.name))));
+        let mut p: Vec<String> = problem.states.iter().map(|s| format!("xref_{}", lower(&s.name))).collect();
+        for j in 0..sz.nobs {
+            p.push(format!("o{j}_x"));
+            p.push(format!("o{j}_y"));
+        }
+        for j in 0..sz.nobs {
+            p.push(format!("o{j}_next_x"));
+            p.push(format!("o{j}_next_y"));
+        }
+        InputNames { w, p }
+    }
+}
+
+/// Precedence levels used to parenthesise only where evaluation order requires it.
+const PREC_SUM: u8 = 1;
+const PREC_PRODUCT: u8 = 2;
+const PREC_UNARY: u8 = 3;
+const PREC_ATOM: u8 = 4;
+
+struct Body<'a> {
+    g: &'a Graph,
+    bound: BTreeMap<Id, Ident>,
+    input_param: BTreeMap<Arg, &'static str>,
+    names: &'a InputNames,
+}
+
+impl Body<'_> {
+    /// Tokens of node `id` with their precedence.
+    fn expr(&self, id: Id) -> (TokenStream, u8) {
+        if let Some(name) = self.bound.get(&id) {
+            return (quote!(#name), PREC_ATOM);
+        }
+        match self.g.node(id) {
+            Node::Const(bits) => {
+                let v = f64::from_bits(bits);
+                let lit = Literal::f64_unsuffixed(v.abs());
+                if v < 0.0 {
+                    (quote!(-#lit), PREC_UNARY)
+                } else {
+                    (quote!(#lit), PREC_ATOM)
+                }
+            }
+            Node::Input(i) => {
+                let param = self.input_param.get(&i.arg).copied().unwrap_or("missing");
+                let k = i.index as usize;
+                let local = match i.arg {
+                    Arg::W => self.names.w.get(k),
+                    Arg::P => self.names.p.get(k),
+                    Arg::LamPhi | Arg::LamG => None,
+                };
+                match local {
+                    Some(n) => {
+                        let n = format_ident!("{}", n);
+                        (quote!(#n), PREC_ATOM)
+                    }
+                    None => {
+                        let p = format_ident!("{}", param);
+                        let k = Literal::usize_unsuffixed(k);
+                        (quote!(#p[#k]), PREC_ATOM)
+                    }
+                }
+            }
+            Node::Add(a, b) => {
+                let (a, b) = (self.operand(a, PREC_SUM), self.operand(b, PREC_PRODUCT));
+                (quote!(#a + #b), PREC_SUM)
+            }
+            Node::Sub(a, b) => {
+                let (a, b) = (self.operand(a, PREC_SUM), self.operand(b, PREC_PRODUCT));
+                (quote!(#a - #b), PREC_SUM)
+            }
+            Node::Mul(a, b) => {
+                let (a, b) = (self.operand(a, PREC_PRODUCT), self.operand(b, PREC_UNARY));
+                (quote!(#a * #b), PREC_PRODUCT)
+            }
+            Node::Neg(a) => {
+                let a = self.operand(a, PREC_ATOM);
+                (quote!(-#a), PREC_UNARY)
+            }
+            Node::Sin(a) => {
+                let a = self.operand(a, PREC_ATOM);
+                (quote!(#a.sin()), PREC_ATOM)
+            }
+            Node::Cos(a) => {
+                let a = self.operand(a, PREC_ATOM);
+                (quote!(#a.cos()), PREC_ATOM)
+            }
+            Node::Wrap(a) => {
+                let (a, _) = self.expr(a);
+                (quote!(::mpc_runtime::math::wrap_angle(#a)), PREC_ATOM)
+            }
+        }
+    }
+
+    fn operand(&self, id: Id, min: u8) -> TokenStream {
+        let (t, p) = self.expr(id);
+        if p < min {
+            quote!((#t))
+        } else {
+            t
+        }
+    }
+}
+
+/// Emits one kernel function.
+fn kernel(g: &Graph, k: &KernelDef, names: &InputNames) -> Result<(TokenStream, OpCount), EmitError> {
+    // Outputs that are structural nonzeros.
+    let writes: Vec<&Write> = k.writes.iter().filter(|w| !g.is_zero(w.id)).collect();
+    let roots: Vec<Id> = writes.iter().map(|w| w.id).chain(k.ret).collect();
+
+    // Nodes needed, and how often each is used (by needed nodes and by outputs).
+    let mut needed = std::collections::BTreeSet::new();
+    let mut stack = roots.clone();
+    while let Some(id) = stack.pop() {
+        if needed.insert(id) {
+            stack.extend(g.children(id));
+        }
+    }
+    let mut uses: BTreeMap<Id, usize> = BTreeMap::new();
+    for &id in &needed {
+        for c in g.children(id) {
+            *uses.entry(c).or_default() += 1;
+        }
+    }
+    for &r in &roots {
+        *uses.entry(r).or_default() += 1;
+    }
+
+    // Which inputs are read, for local bindings and unused-parameter names.
+    let mut used_args = std::collections::BTreeSet::new();
+    let mut input_bindings = Vec::new();
+    for &id in &needed {
+        if let Node::Input(i) = g.node(id) {
+            used_args.insert(i.arg);
+            let param = k.params.iter().find(|p| p.arg == Some(i.arg)).map(|p| p.name).unwrap_or("missing");
+            let local = match i.arg {
+                Arg::W => names.w.get(i.index as usize),
+                Arg::P => names.p.get(i.index as usize),
+                _ => None,
+            };
+            if let Some(local) = local {
+                let local = format_ident!("{}", local);
+                let p = format_ident!("{}", param);
+                let idx = Literal::usize_unsuffixed(i.index as usize);
+                input_bindings.push(quote!(let #local = #p[#idx];));
+            }
+        }
+    }
+
+    let mut body = Body {
+        g,
+        bound: BTreeMap::new(),
+        input_param: k.params.iter().filter_map(|p| p.arg.map(|a| (a, p.name))).collect(),
+        names,
+    };
+    let mut ops = OpCount::default();
+    let mut stmts = Vec::new();
+    let mut temp = 0usize;
+    let is_op = |id: Id| !matches!(g.node(id), Node::Const(_) | Node::Input(_));
+    // sin and cos of one argument, both needed: one sin_cos.
+    let mut trig_pairs: BTreeMap<Id, (Option<Id>, Option<Id>)> = BTreeMap::new();
+    for &id in &needed {
+        match g.node(id) {
+            Node::Sin(a) => trig_pairs.entry(a).or_default().0 = Some(id),
+            Node::Cos(a) => trig_pairs.entry(a).or_default().1 = Some(id),
+            _ => {}
+        }
+    }
+    for &id in &needed {
+        if !is_op(id) {
+            continue;
+        }
+        match g.node(id) {
+            Node::Add(..) | Node::Sub(..) => ops.add += 1,
+            Node::Mul(..) => ops.mul += 1,
+            Node::Neg(_) => ops.neg += 1,
+            Node::Wrap(_) => ops.wrap += 1,
+            Node::Sin(a) | Node::Cos(a) => {
+                if let Some(&(Some(s), Some(c))) = trig_pairs.get(&a) {
+                    if body.bound.contains_key(&id) {
+                        continue;
+                    }
+                    let sn = format_ident!("sin_{}", temp);
+                    let cs = format_ident!("cos_{}", temp);
+                    temp += 1;
+                    let arg = body.operand(a, PREC_ATOM);
+                    stmts.push(quote!(let (#sn, #cs) = #arg.sin_cos();));
+                    body.bound.insert(s, sn);
+                    body.bound.insert(c, cs);
+                    ops.trig += 1;
+                    continue;
+                }
+                ops.trig += 1;
+            }
+            Node::Const(_) | Node::Input(_) => {}
+        }
+        if uses.get(&id).copied().unwrap_or(0) > 1 {
+            let (e, _) = body.expr(id);
+            let t = format_ident!("t{}", temp);
+            temp += 1;
+            stmts.push(quote!(let #t = #e;));
+            body.bound.insert(id, t);
+        }
+    }
+    for w in &writes {
+        let target = format_ident!("{}", w.target);
+        let (e, _) = body.expr(w.id);
+        let index = match w.index {
+            Index::Flat(i) => {
+                let i = Literal::usize_unsuffixed(i);
+                quote!(#i)
+            }
+            Index::At(helper, r, c) => {
+                let helper = format_ident!("{}", helper);
+                let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
+                quote!(#helper(#r, #c))
+            }
+        };
+        stmts.push(quote!(#target[#index] = #e;));
+    }
+    let written: std::collections::BTreeSet<&str> = writes.iter().map(|w| w.target).collect();
+    let params: Vec<TokenStream> = k
+        .params
+        .iter()
+        .map(|p| {
+            let used = match p.arg {
+                Some(a) => used_args.contains(&a),
+                None => written.contains(p.name),
+            };
+            let name = if used { format_ident!("{}", p.name) } else { format_ident!("_{}", p.name) };
+            let len: TokenStream = p.len.parse().unwrap_or_default();
+            if p.arg.is_some() {
+                quote!(#name: &[f64; #len])
+            } else {
+                quote!(#name: &mut [f64; #len])
+            }
+        })
+        .collect();
+    let (ret_ty, ret_expr) = match k.ret {
+        Some(r) => {
+            let (e, _) = body.expr(r);
+            (quote!(-> f64), quote!(#e))
+        }
+        None => (quote!(), quote!()),
+    };
+    let name = format_ident!("{}", k.name);
+    let doc = k.doc;
+    let ops_doc = format!("Operations: {ops}.");
+    Ok((
+        quote! {
+            #[doc = #doc]
+            #[doc = ""]
+            #[doc = #ops_doc]
+            #[inline]
+            pub fn #name(#(#params),*) #ret_ty {
+                #(#input_bindings)*
+                #(#stmts)*
+                #ret_expr
+            }
+        },
+        ops,
+    ))
+}
+
+/// The trait method forwarding slices to the array kernel.
+fn trait_forward(k: &KernelDef) -> TokenStream {
+    let name = format_ident!("{}", k.name);
+    let args: Vec<TokenStream> = k
+        .params
+        .iter()
+        .map(|p| {
+            let n = format_ident!("{}", p.name);
+            if p.arg.is_some() {
+                quote!(#n: &[f64])
+            } else {
+                quote!(#n: &mut [f64])
+            }
+        })
+        .collect();
+    let names: Vec<Ident> = k.params.iter().map(|p| format_ident!("{}", p.name)).collect();
+    let conversions: Vec<TokenStream> = names.iter().map(|n| quote!(#n.try_into())).collect();
+    let oks: Vec<TokenStream> = names.iter().map(|n| quote!(Ok(#n))).collect();
+    let (ret_ty, fallback) =
+        if k.ret.is_some() { (quote!(-> f64), quote!(f64::NAN)) } else { (quote!(), quote!(())) };
+    quote! {
+        #[inline]
+        fn #name(#(#args),*) #ret_ty {
+            match (#(#conversions),*) {
+                (#(#oks),*) => kernels::#name(#(#names),*),
+                _ => #fallback,
+            }
+        }
+    }
+}
+
+fn ident(s: &str) -> Result<Ident, EmitError> {
+    syn::parse_str::<Ident>(s)
+        .map_err(|_| EmitError::NameCollision(format!("`{s}` is not a Rust identifier")))?;
+    Ok(Ident::new(s, Span::call_site()))
+}
+
+fn const_ident(name: &str, seen: &mut BTreeMap<String, String>, what: &str) -> Result<Ident, EmitError> {
+    let upper = name.to_uppercase();
+    if let Some(prev) = seen.insert(upper.clone(), name.to_string()) {
+        return Err(EmitError::NameCollision(format!("{what}s `{prev}` and `{name}` both become `{upper}`")));
+    }
+    ident(&upper)
+}
+
+fn float(v: f64, what: &str) -> Result<TokenStream, EmitError> {
+    if !v.is_finite() {
+        return Err(EmitError::NonFinite(format!("{what} = {v}")));
+    }
+    let lit = Literal::f64_unsuffixed(v.abs());
+    Ok(if v < 0.0 { quote!(-#lit) } else { quote!(#lit) })
+}
+
+fn bound(v: f64) -> TokenStream {
+    if v == f64::INFINITY {
+        quote!(f64::INFINITY)
+    } else if v == f64::NEG_INFINITY {
+        quote!(f64::NEG_INFINITY)
+    } else {
+        let lit = Literal::f64_unsuffixed(v.abs());
+        if v < 0.0 {
+            quote!(-#lit)
+        } else {
+            quote!(#lit)
+        }
+    }
+}

@@ -1,0 +1,209 @@
+//! `mpc-codegen`: compiles a whole-body MPC spec (YAML + URDF) into a specialized Rust module.
+//!
+//! The pipeline is spec → [`mpc_spec::Problem`] → expression graphs of the stage functions with
+//! exact derivatives ([`ocp`], over the symbolic layer [`sym`]) → straight-line Rust ([`emit`]).
+//! The emitted module implements `mpc_runtime::Ocp`; the solver lives in `mpc-runtime`.
+//!
+//! # In `build.rs`
+//! ```no_run
+//! // build.rs
+//! fn main() {
+//!     mpc_codegen::compile("specs/robot.yaml");
+//! }
+//! ```
+//! and in the crate, `include!(concat!(env!("OUT_DIR"), "/mpc/robot.rs"));` where `robot` is the
+//! spec's `robot:` name. [`compile`] is shorthand for
+//! `Builder::new().spec(path).compile()`; on an error it prints the report and exits with status 1
+//! (no panic, no backtrace). It prints `cargo:rerun-if-changed` for every file it read.
+
+pub mod emit;
+pub mod ocp;
+pub mod sym;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+pub use emit::{EmitError, EmitStats, OpCount};
+pub use mpc_spec::{LoadOptions, Problem, Report};
+
+/// Why generation failed.
+#[derive(Debug)]
+pub enum Error {
+    /// The spec (or its URDF) is invalid; the report lists every problem found.
+    Spec(Report),
+    /// The generator could not emit code.
+    Emit(EmitError),
+    /// A file could not be written.
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        source: std::io::Error,
+    },
+    /// The builder was not given what it needs.
+    Config(String),
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::Spec(report) => write!(f, "{report}"),
+            Error::Emit(e) => write!(f, "error: {e}"),
+            Error::Io { path, source } => write!(f, "error: cannot write `{}`: {source}", path.display()),
+            Error::Config(s) => write!(f, "error: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// A generated module in memory.
+#[derive(Debug, Clone)]
+pub struct Generated {
+    /// The validated problem.
+    pub problem: Problem,
+    /// The formatted Rust source.
+    pub source: String,
+    /// Module name (`include!` file stem) and type name.
+    pub module: String,
+    /// The type implementing `mpc_runtime::Ocp`.
+    pub type_name: String,
+    /// Block sizes, nonzeros and operation counts.
+    pub stats: EmitStats,
+    /// Nodes in the expression graph.
+    pub graph_nodes: usize,
+    /// Time spent loading the spec.
+    pub load_time: Duration,
+    /// Time spent building, differentiating and emitting.
+    pub generate_time: Duration,
+}
+
+/// Configures one generation: spec, URDF override, output directory.
+#[derive(Debug, Clone, Default)]
+pub struct Builder {
+    spec: Option<PathBuf>,
+    urdf: Option<PathBuf>,
+    out_dir: Option<PathBuf>,
+    cargo_directives: Option<bool>,
+}
+
+impl Builder {
+    /// A builder with no spec; [`Builder::spec`] is required.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The spec file (YAML).
+    pub fn spec(mut self, path: impl AsRef<Path>) -> Self {
+        self.spec = Some(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// Use this URDF instead of the one the spec names.
+    pub fn urdf(mut self, path: impl AsRef<Path>) -> Self {
+        self.urdf = Some(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// Where [`Builder::compile`] writes `mpc/<robot>.rs`; default `$OUT_DIR`.
+    pub fn out_dir(mut self, path: impl AsRef<Path>) -> Self {
+        self.out_dir = Some(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// Whether to print `cargo:rerun-if-changed` lines; default: when `OUT_DIR` is set (in build.rs).
+    pub fn cargo_directives(mut self, on: bool) -> Self {
+        self.cargo_directives = Some(on);
+        self
+    }
+
+    /// Loads, validates and generates in memory.
+    ///
+    /// # Errors
+    /// [`Error::Spec`] with every problem of the spec; [`Error::Emit`] if code cannot be emitted.
+    pub fn generate(&self) -> Result<Generated, Error> {
+        let spec = self.spec.as_ref().ok_or_else(|| Error::Config("no spec given to the builder".into()))?;
+        let t0 = Instant::now();
+        let opts = LoadOptions { urdf_override: self.urdf.clone() };
+        let loaded = mpc_spec::load_with(spec, &opts);
+        if self.directives() {
+            let inputs = match &loaded {
+                Ok(p) => p.inputs.clone(),
+                Err(r) => r.inputs.clone(),
+            };
+            let mut inputs = inputs;
+            if !inputs.contains(spec) {
+                inputs.insert(0, spec.clone());
+            }
+            for input in inputs {
+                println!("cargo:rerun-if-changed={}", input.display());
+            }
+        }
+        let problem = loaded.map_err(Error::Spec)?;
+        let load_time = t0.elapsed();
+        let t1 = Instant::now();
+        let funcs = ocp::build(&problem);
+        let label =
+            spec.file_name().map_or_else(|| spec.display().to_string(), |n| n.to_string_lossy().into_owned());
+        let (source, stats) = emit::emit(&problem, &funcs, &label).map_err(Error::Emit)?;
+        let (module, type_name) = emit::names(&problem);
+        Ok(Generated {
+            graph_nodes: funcs.graph.len(),
+            problem,
+            source,
+            module,
+            type_name,
+            stats,
+            load_time,
+            generate_time: t1.elapsed(),
+        })
+    }
+
+    /// Generates and writes `<out_dir>/mpc/<robot>.rs` (only if its bytes change); returns its path.
+    ///
+    /// # Errors
+    /// As [`Builder::generate`], plus [`Error::Io`] and [`Error::Config`] (no out dir).
+    pub fn compile(&self) -> Result<PathBuf, Error> {
+        let generated = self.generate()?;
+        let out_dir = match &self.out_dir {
+            Some(d) => d.clone(),
+            None => std::env::var_os("OUT_DIR").map(PathBuf::from).ok_or_else(|| {
+                Error::Config("no out dir: set Builder::out_dir or run from build.rs".into())
+            })?,
+        };
+        let dir = out_dir.join("mpc");
+        std::fs::create_dir_all(&dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
+        let path = dir.join(format!("{}.rs", generated.module));
+        write_if_changed(&path, &generated.source)?;
+        Ok(path)
+    }
+
+    fn directives(&self) -> bool {
+        self.cargo_directives.unwrap_or_else(|| std::env::var_os("OUT_DIR").is_some())
+    }
+}
+
+/// Writes `contents` to `path` unless the file already holds exactly these bytes.
+///
+/// # Errors
+/// [`Error::Io`] when the file cannot be written.
+pub fn write_if_changed(path: &Path, contents: &str) -> Result<(), Error> {
+    if std::fs::read(path).is_ok_and(|old| old == contents.as_bytes()) {
+        return Ok(());
+    }
+    std::fs::write(path, contents).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+}
+
+/// The one-line build.rs entry: generates the module for `spec` into `$OUT_DIR/mpc/`.
+///
+/// On an error it prints the full report to stderr and exits the build script with status 1
+/// (cargo shows the report; there is no panic backtrace).
+pub fn compile(spec: impl AsRef<Path>) -> PathBuf {
+    match Builder::new().spec(spec).compile() {
+        Ok(path) => path,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+    }
+}

@@ -1,0 +1,1587 @@
+//! From the YAML node tree (and the URDF it names) to a validated [`Problem`].
+//!
+//! Decoding never stops at the first mistake: every section is checked, every diagnostic is
+//! collected, and a [`Problem`] is only assembled when there are none.
+
+use std::path::{Path, PathBuf};
+
+use crate::diagnostics::{Diagnostic, ErrorKind as K};
+use crate::model::*;
+use crate::suggest;
+use crate::urdf::{self, Urdf};
+use crate::yaml::{Node, Scalar, Span};
+use crate::LoadOptions;
+
+const TOP_KEYS: &[&str] =
+    &["robot", "urdf", "base", "joints", "horizon", "cost", "dynamics_slack", "obstacles", "solver"];
+const BASE_KEYS: &[&str] = &["type", "max_linear_velocity", "max_angular_velocity"];
+const BASE_TYPES: &[&str] = &["differential", "omnidirectional", "fixed"];
+const JOINTS_KEYS: &[&str] = &["chain", "list", "overrides", "position_bounds", "skip"];
+const CHAIN_KEYS: &[&str] = &["root", "tip"];
+const LIST_KEYS: &[&str] = &["name", "type", "lower", "upper", "max_velocity"];
+const JOINT_TYPES: &[&str] = &["prismatic", "revolute", "continuous"];
+const OVERRIDE_KEYS: &[&str] = &["lower", "upper", "max_velocity"];
+const HORIZON_KEYS: &[&str] = &["steps", "dt"];
+const COST_KEYS: &[&str] = &["Q", "R", "terminal"];
+const SLACK_KEYS: &[&str] = &["lower", "upper", "weight"];
+const OBSTACLE_KEYS: &[&str] =
+    &["count", "d_safe", "gamma", "cbf_stages", "slack_weight", "voxel_size", "points"];
+const POINT_KEYS: &[&str] = &["name", "x", "y"];
+const SOLVER_KEYS: &[&str] = &["tolerance", "acceptable_tolerance", "max_iterations", "time_limit"];
+/// Names of base states and controls: joints may not use them.
+const BASE_NAMES: &[&str] = &["x", "y", "theta", "v", "omega", "vx", "vy"];
+const MAX_STEPS: i64 = 1000;
+const MAX_OBSTACLES: i64 = 64;
+const MAX_ITERATIONS: i64 = 1_000_000;
+
+/// A condition on a number, with how it reads in messages.
+#[derive(Clone, Copy)]
+struct Check {
+    ok: fn(f64) -> bool,
+    text: &'static str,
+}
+
+const ANY: Check = Check { ok: |_| true, text: "" };
+const POSITIVE: Check = Check { ok: |v| v > 0.0, text: "> 0" };
+const NON_NEGATIVE: Check = Check { ok: |v| v >= 0.0, text: ">= 0" };
+const GAMMA: Check = Check { ok: |v| v > 0.0 && v <= 1.0, text: "in (0, 1]" };
+
+impl Check {
+    fn expected(self) -> String {
+        if self.text.is_empty() {
+            "a finite number".to_string()
+        } else {
+            format!("a number {}", self.text)
+        }
+    }
+}
+
+/// A map's entries after checking (first occurrence of each key, known keys only).
+struct Fields<'n> {
+    node: &'n Node,
+    entries: Vec<(&'n str, &'n Node, &'n Node)>,
+}
+
+impl<'n> Fields<'n> {
+    fn get(&self, key: &str) -> Option<&'n Node> {
+        self.entries.iter().find(|e| e.0 == key).map(|e| e.2)
+    }
+    fn key(&self, key: &str) -> Option<&'n Node> {
+        self.entries.iter().find(|e| e.0 == key).map(|e| e.1)
+    }
+}
+
+/// Collects diagnostics while decoding one spec.
+struct Ctx<'a> {
+    file: &'a Path,
+    lines: Vec<&'a str>,
+    diags: Vec<Diagnostic>,
+}
+
+fn list(names: &[impl AsRef<str>]) -> String {
+    names.iter().map(|n| n.as_ref()).collect::<Vec<_>>().join(", ")
+}
+
+fn quoted_list(names: &[impl AsRef<str>]) -> String {
+    names.iter().map(|n| format!("`{}`", n.as_ref())).collect::<Vec<_>>().join(", ")
+}
+
+impl<'a> Ctx<'a> {
+    fn at_span(&self, kind: K, span: Span, path: &str, message: String, expected: String) -> Diagnostic {
+        let line = span.line.checked_sub(1).and_then(|i| self.lines.get(i)).copied();
+        Diagnostic::new(kind, self.file, message, expected)
+            .at(span.line, span.column, span.width, line)
+            .path(path)
+    }
+
+    /// Reports at `node` itself.
+    fn err(&mut self, node: &Node, kind: K, message: String, expected: String, hint: Option<String>) {
+        let d = self.at_span(kind, node.span, &node.path, message, expected).maybe_hint(hint);
+        self.diags.push(d);
+    }
+
+    /// Reports at the key that introduced `node` (or the node when it has none).
+    fn err_key(&mut self, node: &Node, kind: K, message: String, expected: String, hint: Option<String>) {
+        let span = node.key_span.unwrap_or(node.span);
+        let d = self.at_span(kind, span, &node.path, message, expected).maybe_hint(hint);
+        self.diags.push(d);
+    }
+
+    /// Reports a missing required key of `map`.
+    fn missing(&mut self, map: &Node, key: &str, expected: String, hint: Option<String>) {
+        let place = if map.path.is_empty() { "the spec".to_string() } else { format!("`{}`", map.path) };
+        self.err_key(map, K::MissingKey, format!("missing required key `{key}` in {place}"), expected, hint);
+    }
+
+    /// Reports at an element of a URDF file, located by its name attribute when possible.
+    #[allow(clippy::too_many_arguments)]
+    fn err_urdf(
+        &mut self,
+        urdf: &Urdf,
+        element: &str,
+        name: &str,
+        yaml_path: &str,
+        kind: K,
+        message: String,
+        expected: String,
+        hint: Option<String>,
+    ) {
+        let mut d = Diagnostic::new(kind, &urdf.path, message, expected).path(yaml_path).maybe_hint(hint);
+        if let Some((line, column, width)) = urdf.locate(element, name) {
+            d = d.at(line, column, width, urdf.line(line));
+        }
+        self.diags.push(d);
+    }
+
+    fn fields<'n>(&mut self, node: &'n Node, allowed: Option<&[&str]>, what: &str) -> Option<Fields<'n>> {
+        let Some(entries) = node.as_map() else {
+            self.err(
+                node,
+                K::WrongType,
+                format!("expected a map for {what}, found {}", node.describe()),
+                match allowed {
+                    Some(keys) => format!("a map with keys among: {}", list(keys)),
+                    None => "a map".to_string(),
+                },
+                None,
+            );
+            return None;
+        };
+        let mut out: Vec<(&'n str, &'n Node, &'n Node)> = Vec::new();
+        let mut seen: Vec<(&'n str, &'n Node)> = Vec::new();
+        for (k, v) in entries {
+            let Some(name) = k.text().filter(|_| k.as_map().is_none() && k.as_seq().is_none()) else {
+                self.err(
+                    k,
+                    K::WrongType,
+                    format!("expected a plain key in {what}, found {}", k.describe()),
+                    "a string key".to_string(),
+                    None,
+                );
+                continue;
+            };
+            if let Some((_, first)) = seen.iter().find(|(n, _)| *n == name) {
+                let first_line = first.span.line;
+                self.err(
+                    k,
+                    K::DuplicateKey,
+                    format!("key `{name}` appears twice in {what}"),
+                    "each key at most once per map".to_string(),
+                    Some(format!("the first `{name}` is on line {first_line}; remove one of them")),
+                );
+                continue;
+            }
+            seen.push((name, k));
+            if let Some(keys) = allowed {
+                if !keys.contains(&name) {
+                    self.err(
+                        k,
+                        K::UnknownKey,
+                        format!("unknown key `{name}` in {what}"),
+                        format!("one of: {}", list(keys)),
+                        suggest::hint(name, keys.iter().copied()),
+                    );
+                    continue;
+                }
+            }
+            out.push((name, k, v));
+        }
+        Some(Fields { node, entries: out })
+    }
+
+    fn number(&mut self, node: &Node, check: Check) -> Option<f64> {
+        let value = match node.scalar() {
+            Some(Scalar::Int(i)) => i as f64,
+            Some(Scalar::Float(f)) => f,
+            Some(Scalar::Str(s)) if s.trim().parse::<f64>().is_ok_and(f64::is_finite) => {
+                self.err(
+                    node,
+                    K::WrongType,
+                    format!("expected a number, found the string \"{s}\""),
+                    check.expected(),
+                    Some("remove the quotes".to_string()),
+                );
+                return None;
+            }
+            _ => {
+                self.err(
+                    node,
+                    K::WrongType,
+                    format!("expected a number, found {}", node.describe()),
+                    check.expected(),
+                    None,
+                );
+                return None;
+            }
+        };
+        if !value.is_finite() {
+            self.err(
+                node,
+                K::NonFinite,
+                format!("`{}` is not a finite number", node.text().unwrap_or("")),
+                check.expected(),
+                Some("infinite and NaN values are not allowed; give a finite bound or weight".to_string()),
+            );
+            return None;
+        }
+        if !(check.ok)(value) {
+            self.err(
+                node,
+                K::OutOfRange,
+                format!("`{}` must be {}, found {}", node.path, check.text, node.text().unwrap_or("")),
+                check.expected(),
+                None,
+            );
+            return None;
+        }
+        Some(value)
+    }
+
+    fn integer(&mut self, node: &Node, lo: i64, hi: i64, hint: Option<String>) -> Option<i64> {
+        let expected = format!("an integer in {lo}..={hi}");
+        let value = match node.scalar() {
+            Some(Scalar::Int(i)) => i,
+            _ => {
+                self.err(
+                    node,
+                    K::WrongType,
+                    format!("expected an integer, found {}", node.describe()),
+                    expected,
+                    None,
+                );
+                return None;
+            }
+        };
+        if value < lo || value > hi {
+            self.err(
+                node,
+                K::OutOfRange,
+                format!("`{}` must be in {lo}..={hi}, found {value}", node.path),
+                expected,
+                hint,
+            );
+            return None;
+        }
+        Some(value)
+    }
+
+    fn string<'n>(&mut self, node: &'n Node, what: &str) -> Option<&'n str> {
+        match node.scalar() {
+            Some(Scalar::Str(s)) if !s.is_empty() => Some(s),
+            Some(Scalar::Str(_)) => {
+                self.err(
+                    node,
+                    K::InvalidValue,
+                    format!("{what} is empty"),
+                    format!("a non-empty {what}"),
+                    None,
+                );
+                None
+            }
+            _ => {
+                self.err(
+                    node,
+                    K::WrongType,
+                    format!("expected {what}, found {}", node.describe()),
+                    format!("{what} (a string)"),
+                    None,
+                );
+                None
+            }
+        }
+    }
+
+    fn boolean(&mut self, node: &Node) -> Option<bool> {
+        match node.scalar() {
+            Some(Scalar::Bool(b)) => Some(b),
+            _ => {
+                self.err(
+                    node,
+                    K::WrongType,
+                    format!("expected a boolean, found {}", node.describe()),
+                    "`true` or `false`".to_string(),
+                    None,
+                );
+                None
+            }
+        }
+    }
+
+    /// A required number.
+    fn req_num(&mut self, f: &Fields, key: &str, check: Check) -> Option<f64> {
+        match f.get(key) {
+            Some(n) => self.number(n, check),
+            None => {
+                self.missing(f.node, key, check.expected(), None);
+                None
+            }
+        }
+    }
+
+    /// An optional number; `Some(None)` when absent, `None` on error.
+    fn opt_num(&mut self, f: &Fields, key: &str, check: Check) -> Option<Option<f64>> {
+        match f.get(key) {
+            Some(n) => self.number(n, check).map(Some),
+            None => Some(None),
+        }
+    }
+
+    /// A required string.
+    fn req_str<'n>(&mut self, f: &Fields<'n>, key: &str, what: &str) -> Option<&'n str> {
+        match f.get(key) {
+            Some(n) => self.string(n, what),
+            None => {
+                self.missing(f.node, key, what.to_string(), None);
+                None
+            }
+        }
+    }
+
+    /// A sequence.
+    fn seq<'n>(&mut self, node: &'n Node, what: &str) -> Option<&'n [Node]> {
+        match node.as_seq() {
+            Some(items) => Some(items),
+            None => {
+                self.err(
+                    node,
+                    K::WrongType,
+                    format!("expected a list for {what}, found {}", node.describe()),
+                    format!("a list ({what})"),
+                    None,
+                );
+                None
+            }
+        }
+    }
+}
+
+/// The base as decoded (velocity limits for a moving base).
+#[derive(Clone, Copy)]
+struct BaseSpec {
+    kind: BaseKind,
+    max_linear: f64,
+    max_angular: f64,
+}
+
+/// Where a joint came from, for diagnostics.
+#[derive(Clone, Copy)]
+enum Origin<'n> {
+    /// A `joints.list` entry (its `name` node).
+    List(&'n Node),
+    /// A URDF joint.
+    Urdf,
+}
+
+/// A joint that becomes a state and a control.
+struct JointSpec<'n> {
+    name: String,
+    ty: JointType,
+    lower: f64,
+    upper: f64,
+    /// Velocity limit as given (URDF or list); `None` or non-positive when unusable.
+    velocity: f64,
+    origin: Origin<'n>,
+}
+
+/// The joints section as decoded.
+struct Joints<'n> {
+    joints: Vec<JointSpec<'n>>,
+    mimics: Vec<Mimic>,
+    /// Every joint of the problem is known (no entry or URDF failed).
+    complete: bool,
+    position_bounds: bool,
+    /// The URDF the joints came from (chain form).
+    urdf: Option<Urdf>,
+}
+
+/// An override of one joint.
+struct Override<'n> {
+    key: &'n Node,
+    lower: Option<(f64, &'n Node)>,
+    upper: Option<(f64, &'n Node)>,
+    max_velocity: Option<f64>,
+    /// The override had errors (already reported): skip the checks it could have fixed.
+    failed: bool,
+}
+
+struct Decoder<'a, 'n> {
+    ctx: Ctx<'a>,
+    opts: &'a LoadOptions,
+    inputs: Vec<PathBuf>,
+    top: Option<Fields<'n>>,
+}
+
+/// Decodes a parsed spec document. Returns the problem when there are no diagnostics, the
+/// diagnostics (unsorted) otherwise, and in both cases the files read or attempted after the spec.
+pub(crate) fn decode(
+    file: &Path,
+    source: &str,
+    root: &Node,
+    opts: &LoadOptions,
+) -> (Result<Problem, Vec<Diagnostic>>, Vec<PathBuf>) {
+    let ctx = Ctx {
+        file,
+        lines: source.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).collect(),
+        diags: Vec::new(),
+    };
+    let mut d = Decoder { ctx, opts, inputs: Vec::new(), top: None };
+    let problem = d.run(file, root);
+    let inputs = d.inputs;
+    match problem {
+        Some(p) if d.ctx.diags.is_empty() => (Ok(p), inputs),
+        _ => (Err(d.ctx.diags), inputs),
+    }
+}
+
+impl<'a, 'n> Decoder<'a, 'n> {
+    fn run(&mut self, file: &Path, root: &'n Node) -> Option<Problem> {
+        let top = self.ctx.fields(root, Some(TOP_KEYS), "the spec")?;
+        self.top = Some(Fields { node: top.node, entries: top.entries.clone() });
+
+        let name = self.robot(&top);
+        let base = match top.get("base") {
+            Some(n) => self.base(n),
+            None => {
+                self.ctx.missing(root, "base", "a `base` map with a `type`".into(), None);
+                None
+            }
+        };
+        let joints = match top.get("joints") {
+            Some(n) => self.joints(n),
+            None => {
+                self.ctx.missing(root, "joints", "a `joints` map with a `chain` or a `list`".into(), None);
+                None
+            }
+        };
+        let horizon = match top.get("horizon") {
+            Some(n) => self.horizon(n),
+            None => {
+                self.ctx.missing(root, "horizon", "a `horizon` map with `steps` and `dt`".into(), None);
+                (None, None)
+            }
+        };
+
+        // States and controls, in problem order. Names are "certain" when they are known to be
+        // part of the problem; the lists are "complete" when no part failed to decode.
+        let mut states: Vec<(String, StateKind, bool)> = Vec::new();
+        let mut controls: Vec<(String, ControlKind, f64, f64)> = Vec::new();
+        let mut complete = true;
+        match base {
+            Some(b) if b.kind != BaseKind::Fixed => {
+                states.push(("x".into(), StateKind::BaseX, false));
+                states.push(("y".into(), StateKind::BaseY, false));
+                states.push(("theta".into(), StateKind::BaseHeading, true));
+                if b.kind == BaseKind::Differential {
+                    controls.push(("v".into(), ControlKind::BaseForward, -b.max_linear, b.max_linear));
+                } else {
+                    controls.push(("vx".into(), ControlKind::BaseVx, -b.max_linear, b.max_linear));
+                    controls.push(("vy".into(), ControlKind::BaseVy, -b.max_linear, b.max_linear));
+                }
+                controls.push(("omega".into(), ControlKind::BaseYawRate, -b.max_angular, b.max_angular));
+            }
+            Some(_) => {}
+            None => complete = false,
+        }
+        let base_states = states.len();
+        match &joints {
+            Some(j) => {
+                complete &= j.complete;
+                for (i, joint) in j.joints.iter().enumerate() {
+                    states.push((
+                        joint.name.clone(),
+                        StateKind::Joint(joint.ty),
+                        joint.ty == JointType::Continuous,
+                    ));
+                    let v = joint.velocity;
+                    controls.push((
+                        joint.name.clone(),
+                        ControlKind::JointVelocity { state: base_states + i },
+                        -v,
+                        v,
+                    ));
+                }
+            }
+            None => complete = false,
+        }
+        let state_names: Vec<&str> = states.iter().map(|s| s.0.as_str()).collect();
+        let control_names: Vec<&str> = controls.iter().map(|c| c.0.as_str()).collect();
+
+        let cost = match top.get("cost") {
+            Some(n) => self.cost(n, &state_names, &control_names, complete),
+            None => {
+                self.ctx.missing(root, "cost", "a `cost` map with `Q` and `R`".into(), None);
+                None
+            }
+        };
+        let slack = match top.get("dynamics_slack") {
+            Some(n) => self.slack(n).map(Some),
+            None => Some(None),
+        };
+        let obstacles = match top.get("obstacles") {
+            Some(n) => self.obstacles(n, base, horizon.0).map(Some),
+            None => Some(None),
+        };
+        let solver = match top.get("solver") {
+            Some(n) => self.solver(n),
+            None => Some(SolverSettings::default()),
+        };
+
+        let (
+            name,
+            base,
+            joints,
+            (Some(steps), Some(dt)),
+            Some((q, r, terminal)),
+            Some(slack),
+            Some(obstacles),
+            Some(solver),
+        ) = (name?, base?, joints?, horizon, cost, slack, obstacles, solver)
+        else {
+            return None;
+        };
+        let joint_specs = &joints.joints;
+        let states = states
+            .into_iter()
+            .enumerate()
+            .map(|(i, (name, kind, wraps))| {
+                let (lower, upper, bounded) =
+                    match i.checked_sub(base_states).and_then(|j| joint_specs.get(j)) {
+                        Some(j) if j.ty != JointType::Continuous => (
+                            j.lower,
+                            j.upper,
+                            joints.position_bounds && j.lower.is_finite() && j.upper.is_finite(),
+                        ),
+                        _ => (f64::NEG_INFINITY, f64::INFINITY, false),
+                    };
+                State {
+                    name,
+                    kind,
+                    weight: q.get(i).copied().unwrap_or(0.0),
+                    terminal_weight: terminal.as_ref().and_then(|t| t.get(i).copied()).unwrap_or(0.0),
+                    position_lower: lower,
+                    position_upper: upper,
+                    bounded,
+                    wraps,
+                }
+            })
+            .collect();
+        let controls = controls
+            .into_iter()
+            .enumerate()
+            .map(|(i, (name, kind, lower, upper))| Control {
+                name,
+                kind,
+                weight: r.get(i).copied().unwrap_or(0.0),
+                lower,
+                upper,
+            })
+            .collect();
+        let mut inputs = vec![file.to_path_buf()];
+        inputs.extend(self.inputs.iter().cloned());
+        Some(Problem {
+            name,
+            spec_path: file.to_path_buf(),
+            base: base.kind,
+            states,
+            controls,
+            mimics: joints.mimics,
+            horizon: steps,
+            dt,
+            has_terminal_cost: terminal.is_some(),
+            dynamics_slack: slack,
+            obstacles,
+            solver,
+            inputs,
+        })
+    }
+
+    fn robot(&mut self, top: &Fields<'n>) -> Option<String> {
+        let name = self.ctx.req_str(top, "robot", "a robot name")?;
+        let node = top.get("robot")?;
+        match suggest::identifier_problem(name, true) {
+            None => Some(name.to_string()),
+            Some(why) => {
+                self.ctx.err(
+                    node,
+                    K::InvalidName,
+                    format!("robot name `{name}` is not a valid identifier stem: {why}"),
+                    "ASCII letters, digits and `_`, not starting with a digit".into(),
+                    Some(format!("try `{}`", suggest::sanitize(name))),
+                );
+                None
+            }
+        }
+    }
+
+    fn base(&mut self, node: &'n Node) -> Option<BaseSpec> {
+        let f = self.ctx.fields(node, Some(BASE_KEYS), "`base`")?;
+        let expected_type = format!("one of: {}", list(BASE_TYPES));
+        let kind = match f.get("type") {
+            None => {
+                self.ctx.missing(node, "type", expected_type, None);
+                None
+            }
+            Some(t) => match self.ctx.string(t, "a base type")? {
+                "differential" => Some(BaseKind::Differential),
+                "omnidirectional" => Some(BaseKind::Omnidirectional),
+                "fixed" => Some(BaseKind::Fixed),
+                other => {
+                    self.ctx.err(
+                        t,
+                        K::InvalidValue,
+                        format!("unknown base type `{other}`"),
+                        expected_type,
+                        suggest::hint(other, BASE_TYPES.iter().copied()),
+                    );
+                    None
+                }
+            },
+        };
+        match kind {
+            Some(BaseKind::Fixed) => {
+                for key in ["max_linear_velocity", "max_angular_velocity"] {
+                    if let Some(k) = f.key(key) {
+                        self.ctx.err(
+                            k,
+                            K::ForbiddenKey,
+                            format!("`{key}` is not allowed for a fixed base"),
+                            "no velocity limits for a fixed base".into(),
+                            Some("a fixed base does not move: remove this key".into()),
+                        );
+                    }
+                }
+                Some(BaseSpec { kind: BaseKind::Fixed, max_linear: 0.0, max_angular: 0.0 })
+            }
+            Some(kind) => {
+                let lin = self.ctx.req_num(&f, "max_linear_velocity", POSITIVE);
+                let ang = self.ctx.req_num(&f, "max_angular_velocity", POSITIVE);
+                Some(BaseSpec { kind, max_linear: lin?, max_angular: ang? })
+            }
+            None => {
+                // Still check what is there.
+                let _ = self.ctx.opt_num(&f, "max_linear_velocity", POSITIVE);
+                let _ = self.ctx.opt_num(&f, "max_angular_velocity", POSITIVE);
+                None
+            }
+        }
+    }
+
+    fn horizon(&mut self, node: &'n Node) -> (Option<usize>, Option<f64>) {
+        let Some(f) = self.ctx.fields(node, Some(HORIZON_KEYS), "`horizon`") else { return (None, None) };
+        let steps = match f.get("steps") {
+            Some(n) => self.ctx.integer(n, 1, MAX_STEPS, None).map(|s| s as usize),
+            None => {
+                self.ctx.missing(node, "steps", format!("an integer in 1..={MAX_STEPS}"), None);
+                None
+            }
+        };
+        let dt = self.ctx.req_num(&f, "dt", POSITIVE);
+        (steps, dt)
+    }
+
+    fn joints(&mut self, node: &'n Node) -> Option<Joints<'n>> {
+        let f = self.ctx.fields(node, Some(JOINTS_KEYS), "`joints`")?;
+        let position_bounds = match f.get("position_bounds") {
+            Some(n) => self.ctx.boolean(n),
+            None => Some(false),
+        };
+        let mut out = match (f.get("chain"), f.get("list")) {
+            (Some(chain), Some(list)) => {
+                self.ctx.err_key(
+                    list,
+                    K::ConflictingKeys,
+                    "`joints.chain` and `joints.list` exclude each other".into(),
+                    "exactly one of `chain` (joints from the URDF) or `list` (joints given here)".into(),
+                    Some("remove one of them".into()),
+                );
+                let mut j = self.chain(chain, &f);
+                if let Some(j) = &mut j {
+                    j.complete = false;
+                }
+                j
+            }
+            (Some(chain), None) => self.chain(chain, &f),
+            (None, Some(list)) => {
+                if let Some(skip) = f.key("skip") {
+                    self.ctx.err(
+                        skip,
+                        K::ForbiddenKey,
+                        "`joints.skip` is only allowed with `joints.chain`".into(),
+                        "`skip` together with `chain`".into(),
+                        Some("leave the joint out of `joints.list` instead".into()),
+                    );
+                }
+                self.list(list, &f)
+            }
+            (None, None) => {
+                self.ctx.missing(
+                    node,
+                    "chain",
+                    "exactly one of `chain: { root, tip }` (joints from the URDF) or `list: [...]`".into(),
+                    Some("add `chain` (or `list`) to `joints`".into()),
+                );
+                None
+            }
+        };
+        if let Some(j) = &mut out {
+            j.position_bounds = position_bounds.unwrap_or(false);
+            self.check_names(j);
+        }
+        position_bounds?;
+        out
+    }
+
+    /// Parses `joints.overrides` against the joints known so far; `all_names` are extra names
+    /// (e.g. the whole URDF) used for hints, `describe` says what the joints are.
+    fn overrides(
+        &mut self,
+        f: &Fields<'n>,
+        joints: &[JointSpec<'n>],
+        describe: &str,
+        hint_for: &dyn Fn(&str) -> Option<String>,
+    ) -> Vec<(String, Override<'n>)> {
+        let mut out = Vec::new();
+        let Some(node) = f.get("overrides") else { return out };
+        let Some(entries) = self.ctx.fields(node, None, "`joints.overrides`") else { return out };
+        let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+        for (name, key, value) in &entries.entries {
+            if !names.contains(name) {
+                let hint = hint_for(name).or_else(|| suggest::hint(name, names.iter().copied()));
+                self.ctx.err(
+                    key,
+                    K::UnknownJoint,
+                    format!("`{name}` is not a joint of {describe}"),
+                    format!("a movable joint of {describe}: {}", list(&names)),
+                    hint,
+                );
+                continue;
+            }
+            let failed = Override { key, lower: None, upper: None, max_velocity: None, failed: true };
+            let Some(of) = self.ctx.fields(value, Some(OVERRIDE_KEYS), &format!("`joints.overrides.{name}`"))
+            else {
+                out.push((name.to_string(), failed));
+                continue;
+            };
+            let mut num = |key: &str, check: Check| -> Option<Option<(f64, &'n Node)>> {
+                match of.get(key) {
+                    Some(n) => self.ctx.number(n, check).map(|v| Some((v, n))),
+                    None => Some(None),
+                }
+            };
+            let (lower, upper, max_velocity) =
+                (num("lower", ANY), num("upper", ANY), num("max_velocity", POSITIVE));
+            let (Some(lower), Some(upper), Some(max_velocity)) = (lower, upper, max_velocity) else {
+                out.push((name.to_string(), failed));
+                continue;
+            };
+            let max_velocity = max_velocity.map(|v| v.0);
+            out.push((name.to_string(), Override { key, lower, upper, max_velocity, failed: false }));
+        }
+        out
+    }
+
+    /// Applies overrides and checks limits. `urdf` is set for the chain form.
+    fn apply_overrides(
+        &mut self,
+        joints: &mut [JointSpec<'n>],
+        overrides: &[(String, Override<'n>)],
+        urdf: Option<&Urdf>,
+    ) -> bool {
+        let mut ok = true;
+        for j in joints.iter_mut() {
+            let ov = overrides.iter().find(|(n, _)| *n == j.name).map(|(_, o)| o);
+            if ov.is_some_and(|o| o.failed) {
+                continue;
+            }
+            let yaml_path = format!("joints.overrides.{}", j.name);
+            if let Some(o) = ov {
+                if j.ty == JointType::Continuous {
+                    for (key, given) in [("lower", o.lower), ("upper", o.upper)] {
+                        if let Some((_, n)) = given {
+                            self.ctx.err_key(
+                                n,
+                                K::ForbiddenKey,
+                                format!("`{key}` is not allowed for the continuous joint `{}`", j.name),
+                                "only `max_velocity` for a continuous joint (it has no position limits)"
+                                    .into(),
+                                None,
+                            );
+                            ok = false;
+                        }
+                    }
+                }
+                if let Some(v) = o.max_velocity {
+                    j.velocity = v;
+                }
+            }
+            if j.ty == JointType::Continuous {
+                j.lower = f64::NEG_INFINITY;
+                j.upper = f64::INFINITY;
+            } else {
+                let lower = ov.and_then(|o| o.lower);
+                let upper = ov.and_then(|o| o.upper);
+                let overridden = lower.is_some() || upper.is_some();
+                if let Some((v, _)) = lower {
+                    j.lower = v;
+                }
+                if let Some((v, _)) = upper {
+                    j.upper = v;
+                }
+                let (name, lo, hi) = (j.name.clone(), j.lower, j.upper);
+                if let (Some(urdf), false, true) = (urdf, overridden, lo == hi) {
+                    self.ctx.err_urdf(
+                        urdf,
+                        "joint",
+                        &name,
+                        "joints.chain",
+                        K::ZeroRangeJoint,
+                        format!("joint `{name}` has a zero range in the URDF (lower = upper = {lo:?})"),
+                        "a revolute or prismatic joint with lower < upper".into(),
+                        Some(format!("list it under `joints.skip: [{name}]` to treat it as fixed")),
+                    );
+                    ok = false;
+                } else if lo >= hi || lo.is_nan() || hi.is_nan() {
+                    let message =
+                        format!("joint `{name}`: lower limit {lo:?} is not below upper limit {hi:?}");
+                    let expected = "lower < upper".to_string();
+                    match (ov, urdf) {
+                        (Some(o), _) if overridden => {
+                            let at = upper.or(lower).map_or(o.key, |x| x.1);
+                            self.ctx.err(at, K::InvalidBounds, message, expected, None);
+                        }
+                        (_, Some(urdf)) => {
+                            self.ctx.err_urdf(
+                                urdf,
+                                "joint",
+                                &name,
+                                "joints.chain",
+                                K::InvalidBounds,
+                                message,
+                                expected,
+                                Some(format!("override the limits in `{yaml_path}`")),
+                            );
+                        }
+                        _ => {} // list entries are checked where they are read
+                    }
+                    ok = false;
+                }
+            }
+            if let (Some(urdf), None) = (urdf, ov.and_then(|o| o.max_velocity)) {
+                if !(j.velocity > 0.0 && j.velocity.is_finite()) {
+                    let name = j.name.clone();
+                    self.ctx.err_urdf(
+                        urdf,
+                        "joint",
+                        &name,
+                        "joints.chain",
+                        K::MissingVelocityLimit,
+                        format!(
+                            "joint `{name}` has no usable velocity limit in the URDF (velocity = {:?})",
+                            j.velocity
+                        ),
+                        "a positive `velocity` in the joint's `<limit>`, or a `max_velocity` override".into(),
+                        Some(format!(
+                            "add `{name}: {{ max_velocity: ... }}` under `joints.overrides` in the spec"
+                        )),
+                    );
+                    ok = false;
+                }
+            }
+        }
+        ok
+    }
+
+    fn read_urdf(&mut self, chain: &'n Node) -> Option<Urdf> {
+        let top = self.top.as_ref()?;
+        let urdf_node = top.get("urdf");
+        let path = match (&self.opts.urdf_override, urdf_node) {
+            (Some(p), _) => p.clone(),
+            (None, Some(n)) => {
+                let s = self.ctx.string(n, "a URDF path")?;
+                let dir = self.ctx.file.parent().unwrap_or(Path::new(""));
+                dir.join(s)
+            }
+            (None, None) => {
+                self.ctx.err_key(
+                    chain,
+                    K::MissingUrdf,
+                    "`joints.chain` needs a URDF, but the spec names none".into(),
+                    "a top-level `urdf: path/to/robot.urdf` (relative to the spec file)".into(),
+                    Some("add `urdf: ...` to the spec, or give the joints under `joints.list`".into()),
+                );
+                return None;
+            }
+        };
+        self.inputs.push(path.clone());
+        let at_spec = urdf_node.filter(|_| self.opts.urdf_override.is_none()).cloned();
+        match urdf::read(&path) {
+            Ok(u) => Some(u),
+            Err(urdf::ReadError::Io(e)) => {
+                let message = format!("cannot read the URDF `{}`: {e}", path.display());
+                let expected = "a readable URDF file (the path is relative to the spec file)".to_string();
+                match at_spec {
+                    Some(n) => self.ctx.err(&n, K::UrdfUnreadable, message, expected, None),
+                    None => self.ctx.diags.push(Diagnostic::new(K::UrdfUnreadable, &path, message, expected)),
+                }
+                None
+            }
+            Err(urdf::ReadError::Parse(e)) => {
+                self.ctx.diags.push(
+                    Diagnostic::new(
+                        K::UrdfParse,
+                        &path,
+                        format!("`{}` is not a valid URDF: {e}", path.display()),
+                        "a well-formed URDF `<robot>` document".to_string(),
+                    )
+                    .path("urdf"),
+                );
+                None
+            }
+        }
+    }
+
+    fn chain(&mut self, chain: &'n Node, f: &Fields<'n>) -> Option<Joints<'n>> {
+        let cf = self.ctx.fields(chain, Some(CHAIN_KEYS), "`joints.chain`");
+        let (root, tip) = match &cf {
+            Some(cf) => {
+                (self.ctx.req_str(cf, "root", "a link name"), self.ctx.req_str(cf, "tip", "a link name"))
+            }
+            None => (None, None),
+        };
+        let urdf = self.read_urdf(chain);
+        // Check the skip list's shape even when the chain is unknown.
+        let skip_nodes: Option<Vec<(&'n Node, &'n str)>> = match f.get("skip") {
+            None => Some(Vec::new()),
+            Some(n) => self.ctx.seq(n, "joint names to treat as fixed").map(|items| {
+                items.iter().filter_map(|i| self.ctx.string(i, "a joint name").map(|s| (i, s))).collect()
+            }),
+        };
+        let (Some(root), Some(tip), Some(urdf), Some(cf)) = (root, tip, urdf, cf) else {
+            return None;
+        };
+        let describe = format!("the chain {root} -> {tip}");
+        let chain_joints = match urdf.chain(root, tip) {
+            Ok(c) => c,
+            Err(errors) => {
+                for e in errors {
+                    match e {
+                        urdf::ChainError::UnknownLink { link, is_root } => {
+                            let key = if is_root { "root" } else { "tip" };
+                            let Some(n) = cf.get(key) else { continue };
+                            let links = urdf.link_names();
+                            self.ctx.err(
+                                n,
+                                K::UnknownLink,
+                                format!("link `{link}` is not in the URDF `{}`", urdf.path.display()),
+                                format!(
+                                    "a link of the URDF ({} links, e.g. {})",
+                                    links.len(),
+                                    list(&links[..links.len().min(5)])
+                                ),
+                                suggest::hint(&link, links.iter().copied()),
+                            );
+                        }
+                        urdf::ChainError::NotBelow { top } => {
+                            let Some(n) = cf.get("tip") else { continue };
+                            let hint = if urdf.chain(tip, root).is_ok() {
+                                format!("`{root}` is below `{tip}`: swap `root` and `tip`")
+                            } else {
+                                format!("walking up from `{tip}` ends at `{top}` without meeting `{root}`")
+                            };
+                            self.ctx.err(
+                                n,
+                                K::NoChain,
+                                format!("link `{tip}` is not below `{root}` in the URDF"),
+                                format!("a tip link in the subtree of the root link `{root}`"),
+                                Some(hint),
+                            );
+                        }
+                    }
+                }
+                return None;
+            }
+        };
+        let chain_names: Vec<&str> = chain_joints.iter().map(|j| j.name.as_str()).collect();
+        let mut skip: Vec<&str> = Vec::new();
+        let mut ok = true;
+        if let Some(nodes) = &skip_nodes {
+            for (n, s) in nodes {
+                if chain_names.contains(s) {
+                    skip.push(s);
+                } else {
+                    let hint = if urdf.joint(s).is_some() {
+                        Some(format!("`{s}` is a joint of the URDF, but not on {describe}"))
+                    } else {
+                        suggest::hint(s, chain_names.iter().copied())
+                    };
+                    self.ctx.err(
+                        n,
+                        K::UnknownJoint,
+                        format!("`{s}` is not a joint of {describe}"),
+                        format!("a joint of {describe}: {}", list(&chain_names)),
+                        hint,
+                    );
+                    ok = false;
+                }
+            }
+        } else {
+            ok = false;
+        }
+        let mut joints = Vec::new();
+        let mut mimic_joints = Vec::new();
+        for j in &chain_joints {
+            if skip.contains(&j.name.as_str()) {
+                continue;
+            }
+            let ty = match j.joint_type {
+                urdf::JointType::Fixed => continue,
+                urdf::JointType::Prismatic => JointType::Prismatic,
+                urdf::JointType::Revolute => JointType::Revolute,
+                urdf::JointType::Continuous => JointType::Continuous,
+                ref other => {
+                    let t = format!("{other:?}").to_lowercase();
+                    self.ctx.err_urdf(
+                        &urdf,
+                        "joint",
+                        &j.name,
+                        "joints.chain",
+                        K::UnsupportedJoint,
+                        format!("joint `{}` on {describe} is {t}", j.name),
+                        "prismatic, revolute, continuous or fixed joints on the chain".into(),
+                        Some(format!("list it under `joints.skip: [{}]` to treat it as fixed", j.name)),
+                    );
+                    ok = false;
+                    continue;
+                }
+            };
+            if let Some(m) = &j.mimic {
+                mimic_joints.push((j.name.clone(), m.clone()));
+                continue;
+            }
+            joints.push(JointSpec {
+                name: j.name.clone(),
+                ty,
+                lower: j.limit.lower,
+                upper: j.limit.upper,
+                velocity: j.limit.velocity,
+                origin: Origin::Urdf,
+            });
+        }
+        let skipped: Vec<&str> = skip.clone();
+        let mimic_names: Vec<String> = mimic_joints.iter().map(|m| m.0.clone()).collect();
+        let hint_for = |name: &str| -> Option<String> {
+            if skipped.contains(&name) {
+                Some(format!("`{name}` is listed in `joints.skip`"))
+            } else if mimic_names.iter().any(|m| m == name) {
+                Some(format!("`{name}` mimics another joint: it is not a decision variable"))
+            } else if chain_names.contains(&name) {
+                Some(format!("`{name}` is a fixed joint"))
+            } else if urdf.joint(name).is_some() {
+                Some(format!("`{name}` is a joint of the URDF, but not on the chain {root} -> {tip}"))
+            } else {
+                None
+            }
+        };
+        let overrides = self.overrides(f, &joints, &describe, &hint_for);
+        let mut complete = ok;
+        complete &= self.apply_overrides(&mut joints, &overrides, Some(&urdf));
+        let state_names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+        let mut mimics = Vec::new();
+        for (name, m) in mimic_joints {
+            if state_names.contains(&m.joint.as_str()) {
+                mimics.push(Mimic {
+                    name,
+                    leader: m.joint.clone(),
+                    multiplier: m.multiplier.unwrap_or(1.0),
+                    offset: m.offset.unwrap_or(0.0),
+                });
+            } else {
+                let hint = if skip.contains(&m.joint.as_str()) {
+                    format!("`{}` is listed in `joints.skip`", m.joint)
+                } else if chain_names.contains(&m.joint.as_str()) {
+                    format!("`{}` is not a movable joint of the chain", m.joint)
+                } else {
+                    format!("`{}` is not on {describe}; extend the chain or skip `{name}`", m.joint)
+                };
+                self.ctx.err_urdf(
+                    &urdf,
+                    "joint",
+                    &name,
+                    "joints.chain",
+                    K::BadMimic,
+                    format!("joint `{name}` mimics `{}`, which is not a state of the problem", m.joint),
+                    "a mimic leader that is a movable joint of the chain".into(),
+                    Some(hint),
+                );
+                complete = false;
+            }
+        }
+        let _ = complete;
+        Some(Joints { joints, mimics, complete: true, position_bounds: false, urdf: Some(urdf) })
+    }
+
+    fn list(&mut self, node: &'n Node, f: &Fields<'n>) -> Option<Joints<'n>> {
+        let items = self.ctx.seq(node, "`joints.list`")?;
+        let mut joints: Vec<JointSpec<'n>> = Vec::new();
+        let mut complete = true;
+        for item in items {
+            let Some(e) = self.ctx.fields(item, Some(LIST_KEYS), "a joint entry") else {
+                complete = false;
+                continue;
+            };
+            let name_node = e.get("name");
+            let name = self.ctx.req_str(&e, "name", "a joint name");
+            let ty = match e.get("type") {
+                None => {
+                    self.ctx.missing(item, "type", format!("one of: {}", list(JOINT_TYPES)), None);
+                    None
+                }
+                Some(t) => match self.ctx.string(t, "a joint type") {
+                    Some("prismatic") => Some(JointType::Prismatic),
+                    Some("revolute") => Some(JointType::Revolute),
+                    Some("continuous") => Some(JointType::Continuous),
+                    Some(other) => {
+                        let hint = if other == "fixed" {
+                            Some("fixed joints are not decision variables: leave this entry out".to_string())
+                        } else {
+                            suggest::hint(other, JOINT_TYPES.iter().copied())
+                        };
+                        self.ctx.err(
+                            t,
+                            K::InvalidValue,
+                            format!("unknown joint type `{other}`"),
+                            format!("one of: {}", list(JOINT_TYPES)),
+                            hint,
+                        );
+                        None
+                    }
+                    None => None,
+                },
+            };
+            let velocity = self.ctx.req_num(&e, "max_velocity", POSITIVE);
+            let limits = match ty {
+                Some(JointType::Continuous) => {
+                    for key in ["lower", "upper"] {
+                        if let Some(k) = e.key(key) {
+                            self.ctx.err(
+                                k,
+                                K::ForbiddenKey,
+                                format!(
+                                    "`{key}` is not allowed for the continuous joint `{}`",
+                                    name.unwrap_or("?")
+                                ),
+                                "no position limits for a continuous joint".into(),
+                                Some("remove it, or make the joint `revolute`".into()),
+                            );
+                        }
+                    }
+                    (e.key("lower").is_none() && e.key("upper").is_none())
+                        .then_some((f64::NEG_INFINITY, f64::INFINITY))
+                }
+                Some(_) => {
+                    let lower = self.ctx.req_num(&e, "lower", ANY);
+                    let upper = self.ctx.req_num(&e, "upper", ANY);
+                    match (lower, upper) {
+                        (Some(lo), Some(hi)) if lo < hi => Some((lo, hi)),
+                        (Some(lo), Some(hi)) => {
+                            if let Some(n) = e.get("upper") {
+                                self.ctx.err(
+                                    n,
+                                    K::InvalidBounds,
+                                    format!(
+                                        "joint `{}`: lower limit {lo} is not below upper limit {hi}",
+                                        name.unwrap_or("?")
+                                    ),
+                                    "lower < upper".into(),
+                                    None,
+                                );
+                            }
+                            None
+                        }
+                        _ => None,
+                    }
+                }
+                None => {
+                    let _ = self.ctx.opt_num(&e, "lower", ANY);
+                    let _ = self.ctx.opt_num(&e, "upper", ANY);
+                    None
+                }
+            };
+            let (Some(name), Some(name_node)) = (name, name_node) else {
+                complete = false;
+                continue;
+            };
+            if let Some(first) = joints.iter().find(|j| j.name == name) {
+                let line = match first.origin {
+                    Origin::List(n) => n.span.line,
+                    Origin::Urdf => 0,
+                };
+                self.ctx.err(
+                    name_node,
+                    K::DuplicateName,
+                    format!("joint `{name}` is listed twice"),
+                    "each joint name once".into(),
+                    Some(format!("the first `{name}` is on line {line}")),
+                );
+                continue;
+            }
+            let ok = ty.is_some() && velocity.is_some() && limits.is_some();
+            if !ok {
+                complete = false;
+            }
+            let (lower, upper) = limits.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+            joints.push(JointSpec {
+                name: name.to_string(),
+                ty: ty.unwrap_or(JointType::Revolute),
+                lower,
+                upper,
+                velocity: velocity.unwrap_or(0.0),
+                origin: Origin::List(name_node),
+            });
+        }
+        let overrides = self.overrides(f, &joints, "`joints.list`", &|_| None);
+        self.apply_overrides(&mut joints, &overrides, None);
+        Some(Joints { joints, mimics: Vec::new(), complete, position_bounds: false, urdf: None })
+    }
+
+    /// Joint names are Rust identifiers downstream: check them, and that they are unique and do
+    /// not collide with the base's names.
+    fn check_names(&mut self, joints: &Joints<'n>) {
+        for (i, j) in joints.joints.iter().enumerate() {
+            let name = j.name.as_str();
+            let problem = if let Some(why) = suggest::identifier_problem(name, false) {
+                Some((
+                    K::InvalidName,
+                    format!("joint name `{name}` cannot be used as an identifier: {why}"),
+                    "ASCII letters, digits and `_`, not starting with a digit, not a Rust keyword"
+                        .to_string(),
+                ))
+            } else if BASE_NAMES.contains(&name) {
+                Some((
+                    K::NameCollision,
+                    format!("joint name `{name}` collides with a base state or control name"),
+                    format!("a joint name other than {}", list(BASE_NAMES)),
+                ))
+            } else if joints.joints[..i].iter().any(|o| o.name == name) && matches!(j.origin, Origin::Urdf) {
+                Some((
+                    K::DuplicateName,
+                    format!("joint `{name}` appears twice on the chain"),
+                    "unique joint names".into(),
+                ))
+            } else {
+                None
+            };
+            let Some((kind, message, expected)) = problem else { continue };
+            match (j.origin, &joints.urdf) {
+                (Origin::List(n), _) => {
+                    let hint = format!("rename it, e.g. `{}`", suggest::sanitize(&format!("{name}_joint")));
+                    self.ctx.err(n, kind, message, expected, Some(hint));
+                }
+                (Origin::Urdf, Some(urdf)) => {
+                    let hint =
+                        "list it under `joints.skip` if it need not be controlled, or give the joints \
+                                under `joints.list` with other names"
+                            .to_string();
+                    self.ctx.err_urdf(
+                        urdf,
+                        "joint",
+                        name,
+                        "joints.chain",
+                        kind,
+                        message,
+                        expected,
+                        Some(hint),
+                    );
+                }
+                (Origin::Urdf, None) => {}
+            }
+        }
+    }
+
+    /// One weight map of `cost`: a weight per name, in `names` order.
+    #[allow(clippy::too_many_arguments)]
+    fn weights(
+        &mut self,
+        node: &'n Node,
+        which: &str,
+        names: &[&str],
+        others: &[&str],
+        complete: bool,
+        control: bool,
+    ) -> Option<Vec<f64>> {
+        let what = format!("`cost.{which}`");
+        let f = self.ctx.fields(node, None, &what)?;
+        let (noun, other_noun, other_map) =
+            if control { ("control", "state", "cost.Q") } else { ("state", "control", "cost.R") };
+        let check = if control { ANY } else { NON_NEGATIVE };
+        let mut ok = true;
+        let mut values: Vec<(&str, f64)> = Vec::new();
+        for (key, key_node, value) in &f.entries {
+            if *key != "*" && !names.contains(key) {
+                if !complete {
+                    continue;
+                }
+                let hint = if others.contains(key) {
+                    Some(format!("`{key}` is a {other_noun}: its weight goes in `{other_map}`"))
+                } else {
+                    suggest::hint(key, names.iter().copied())
+                };
+                self.ctx.err(
+                    key_node,
+                    K::UnknownVariable,
+                    format!("`{key}` in {what} is not a {noun} of the problem"),
+                    format!("a {noun} name ({}) or `\"*\"`", list(names)),
+                    hint,
+                );
+                ok = false;
+                continue;
+            }
+            let Some(v) = self.ctx.number(value, check) else {
+                ok = false;
+                continue;
+            };
+            if control && v <= 0.0 {
+                let (kind, message) = if v == 0.0 {
+                    (K::ZeroControlWeight, format!("control weight `{}` is 0", value.path))
+                } else {
+                    (
+                        K::OutOfRange,
+                        format!("`{}` must be > 0, found {}", value.path, value.text().unwrap_or("")),
+                    )
+                };
+                self.ctx.err(
+                    value,
+                    kind,
+                    message,
+                    "a weight > 0 for every control".into(),
+                    Some(
+                        "R must be positive definite for the Newton system: use a small weight such as 1e-3"
+                            .into(),
+                    ),
+                );
+                ok = false;
+                continue;
+            }
+            values.push((key, v));
+        }
+        let default = values.iter().find(|(k, _)| *k == "*").map(|(_, v)| *v);
+        let default_given = f.get("*").is_some();
+        let mut out = Vec::with_capacity(names.len());
+        let mut missing = Vec::new();
+        for name in names {
+            match values.iter().find(|(k, _)| k == name).map(|(_, v)| *v).or(default) {
+                Some(v) => out.push(v),
+                None => {
+                    let given = f.get(name).is_some();
+                    if !given && !default_given {
+                        missing.push(*name);
+                    }
+                    out.push(0.0);
+                }
+            }
+        }
+        if !missing.is_empty() {
+            let plural = if missing.len() == 1 { "" } else { "s" };
+            let example = if control { "0.1" } else { "1.0" };
+            self.ctx.err_key(
+                node,
+                K::MissingWeight,
+                format!("{what} has no weight for the {noun}{plural} {}", quoted_list(&missing)),
+                format!("a weight for every {noun}: {}", list(names)),
+                Some(format!("add `\"*\": {example}` as a default, or a weight for each missing name")),
+            );
+            ok = false;
+        }
+        ok.then_some(out)
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn cost(
+        &mut self,
+        node: &'n Node,
+        states: &[&str],
+        controls: &[&str],
+        complete: bool,
+    ) -> Option<(Vec<f64>, Vec<f64>, Option<Vec<f64>>)> {
+        let f = self.ctx.fields(node, Some(COST_KEYS), "`cost`")?;
+        let q = match f.get("Q") {
+            Some(n) => self.weights(n, "Q", states, controls, complete, false),
+            None => {
+                self.ctx.missing(node, "Q", "a map of state weights (>= 0)".into(), None);
+                None
+            }
+        };
+        let r = match f.get("R") {
+            Some(n) => self.weights(n, "R", controls, states, complete, true),
+            None => {
+                self.ctx.missing(node, "R", "a map of control weights (> 0)".into(), None);
+                None
+            }
+        };
+        let terminal = match f.get("terminal") {
+            Some(n) => self.weights(n, "terminal", states, controls, complete, false).map(Some),
+            None => Some(None),
+        };
+        Some((q?, r?, terminal?))
+    }
+
+    fn slack(&mut self, node: &'n Node) -> Option<DynamicsSlack> {
+        let f = self.ctx.fields(node, Some(SLACK_KEYS), "`dynamics_slack`")?;
+        let lower = self.ctx.req_num(&f, "lower", ANY);
+        let upper = self.ctx.req_num(&f, "upper", ANY);
+        let weight = self.ctx.req_num(&f, "weight", POSITIVE);
+        let (lower, upper) = (lower?, upper?);
+        if lower >= upper {
+            let at = f.get("upper")?;
+            self.ctx.err(
+                at,
+                K::InvalidBounds,
+                format!("slack lower bound {lower:?} is not below the upper bound {upper:?}"),
+                "lower < upper".into(),
+                None,
+            );
+            return None;
+        }
+        Some(DynamicsSlack { lower, upper, weight: weight? })
+    }
+
+    fn obstacles(
+        &mut self,
+        node: &'n Node,
+        base: Option<BaseSpec>,
+        steps: Option<usize>,
+    ) -> Option<Obstacles> {
+        if base.is_some_and(|b| b.kind == BaseKind::Fixed) {
+            self.ctx.err_key(
+                node,
+                K::FixedBaseObstacles,
+                "obstacle constraints need a moving base, but `base.type` is `fixed`".into(),
+                "no `obstacles` section with a fixed base".into(),
+                Some("remove `obstacles`, or make the base `differential` or `omnidirectional`".into()),
+            );
+        }
+        let f = self.ctx.fields(node, Some(OBSTACLE_KEYS), "`obstacles`")?;
+        let count = match f.get("count") {
+            Some(n) => self.ctx.integer(n, 1, MAX_OBSTACLES, None),
+            None => {
+                self.ctx.missing(node, "count", format!("an integer in 1..={MAX_OBSTACLES}"), None);
+                None
+            }
+        };
+        let d_safe = self.ctx.req_num(&f, "d_safe", POSITIVE);
+        let gamma = self.ctx.req_num(&f, "gamma", GAMMA);
+        let max_stages = steps.map_or(MAX_STEPS, |s| s as i64);
+        let stages = match f.get("cbf_stages") {
+            Some(n) => {
+                let hint =
+                    steps.map(|s| format!("the CBF stages must fit in the horizon (`horizon.steps` = {s})"));
+                self.ctx.integer(n, 1, max_stages, hint)
+            }
+            None => {
+                self.ctx.missing(
+                    node,
+                    "cbf_stages",
+                    "an integer M with 1 <= M <= horizon.steps".into(),
+                    None,
+                );
+                None
+            }
+        };
+        let slack_weight = self.ctx.req_num(&f, "slack_weight", POSITIVE);
+        let voxel_size = self.ctx.opt_num(&f, "voxel_size", POSITIVE).map(|v| v.unwrap_or(0.2));
+        let points = match f.get("points") {
+            None => Some(vec![ClearancePoint {
+                name: "base_center".into(),
+                location: PointLocation::BaseFrame { x: 0.0, y: 0.0 },
+            }]),
+            Some(n) => self.points(n),
+        };
+        Some(Obstacles {
+            count: count? as usize,
+            d_safe: d_safe?,
+            gamma: gamma?,
+            stages: stages? as usize,
+            slack_weight: slack_weight?,
+            voxel_size: voxel_size?,
+            points: points?,
+        })
+    }
+
+    fn points(&mut self, node: &'n Node) -> Option<Vec<ClearancePoint>> {
+        let items = self.ctx.seq(node, "`obstacles.points`")?;
+        if items.is_empty() {
+            self.ctx.err(
+                node,
+                K::InvalidValue,
+                "`obstacles.points` is empty".into(),
+                "at least one `{ name, x, y }` point".into(),
+                Some("remove `points` to use the base centre".into()),
+            );
+            return None;
+        }
+        let mut ok = true;
+        let mut out: Vec<(ClearancePoint, &'n Node)> = Vec::new();
+        for item in items {
+            let Some(p) = self.ctx.fields(item, Some(POINT_KEYS), "a clearance point") else {
+                ok = false;
+                continue;
+            };
+            let name = self.ctx.req_str(&p, "name", "a point name");
+            let x = self.ctx.req_num(&p, "x", ANY);
+            let y = self.ctx.req_num(&p, "y", ANY);
+            let (Some(name), Some(x), Some(y), Some(name_node)) = (name, x, y, p.get("name")) else {
+                ok = false;
+                continue;
+            };
+            if let Some((_, first)) = out.iter().find(|(c, _)| c.name == name) {
+                let line = first.span.line;
+                self.ctx.err(
+                    name_node,
+                    K::DuplicateName,
+                    format!("clearance point `{name}` is given twice"),
+                    "unique point names".into(),
+                    Some(format!("the first `{name}` is on line {line}")),
+                );
+                ok = false;
+                continue;
+            }
+            out.push((
+                ClearancePoint { name: name.to_string(), location: PointLocation::BaseFrame { x, y } },
+                name_node,
+            ));
+        }
+        ok.then(|| out.into_iter().map(|(p, _)| p).collect())
+    }
+
+    fn solver(&mut self, node: &'n Node) -> Option<SolverSettings> {
+        let f = self.ctx.fields(node, Some(SOLVER_KEYS), "`solver`")?;
+        let d = SolverSettings::default();
+        let tolerance = self.ctx.opt_num(&f, "tolerance", POSITIVE).map(|v| v.unwrap_or(d.tolerance));
+        let acceptable = self.ctx.opt_num(&f, "acceptable_tolerance", POSITIVE);
+        let max_iterations = match f.get("max_iterations") {
+            Some(n) => self.ctx.integer(n, 1, MAX_ITERATIONS, None).map(|v| v as usize),
+            None => Some(d.max_iterations),
+        };
+        let time_limit = self.ctx.opt_num(&f, "time_limit", POSITIVE).map(|v| v.unwrap_or(d.time_limit));
+        let tolerance = tolerance?;
+        let acceptable = acceptable?;
+        let acceptable_tolerance = acceptable.unwrap_or(d.acceptable_tolerance.max(tolerance));
+        if acceptable_tolerance < tolerance {
+            let at = f.get("acceptable_tolerance").or(f.get("tolerance"))?;
+            self.ctx.err(
+                at,
+                K::InvalidBounds,
+                format!("`acceptable_tolerance` {acceptable_tolerance} is below `tolerance` {tolerance}"),
+                "acceptable_tolerance >= tolerance".into(),
+                Some("the acceptable status is a looser tolerance than convergence".into()),
+            );
+            return None;
+        }
+        Some(SolverSettings {
+            tolerance,
+            acceptable_tolerance,
+            max_iterations: max_iterations?,
+            time_limit: time_limit?,
+        })
+    }
+}

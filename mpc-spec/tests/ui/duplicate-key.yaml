@@ -1,0 +1,14 @@
+# UI test `duplicate-key`: `dt` twice in `horizon`.
+robot: demo
+base: { type: differential, max_linear_velocity: 1.0, max_angular_velocity: 1.0 }
+joints:
+  list:
+    - { name: lift, type: prismatic, lower: 0.0, upper: 0.4, max_velocity: 0.1 }
+    - { name: wrist, type: continuous, max_velocity: 2.0 }
+horizon:
+  steps: 10
+  dt: 0.1
+  dt: 0.2
+cost:
+  Q: { "*": 1.0 }
+  R: { "*": 0.1 }

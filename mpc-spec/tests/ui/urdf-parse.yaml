@@ -1,0 +1,10 @@
+# UI test `urdf-parse`: a URDF that is not well-formed XML.
+robot: demo
+urdf: broken.urdf
+base: { type: differential, max_linear_velocity: 1.0, max_angular_velocity: 1.0 }
+joints:
+  chain: { root: base_link, tip: tool }
+horizon: { steps: 10, dt: 0.1 }
+cost:
+  Q: { "*": 1.0 }
+  R: { "*": 0.1 }

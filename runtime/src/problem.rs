@@ -1,0 +1,132 @@
+//! The interface between a generated problem and the solver.
+//!
+//! # The NLP
+//! A generated problem is the stage-wise nonlinear program
+//!
+//! ```text
+//! minimize    sum_{k<N} l(w_k, p_k) + alpha2 * sum_{k<M} ||sigma_k||^2 + l_N(x_N, p_N)
+//! subject to  x_0 = x0 (given)
+//!             x_{k+1} = phi(w_k)                      k < N   (dynamics)
+//!             W_LOWER <= w_k <= W_UPPER               k < N   (box bounds)
+//!             XN_LOWER <= x_N <= XN_UPPER                     (terminal box bounds)
+//!             g(w_k, p_k) + sigma_k >= 0              k < M   (soft rows, sigma_k free)
+//! ```
+//!
+//! with the stage vector `w_k = [x_k (NX), u_k (NU), s_k (NS)]`: state, control and dynamics
+//! slack (`NS` is `NX` when the spec relaxes the dynamics, else 0). For the seed's formulation,
+//! `phi(w) = x + dt f(x, u) + s` and the soft rows are the discrete-time CBFs, written through the
+//! dynamics (as acados does): with `p_{k+1}` the clearance point of `phi(w_k)`,
+//! `g_j = h(p_{k+1}, o_{j,k+1}) - (1 - gamma) h(p_k, o_{j,k})`, `h(p, o) = ||p - o||^2 - d_safe^2`.
+//! Wherever the dynamics hold this is exactly the seed's constraint on `(x_k, x_{k+1})`.
+//!
+//! # Parameters
+//! Each stage reads `p_k` of length [`Ocp::NP`]: `[xref_k (NX), o_k (2 NOBS), o_{k+1} (2 NOBS)]`,
+//! obstacle points as `(x, y)` pairs in obstacle order ([`Ocp::P_XREF`], [`Ocp::P_OBS`],
+//! [`Ocp::P_OBS_NEXT`] are the offsets). The terminal stage uses only `xref_N`.
+//!
+//! # Kernel conventions
+//! - Outputs are dense row-major blocks; a kernel writes only the structural nonzeros, listed in
+//!   the `*_NZ` consts, so the caller zeroes a block once and may keep it.
+//! - Hessians are symmetric: both triangles are written; the `*_HESS_NZ` lists give the lower
+//!   triangle (`row >= col`).
+//! - Every slice must have exactly the documented length. A kernel given a wrongly sized slice
+//!   writes nothing (value kernels return NaN); none panics or allocates.
+
+/// Solver settings carried by the spec, used by the solver as its defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverDefaults {
+    /// Convergence tolerance on every scaled KKT residual.
+    pub tolerance: f64,
+    /// Tolerance of the "acceptable" status.
+    pub acceptable_tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// Wall-time limit of one solve (s).
+    pub time_limit: f64,
+}
+
+/// A generated whole-body MPC problem: sizes, bounds, sparsity and kernels.
+///
+/// Implemented by the zero-sized type that `mpc-codegen` emits for a spec; see the module docs for
+/// the NLP, the parameter layout and the kernel conventions.
+pub trait Ocp {
+    /// The robot's name from the spec.
+    const NAME: &'static str;
+    /// Horizon length (control intervals).
+    const N: usize;
+    /// States per stage.
+    const NX: usize;
+    /// Controls per stage.
+    const NU: usize;
+    /// Dynamics slacks per stage (0 or `NX`).
+    const NS: usize;
+    /// Stage vector length `NX + NU + NS`.
+    const NW: usize;
+    /// Obstacle points per stage.
+    const NOBS: usize;
+    /// Soft rows per stage (obstacles times clearance points), obstacle-major.
+    const NG: usize;
+    /// Number of stages `0..M` that carry the soft rows.
+    const M: usize;
+    /// Parameters per stage.
+    const NP: usize;
+    /// Offset of `xref_k` in the stage parameters.
+    const P_XREF: usize;
+    /// Offset of the obstacle points of stage k in the stage parameters.
+    const P_OBS: usize;
+    /// Offset of the obstacle points of stage k + 1 in the stage parameters.
+    const P_OBS_NEXT: usize;
+    /// Sampling time (s).
+    const DT: f64;
+    /// State names, in order.
+    const STATE_NAMES: &'static [&'static str];
+    /// Control names, in order.
+    const CONTROL_NAMES: &'static [&'static str];
+    /// Whether each state's tracking error wraps to (-pi, pi].
+    const STATE_WRAPS: &'static [bool];
+    /// Lower bounds of `w_k` (`-inf` where unbounded).
+    const W_LOWER: &'static [f64];
+    /// Upper bounds of `w_k` (`+inf` where unbounded).
+    const W_UPPER: &'static [f64];
+    /// Lower bounds of `x_N`.
+    const XN_LOWER: &'static [f64];
+    /// Upper bounds of `x_N`.
+    const XN_UPPER: &'static [f64];
+    /// Weight alpha2 of the soft-row slacks: the cost adds `alpha2 * sigma^2` per row.
+    const G_SOFT_WEIGHT: f64;
+    /// Solver settings from the spec.
+    const DEFAULTS: SolverDefaults;
+    /// Structural nonzeros `(row, col)` of the dynamics Jacobian `d phi / d w` (NX x NW).
+    const PHI_JAC_NZ: &'static [(u16, u16)];
+    /// Structural nonzeros of the soft-row Jacobian `d g / d w` (NG x NW).
+    const G_JAC_NZ: &'static [(u16, u16)];
+    /// Structural nonzeros of the stage cost gradient (indices into `w`).
+    const COST_GRAD_NZ: &'static [u16];
+    /// Structural nonzeros (lower triangle) of the stage Lagrangian Hessian (NW x NW).
+    const HESS_NZ: &'static [(u16, u16)];
+    /// Structural nonzeros of the terminal cost gradient (indices into `x`).
+    const TERMINAL_GRAD_NZ: &'static [u16];
+    /// Structural nonzeros (lower triangle) of the terminal cost Hessian (NX x NX).
+    const TERMINAL_HESS_NZ: &'static [(u16, u16)];
+
+    /// Stage values at `w` (NW) with parameters `p` (NP): writes `phi(w)` (NX) and `g(w, p)` (NG),
+    /// returns the stage cost `l(w, p)`.
+    fn stage_values(w: &[f64], p: &[f64], phi: &mut [f64], g: &mut [f64]) -> f64;
+
+    /// Stage first derivatives: the cost gradient (NW), `d phi / d w` (NX x NW) and
+    /// `d g / d w` (NG x NW).
+    fn stage_jacobians(w: &[f64], p: &[f64], grad: &mut [f64], phi_jac: &mut [f64], g_jac: &mut [f64]);
+
+    /// Hessian (NW x NW) of the stage Lagrangian `l(w, p) + lam_phi' phi(w) + lam_g' g(w, p)`,
+    /// with `lam_phi` (NX) and `lam_g` (NG) as given (the caller chooses the signs).
+    fn stage_hessian(w: &[f64], p: &[f64], lam_phi: &[f64], lam_g: &[f64], hess: &mut [f64]);
+
+    /// Terminal cost `l_N(x, p)` (0 when the spec has none).
+    fn terminal_value(x: &[f64], p: &[f64]) -> f64;
+
+    /// Gradient (NX) of the terminal cost.
+    fn terminal_gradient(x: &[f64], p: &[f64], grad: &mut [f64]);
+
+    /// Hessian (NX x NX) of the terminal cost.
+    fn terminal_hessian(x: &[f64], p: &[f64], hess: &mut [f64]);
+}

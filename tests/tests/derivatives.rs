@@ -1,0 +1,236 @@
+//! Every generated Jacobian and Hessian block against central finite differences of the generated
+//! function values, at 1,000 seeded random points per spec.
+//!
+//! Jacobians are checked against differences of `stage_values` / `terminal_value`; the Lagrangian
+//! Hessian against differences of the Lagrangian gradient assembled from the (already checked)
+//! generated Jacobians. Tolerance: `|analytic - fd| <= 1e-6 * max(1, |analytic|, |fd|)`.
+//! Structural zeros are checked too: an entry outside the emitted pattern must have a zero
+//! difference quotient.
+
+use mpc_generated::{FetchSeed, Tiago};
+use mpc_runtime::Ocp;
+use mpc_tests::rng::Rng;
+
+const POINTS: usize = 1000;
+const REL: f64 = 1e-6;
+
+/// A random stage point: states near a workspace, bounded controls, slacks in their box,
+/// obstacles around the robot, random multipliers.
+struct Point {
+    w: Vec<f64>,
+    p: Vec<f64>,
+    lam_phi: Vec<f64>,
+    lam_g: Vec<f64>,
+}
+
+fn point<P: Ocp>(rng: &mut Rng) -> Point {
+    let mut w = vec![0.0; P::NW];
+    for (i, wi) in w.iter_mut().enumerate() {
+        let (lo, hi) = (P::W_LOWER[i], P::W_UPPER[i]);
+        *wi = if lo.is_finite() && hi.is_finite() { rng.uniform(lo, hi) } else { rng.uniform(-3.0, 3.0) };
+    }
+    let mut p = vec![0.0; P::NP];
+    for i in 0..P::NX {
+        p[P::P_XREF + i] = w[i] + rng.uniform(-1.0, 1.0);
+    }
+    for j in 0..P::NOBS {
+        for (off, spread) in [(P::P_OBS, 1.5), (P::P_OBS_NEXT, 1.5)] {
+            p[off + 2 * j] = w[0] + rng.uniform(-spread, spread);
+            p[off + 2 * j + 1] = w[1] + rng.uniform(-spread, spread);
+        }
+    }
+    let lam_phi = (0..P::NX).map(|_| rng.uniform(-50.0, 50.0)).collect();
+    let lam_g = (0..P::NG).map(|_| rng.uniform(-50.0, 50.0)).collect();
+    Point { w, p, lam_phi, lam_g }
+}
+
+fn step(x: f64) -> f64 {
+    1e-4 * x.abs().max(1.0)
+}
+
+fn close(analytic: f64, fd: f64, what: &str) {
+    let scale = analytic.abs().max(fd.abs()).max(1.0);
+    assert!(
+        (analytic - fd).abs() <= REL * scale,
+        "{what}: analytic {analytic:e} vs central difference {fd:e} (rel error {:e})",
+        (analytic - fd).abs() / scale
+    );
+}
+
+/// Values of the stage at `w`: cost, phi, g.
+fn values<P: Ocp>(w: &[f64], p: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
+    let mut phi = vec![0.0; P::NX];
+    let mut g = vec![0.0; P::NG];
+    let c = P::stage_values(w, p, &mut phi, &mut g);
+    (c, phi, g)
+}
+
+struct Jacobians {
+    grad: Vec<f64>,
+    phi_jac: Vec<f64>,
+    g_jac: Vec<f64>,
+}
+
+fn jacobians<P: Ocp>(w: &[f64], p: &[f64]) -> Jacobians {
+    let mut j = Jacobians {
+        grad: vec![0.0; P::NW],
+        phi_jac: vec![0.0; P::NX * P::NW],
+        g_jac: vec![0.0; P::NG * P::NW],
+    };
+    P::stage_jacobians(w, p, &mut j.grad, &mut j.phi_jac, &mut j.g_jac);
+    j
+}
+
+/// Gradient of `l + lam_phi' phi + lam_g' g` from the generated Jacobians.
+fn lagrangian_gradient<P: Ocp>(w: &[f64], pt: &Point) -> Vec<f64> {
+    let j = jacobians::<P>(w, &pt.p);
+    (0..P::NW)
+        .map(|c| {
+            let mut s = j.grad[c];
+            for r in 0..P::NX {
+                s += pt.lam_phi[r] * j.phi_jac[r * P::NW + c];
+            }
+            for r in 0..P::NG {
+                s += pt.lam_g[r] * j.g_jac[r * P::NW + c];
+            }
+            s
+        })
+        .collect()
+}
+
+fn check_stage<P: Ocp>(seed: u64) {
+    let mut rng = Rng::new(seed);
+    let in_pattern =
+        |nz: &[(u16, u16)], r: usize, c: usize| nz.iter().any(|&(a, b)| (a as usize, b as usize) == (r, c));
+    for k in 0..POINTS {
+        let pt = point::<P>(&mut rng);
+        let jac = jacobians::<P>(&pt.w, &pt.p);
+        let mut hess = vec![0.0; P::NW * P::NW];
+        P::stage_hessian(&pt.w, &pt.p, &pt.lam_phi, &pt.lam_g, &mut hess);
+        for c in 0..P::NW {
+            let h = step(pt.w[c]);
+            let mut wp = pt.w.clone();
+            let mut wm = pt.w.clone();
+            wp[c] += h;
+            wm[c] -= h;
+            let (cp, phip, gp) = values::<P>(&wp, &pt.p);
+            let (cm, phim, gm) = values::<P>(&wm, &pt.p);
+            let d = wp[c] - wm[c];
+            close(jac.grad[c], (cp - cm) / d, &format!("{} point {k}: d cost / d w[{c}]", P::NAME));
+            for r in 0..P::NX {
+                let fd = (phip[r] - phim[r]) / d;
+                close(
+                    jac.phi_jac[r * P::NW + c],
+                    fd,
+                    &format!("{} point {k}: d phi[{r}] / d w[{c}]", P::NAME),
+                );
+                if !in_pattern(P::PHI_JAC_NZ, r, c) {
+                    assert_eq!(jac.phi_jac[r * P::NW + c], 0.0);
+                    assert!(
+                        fd.abs() < 1e-9,
+                        "{}: d phi[{r}]/d w[{c}] is outside the pattern but {fd:e}",
+                        P::NAME
+                    );
+                }
+            }
+            for r in 0..P::NG {
+                let fd = (gp[r] - gm[r]) / d;
+                close(jac.g_jac[r * P::NW + c], fd, &format!("{} point {k}: d g[{r}] / d w[{c}]", P::NAME));
+                if !in_pattern(P::G_JAC_NZ, r, c) {
+                    assert!(
+                        fd.abs() < 1e-9,
+                        "{}: d g[{r}]/d w[{c}] is outside the pattern but {fd:e}",
+                        P::NAME
+                    );
+                }
+            }
+            // Hessian column c from differences of the Lagrangian gradient.
+            let gp = lagrangian_gradient::<P>(&wp, &pt);
+            let gm = lagrangian_gradient::<P>(&wm, &pt);
+            for r in 0..P::NW {
+                let fd = (gp[r] - gm[r]) / d;
+                close(hess[r * P::NW + c], fd, &format!("{} point {k}: Hessian [{r}][{c}]", P::NAME));
+                assert_eq!(hess[r * P::NW + c], hess[c * P::NW + r], "{}: Hessian not symmetric", P::NAME);
+                let (a, b) = if r >= c { (r, c) } else { (c, r) };
+                if !in_pattern(P::HESS_NZ, a, b) {
+                    assert!(
+                        fd.abs() < 1e-7,
+                        "{}: Hessian [{r}][{c}] outside the pattern but {fd:e}",
+                        P::NAME
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn check_terminal<P: Ocp>(seed: u64) {
+    let mut rng = Rng::new(seed);
+    for k in 0..POINTS {
+        let pt = point::<P>(&mut rng);
+        let x = &pt.w[..P::NX];
+        let mut grad = vec![0.0; P::NX];
+        let mut hess = vec![0.0; P::NX * P::NX];
+        P::terminal_gradient(x, &pt.p, &mut grad);
+        P::terminal_hessian(x, &pt.p, &mut hess);
+        for c in 0..P::NX {
+            let h = step(x[c]);
+            let mut xp = x.to_vec();
+            let mut xm = x.to_vec();
+            xp[c] += h;
+            xm[c] -= h;
+            let d = xp[c] - xm[c];
+            let fd = (P::terminal_value(&xp, &pt.p) - P::terminal_value(&xm, &pt.p)) / d;
+            close(grad[c], fd, &format!("{} point {k}: terminal gradient [{c}]", P::NAME));
+            let mut gp = vec![0.0; P::NX];
+            let mut gm = vec![0.0; P::NX];
+            P::terminal_gradient(&xp, &pt.p, &mut gp);
+            P::terminal_gradient(&xm, &pt.p, &mut gm);
+            for r in 0..P::NX {
+                close(
+                    hess[r * P::NX + c],
+                    (gp[r] - gm[r]) / d,
+                    &format!("{} point {k}: terminal Hessian [{r}][{c}]", P::NAME),
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn fetch_seed_stage_derivatives_match_finite_differences() {
+    check_stage::<FetchSeed>(1);
+}
+
+#[test]
+fn tiago_stage_derivatives_match_finite_differences() {
+    check_stage::<Tiago>(2);
+}
+
+#[test]
+fn fetch_seed_terminal_derivatives_match_finite_differences() {
+    check_terminal::<FetchSeed>(3);
+}
+
+#[test]
+fn tiago_terminal_derivatives_match_finite_differences() {
+    check_terminal::<Tiago>(4);
+}
+
+#[test]
+fn patterns_are_sorted_unique_and_in_range() {
+    fn check<P: Ocp>() {
+        let ok = |nz: &[(u16, u16)], rows: usize, cols: usize, lower: bool| {
+            assert!(nz.windows(2).all(|w| w[0] < w[1]), "{}: pattern not sorted/unique", P::NAME);
+            assert!(nz
+                .iter()
+                .all(|&(r, c)| (r as usize) < rows && (c as usize) < cols && (!lower || r >= c)));
+        };
+        ok(P::PHI_JAC_NZ, P::NX, P::NW, false);
+        ok(P::G_JAC_NZ, P::NG, P::NW, false);
+        ok(P::HESS_NZ, P::NW, P::NW, true);
+        ok(P::TERMINAL_HESS_NZ, P::NX, P::NX, true);
+    }
+    check::<FetchSeed>();
+    check::<Tiago>();
+}
