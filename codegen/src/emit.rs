@@ -843,14 +843,23 @@ fn trait_forward(k: &KernelDef) -> TokenStream {
     let names: Vec<Ident> = k.params.iter().map(|p| format_ident!("{}", p.name)).collect();
     let conversions: Vec<TokenStream> = names.iter().map(|n| quote!(#n.try_into())).collect();
     let oks: Vec<TokenStream> = names.iter().map(|n| quote!(Ok(#n))).collect();
-    let (ret_ty, fallback) =
-        if k.ret.is_some() { (quote!(-> f64), quote!(f64::NAN)) } else { (quote!(), quote!(())) };
-    quote! {
-        #[inline]
-        fn #name(#(#args),*) #ret_ty {
-            match (#(#conversions),*) {
-                (#(#oks),*) => kernels::#name(#(#names),*),
-                _ => #fallback,
+    if k.ret.is_some() {
+        quote! {
+            #[inline]
+            fn #name(#(#args),*) -> f64 {
+                match (#(#conversions),*) {
+                    (#(#oks),*) => kernels::#name(#(#names),*),
+                    _ => f64::NAN,
+                }
+            }
+        }
+    } else {
+        quote! {
+            #[inline]
+            fn #name(#(#args),*) {
+                if let (#(#oks),*) = (#(#conversions),*) {
+                    kernels::#name(#(#names),*);
+                }
             }
         }
     }

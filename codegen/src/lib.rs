@@ -5,7 +5,7 @@
 //! The emitted module implements `mpc_runtime::Ocp`; the solver lives in `mpc-runtime`.
 //!
 //! # In `build.rs`
-//! ```no_run
+//! ```text
 //! // build.rs
 //! fn main() {
 //!     mpc_codegen::compile("specs/robot.yaml");

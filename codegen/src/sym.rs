@@ -146,8 +146,8 @@ impl Graph {
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => return self.constant(x + y),
-            (Some(x), _) if x == 0.0 => return b,
-            (_, Some(y)) if y == 0.0 => return a,
+            (Some(0.0), _) => return b,
+            (_, Some(0.0)) => return a,
             _ => {}
         }
         if a == b {
@@ -190,8 +190,8 @@ impl Graph {
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => return self.constant(x - y),
-            (Some(x), _) if x == 0.0 => return self.neg(b),
-            (_, Some(y)) if y == 0.0 => return a,
+            (Some(0.0), _) => return self.neg(b),
+            (_, Some(0.0)) => return a,
             _ => {}
         }
         if a == b {
@@ -465,7 +465,8 @@ mod tests {
         assert_eq!(g.sub(x, x), zero);
         let c2 = g.constant(2.0);
         let c3 = g.constant(3.0);
-        assert_eq!(g.as_const(g.clone().mul(c2, c3)), Some(6.0));
+        let six = g.mul(c2, c3);
+        assert_eq!(g.as_const(six), Some(6.0));
         let nx = g.neg(x);
         assert_eq!(g.neg(nx), x);
         let s = g.sin(c2);

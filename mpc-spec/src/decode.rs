@@ -300,7 +300,15 @@ impl<'a> Ctx<'a> {
                     K::WrongType,
                     format!("expected a boolean, found {}", node.describe()),
                     "`true` or `false`".to_string(),
-                    None,
+                    match node.text().map(str::to_ascii_lowercase).as_deref() {
+                        Some("yes" | "on" | "y") => {
+                            Some("YAML 1.2 booleans are `true` and `false`: write `true`".into())
+                        }
+                        Some("no" | "off" | "n") => {
+                            Some("YAML 1.2 booleans are `true` and `false`: write `false`".into())
+                        }
+                        _ => None,
+                    },
                 );
                 None
             }
@@ -387,7 +395,7 @@ struct JointSpec<'n> {
 struct Joints<'n> {
     joints: Vec<JointSpec<'n>>,
     mimics: Vec<Mimic>,
-    /// Every joint of the problem is known (no entry or URDF failed).
+    /// Every joint name of the problem is known (no entry lost its name, the URDF chain was read).
     complete: bool,
     position_bounds: bool,
     /// The URDF the joints came from (chain form).
@@ -655,7 +663,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
             Some(kind) => {
                 let lin = self.ctx.req_num(&f, "max_linear_velocity", POSITIVE);
                 let ang = self.ctx.req_num(&f, "max_angular_velocity", POSITIVE);
-                Some(BaseSpec { kind, max_linear: lin?, max_angular: ang? })
+                // On an invalid limit (already reported) keep the kind: it names the base's
+                // states and controls for the checks of the other sections.
+                Some(BaseSpec { kind, max_linear: lin.unwrap_or(0.0), max_angular: ang.unwrap_or(0.0) })
             }
             None => {
                 // Still check what is there.
@@ -727,12 +737,12 @@ impl<'a, 'n> Decoder<'a, 'n> {
             j.position_bounds = position_bounds.unwrap_or(false);
             self.check_names(j);
         }
-        position_bounds?;
         out
     }
 
-    /// Parses `joints.overrides` against the joints known so far; `all_names` are extra names
-    /// (e.g. the whole URDF) used for hints, `describe` says what the joints are.
+    /// Parses `joints.overrides` against the joints known so far; `describe` says what the
+    /// joints are, `hint_for` explains a name that is not one of them (e.g. a URDF joint off the
+    /// chain).
     fn overrides(
         &mut self,
         f: &Fields<'n>,
@@ -786,8 +796,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
         joints: &mut [JointSpec<'n>],
         overrides: &[(String, Override<'n>)],
         urdf: Option<&Urdf>,
-    ) -> bool {
-        let mut ok = true;
+    ) {
         for j in joints.iter_mut() {
             let ov = overrides.iter().find(|(n, _)| *n == j.name).map(|(_, o)| o);
             if ov.is_some_and(|o| o.failed) {
@@ -806,7 +815,6 @@ impl<'a, 'n> Decoder<'a, 'n> {
                                     .into(),
                                 None,
                             );
-                            ok = false;
                         }
                     }
                 }
@@ -839,7 +847,6 @@ impl<'a, 'n> Decoder<'a, 'n> {
                         "a revolute or prismatic joint with lower < upper".into(),
                         Some(format!("list it under `joints.skip: [{name}]` to treat it as fixed")),
                     );
-                    ok = false;
                 } else if lo >= hi || lo.is_nan() || hi.is_nan() {
                     let message =
                         format!("joint `{name}`: lower limit {lo:?} is not below upper limit {hi:?}");
@@ -863,7 +870,6 @@ impl<'a, 'n> Decoder<'a, 'n> {
                         }
                         _ => {} // list entries are checked where they are read
                     }
-                    ok = false;
                 }
             }
             if let (Some(urdf), None) = (urdf, ov.and_then(|o| o.max_velocity)) {
@@ -884,11 +890,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
                             "add `{name}: {{ max_velocity: ... }}` under `joints.overrides` in the spec"
                         )),
                     );
-                    ok = false;
                 }
             }
         }
-        ok
     }
 
     fn read_urdf(&mut self, chain: &'n Node) -> Option<Urdf> {
@@ -1003,7 +1007,6 @@ impl<'a, 'n> Decoder<'a, 'n> {
         };
         let chain_names: Vec<&str> = chain_joints.iter().map(|j| j.name.as_str()).collect();
         let mut skip: Vec<&str> = Vec::new();
-        let mut ok = true;
         if let Some(nodes) = &skip_nodes {
             for (n, s) in nodes {
                 if chain_names.contains(s) {
@@ -1021,11 +1024,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
                         format!("a joint of {describe}: {}", list(&chain_names)),
                         hint,
                     );
-                    ok = false;
                 }
             }
-        } else {
-            ok = false;
         }
         let mut joints = Vec::new();
         let mut mimic_joints = Vec::new();
@@ -1050,7 +1050,6 @@ impl<'a, 'n> Decoder<'a, 'n> {
                         "prismatic, revolute, continuous or fixed joints on the chain".into(),
                         Some(format!("list it under `joints.skip: [{}]` to treat it as fixed", j.name)),
                     );
-                    ok = false;
                     continue;
                 }
             };
@@ -1083,8 +1082,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             }
         };
         let overrides = self.overrides(f, &joints, &describe, &hint_for);
-        let mut complete = ok;
-        complete &= self.apply_overrides(&mut joints, &overrides, Some(&urdf));
+        self.apply_overrides(&mut joints, &overrides, Some(&urdf));
         let state_names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
         let mut mimics = Vec::new();
         for (name, m) in mimic_joints {
@@ -1113,10 +1111,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     "a mimic leader that is a movable joint of the chain".into(),
                     Some(hint),
                 );
-                complete = false;
             }
         }
-        let _ = complete;
         Some(Joints { joints, mimics, complete: true, position_bounds: false, urdf: Some(urdf) })
     }
 
@@ -1317,10 +1313,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
         let mut ok = true;
         let mut values: Vec<(&str, f64)> = Vec::new();
         for (key, key_node, value) in &f.entries {
-            if *key != "*" && !names.contains(key) {
-                if !complete {
-                    continue;
-                }
+            let known = *key == "*" || names.contains(key);
+            if !known && complete {
                 let hint = if others.contains(key) {
                     Some(format!("`{key}` is a {other_noun}: its weight goes in `{other_map}`"))
                 } else {
@@ -1362,7 +1356,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 ok = false;
                 continue;
             }
-            values.push((key, v));
+            if known {
+                values.push((key, v));
+            }
         }
         let default = values.iter().find(|(k, _)| *k == "*").map(|(_, v)| *v);
         let default_given = f.get("*").is_some();

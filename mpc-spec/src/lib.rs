@@ -11,7 +11,7 @@
 //!    |
 //! 15 |     arm_8_joint: { max_velocity: 1.0 }
 //!    |     ^^^^^^^^^^^
-//!    = expected: one of the chain base_footprint -> arm_tool_link's movable joints: ...
+//!    = expected: a movable joint of the chain base_footprint -> arm_tool_link: torso_lift_joint, ...
 //!    = hint: did you mean `arm_7_joint`?
 //! ```
 //!

@@ -48,7 +48,8 @@ where
             continue;
         }
         let d = if c.to_lowercase() == lower { 0 } else { edit_distance(word, c) };
-        if d <= threshold {
+        // A match must keep something of the word (`c` does not suggest `a`).
+        if d <= threshold && d < len {
             scored.push((d, char_gap(word, c), i, c));
         }
     }
@@ -131,6 +132,8 @@ mod tests {
         assert_eq!(did_you_mean("horizn", keys), Some("horizon"));
         assert_eq!(did_you_mean("Base", keys), Some("base"));
         assert_eq!(did_you_mean("obstacles", keys), None);
+        assert_eq!(did_you_mean("c", ["a", "b"]), None);
+        assert_eq!(did_you_mean("X", ["x"]), Some("x"));
         assert_eq!(hint("jionts", keys).as_deref(), Some("did you mean `joints`?"));
         let joints = ["torso_lift_joint", "arm_1_joint", "arm_2_joint", "arm_7_joint"];
         assert_eq!(did_you_mean("arm_8_joint", joints), Some("arm_7_joint"));

@@ -172,12 +172,20 @@ fn classify(v: &str) -> Scalar<'_> {
 /// Parses YAML text into its documents (an empty stream gives none).
 pub(crate) fn parse(source: &str) -> Result<Vec<Node>, SyntaxError> {
     let lines: Vec<&str> = source.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).collect();
-    let mut builder = Builder { lines: &lines, stack: Vec::new(), docs: Vec::new(), anchors: HashMap::new() };
+    let mut builder =
+        Builder { lines: &lines, stack: Vec::new(), docs: Vec::new(), anchors: HashMap::new(), expanded: 0 };
     let mut parser = Parser::new_from_str(source);
     parser.load(&mut builder, true).map_err(|e| {
         let m = e.marker();
         SyntaxError { message: e.info().to_string(), line: m.line().max(1), column: m.col() + 1 }
     })?;
+    if builder.expanded > MAX_EXPANDED {
+        return Err(SyntaxError {
+            message: format!("aliases expand to more than {MAX_EXPANDED} nodes"),
+            line: 1,
+            column: 1,
+        });
+    }
     Ok(builder.docs)
 }
 
@@ -201,7 +209,21 @@ struct Builder<'s> {
     lines: &'s [&'s str],
     stack: Vec<Frame>,
     docs: Vec<Node>,
-    anchors: HashMap<usize, Node>,
+    anchors: HashMap<usize, (Node, usize)>,
+    /// Nodes copied by alias expansion so far (bounded against "billion laughs" inputs).
+    expanded: usize,
+}
+
+/// At most this many nodes are copied by aliases.
+const MAX_EXPANDED: usize = 100_000;
+
+/// Number of nodes in a tree.
+fn size(node: &Node) -> usize {
+    1 + match &node.kind {
+        NodeKind::Map(entries) => entries.iter().map(|(k, v)| size(k) + size(v)).sum(),
+        NodeKind::Seq(items) => items.iter().map(size).sum(),
+        NodeKind::Scalar { .. } => 0,
+    }
 }
 
 fn join(path: &str, name: &str) -> String {
@@ -312,7 +334,8 @@ impl Builder<'_> {
 
     fn insert(&mut self, mut node: Node, anchor: usize) {
         if anchor > 0 {
-            self.anchors.insert(anchor, node.clone());
+            let n = size(&node);
+            self.anchors.insert(anchor, (node.clone(), n));
         }
         let flow_parent = self.stack.last().is_some_and(|f| f.flow);
         let Some(frame) = self.stack.last_mut() else {
@@ -396,8 +419,19 @@ impl MarkedEventReceiver for Builder<'_> {
             Event::Alias(id) => {
                 let slot = self.slot();
                 let span = self.span(mark, None);
-                let mut node = match self.anchors.get(&id) {
-                    Some(n) => n.clone(),
+                let copy = match self.anchors.get(&id) {
+                    Some((n, size)) if self.expanded + size <= MAX_EXPANDED => {
+                        self.expanded += size;
+                        Some(n.clone())
+                    }
+                    Some(_) => {
+                        self.expanded = MAX_EXPANDED + 1;
+                        None
+                    }
+                    None => None,
+                };
+                let mut node = match copy {
+                    Some(n) => n,
                     None => Node {
                         kind: NodeKind::Scalar { value: String::new(), quoted: false },
                         span,
@@ -550,6 +584,13 @@ mod tests {
         assert_eq!(get(d, "c").path, "d.c");
         assert_eq!(get(d, "c").scalar(), Some(Scalar::Int(3)));
         assert_eq!(d.span, Span { line: 4, column: 4, width: 2 });
+        // Exponential alias expansion is cut off.
+        let mut bomb = String::from("a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n");
+        for i in 1..12 {
+            let refs = vec![format!("*a{}", i - 1); 10].join(", ");
+            bomb.push_str(&format!("a{i}: &a{i} [{refs}]\n"));
+        }
+        assert!(parse(&bomb).is_err_and(|e| e.message.contains("aliases")));
     }
 
     #[test]

@@ -1,5 +1,8 @@
 //! The reference specs of the repository load, with the values they describe.
 
+// The TIAGo limits are written as in the URDF (some are rounded multiples of pi).
+#![allow(clippy::approx_constant)]
+
 use std::path::{Path, PathBuf};
 
 use mpc_spec::{BaseKind, ControlKind, JointType, PointLocation, Problem, StateKind};

@@ -433,7 +433,7 @@ def shift(sol: dict, spec: Spec) -> dict:
     }
 
 
-def make_instance(spec, name, description, x0, ref, k0, world, warm_start=None, tags=()):
+def make_instance(spec, name, description, x0, ref, k0, world, warm_start=None, tags=(), warm_from=None):
     N = spec.N
     xref = np.asarray(ref)[k0:k0 + N + 1]
     assert xref.shape == (N + 1, spec.nx), (name, xref.shape)
@@ -450,6 +450,9 @@ def make_instance(spec, name, description, x0, ref, k0, world, warm_start=None, 
     }
     if warm_start is not None:
         inst["warm_start"] = warm_start
+        if warm_from is not None:
+            inst["warm_start_source"] = {"instance": warm_from[0], "shifted": warm_from[1],
+                                         "fields": sorted(warm_start)}
     return inst
 
 
@@ -601,7 +604,8 @@ def scenarios(spec: Spec, rng: np.random.Generator):
     sol08 = yield make_instance(spec, "box_ahead_cbf_warm",
                                 "Next cycle of box_ahead_cbf_cold (x0 = its X[1], reference advanced one stage). "
                                 "Warm start = its solution shifted.",
-                                x1, ref, 1, world, warm_start=shift(sol07, spec), tags=["cbf"])
+                                x1, ref, 1, world, warm_start=shift(sol07, spec), tags=["cbf"],
+                                warm_from=("box_ahead_cbf_cold", True))
 
     # 09: narrow passage
     reach = reach_pose(rng)
@@ -610,8 +614,8 @@ def scenarios(spec: Spec, rng: np.random.Generator):
     pts = voxel_wall(0.3, 0.5, 2.5, 0.62) + voxel_wall(0.3, -0.45, 2.5, -0.38)
     world = World(static=pts)
     sol09 = yield make_instance(spec, "narrow_passage_cbf_cold",
-                                "Path into a 0.95 m wide passage between two walls, slightly closer to the left "
-                                "one: CBFs active on both sides. Cold start.",
+                                "Path into a 0.95 m wide passage between two walls, heading towards the left "
+                                "one: CBFs active on the left wall points. Cold start.",
                                 x0_from(ref, 0, (0.0, 0.1), 0.15, jnoise()), ref, 0, world, tags=["cbf"])
 
     # 10/11: start inside d_safe of a pillar; next cycle warm
@@ -621,13 +625,14 @@ def scenarios(spec: Spec, rng: np.random.Generator):
     world = World(static=voxel_box(0.35, 0.42, 0.1, 0.1, vs=0.2))
     x0 = x0_from(ref, 0, (0.0, 0.05), 0.1, jnoise())
     sol10 = yield make_instance(spec, "inside_dsafe_pillar_cold",
-                                "Robot starts 0.32 m from a pillar point (inside d_safe = 0.45): CBF slacks "
+                                "Robot starts about 0.37 m from a pillar point (inside d_safe = 0.45): CBF slacks "
                                 "nonzero. Cold start.", x0, ref, 0, world, tags=["cbf", "inside"])
     x1 = np.asarray(sol10["X"][1]) + np.concatenate([[0.01, -0.005, 0.01], np.zeros(spec.nx - 3)])
     sol11 = yield make_instance(spec, "inside_dsafe_pillar_warm",
                                 "Next cycle of inside_dsafe_pillar_cold with a small state disturbance (x0 = "
                                 "X[1] + noise). Warm start = shifted previous solution.",
-                                x1, ref, 1, world, warm_start=shift(sol10, spec), tags=["cbf", "inside"])
+                                x1, ref, 1, world, warm_start=shift(sol10, spec), tags=["cbf", "inside"],
+                                warm_from=("inside_dsafe_pillar_cold", True))
 
     # 12: start inside d_safe of a wall, reference along the wall
     reach = reach_pose(rng)
@@ -662,7 +667,7 @@ def scenarios(spec: Spec, rng: np.random.Generator):
     sol15 = yield make_instance(spec, "moving_crossing_warm",
                                 "Next cycle of moving_crossing_cold. Warm start = shifted previous solution.",
                                 np.asarray(sol14["X"][1]), ref, 1, world, warm_start=shift(sol14, spec),
-                                tags=["cbf", "moving"])
+                                tags=["cbf", "moving"], warm_from=("moving_crossing_cold", True))
 
     # 16: head-on person
     reach = reach_pose(rng)
@@ -692,7 +697,7 @@ def scenarios(spec: Spec, rng: np.random.Generator):
                                  f"Closed loop past a box, cycle {c}: x0 = X[1] of loop_c{c - 1}, reference "
                                  f"advanced one stage, warm start = loop_c{c - 1}'s solution shifted.",
                                  np.asarray(prev["X"][1]), ref, c, world, warm_start=shift(prev, spec),
-                                 tags=["loop", "cbf"])
+                                 tags=["loop", "cbf"], warm_from=(f"loop_c{c - 1}", True))
         prev = yield inst
         loop_sols.append(prev)
 
@@ -705,7 +710,8 @@ def scenarios(spec: Spec, rng: np.random.Generator):
     yield make_instance(spec, "warm_unrelated_box",
                         "Box beside the path (CBFs active), warm-started from the unrelated solution of "
                         "catchup_v_saturated_cold.", x0_from(ref, 0, (0.0, 0.0), 0.0, jnoise()), ref, 0, world,
-                        warm_start=ws, tags=["cbf", "unrelated"])
+                        warm_start=ws, tags=["cbf", "unrelated"],
+                        warm_from=("catchup_v_saturated_cold", False))
 
     # 24: warm start (X and U only) from an unrelated instance on a moving-obstacle instance
     reach = reach_pose(rng)
@@ -716,7 +722,8 @@ def scenarios(spec: Spec, rng: np.random.Generator):
     yield make_instance(spec, "warm_unrelated_moving",
                         "Turning path with a wall and a moving obstacle, warm-started (X, U only) from the unrelated "
                         "solution of inside_dsafe_wall_cold.", x0_from(ref, 0, (0.05, 0.0), -0.1, jnoise()),
-                        ref, 0, world, warm_start=ws, tags=["unrelated", "moving"])
+                        ref, 0, world, warm_start=ws, tags=["unrelated", "moving"],
+                        warm_from=("inside_dsafe_wall_cold", False))
 
     # 25: near rest: tiny errors, slow reference
     reach = reach_pose(rng)
@@ -724,7 +731,7 @@ def scenarios(spec: Spec, rng: np.random.Generator):
                             (0.1, 0.12, 0.0, 3.0), (-10.0, 1.0), TUCKED)
     world = World(static=voxel_box(3.0, 3.0, 0.2, 0.2))
     yield make_instance(spec, "near_rest_cold",
-                        "Slow reference (0.05 m/s) with small offsets and obstacles far: small solution, small "
+                        "Slow reference (0.05 m/s) with small offsets, nearest obstacle a box 3.6 m away: small solution, small "
                         "slacks. Cold start.", x0_from(ref, 0, (0.01, -0.01), 0.01, jnoise(0.01)), ref, 0, world)
 
     # 26..29: random mixes (seeded)
@@ -757,7 +764,8 @@ def scenarios(spec: Spec, rng: np.random.Generator):
                             f"Random (seeded) path, speed {v:.2f} m/s, curvature {kap:.2f} 1/m, obstacle near the "
                             f"path" + (", moving obstacle" if moving else "") +
                             (f". Warm start from the unrelated loop_c{r} shifted." if ws else ". Cold start."),
-                            x0, ref, 0, world, warm_start=ws, tags=["random"] + (["unrelated"] if ws else []))
+                            x0, ref, 0, world, warm_start=ws, tags=["random"] + (["unrelated"] if ws else []),
+                            warm_from=(f"loop_c{r}", True) if ws else None)
 
 
 def other_guesses(nlp: Nlp, inst: dict, sol: dict, rng) -> list:
@@ -786,13 +794,20 @@ def make_fixtures(args):
     failures = []
     idx = 0
     sol = None
+    full = {}
     while True:
         try:
             inst = gen.send(sol) if idx else next(gen)
         except StopIteration:
             break
         name = f"{idx:02d}_{inst['name']}"
+        full[inst["name"]] = name
         inst["name"] = name
+        for short in sorted(full, key=len, reverse=True):
+            inst["description"] = re.sub(r"(?<![\w])" + re.escape(short) + r"(?![\w])", full[short],
+                                         inst["description"])
+        if "warm_start_source" in inst:
+            inst["warm_start_source"]["instance"] = full[inst["warm_start_source"]["instance"]]
         sol = nlp.solve(inst)
         sol = {"name": name, **sol}
         a = analyse(spec, inst, sol)
@@ -844,6 +859,30 @@ def make_fixtures(args):
     return 0
 
 
+def markdown_table(out: Path) -> str:
+    with open(out / "index.json") as fh:
+        rows = json.load(fh)["instances"]
+    lines = ["| # | name | start | active CBFs (rows, max lam) | max cbf_slack | start clearance (m) | "
+             "moving obs | saturated inputs (stages) | max slack_dyn | max angle err | IPOPT iter | objective | "
+             "ref. error X,U |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        nm = r["name"]
+        num, short = nm.split("_", 1)
+        sat = ", ".join(f"{k} ({v})" for k, v in r["saturated"].items()) or "none"
+        cbf = f"yes ({r['cbf_active']}, {r['max_lam_cbf']:.3g})" if r["cbf_active"] else "no"
+        start = "warm" if r["warm"] else "cold"
+        if r["all_far"]:
+            clearance = "100 (all far)"
+        else:
+            clearance = f"{r['start_clearance']:.3f}" + (" (inside)" if r["starts_inside"] else "")
+        lines.append(
+            f"| {num} | {short} | {start} | {cbf} | {r['max_cbf_slack']:.3g} | {clearance} | "
+            f"{'yes' if r['moving_obstacles'] else 'no'} | {sat} | {r['max_slack_dyn']:.3g} | "
+            f"{r['max_angle_err']:.2f} | {r['iterations']} | {r['objective']!r} | {r.get('ref_err_XU', float('nan')):.1e} |")
+    return "\n".join(lines) + "\n"
+
+
 # --------------------------------------------------------------------------------------------
 # CLI: solve
 # --------------------------------------------------------------------------------------------
@@ -876,7 +915,12 @@ def main(argv=None):
     b.add_argument("--spec", default=str(DEFAULT_SPEC))
     b.add_argument("--no-uniqueness-check", action="store_true",
                    help="skip the re-solves from other initial guesses")
+    c = sub.add_parser("table", help="print the README's markdown table of a fixture directory")
+    c.add_argument("--out", default=str(DEFAULT_OUT))
     args = ap.parse_args(argv)
+    if args.cmd == "table":
+        sys.stdout.write(markdown_table(Path(args.out)))
+        return 0
     if args.cmd == "solve":
         return cmd_solve(args)
     return make_fixtures(args)

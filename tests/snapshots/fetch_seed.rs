@@ -435,17 +435,14 @@ pub mod fetch_seed {
             phi_jac: &mut [f64],
             g_jac: &mut [f64],
         ) {
-            match (
+            if let (Ok(w), Ok(p), Ok(grad), Ok(phi_jac), Ok(g_jac)) = (
                 w.try_into(),
                 p.try_into(),
                 grad.try_into(),
                 phi_jac.try_into(),
                 g_jac.try_into(),
             ) {
-                (Ok(w), Ok(p), Ok(grad), Ok(phi_jac), Ok(g_jac)) => {
-                    kernels::stage_jacobians(w, p, grad, phi_jac, g_jac)
-                }
-                _ => {}
+                kernels::stage_jacobians(w, p, grad, phi_jac, g_jac);
             }
         }
         #[inline]
@@ -456,17 +453,14 @@ pub mod fetch_seed {
             lam_g: &[f64],
             hess: &mut [f64],
         ) {
-            match (
+            if let (Ok(w), Ok(p), Ok(lam_phi), Ok(lam_g), Ok(hess)) = (
                 w.try_into(),
                 p.try_into(),
                 lam_phi.try_into(),
                 lam_g.try_into(),
                 hess.try_into(),
             ) {
-                (Ok(w), Ok(p), Ok(lam_phi), Ok(lam_g), Ok(hess)) => {
-                    kernels::stage_hessian(w, p, lam_phi, lam_g, hess)
-                }
-                _ => {}
+                kernels::stage_hessian(w, p, lam_phi, lam_g, hess);
             }
         }
         #[inline]
@@ -478,16 +472,22 @@ pub mod fetch_seed {
         }
         #[inline]
         fn terminal_gradient(x: &[f64], p: &[f64], grad: &mut [f64]) {
-            match (x.try_into(), p.try_into(), grad.try_into()) {
-                (Ok(x), Ok(p), Ok(grad)) => kernels::terminal_gradient(x, p, grad),
-                _ => {}
+            if let (Ok(x), Ok(p), Ok(grad)) = (
+                x.try_into(),
+                p.try_into(),
+                grad.try_into(),
+            ) {
+                kernels::terminal_gradient(x, p, grad);
             }
         }
         #[inline]
         fn terminal_hessian(x: &[f64], p: &[f64], hess: &mut [f64]) {
-            match (x.try_into(), p.try_into(), hess.try_into()) {
-                (Ok(x), Ok(p), Ok(hess)) => kernels::terminal_hessian(x, p, hess),
-                _ => {}
+            if let (Ok(x), Ok(p), Ok(hess)) = (
+                x.try_into(),
+                p.try_into(),
+                hess.try_into(),
+            ) {
+                kernels::terminal_hessian(x, p, hess);
             }
         }
     }

@@ -1,0 +1,351 @@
+//! Behaviour of the loader beyond the reference specs: chain options, base types, defaults,
+//! several mistakes at once, and robustness on arbitrary input.
+
+use std::path::{Path, PathBuf};
+
+use mpc_spec::{
+    BaseKind, ControlKind, ErrorKind, JointType, LoadOptions, PointLocation, Problem, Report, StateKind,
+};
+
+/// A spec named as if it sat in tests/ui/ (so `urdf: arm.urdf` is the test URDF).
+fn spec(text: &str) -> Result<Problem, Report> {
+    mpc_spec::load_str(Path::new("tests/ui/inline.yaml"), text, &LoadOptions::default())
+}
+
+fn ok(text: &str) -> Problem {
+    match spec(text) {
+        Ok(p) => p,
+        Err(r) => panic!("spec fails:\n{r}\n--- spec\n{text}"),
+    }
+}
+
+fn err(text: &str) -> Report {
+    match spec(text) {
+        Ok(p) => panic!("spec loads but should fail: {p:#?}\n--- spec\n{text}"),
+        Err(r) => r,
+    }
+}
+
+const TAIL: &str = "horizon: { steps: 10, dt: 0.1 }\ncost:\n  Q: { \"*\": 1.0 }\n  R: { \"*\": 0.1 }\n";
+
+fn chain_spec(joints: &str) -> String {
+    format!(
+        "robot: demo\nurdf: arm.urdf\nbase: {{ type: differential, max_linear_velocity: 1.0, max_angular_velocity: 1.0 }}\njoints:\n{joints}{TAIL}"
+    )
+}
+
+fn names(p: &Problem) -> Vec<&str> {
+    p.states.iter().map(|s| s.name.as_str()).collect()
+}
+
+#[test]
+fn chain_from_the_test_urdf() {
+    let p = ok(&chain_spec("  chain: { root: base_link, tip: tool }\n  position_bounds: true\n"));
+    assert_eq!(names(&p), ["x", "y", "theta", "shoulder", "elbow", "wrist"]);
+    assert_eq!(p.inputs, [PathBuf::from("tests/ui/inline.yaml"), PathBuf::from("tests/ui/arm.urdf")]);
+    let wrist = &p.states[5];
+    assert_eq!(wrist.kind, StateKind::Joint(JointType::Continuous));
+    assert!(wrist.wraps && !wrist.bounded);
+    assert_eq!((wrist.position_lower, wrist.position_upper), (f64::NEG_INFINITY, f64::INFINITY));
+    assert!(p.states[3].bounded && p.states[4].bounded);
+    assert_eq!((p.states[4].position_lower, p.states[4].position_upper), (-2.0, 2.0));
+    let limits: Vec<f64> = p.controls.iter().map(|c| c.upper).collect();
+    assert_eq!(limits, [1.0, 1.0, 1.2, 1.5, 2.0]);
+}
+
+#[test]
+fn mimic_joints_are_recorded_not_controlled() {
+    let p = ok(&chain_spec("  chain: { root: base_link, tip: finger_mimic_link }\n"));
+    assert_eq!(names(&p)[3..], ["shoulder", "elbow", "wrist", "finger_joint"]);
+    assert_eq!(p.mimics.len(), 1);
+    let m = &p.mimics[0];
+    assert_eq!(
+        (m.name.as_str(), m.leader.as_str(), m.multiplier, m.offset),
+        ("finger_mimic_joint", "finger_joint", -1.0, 0.01)
+    );
+}
+
+#[test]
+fn skip_and_overrides_fix_chain_quirks() {
+    let p = ok(&chain_spec("  chain: { root: base_link, tip: dummy_link }\n  skip: [dummy_joint]\n"));
+    assert_eq!(p.nx(), 3);
+    let p = ok(&chain_spec(
+        "  chain: { root: base_link, tip: caster_link }\n  overrides:\n    caster_joint: { max_velocity: 3.0 }\n",
+    ));
+    assert_eq!(names(&p)[3..], ["caster_joint"]);
+    assert_eq!(p.controls[2].upper, 3.0);
+    let p = ok(&chain_spec(
+        "  chain: { root: base_link, tip: tool }\n  position_bounds: true\n  overrides:\n    elbow: { lower: -1.0, upper: 0.5, max_velocity: 0.7 }\n",
+    ));
+    assert_eq!((p.states[4].position_lower, p.states[4].position_upper), (-1.0, 0.5));
+    assert_eq!(p.controls[3].upper, 0.7);
+    // A zero-range joint becomes usable with overridden limits.
+    let p = ok(&chain_spec(
+        "  chain: { root: base_link, tip: dummy_link }\n  overrides:\n    dummy_joint: { lower: -0.1, upper: 0.1 }\n",
+    ));
+    assert_eq!(names(&p)[3..], ["dummy_joint"]);
+}
+
+#[test]
+fn chain_mistakes_are_all_reported() {
+    let r = err(&chain_spec(
+        "  chain: { root: base_link, tip: tool }\n  skip: [head_pan, elbw]\n  overrides:\n    wrist: { lower: 0.0 }\n    shoulder: { lower: 1.0, upper: -1.0 }\n    head_pan: { max_velocity: 1.0 }\n",
+    ));
+    assert_eq!(
+        r.kinds(),
+        [
+            ErrorKind::UnknownJoint,
+            ErrorKind::UnknownJoint,
+            ErrorKind::ForbiddenKey,
+            ErrorKind::InvalidBounds,
+            ErrorKind::UnknownJoint
+        ],
+        "{r}"
+    );
+    assert!(r.diagnostics[0].hint.as_deref().is_some_and(|h| h.contains("not on the chain")), "{r}");
+    assert_eq!(r.diagnostics[1].hint.as_deref(), Some("did you mean `elbow`?"));
+    assert!(r.diagnostics[4].hint.as_deref().is_some_and(|h| h.contains("not on the chain")), "{r}");
+    // The URDF was read: build scripts can rerun when it changes.
+    assert!(r.inputs.contains(&PathBuf::from("tests/ui/arm.urdf")));
+}
+
+#[test]
+fn urdf_chain_naming_problems() {
+    let r = err(&chain_spec("  chain: { root: base_link, tip: weird_link }\n"));
+    assert_eq!(r.kinds(), [ErrorKind::InvalidName]);
+    assert_eq!(r.diagnostics[0].file, Path::new("tests/ui/arm.urdf"));
+    let r = err(&chain_spec("  chain: { root: base_link, tip: x_link }\n"));
+    assert_eq!(r.kinds(), [ErrorKind::NameCollision]);
+    let r = err(&chain_spec("  chain: { root: base_link, tip: nowhere }\n"));
+    assert_eq!(r.kinds(), [ErrorKind::UnknownLink]);
+    let r = err(&chain_spec("  chain: { root: head, tip: tool }\n"));
+    assert_eq!(r.kinds(), [ErrorKind::NoChain]);
+    let r = err(&chain_spec("  chain: { root: base_link }\n"));
+    assert_eq!(r.kinds(), [ErrorKind::MissingKey]);
+    assert_eq!(r.diagnostics[0].yaml_path, "joints.chain");
+}
+
+#[test]
+fn base_types() {
+    let joints = "joints:\n  list:\n    - { name: lift, type: prismatic, lower: 0.0, upper: 0.4, max_velocity: 0.1 }\n";
+    let p = ok(&format!(
+        "robot: omni\nbase: {{ type: omnidirectional, max_linear_velocity: 0.5, max_angular_velocity: 2.0 }}\n{joints}{TAIL}"
+    ));
+    assert_eq!(p.base, BaseKind::Omnidirectional);
+    let c: Vec<(&str, ControlKind, f64)> =
+        p.controls.iter().map(|c| (c.name.as_str(), c.kind, c.upper)).collect();
+    assert_eq!(
+        c,
+        [
+            ("vx", ControlKind::BaseVx, 0.5),
+            ("vy", ControlKind::BaseVy, 0.5),
+            ("omega", ControlKind::BaseYawRate, 2.0),
+            ("lift", ControlKind::JointVelocity { state: 3 }, 0.1)
+        ]
+    );
+    let p = ok(&format!("robot: arm\nbase: {{ type: fixed }}\n{joints}{TAIL}"));
+    assert_eq!(p.base, BaseKind::Fixed);
+    assert_eq!(names(&p), ["lift"]);
+    assert_eq!(p.controls[0].kind, ControlKind::JointVelocity { state: 0 });
+    let r = err(&format!("robot: arm\nbase: {{ type: fixed, max_linear_velocity: 1.0 }}\n{joints}{TAIL}"));
+    assert_eq!(r.kinds(), [ErrorKind::ForbiddenKey]);
+    let r =
+        err(&format!("robot: d\nbase: {{ type: differential, max_angular_velocity: 0 }}\n{joints}{TAIL}"));
+    assert_eq!(r.kinds(), [ErrorKind::MissingKey, ErrorKind::OutOfRange], "{r}");
+}
+
+const LIST: &str = "robot: demo\nbase: { type: differential, max_linear_velocity: 1.0, max_angular_velocity: 1.0 }\njoints:\n  list:\n    - { name: lift, type: prismatic, lower: 0.0, upper: 0.4, max_velocity: 0.1 }\n    - { name: wrist, type: continuous, max_velocity: 2.0 }\n";
+
+#[test]
+fn optional_sections_and_defaults() {
+    let p = ok(&format!("{LIST}{TAIL}"));
+    assert_eq!(p.solver, mpc_spec::SolverSettings::default());
+    assert!(p.dynamics_slack.is_none() && p.obstacles.is_none() && !p.has_terminal_cost);
+    let p = ok(&format!(
+        "{LIST}{TAIL}obstacles:\n  count: 3\n  d_safe: 0.5\n  gamma: 1\n  cbf_stages: 10\n  slack_weight: 100\n  points:\n    - {{ name: front, x: 0.3, y: 0 }}\n    - {{ name: back, x: -0.3, y: 0 }}\nsolver:\n  tolerance: 1e-3\n  max_iterations: 30\n"
+    ));
+    let o = p.obstacles.expect("obstacles");
+    assert_eq!((o.count, o.stages, o.gamma, o.voxel_size, o.slack_weight), (3, 10, 1.0, 0.2, 100.0));
+    assert_eq!(o.points[1].location, PointLocation::BaseFrame { x: -0.3, y: 0.0 });
+    assert_eq!(
+        (p.solver.tolerance, p.solver.acceptable_tolerance, p.solver.max_iterations),
+        (1e-3, 1e-3, 30)
+    );
+}
+
+#[test]
+fn section_value_mistakes() {
+    let r = err(&format!(
+        "{LIST}{TAIL}obstacles:\n  count: 65\n  d_safe: 0\n  gamma: 1.5\n  cbf_stages: 11\n  slack_weight: 1\n  points: []\ndynamics_slack: {{ lower: 1, upper: 0, weight: 1 }}\nsolver: {{ tolerance: 1e-3, acceptable_tolerance: 1e-4, time_limit: \"0.1\" }}\n"
+    ));
+    assert_eq!(
+        r.kinds(),
+        [
+            ErrorKind::OutOfRange,
+            ErrorKind::OutOfRange,
+            ErrorKind::OutOfRange,
+            ErrorKind::OutOfRange,
+            ErrorKind::InvalidValue,
+            ErrorKind::InvalidBounds,
+            ErrorKind::InvalidBounds,
+            ErrorKind::WrongType
+        ],
+        "{r}"
+    );
+    assert!(r.diagnostics[3].hint.as_deref().is_some_and(|h| h.contains("horizon.steps")), "{r}");
+    assert_eq!(r.diagnostics[7].hint.as_deref(), Some("remove the quotes"));
+    let r = err(&format!("{LIST}{TAIL}solver: {{ tolerance: 1e-3, acceptable_tolerance: 1e-4 }}\n"));
+    assert_eq!(r.kinds(), [ErrorKind::InvalidBounds]);
+}
+
+#[test]
+fn cost_maps() {
+    let costs = "horizon: { steps: 10, dt: 0.1 }\ncost:\n  Q: { x: 1, y: 1, theta: 1, lift: 1, wrist: 0 }\n  R: { v: 0.1, omega: 0.1, lift: 1, wrist: 1 }\n  terminal: { \"*\": 3 }\n";
+    let p = ok(&format!("{LIST}{costs}"));
+    assert_eq!(p.states[4].weight, 0.0);
+    assert!(p.has_terminal_cost && p.states.iter().all(|s| s.terminal_weight == 3.0));
+    let r = err(&format!(
+        "{LIST}horizon: {{ steps: 10, dt: 0.1 }}\ncost:\n  Q: {{ x: -1, \"*\": 1 }}\n  R: {{ theta: 1, v: 0, \"*\": 0.1 }}\n  terminal: {{ x: 1 }}\n"
+    ));
+    assert_eq!(
+        r.kinds(),
+        [
+            ErrorKind::OutOfRange,
+            ErrorKind::UnknownVariable,
+            ErrorKind::ZeroControlWeight,
+            ErrorKind::MissingWeight
+        ],
+        "{r}"
+    );
+    assert_eq!(r.diagnostics[1].hint.as_deref(), Some("`theta` is a state: its weight goes in `cost.Q`"));
+    let r = err(&format!("{LIST}horizon: {{ steps: 10, dt: 0.1 }}\n"));
+    assert_eq!(r.kinds(), [ErrorKind::MissingKey]);
+    assert_eq!(r.diagnostics[0].yaml_path, "");
+}
+
+#[test]
+fn list_form_mistakes() {
+    let r = err(
+        "robot: demo\nbase: { type: differential, max_linear_velocity: 1.0, max_angular_velocity: 1.0 }\njoints:\n  list:\n    - { name: a, type: fixed, max_velocity: 1 }\n    - { name: 1b, type: revolute, lower: 0, max_velocity: 1 }\n    - { type: continuous, max_velocity: -1 }\n    - 42\n  skip: [a]\n  overrides: { c: { max_velocity: 1 } }\nhorizon: { steps: 0, dt: 0.1 }\ncost:\n  Q: { \"*\": 1.0 }\n  R: { \"*\": 0.1 }\n",
+    );
+    assert_eq!(
+        r.kinds(),
+        [
+            ErrorKind::InvalidValue,
+            ErrorKind::MissingKey,
+            ErrorKind::InvalidName,
+            ErrorKind::MissingKey,
+            ErrorKind::OutOfRange,
+            ErrorKind::WrongType,
+            ErrorKind::ForbiddenKey,
+            ErrorKind::UnknownJoint,
+            ErrorKind::OutOfRange
+        ],
+        "{r}"
+    );
+    assert!(r.diagnostics[0].hint.as_deref().is_some_and(|h| h.contains("not decision variables")));
+    let r = err(&format!("{LIST}  overrides: {{ wrist: {{ upper: 1 }}, lift: {{ lower: 0.5 }} }}\n{TAIL}"));
+    assert_eq!(r.kinds(), [ErrorKind::ForbiddenKey, ErrorKind::InvalidBounds], "{r}");
+    let r = err(&format!("{}    - {{ name: type, type: continuous, max_velocity: 2.0 }}\n{TAIL}", LIST));
+    assert_eq!(r.kinds(), [ErrorKind::InvalidName]);
+}
+
+#[test]
+fn yaml_level_mistakes() {
+    let r = err(&format!("{LIST}{TAIL}---\nrobot: again\n"));
+    assert_eq!(r.kinds(), [ErrorKind::YamlSyntax]);
+    let r = err("");
+    assert_eq!(r.kinds(), [ErrorKind::WrongType]);
+    let r = err("- a\n- b\n");
+    assert_eq!(r.kinds(), [ErrorKind::WrongType]);
+    assert_eq!(r.diagnostics[0].line, Some(1));
+    let r = err(&format!("{LIST}{TAIL}robot: twice\n"));
+    assert_eq!(r.kinds(), [ErrorKind::DuplicateKey]);
+    let r = err("robot: a\n\tbase: 1\n");
+    assert_eq!(r.kinds(), [ErrorKind::YamlSyntax]);
+    // Anchors and aliases work, with paths of where the alias is used.
+    let p = ok(&format!(
+        "{LIST}horizon: {{ steps: 10, dt: 0.1 }}\ncost:\n  Q: &w {{ \"*\": 1.0 }}\n  R: {{ \"*\": 0.1 }}\n  terminal: *w\n"
+    ));
+    assert!(p.has_terminal_cost);
+}
+
+#[test]
+fn report_rendering() {
+    let r = err(&format!(
+        "{LIST}horizon: {{ steps: 10, dt: 0 }}\ncost:\n  Q: {{ \"*\": 1.0 }}\n  R: {{ \"*\": 0.1 }}\n"
+    ));
+    let text = r.to_string();
+    assert_eq!(
+        text,
+        "error[out-of-range]: `horizon.dt` must be > 0, found 0\n --> tests/ui/inline.yaml:7:27 (horizon.dt)\n  |\n7 | horizon: { steps: 10, dt: 0 }\n  |                           ^\n  = expected: a number > 0\n\nerror: 1 error in tests/ui/inline.yaml"
+    );
+    let e: &dyn std::error::Error = &r;
+    assert!(e.to_string().contains("out-of-range"));
+}
+
+/// No input makes the loader panic.
+#[test]
+fn arbitrary_input_never_panics() {
+    let inputs = [
+        "",
+        "~",
+        "[",
+        "{",
+        "\"",
+        "robot:",
+        "robot: [1, {a: *b}]",
+        "? [a, b]\n: c\n",
+        "robot: \u{e9}l\u{e0}n\nbase: { type: 3 }\njoints: { chain: 1, list: 2 }\n",
+        "joints: { chain: { root: [], tip: {} } }\nurdf: 5\n",
+        "joints: { chain: { root: a, tip: b } }\nurdf: \"\"\n",
+        "joints: { chain: { root: a, tip: b } }\nurdf: arm.urdf\n",
+        "joints: { list: {}, overrides: [], skip: {} }\n",
+        "joints: { list: [[], {}, ~], position_bounds: maybe }\n",
+        "horizon: { steps: 1e400, dt: 1e400 }\n",
+        "horizon: { steps: 99999999999999999999999, dt: -.inf }\n",
+        "cost: { Q: [], R: 1, terminal: ~ }\n",
+        "obstacles: { count: -1, points: [ { name: [], x: a } ] }\n",
+        "solver: { max_iterations: 1.5 }\n",
+        "a: &x [*x]\n",
+        "\u{feff}robot: bom\n",
+        "robot: x\r\nbase:\r\n  type: fixed\r\n",
+        "%YAML 1.2\n---\nrobot: x\n...\n",
+        "robot: !!int 3\nbase: !custom { type: fixed }\n",
+        "k: |\n  multi\n  line\nrobot: 'it''s'\n",
+    ];
+    for input in inputs {
+        let result = std::panic::catch_unwind(|| spec(input));
+        match result {
+            Ok(Ok(p)) => panic!("{input:?} should not load: {p:?}"),
+            Ok(Err(r)) => {
+                assert!(!r.diagnostics.is_empty(), "{input:?}");
+                let _ = r.to_string();
+            }
+            Err(_) => panic!("panic on {input:?}"),
+        }
+    }
+}
+
+#[test]
+fn a_broken_section_does_not_hide_the_others() {
+    let r = err(&chain_spec(
+        "  chain: { root: base_link, tip: tool }\n  position_bounds: yes\n  overrides: { elbow: { max_velocity: 0 } }\n",
+    )
+    .replace("max_angular_velocity: 1.0", "max_angular_velocity: fast")
+    .replace("Q: { \"*\": 1.0 }", "Q: { x: 1, wrist: -2, \"*\": 1 }")
+    .replace("R: { \"*\": 0.1 }", "R: { v: 1 }"));
+    assert_eq!(
+        r.kinds(),
+        [
+            ErrorKind::WrongType,
+            ErrorKind::WrongType,
+            ErrorKind::OutOfRange,
+            ErrorKind::OutOfRange,
+            ErrorKind::MissingWeight
+        ],
+        "{r}"
+    );
+    assert!(r.diagnostics[1].hint.as_deref().is_some_and(|h| h.contains("`true`")), "{r}");
+    assert!(r.diagnostics[4].message.contains("`omega`, `shoulder`, `elbow`, `wrist`"), "{r}");
+}
