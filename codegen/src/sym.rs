@@ -10,6 +10,8 @@
 
 use std::collections::HashMap;
 
+use mpc_runtime::math::wrap_angle;
+
 /// Handle of a node in a [`Graph`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Id(u32);
@@ -422,23 +424,6 @@ impl Graph {
             Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Wrap(a) => (Some(a), None),
         };
         a.into_iter().chain(b)
-    }
-}
-
-/// Wraps an angle to (-pi, pi]; the same function as `mpc_runtime::math::wrap_angle`, kept here so
-/// constant folding needs no runtime dependency. A test checks that the two agree.
-pub fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    if a > -PI && a <= PI {
-        return a;
-    }
-    let r = a - TAU * (a / TAU).round();
-    if r <= -PI {
-        r + TAU
-    } else if r > PI {
-        r - TAU
-    } else {
-        r
     }
 }
 
