@@ -1,6 +1,16 @@
 //! Compiles the reference robots' specs into `$OUT_DIR/mpc/`, exactly as a firmware crate would.
 
+use mpc_codegen::Builder;
+
 fn main() {
     mpc_codegen::compile("specs/fetch_seed.yaml");
     mpc_codegen::compile("specs/tiago.yaml");
+    // The seed's problem at longer horizons, for the benchmarks' sweep over N.
+    for n in [40, 80] {
+        let built = Builder::new().spec("specs/fetch_seed.yaml").name(format!("fetch_seed_n{n}")).horizon(n).compile();
+        if let Err(e) = built {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+    }
 }

@@ -49,6 +49,8 @@ pub struct EmitStats {
     pub kernel_ops: Vec<(String, OpCount)>,
     /// Lines of the formatted module.
     pub lines: usize,
+    /// The module's `FINGERPRINT`: FNV-1a of its emitted tokens.
+    pub fingerprint: u64,
 }
 
 /// Operations in one kernel.
@@ -346,10 +348,7 @@ pub fn emit(
     let ty_doc = format!("The generated problem of `{}`; implements [`mpc_runtime::Ocp`].", problem.name);
     let name_lit = problem.name.as_str();
 
-    let file = quote! {
-        #[doc = #module_doc]
-        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::too_many_lines, clippy::unreadable_literal, non_snake_case)]
-        pub mod #module_ident {
+    let inner = quote! {
             /// Horizon length (control intervals).
             pub const N: usize = #n;
             /// States per stage.
@@ -479,6 +478,18 @@ pub fn emit(
 
                 #(#kernel_fns)*
             }
+    };
+    let fingerprint = fingerprint(&inner.to_string());
+    stats.fingerprint = fingerprint;
+    let fp = Literal::u64_unsuffixed(fingerprint);
+    let file = quote! {
+        #[doc = #module_doc]
+        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::too_many_lines, clippy::unreadable_literal, non_snake_case)]
+        pub mod #module_ident {
+            /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
+            /// generated code, so a tool can tell whether a spec matches a compiled problem.
+            pub const FINGERPRINT: u64 = #fp;
+            #inner
         }
     };
     let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Syntax(e.to_string()))?;
@@ -511,6 +522,16 @@ pub fn emit(
     out.push_str(&body);
     stats.lines = out.lines().count();
     Ok((out, stats))
+}
+
+/// 64-bit FNV-1a: small, stable across platforms and versions (unlike `DefaultHasher`).
+pub fn fingerprint(text: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
 }
 
 /// One parameter of a kernel.

@@ -85,6 +85,8 @@ pub struct Builder {
     urdf: Option<PathBuf>,
     out_dir: Option<PathBuf>,
     cargo_directives: Option<bool>,
+    name: Option<String>,
+    horizon: Option<usize>,
 }
 
 impl Builder {
@@ -108,6 +110,21 @@ impl Builder {
     /// Where [`Builder::compile`] writes `mpc/<robot>.rs`; default `$OUT_DIR`.
     pub fn out_dir(mut self, path: impl AsRef<Path>) -> Self {
         self.out_dir = Some(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// Generate under this robot name (module `name`, file `mpc/<name>.rs`) instead of the spec's.
+    ///
+    /// With [`Builder::horizon`] this compiles variants of one spec side by side, e.g. for a sweep
+    /// over N.
+    pub fn name(mut self, name: impl Into<String>) -> Self {
+        self.name = Some(name.into());
+        self
+    }
+
+    /// Override the spec's horizon N (it must stay at least the number of CBF stages).
+    pub fn horizon(mut self, steps: usize) -> Self {
+        self.horizon = Some(steps);
         self
     }
 
@@ -139,7 +156,8 @@ impl Builder {
                 println!("cargo:rerun-if-changed={}", input.display());
             }
         }
-        let problem = loaded.map_err(Error::Spec)?;
+        let mut problem = loaded.map_err(Error::Spec)?;
+        self.apply_overrides(&mut problem)?;
         let load_time = t0.elapsed();
         let t1 = Instant::now();
         let funcs = ocp::build(&problem);
@@ -176,6 +194,29 @@ impl Builder {
         let path = dir.join(format!("{}.rs", generated.module));
         write_if_changed(&path, &generated.source)?;
         Ok(path)
+    }
+
+    fn apply_overrides(&self, problem: &mut Problem) -> Result<(), Error> {
+        if let Some(name) = &self.name {
+            let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+                && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+            if !ok {
+                return Err(Error::Config(format!(
+                    "Builder::name(`{name}`): expected ASCII letters, digits and `_`, not starting with a digit"
+                )));
+            }
+            problem.name = name.clone();
+        }
+        if let Some(n) = self.horizon {
+            let m = problem.obstacles.as_ref().map_or(0, |o| o.stages);
+            if n == 0 || n < m || n > 1000 {
+                return Err(Error::Config(format!(
+                    "Builder::horizon({n}): expected 1..=1000 and at least the spec's {m} CBF stages"
+                )));
+            }
+            problem.horizon = n;
+        }
+        Ok(())
     }
 
     fn directives(&self) -> bool {

@@ -1,13 +1,19 @@
 //! The reference robots, compiled from their specs by `build.rs` with `mpc_codegen::compile`:
 //!
 //! - [`fetch_seed`]: the seed's formulation exactly (Fetch: differential base, torso, 7-DOF arm);
-//! - [`tiago`]: PAL TIAGo from its URDF, joint position limits as state bounds.
+//! - [`tiago`]: PAL TIAGo from its URDF, joint position limits as state bounds;
+//! - [`fetch_seed_n40`], [`fetch_seed_n80`]: the seed's problem with N = 40 and N = 80, built with
+//!   `Builder::horizon` for the benchmarks' sweep over the horizon.
 //!
 //! Each module is what a firmware crate gets: consts for every size, index consts for the states
 //! and controls, bounds, sparsity patterns, and a type implementing [`mpc_runtime::Ocp`].
 
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/tiago.rs"));
+include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_n40.rs"));
+include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_n80.rs"));
 
 pub use fetch_seed::FetchSeed;
+pub use fetch_seed_n40::FetchSeedN40;
+pub use fetch_seed_n80::FetchSeedN80;
 pub use tiago::Tiago;

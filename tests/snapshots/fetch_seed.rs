@@ -9,6 +9,9 @@
     non_snake_case
 )]
 pub mod fetch_seed {
+    /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
+    /// generated code, so a tool can tell whether a spec matches a compiled problem.
+    pub const FINGERPRINT: u64 = 501000464338616272;
     /// Horizon length (control intervals).
     pub const N: usize = 20;
     /// States per stage.
