@@ -5,9 +5,14 @@ use mpc_codegen::Builder;
 fn main() {
     mpc_codegen::compile("specs/fetch_seed.yaml");
     mpc_codegen::compile("specs/tiago.yaml");
+    mpc_codegen::compile("specs/fetch_safe.yaml");
     // The seed's problem at longer horizons, for the benchmarks' sweep over N.
     for n in [40, 80] {
-        let built = Builder::new().spec("specs/fetch_seed.yaml").name(format!("fetch_seed_n{n}")).horizon(n).compile();
+        let built = Builder::new()
+            .spec("specs/fetch_seed.yaml")
+            .name(format!("fetch_seed_n{n}"))
+            .horizon(n)
+            .compile();
         if let Err(e) = built {
             eprintln!("{e}");
             std::process::exit(1);

@@ -1,92 +1,7 @@
-//! `mpc`: check a whole-body MPC spec, or generate its Rust module.
-//!
-//! ```text
-//! mpc check SPEC [--urdf URDF]               validate and print the resolved problem
-//! mpc generate SPEC -o FILE [--urdf URDF]    write the generated module
-//! ```
+//! `mpc check`: the resolved problem, as a table a person can read.
 
-use std::path::PathBuf;
-use std::process::ExitCode;
-
-use mpc_codegen::{Builder, Generated};
+use mpc_codegen::Generated;
 use mpc_spec::{ControlKind, StateKind};
-
-const USAGE: &str = "usage:
-  mpc check SPEC [--urdf URDF]              validate SPEC and print the resolved problem
-  mpc generate SPEC -o FILE [--urdf URDF]   write the generated Rust module to FILE";
-
-struct Args {
-    command: String,
-    spec: PathBuf,
-    out: Option<PathBuf>,
-    urdf: Option<PathBuf>,
-}
-
-fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
-    let command = it.next().ok_or("no command given")?;
-    if command != "check" && command != "generate" {
-        return Err(format!("unknown command `{command}`"));
-    }
-    let (mut spec, mut out, mut urdf) = (None, None, None);
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "-o" | "--out" => out = Some(PathBuf::from(it.next().ok_or("`-o` needs a file")?)),
-            "--urdf" => urdf = Some(PathBuf::from(it.next().ok_or("`--urdf` needs a file")?)),
-            s if s.starts_with('-') => return Err(format!("unknown option `{s}`")),
-            s if spec.is_none() => spec = Some(PathBuf::from(s)),
-            s => return Err(format!("unexpected argument `{s}`")),
-        }
-    }
-    let spec = spec.ok_or("no SPEC given")?;
-    if command == "generate" && out.is_none() {
-        return Err("`generate` needs `-o FILE`".into());
-    }
-    Ok(Args { command, spec, out, urdf })
-}
-
-fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.iter().any(|a| a == "-h" || a == "--help") {
-        println!("{USAGE}");
-        return ExitCode::SUCCESS;
-    }
-    let args = match parse(args.into_iter()) {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("error: {e}\n{USAGE}");
-            return ExitCode::from(2);
-        }
-    };
-    let mut builder = Builder::new().spec(&args.spec).cargo_directives(false);
-    if let Some(u) = &args.urdf {
-        builder = builder.urdf(u);
-    }
-    let generated = match builder.generate() {
-        Ok(g) => g,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    match args.out {
-        Some(out) if args.command == "generate" => {
-            if let Err(e) = mpc_codegen::write_if_changed(&out, &generated.source) {
-                eprintln!("{e}");
-                return ExitCode::FAILURE;
-            }
-            println!(
-                "wrote {} ({} lines, module `{}`, type `{}`) in {:.1} ms",
-                out.display(),
-                generated.stats.lines,
-                generated.module,
-                generated.type_name,
-                (generated.load_time + generated.generate_time).as_secs_f64() * 1e3
-            );
-        }
-        _ => print_check(&generated),
-    }
-    ExitCode::SUCCESS
-}
 
 fn bound(lo: f64, hi: f64) -> String {
     if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
@@ -96,7 +11,8 @@ fn bound(lo: f64, hi: f64) -> String {
     }
 }
 
-fn print_check(g: &Generated) {
+/// Prints the resolved problem: states, controls, limits, sizes, nonzeros, kernels, timing.
+pub fn print_check(g: &Generated) {
     let p = &g.problem;
     let sz = mpc_codegen::ocp::Sizes::of(p);
     println!("spec `{}`: robot `{}`, {:?} base — OK", p.spec_path.display(), p.name, p.base);

@@ -2,6 +2,8 @@
 //!
 //! - [`fetch_seed`]: the seed's formulation exactly (Fetch: differential base, torso, 7-DOF arm);
 //! - [`tiago`]: PAL TIAGo from its URDF, joint position limits as state bounds;
+//! - [`fetch_safe`]: the safe demo: the seed's problem with the CBF on 10 stages and a stiffer
+//!   CBF slack penalty (alpha2 = 1e5);
 //! - [`fetch_seed_n40`], [`fetch_seed_n80`]: the seed's problem with N = 40 and N = 80, built with
 //!   `Builder::horizon` for the benchmarks' sweep over the horizon.
 //!
@@ -10,9 +12,11 @@
 
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/tiago.rs"));
+include!(concat!(env!("OUT_DIR"), "/mpc/fetch_safe.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_n40.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_n80.rs"));
 
+pub use fetch_safe::FetchSafe;
 pub use fetch_seed::FetchSeed;
 pub use fetch_seed_n40::FetchSeedN40;
 pub use fetch_seed_n80::FetchSeedN80;

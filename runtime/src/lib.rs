@@ -5,7 +5,11 @@
 //! row-major blocks. This crate holds what does not depend on the spec: the problem interface and
 //! the small math helpers the generated kernels call.
 
+pub mod exchange;
 pub mod math;
+pub mod perception;
 pub mod problem;
+pub mod solver;
 
 pub use problem::{Ocp, SolverDefaults};
+pub use solver::{Settings, Solver, Status};

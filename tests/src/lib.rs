@@ -1,3 +1,4 @@
 //! Shared helpers for the cross-crate tests.
 
 pub mod rng;
+pub mod scenario;

@@ -1,0 +1,410 @@
+//! Instance and solution files (JSON), as `shared/formats/instance.md` defines them, and one solve
+//! of an instance with a compiled problem.
+//!
+//! Layouts: arrays follow the spec's order of states and controls; `obstacles` is
+//! `[n_obs][N+1][2]`; `cbf_slack` is `[n_obs][M]` (obstacle-major) in files and `[M][NG]`
+//! (stage-major) inside the solver, so it is transposed on the way in and out.
+
+use serde::{Deserialize, Serialize};
+
+use mpc_runtime::solver::{Guess, Params, Report, Settings, Solver, Status, WarmStart};
+use mpc_runtime::Ocp;
+
+/// An instance file. Unknown fields are ignored.
+#[derive(Debug, Clone, Deserialize)]
+pub struct InstanceFile {
+    /// Measured state.
+    pub x0: Vec<f64>,
+    /// Reference states for stages 0..=N.
+    pub xref: Vec<Vec<f64>>,
+    /// Obstacle points per obstacle and stage.
+    pub obstacles: Vec<Vec<Vec<f64>>>,
+    /// Optional initial guess.
+    #[serde(default)]
+    pub warm_start: Option<WarmStartFile>,
+    /// Horizon, checked against the compiled problem when present.
+    #[serde(rename = "N", default)]
+    pub n: Option<usize>,
+    /// States, checked when present.
+    #[serde(default)]
+    pub nx: Option<usize>,
+    /// Controls, checked when present.
+    #[serde(default)]
+    pub nu: Option<usize>,
+    /// Obstacles, checked when present.
+    #[serde(default)]
+    pub n_obs: Option<usize>,
+    /// CBF stages, checked when present.
+    #[serde(rename = "M_CBF", default)]
+    pub m_cbf: Option<usize>,
+}
+
+/// The optional initial guess of an instance (any subset).
+#[derive(Debug, Clone, Default, Deserialize)]
+pub struct WarmStartFile {
+    /// States.
+    #[serde(rename = "X", default)]
+    pub x: Option<Vec<Vec<f64>>>,
+    /// Controls.
+    #[serde(rename = "U", default)]
+    pub u: Option<Vec<Vec<f64>>>,
+    /// Dynamics slacks.
+    #[serde(default)]
+    pub slack_dyn: Option<Vec<Vec<f64>>>,
+    /// CBF slacks, obstacle-major.
+    #[serde(default)]
+    pub cbf_slack: Option<Vec<Vec<f64>>>,
+}
+
+/// A solution file.
+#[derive(Debug, Clone, Serialize)]
+pub struct SolutionFile {
+    /// State trajectory.
+    #[serde(rename = "X")]
+    pub x: Vec<Vec<f64>>,
+    /// Control trajectory; `U[0]` is the command.
+    #[serde(rename = "U")]
+    pub u: Vec<Vec<f64>>,
+    /// Dynamics slacks (empty rows when the spec has none).
+    pub slack_dyn: Vec<Vec<f64>>,
+    /// CBF slacks, obstacle-major `[n_obs][M]` (rows of `NG` when there are several clearance points).
+    pub cbf_slack: Vec<Vec<f64>>,
+    /// J as the seed writes it.
+    pub objective: f64,
+    /// converged, acceptable, iteration limit, time limit, locally infeasible, invalid input,
+    /// numerical error.
+    pub status: String,
+    /// Iterations of the (first) solve.
+    pub iterations: usize,
+    /// Wall time of the solve call (the first one; see `solve_time_median_s` with `--repeat`).
+    pub solve_time_s: f64,
+    /// Median over the `--repeat` solves, when asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solve_time_median_s: Option<f64>,
+    /// Final residuals.
+    pub kkt: KktFile,
+    /// Which compiled problem solved it.
+    pub solver: String,
+}
+
+/// Final KKT residuals and their scaling.
+#[derive(Debug, Clone, Serialize)]
+pub struct KktFile {
+    /// Constraint violation (unscaled, infinity norm).
+    pub primal: f64,
+    /// Stationarity, scaled by `s_d`.
+    pub dual: f64,
+    /// Complementarity, scaled by `s_c`.
+    pub complementarity: f64,
+    /// How the residuals are scaled.
+    pub scaling: String,
+}
+
+/// The name a status has in solution files.
+pub fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Converged => "converged",
+        Status::Acceptable => "acceptable",
+        Status::IterationLimit => "iteration limit",
+        Status::TimeLimit => "time limit",
+        Status::LocallyInfeasible => "locally infeasible",
+        Status::InvalidInput => "invalid input",
+        Status::NumericalError => "numerical error",
+    }
+}
+
+fn check_size(errors: &mut Vec<String>, what: &str, found: Option<usize>, compiled: usize) {
+    if let Some(f) = found {
+        if f != compiled {
+            errors
+                .push(format!("the instance has {what} = {f} but the compiled spec has {what} = {compiled}"));
+        }
+    }
+}
+
+fn rows(errors: &mut Vec<String>, what: &str, v: &[Vec<f64>], n_rows: usize, n_cols: usize) -> Vec<f64> {
+    if v.len() != n_rows {
+        errors.push(format!("`{what}` has {} rows, expected {n_rows}", v.len()));
+    }
+    for (i, r) in v.iter().enumerate() {
+        if r.len() != n_cols {
+            errors.push(format!("`{what}[{i}]` has {} entries, expected {n_cols}", r.len()));
+            break;
+        }
+    }
+    v.iter().flatten().copied().collect()
+}
+
+/// Sizes an instance is checked against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dims {
+    /// Horizon.
+    pub n: usize,
+    /// States.
+    pub nx: usize,
+    /// Controls.
+    pub nu: usize,
+    /// Dynamics slacks per stage.
+    pub ns: usize,
+    /// Obstacles.
+    pub nobs: usize,
+    /// Soft rows per stage.
+    pub ng: usize,
+    /// CBF stages.
+    pub m: usize,
+}
+
+impl Dims {
+    /// The sizes of a compiled problem.
+    pub fn of<P: Ocp>() -> Dims {
+        Dims { n: P::N, nx: P::NX, nu: P::NU, ns: P::NS, nobs: P::NOBS, ng: P::NG, m: P::M }
+    }
+
+    /// The sizes of a problem known at run time.
+    pub fn of_sizes(s: &mpc_codegen::ocp::Sizes) -> Dims {
+        Dims { n: s.n, nx: s.nx, nu: s.nu, ns: s.ns, nobs: s.nobs, ng: s.ng, m: s.m }
+    }
+}
+
+/// A warm start in the solver's flat layouts: X, U, dynamics slacks, sigma (`[M][NG]`).
+pub type FlatWarm = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// The instance's data in the solver's flat layouts.
+#[derive(Debug, Clone, Default)]
+pub struct FlatInstance {
+    /// x0.
+    pub x0: Vec<f64>,
+    /// xref, stage-major.
+    pub xref: Vec<f64>,
+    /// Obstacles `[NOBS][N+1][2]`.
+    pub obstacles: Vec<f64>,
+    /// Warm start, if the file has one.
+    pub warm: Option<FlatWarm>,
+}
+
+impl InstanceFile {
+    /// Checks every size against `P` and flattens; all problems are reported at once.
+    ///
+    /// # Errors
+    /// One line per mismatch.
+    pub fn flatten(&self, d: Dims) -> Result<FlatInstance, Vec<String>> {
+        let mut e = Vec::new();
+        check_size(&mut e, "N", self.n, d.n);
+        check_size(&mut e, "nx", self.nx, d.nx);
+        check_size(&mut e, "nu", self.nu, d.nu);
+        check_size(&mut e, "n_obs", self.n_obs, d.nobs);
+        check_size(&mut e, "M_CBF", self.m_cbf, d.m);
+        if self.x0.len() != d.nx {
+            e.push(format!("`x0` has {} entries, expected nx = {}", self.x0.len(), d.nx));
+        }
+        let xref = rows(&mut e, "xref", &self.xref, d.n + 1, d.nx);
+        if self.obstacles.len() != d.nobs {
+            e.push(format!(
+                "`obstacles` has {} obstacles, expected n_obs = {}",
+                self.obstacles.len(),
+                d.nobs
+            ));
+        }
+        let mut obstacles = Vec::with_capacity(d.nobs * (d.n + 1) * 2);
+        for (j, o) in self.obstacles.iter().enumerate() {
+            obstacles.extend(rows(&mut e, &format!("obstacles[{j}]"), o, d.n + 1, 2));
+        }
+        let warm = self.warm_start.as_ref().map(|w| {
+            let x = match &w.x {
+                Some(x) => rows(&mut e, "warm_start.X", x, d.n + 1, d.nx),
+                None => self.x0.iter().copied().cycle().take((d.n + 1) * d.nx).collect(),
+            };
+            let u = match &w.u {
+                Some(u) => rows(&mut e, "warm_start.U", u, d.n, d.nu),
+                None => vec![0.0; d.n * d.nu],
+            };
+            let s = match &w.slack_dyn {
+                Some(s) if d.ns > 0 => rows(&mut e, "warm_start.slack_dyn", s, d.n, d.ns),
+                _ => Vec::new(),
+            };
+            let sigma = match &w.cbf_slack {
+                Some(c) if d.ng > 0 => {
+                    let obstacle_major = rows(&mut e, "warm_start.cbf_slack", c, d.ng, d.m);
+                    if obstacle_major.len() == d.ng * d.m {
+                        transpose(&obstacle_major, d.ng, d.m)
+                    } else {
+                        Vec::new()
+                    }
+                }
+                _ => Vec::new(),
+            };
+            (x, u, s, sigma)
+        });
+        if e.is_empty() {
+            Ok(FlatInstance { x0: self.x0.clone(), xref, obstacles, warm })
+        } else {
+            Err(e)
+        }
+    }
+}
+
+/// `rows x cols` row-major to `cols x rows` row-major.
+pub fn transpose(v: &[f64], rows: usize, cols: usize) -> Vec<f64> {
+    let mut out = vec![0.0; v.len()];
+    for r in 0..rows {
+        for c in 0..cols {
+            out[c * rows + r] = v[r * cols + c];
+        }
+    }
+    out
+}
+
+/// The trajectories and figures of one solve, in the solver's flat layouts.
+pub struct Outcome<'a> {
+    /// States, stage-major.
+    pub x: &'a [f64],
+    /// Controls, stage-major.
+    pub u: &'a [f64],
+    /// Dynamics slacks, stage-major.
+    pub slack: &'a [f64],
+    /// CBF slacks, `[M][NG]` stage-major.
+    pub sigma: &'a [f64],
+    /// J.
+    pub objective: f64,
+    /// Status name.
+    pub status: &'static str,
+    /// Iterations.
+    pub iterations: usize,
+    /// Solve time of the first solve (s).
+    pub solve_time: f64,
+    /// Median over repeats (s).
+    pub median: Option<f64>,
+    /// Residuals.
+    pub kkt: KktFile,
+    /// Which solver.
+    pub solver: String,
+}
+
+/// Builds the solution file of an outcome.
+pub fn solution_file(d: Dims, o: Outcome<'_>) -> SolutionFile {
+    let chunk = |v: &[f64], n: usize| -> Vec<Vec<f64>> {
+        if n == 0 {
+            Vec::new()
+        } else {
+            v.chunks(n).map(<[f64]>::to_vec).collect()
+        }
+    };
+    let sigma = if d.ng > 0 && o.sigma.len() == d.m * d.ng {
+        chunk(&transpose(o.sigma, d.m, d.ng), d.m)
+    } else {
+        Vec::new()
+    };
+    SolutionFile {
+        x: chunk(o.x, d.nx),
+        u: chunk(o.u, d.nu),
+        slack_dyn: if d.ns > 0 { chunk(o.slack, d.ns) } else { vec![Vec::new(); d.n] },
+        cbf_slack: sigma,
+        objective: o.objective,
+        status: o.status.to_string(),
+        iterations: o.iterations,
+        solve_time_s: o.solve_time,
+        solve_time_median_s: o.median,
+        kkt: o.kkt,
+        solver: o.solver,
+    }
+}
+
+fn median(mut times: Vec<f64>) -> Option<f64> {
+    times.sort_by(f64::total_cmp);
+    (!times.is_empty()).then(|| times[times.len() / 2])
+}
+
+/// Solves an instance with the compiled problem `P`, `1 + repeat` times from the same start.
+///
+/// # Errors
+/// The instance's size mismatches, or invalid solver settings.
+pub fn solve<P: Ocp>(inst: &InstanceFile, repeat: usize) -> Result<SolutionFile, Vec<String>> {
+    let d = Dims::of::<P>();
+    let flat = inst.flatten(d)?;
+    let settings = Settings::for_problem::<P>();
+    let mut solver = Solver::<P>::new(settings).map_err(|e| vec![e.to_string()])?;
+    let params = Params { x0: &flat.x0, xref: &flat.xref, obstacles: &flat.obstacles };
+    let warm = || match &flat.warm {
+        Some((x, u, s, sigma)) => WarmStart::Guess(Guess { x, u, slack: s, sigma, lam: &[] }),
+        None => WarmStart::Cold,
+    };
+    let report: Report = solver.solve(&params, warm());
+    let solution = solver.solution().clone();
+    let times = (0..repeat).map(|_| solver.solve(&params, warm()).solve_time).collect();
+    Ok(solution_file(
+        d,
+        Outcome {
+            x: &solution.x,
+            u: &solution.u,
+            slack: &solution.slack,
+            sigma: &solution.sigma,
+            objective: report.objective,
+            status: status_name(report.status),
+            iterations: report.iterations,
+            solve_time: report.solve_time,
+            median: median(times),
+            kkt: KktFile {
+                primal: report.kkt.primal,
+                dual: report.kkt.dual,
+                complementarity: report.kkt.complementarity,
+                scaling: format!(
+                    "primal unscaled (inf-norm of dynamics and CBF residuals); dual = ||grad L||_inf / s_d (s_d = {:.3}); complementarity = max |z s| / s_c (s_c = {:.3}); IPOPT's s_d, s_c with s_max = 100",
+                    report.kkt.s_d, report.kkt.s_c
+                ),
+            },
+            solver: format!("generated `{}`", P::NAME),
+        },
+    ))
+}
+
+/// Solves an instance with the generic (Clarabel SQP) backend, `1 + repeat` times.
+///
+/// # Errors
+/// The instance's size mismatches.
+#[cfg(feature = "generic")]
+pub fn solve_generic(
+    problem: &mpc_spec::Problem,
+    inst: &InstanceFile,
+    repeat: usize,
+) -> Result<SolutionFile, Vec<String>> {
+    use mpc_generic::{GenericSolver, GenericStatus, Guess as GGuess, WarmStart as GWarm};
+    let mut solver = GenericSolver::new(problem);
+    let d = Dims::of_sizes(&solver.sizes());
+    let flat = inst.flatten(d)?;
+    let warm = || {
+        flat.warm.as_ref().map(|(x, u, s, sigma)| GWarm::Guess(GGuess { x, u, slacks: s, sigma, duals: &[] }))
+    };
+    let report = solver.solve(&flat.x0, &flat.xref, &flat.obstacles, warm());
+    let (x, u, slack, sigma) =
+        (solver.x().to_vec(), solver.u().to_vec(), solver.slacks().to_vec(), solver.sigma().to_vec());
+    let times =
+        (0..repeat).map(|_| solver.solve(&flat.x0, &flat.xref, &flat.obstacles, warm()).solve_time).collect();
+    let status = match report.status {
+        GenericStatus::Converged => "converged",
+        GenericStatus::IterationLimit => "iteration limit",
+        GenericStatus::Infeasible => "locally infeasible",
+        GenericStatus::NumericalError => "numerical error",
+        GenericStatus::InvalidInput => "invalid input",
+    };
+    Ok(solution_file(
+        d,
+        Outcome {
+            x: &x,
+            u: &u,
+            slack: &slack,
+            sigma: &sigma,
+            objective: report.objective,
+            status,
+            iterations: report.iterations,
+            solve_time: report.solve_time,
+            median: median(times),
+            kkt: KktFile {
+                primal: report.kkt.primal,
+                dual: report.kkt.stationarity,
+                complementarity: report.kkt.complementarity,
+                scaling: "generic SQP: primal unscaled; dual and complementarity scaled by IPOPT's s_d, s_c (s_max = 100)".into(),
+            },
+            solver: "generic (Clarabel SQP)".into(),
+        },
+    ))
+}

@@ -1,0 +1,413 @@
+//! `mpc`: check a whole-body MPC spec, generate its Rust module, solve an instance, run the
+//! closed-loop demo, or compare the generated solver with the generic one.
+//!
+//! The CLI lives in its own crate because `solve`, `simulate` and `bench` link the problems that
+//! `mpc-generated` compiles with `mpc-codegen` at build time; `mpc-codegen` cannot depend on them.
+
+mod bench;
+mod check;
+mod instance;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use mpc_codegen::{Builder, Generated};
+use mpc_generated::{FetchSafe, FetchSeed, FetchSeedN40, FetchSeedN80, Tiago};
+use mpc_runtime::Ocp;
+use mpc_sim::{Run, SimConfig, SimError, Summary, World};
+
+use instance::{InstanceFile, SolutionFile};
+
+/// Counts allocations, for `bench`'s allocations-per-solve column.
+#[global_allocator]
+static ALLOCATOR: bench::CountingAllocator = bench::CountingAllocator;
+
+const USAGE: &str = "usage:
+  mpc check SPEC [--urdf URDF]              validate SPEC and print the resolved problem
+  mpc generate SPEC -o FILE [--urdf URDF]   write the generated Rust module to FILE
+  mpc solve --spec SPEC --instance FILE.json [-o OUT.json] [--repeat K] [--horizon N]
+            [--backend generated|generic]   solve one instance; --repeat K solves it K more
+                                            times and reports the median solve time
+  mpc simulate [--spec SPEC] [--world WORLD.yaml] [--out DIR] [--seed S] [--noise SIGMA]
+               [--duration SECONDS]         the closed-loop demo (default: the safe Fetch spec,
+                                            reported next to the seed's; plots in docs/demo)
+  mpc bench [--spec SPEC] [--steps K] [--horizons 20,40,80]
+                                            generated vs generic solver on the same closed loop";
+
+/// The reference specs, for the defaults of `simulate` and `bench`.
+const SPECS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/specs");
+
+#[derive(Debug, Default)]
+struct Args {
+    command: String,
+    spec: Option<PathBuf>,
+    out: Option<PathBuf>,
+    urdf: Option<PathBuf>,
+    instance: Option<PathBuf>,
+    world: Option<PathBuf>,
+    repeat: usize,
+    horizon: Option<usize>,
+    backend: Option<String>,
+    seed: Option<u64>,
+    noise: Option<f64>,
+    duration: Option<f64>,
+    steps: Option<usize>,
+    horizons: Option<Vec<usize>>,
+}
+
+fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
+    let command = it.next().ok_or("no command given")?;
+    if !["check", "generate", "solve", "simulate", "bench"].contains(&command.as_str()) {
+        return Err(format!("unknown command `{command}`"));
+    }
+    let mut a = Args { command, ..Args::default() };
+    fn value<T: std::str::FromStr>(v: Option<String>, flag: &str, what: &str) -> Result<T, String> {
+        let v = v.ok_or(format!("`{flag}` needs {what}"))?;
+        v.parse().map_err(|_| format!("`{flag}` needs {what}, found `{v}`"))
+    }
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "-o" | "--out" => a.out = Some(value(it.next(), "-o", "a path")?),
+            "--urdf" => a.urdf = Some(value(it.next(), "--urdf", "a file")?),
+            "--spec" => a.spec = Some(value(it.next(), "--spec", "a file")?),
+            "--instance" => a.instance = Some(value(it.next(), "--instance", "a file")?),
+            "--world" => a.world = Some(value(it.next(), "--world", "a file")?),
+            "--repeat" => a.repeat = value(it.next(), "--repeat", "a whole number")?,
+            "--horizon" => a.horizon = Some(value(it.next(), "--horizon", "a whole number")?),
+            "--backend" => a.backend = Some(value(it.next(), "--backend", "generated or generic")?),
+            "--seed" => a.seed = Some(value(it.next(), "--seed", "a whole number")?),
+            "--noise" => a.noise = Some(value(it.next(), "--noise", "a number (m)")?),
+            "--duration" => a.duration = Some(value(it.next(), "--duration", "a number (s)")?),
+            "--steps" => a.steps = Some(value(it.next(), "--steps", "a whole number")?),
+            "--horizons" => {
+                let v: String = value(it.next(), "--horizons", "a list like 20,40,80")?;
+                let list: Result<Vec<usize>, _> = v.split(',').map(str::parse).collect();
+                a.horizons =
+                    Some(list.map_err(|_| format!("`--horizons` needs a list like 20,40,80, found `{v}`"))?);
+            }
+            s if s.starts_with('-') => return Err(format!("unknown option `{s}`")),
+            s if a.spec.is_none() && (a.command == "check" || a.command == "generate") => {
+                a.spec = Some(PathBuf::from(s))
+            }
+            s => return Err(format!("unexpected argument `{s}`")),
+        }
+    }
+    match a.command.as_str() {
+        "check" | "generate" | "solve" if a.spec.is_none() => return Err("no SPEC given".into()),
+        "generate" if a.out.is_none() => return Err("`generate` needs `-o FILE`".into()),
+        "solve" if a.instance.is_none() => return Err("`solve` needs `--instance FILE.json`".into()),
+        _ => {}
+    }
+    if let Some(b) = &a.backend {
+        if b != "generated" && b != "generic" {
+            return Err(format!("`--backend` is `generated` or `generic`, not `{b}`"));
+        }
+    }
+    Ok(a)
+}
+
+fn main() -> ExitCode {
+    let raw: Vec<String> = std::env::args().skip(1).collect();
+    if raw.is_empty() || raw.iter().any(|a| a == "-h" || a == "--help") {
+        println!("{USAGE}");
+        return if raw.is_empty() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+    }
+    let args = match parse(raw.into_iter()) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("error: {e}\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match args.command.as_str() {
+        "generate" => load(&args, args.spec.as_deref()).and_then(|g| generate(&args, &g)),
+        "solve" => load(&args, args.spec.as_deref()).and_then(|g| solve(&args, &g)),
+        "simulate" => simulate(&args),
+        "bench" => bench::run(&args),
+        _ => load(&args, args.spec.as_deref()).map(|g| check::print_check(&g)),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Loads and generates `spec` in memory (with the `--urdf` and `--horizon` overrides).
+fn load(args: &Args, spec: Option<&Path>) -> Result<Generated, String> {
+    let spec = spec.ok_or("error: no spec")?;
+    let mut builder = Builder::new().spec(spec).cargo_directives(false);
+    if let Some(u) = &args.urdf {
+        builder = builder.urdf(u);
+    }
+    if let Some(n) = args.horizon {
+        // Horizon variants are compiled under `<robot>_n<N>` (see generated/build.rs).
+        let stem = mpc_spec::load(spec).map(|p| p.name).unwrap_or_default();
+        builder = builder.horizon(n).name(format!("{stem}_n{n}"));
+    }
+    builder.generate().map_err(|e| e.to_string())
+}
+
+fn generate(args: &Args, generated: &Generated) -> Result<(), String> {
+    let out = args.out.as_ref().ok_or("error: no -o FILE")?;
+    mpc_codegen::write_if_changed(out, &generated.source).map_err(|e| e.to_string())?;
+    println!(
+        "wrote {} ({} lines, module `{}`, type `{}`) in {:.1} ms",
+        out.display(),
+        generated.stats.lines,
+        generated.module,
+        generated.type_name,
+        (generated.load_time + generated.generate_time).as_secs_f64() * 1e3
+    );
+    Ok(())
+}
+
+/// A problem compiled into this binary.
+pub(crate) struct Compiled {
+    pub(crate) name: &'static str,
+    pub(crate) fingerprint: u64,
+    pub(crate) solve: fn(&InstanceFile, usize) -> Result<SolutionFile, Vec<String>>,
+    pub(crate) simulate: fn(&World, &SimConfig) -> Result<Run, SimError>,
+    pub(crate) bench: fn(&World, &SimConfig, Option<&mpc_spec::Problem>) -> Result<bench::Row, String>,
+}
+
+fn entry<P: Ocp>(fingerprint: u64) -> Compiled {
+    Compiled {
+        name: P::NAME,
+        fingerprint,
+        solve: instance::solve::<P>,
+        simulate: mpc_sim::simulate::<P>,
+        bench: bench::row::<P>,
+    }
+}
+
+pub(crate) fn compiled() -> [Compiled; 5] {
+    [
+        entry::<FetchSeed>(mpc_generated::fetch_seed::FINGERPRINT),
+        entry::<FetchSafe>(mpc_generated::fetch_safe::FINGERPRINT),
+        entry::<Tiago>(mpc_generated::tiago::FINGERPRINT),
+        entry::<FetchSeedN40>(mpc_generated::fetch_seed_n40::FINGERPRINT),
+        entry::<FetchSeedN80>(mpc_generated::fetch_seed_n80::FINGERPRINT),
+    ]
+}
+
+/// The compiled problem whose generated code is exactly what `generated` holds.
+pub(crate) fn find(generated: &Generated) -> Result<Compiled, String> {
+    let all = compiled();
+    let names: Vec<&str> = all.iter().map(|c| c.name).collect();
+    let same_name = names.contains(&generated.problem.name.as_str());
+    all.into_iter().find(|c| c.fingerprint == generated.stats.fingerprint).ok_or_else(|| {
+        format!(
+            "error: no compiled problem matches `{}`{}\n  = compiled into this binary: {}\n  = hint: add the spec to generated/build.rs and rebuild, or use `--backend generic`",
+            generated.problem.spec_path.display(),
+            if same_name { " (one of that name is compiled, from a different spec: edited since the build?)" } else { "" },
+            names.join(", ")
+        )
+    })
+}
+
+fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
+    let path = args.instance.as_ref().ok_or("error: no --instance")?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("error: cannot read `{}`: {e}", path.display()))?;
+    let inst: InstanceFile = serde_json::from_str(&text)
+        .map_err(|e| format!("error: `{}` is not an instance file: {e}", path.display()))?;
+    let sol = match args.backend.as_deref() {
+        Some("generic") => solve_generic(generated, &inst, args.repeat),
+        _ => (find(generated)?.solve)(&inst, args.repeat),
+    }
+    .map_err(|errors| {
+        errors.iter().map(|e| format!("error: {}: {e}", path.display())).collect::<Vec<_>>().join("\n")
+    })?;
+    println!(
+        "{}: {} in {} iterations, objective {:.12e}, KKT primal {:.2e} dual {:.2e} compl {:.2e}, solve {:.1} us{}",
+        sol.solver,
+        sol.status,
+        sol.iterations,
+        sol.objective,
+        sol.kkt.primal,
+        sol.kkt.dual,
+        sol.kkt.complementarity,
+        sol.solve_time_s * 1e6,
+        sol.solve_time_median_s
+            .map(|m| format!(" (median of {} repeats {:.1} us)", args.repeat, m * 1e6))
+            .unwrap_or_default()
+    );
+    if let Some(u0) = sol.u.first() {
+        println!("U[0] = {u0:?}");
+    }
+    if let Some(out) = &args.out {
+        let json = serde_json::to_string_pretty(&sol)
+            .map_err(|e| format!("error: cannot encode the solution: {e}"))?;
+        std::fs::write(out, json + "\n")
+            .map_err(|e| format!("error: cannot write `{}`: {e}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    if sol.status == "converged" || sol.status == "acceptable" {
+        Ok(())
+    } else {
+        Err(format!("the solve ended with status `{}`", sol.status))
+    }
+}
+
+#[cfg(feature = "generic")]
+fn solve_generic(
+    generated: &Generated,
+    inst: &InstanceFile,
+    repeat: usize,
+) -> Result<SolutionFile, Vec<String>> {
+    instance::solve_generic(&generated.problem, inst, repeat)
+}
+
+#[cfg(not(feature = "generic"))]
+fn solve_generic(_: &Generated, _: &InstanceFile, _: usize) -> Result<SolutionFile, Vec<String>> {
+    Err(vec!["this binary was built without the `generic` feature".into()])
+}
+
+/// The simulation settings of a spec: d_safe and the voxel size come from it.
+pub(crate) fn sim_config(args: &Args, problem: &mpc_spec::Problem) -> Result<SimConfig, String> {
+    let obstacles = problem
+        .obstacles
+        .as_ref()
+        .ok_or_else(|| format!("error: `{}` has no obstacles to simulate against", problem.name))?;
+    let mut config =
+        SimConfig { d_safe: obstacles.d_safe, voxel_size: obstacles.voxel_size, ..SimConfig::default() };
+    if let Some(s) = args.seed {
+        config.seed = s;
+    }
+    if let Some(n) = args.noise {
+        config.lidar.noise_std = n;
+    }
+    if let Some(d) = args.duration {
+        config.duration = d;
+    }
+    Ok(config)
+}
+
+pub(crate) fn world(args: &Args) -> Result<World, String> {
+    match &args.world {
+        Some(p) => World::load(p).map_err(|e| format!("error: {e}")),
+        None => Ok(World::default_world()),
+    }
+}
+
+fn simulate(args: &Args) -> Result<(), String> {
+    let world = world(args)?;
+    let default_run = args.spec.is_none();
+    let main_spec = args.spec.clone().unwrap_or_else(|| Path::new(SPECS).join("fetch_safe.yaml"));
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/demo"));
+    let mut specs = vec![(main_spec, out.clone())];
+    if default_run {
+        // The seed-exact spec, reported next to the safe one.
+        specs.push((Path::new(SPECS).join("fetch_seed.yaml"), out.join("fetch_seed")));
+    }
+    let mut summaries = Vec::new();
+    for (spec, dir) in &specs {
+        let generated = load(args, Some(spec))?;
+        let compiled = find(&generated)?;
+        let config = sim_config(args, &generated.problem)?;
+        let run = (compiled.simulate)(&world, &config).map_err(|e| format!("error: {e}"))?;
+        let summary = Summary::of(&run);
+        println!("== {} ({})", compiled.name, spec.display());
+        println!("{summary}");
+        let json = summary.write_json(dir).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
+        let plots = mpc_sim::plot::write_plots(&run, dir).map_err(|e| format!("error: {}", e.0))?;
+        println!("wrote {} and {} plots in {}", json.display(), plots.len(), dir.display());
+        println!();
+        summaries.push(summary);
+    }
+    if summaries.len() == 2 {
+        let (a, b) = (&summaries[0], &summaries[1]);
+        println!("{:<28} {:>14} {:>14}", "", a.problem, b.problem);
+        println!("{:<28} {:>14.3} {:>14.3}", "min clearance (m)", a.clearance_min_m, b.clearance_min_m);
+        println!("{:<28} {:>14} {:>14}", "steps inside d_safe", a.steps_inside_d_safe, b.steps_inside_d_safe);
+        let goal = |s: &Summary| s.goal_time_s.map_or("not reached".into(), |t| format!("{t:.1} s"));
+        println!("{:<28} {:>14} {:>14}", "goal reached", goal(a), goal(b));
+        println!(
+            "{:<28} {:>14.3} {:>14.3}",
+            "mean base error away (m)", a.mean_base_error_away_m, b.mean_base_error_away_m
+        );
+        println!("{:<28} {:>14.3} {:>14.3}", "base RMS (m)", a.rms_base_position_m, b.rms_base_position_m);
+        println!(
+            "{:<28} {:>14.3} {:>14.3}",
+            "solve median (ms)",
+            a.solve_time_median_s * 1e3,
+            b.solve_time_median_s * 1e3
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(s: &str) -> Result<Args, String> {
+        parse(s.split_whitespace().map(String::from))
+    }
+
+    #[test]
+    fn parses_the_commands() {
+        let a = args("check spec.yaml --urdf r.urdf").unwrap();
+        assert_eq!(
+            (a.command.as_str(), a.spec.unwrap(), a.urdf.unwrap()),
+            ("check", "spec.yaml".into(), "r.urdf".into())
+        );
+        let a = args("generate spec.yaml -o out.rs").unwrap();
+        assert_eq!(a.out.unwrap(), PathBuf::from("out.rs"));
+        let a =
+            args("solve --spec s.yaml --instance i.json --repeat 20 -o o.json --backend generic").unwrap();
+        assert_eq!(
+            (a.repeat, a.instance.unwrap(), a.backend.unwrap()),
+            (20, "i.json".into(), "generic".into())
+        );
+        let a = args("simulate").unwrap();
+        assert!(a.spec.is_none());
+        let a = args("bench --horizons 20,40 --steps 30").unwrap();
+        assert_eq!((a.horizons.unwrap(), a.steps), (vec![20, 40], Some(30)));
+    }
+
+    #[test]
+    fn rejects_what_it_cannot_run() {
+        assert!(args("generate spec.yaml").unwrap_err().contains("-o FILE"));
+        assert!(args("solve --spec s.yaml").unwrap_err().contains("--instance"));
+        assert!(args("solve --spec s.yaml --instance i.json --repeat x")
+            .unwrap_err()
+            .contains("whole number"));
+        assert!(args("solve --spec s.yaml --instance i.json --backend fast")
+            .unwrap_err()
+            .contains("generic"));
+        assert!(args("frobnicate s.yaml").unwrap_err().contains("unknown command"));
+        assert!(args("check a.yaml b.yaml").unwrap_err().contains("unexpected"));
+        assert!(args("bench --horizons 20,x").unwrap_err().contains("list"));
+    }
+
+    #[test]
+    fn every_compiled_problem_has_a_distinct_fingerprint() {
+        let p = compiled();
+        for i in 0..p.len() {
+            for j in 0..i {
+                assert_ne!(p[i].fingerprint, p[j].fingerprint, "{} and {}", p[i].name, p[j].name);
+            }
+        }
+    }
+
+    #[test]
+    fn the_reference_specs_match_their_compiled_problems() {
+        let a = Args::default();
+        for (spec, name) in
+            [("fetch_seed.yaml", "fetch_seed"), ("fetch_safe.yaml", "fetch_safe"), ("tiago.yaml", "tiago")]
+        {
+            let g = load(&a, Some(&Path::new(SPECS).join(spec))).unwrap();
+            assert_eq!(find(&g).map(|c| c.name), Ok(name));
+        }
+        let a = Args { horizon: Some(40), ..Args::default() };
+        let g = load(&a, Some(&Path::new(SPECS).join("fetch_seed.yaml"))).unwrap();
+        assert_eq!(find(&g).map(|c| c.name), Ok("fetch_seed_n40"));
+        let a = Args { horizon: Some(30), ..Args::default() };
+        let g = load(&a, Some(&Path::new(SPECS).join("fetch_seed.yaml"))).unwrap();
+        assert!(find(&g).err().is_some_and(|e| e.contains("no compiled problem")));
+    }
+}

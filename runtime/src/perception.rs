@@ -1,0 +1,298 @@
+//! The obstacle pipeline: a 2-D LIDAR scan to the `K` nearest voxel centroids, in the solver's
+//! obstacle layout, allocation-free after construction.
+//!
+//! # What it computes (the seed's dictionary version, exactly)
+//! 1. **Beams.** Beam `i` of a [`Scan`] has the angle `angle_min + i * angle_increment` in the
+//!    sensor frame. A beam is ignored when its range is not finite or lies outside
+//!    `[range_min, range_max]` (both ends valid, the ROS `LaserScan` convention).
+//! 2. **Map frame.** With the robot pose `(x, y, theta)` (the sensor at the base centre, facing
+//!    forward), the beam end `(lx, ly) = (r cos a, r sin a)` goes to
+//!    `(x + (cos theta lx - sin theta ly), y + (sin theta lx + cos theta ly))`.
+//! 3. **Voxels.** A point goes to the voxel `(int(px / voxel_size), int(py / voxel_size))` with
+//!    Python's `int()`, which **truncates toward zero**: the voxel of index 0 spans
+//!    `(-voxel_size, voxel_size)`, twice as wide as the others. This is kept on purpose, to match
+//!    the seed bit for bit (Rust's `as i64` truncates the same way).
+//! 4. **Centroids.** One per voxel: the mean of its points, summed in the order the points were
+//!    inserted (beam order), then divided by their count.
+//! 5. **Nearest K.** Centroids are ordered by squared distance to the robot `(x, y)`, stably: for
+//!    equal distances the voxel that appeared first comes first (Python's sort is stable and its
+//!    dicts keep insertion order). The `K` nearest are kept.
+//! 6. **Padding.** When fewer than `K` centroids exist, the remaining obstacles are
+//!    [`PAD_DISTANCE`] (1 km) from the robot along the map's +x axis; see [`PAD_DISTANCE`] for
+//!    why they can never activate a CBF row.
+//!
+//! # Memory
+//! [`ObstaclePipeline::new`] allocates every buffer for a capacity of beams (default
+//! [`MAX_BEAMS`]) and `K` obstacles; [`ObstaclePipeline::process`] and the writers allocate
+//! nothing and do not panic.
+
+/// Default beam capacity of a scan: 2,048, enough for the common 270° scanners
+/// (1,081 beams at 0.25°, 811 at 0.33°) and 360° ones up to 0.18°.
+pub const MAX_BEAMS: usize = 2048;
+
+/// Distance (m) from the robot of the padding obstacles used when fewer than `K` centroids are
+/// seen.
+///
+/// A padding point `o` sits 1 km from the robot position at the scan. The CBF row of a stage is
+/// `h(p_{k+1}, o) - (1 - gamma) h(p_k, o) >= 0` with `h = ||p - o||^2 - d_safe^2`. Over one
+/// horizon the robot moves at most a few metres (`N dt v_max`, 2 m for the seed), and between
+/// scans less than 1 m, so `||p - o||` stays within `1000 +- 5` m: `h` is about `1e6`, each step
+/// changes it by at most `2 * 1005 * v_max dt` (about 200 for the seed), while the row's margin
+/// is `gamma h` (3e5 for gamma = 0.3). The row therefore holds with a margin of more than three
+/// orders of magnitude for any `gamma > 1e-3` and any speed a mobile base reaches, so its slack
+/// stays 0 and its multiplier vanishes: the padding never changes the solution. (1 km keeps `h`
+/// far from the range where `f64` loses the metre-scale terms.)
+pub const PAD_DISTANCE: f64 = 1000.0;
+
+/// A 2-D LIDAR scan (the fields of a ROS `sensor_msgs/LaserScan` that the pipeline reads).
+#[derive(Debug, Clone, Copy)]
+pub struct Scan<'a> {
+    /// Ranges (m), beam `i` at `angle_min + i * angle_increment`.
+    pub ranges: &'a [f64],
+    /// Angle of the first beam (rad), in the sensor frame (x forward, y left).
+    pub angle_min: f64,
+    /// Angle between consecutive beams (rad).
+    pub angle_increment: f64,
+    /// Smallest valid range (m).
+    pub range_min: f64,
+    /// Largest valid range (m).
+    pub range_max: f64,
+}
+
+/// The robot pose in the map frame when the scan was taken.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    /// Position x (m).
+    pub x: f64,
+    /// Position y (m).
+    pub y: f64,
+    /// Heading (rad).
+    pub theta: f64,
+}
+
+/// Why a pipeline could not be built or a scan not processed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PerceptionError {
+    /// The voxel size is not a positive finite number.
+    InvalidVoxelSize,
+    /// `K` is 0 or the beam capacity is 0.
+    InvalidCapacity,
+    /// The scan has more beams than the pipeline's capacity (nothing was changed).
+    TooManyBeams,
+    /// The pose is not finite (nothing was changed).
+    InvalidPose,
+    /// The output slice does not have the length `K (N + 1) 2`.
+    WrongOutputLength,
+}
+
+impl std::fmt::Display for PerceptionError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::InvalidVoxelSize => "the voxel size must be positive and finite",
+            Self::InvalidCapacity => "the obstacle count K and the beam capacity must be positive",
+            Self::TooManyBeams => "the scan has more beams than the pipeline's capacity",
+            Self::InvalidPose => "the robot pose is not finite",
+            Self::WrongOutputLength => "the obstacle buffer must have K (N + 1) 2 values",
+        })
+    }
+}
+
+impl std::error::Error for PerceptionError {}
+
+const EMPTY: u32 = u32::MAX;
+
+/// The scan-to-obstacles pipeline with all buffers allocated once.
+#[derive(Debug, Clone)]
+pub struct ObstaclePipeline {
+    voxel_size: f64,
+    k: usize,
+    capacity: usize,
+    // Open-addressing table: voxel key -> voxel index (EMPTY when free). Power-of-two size.
+    table: Vec<u32>,
+    // Per voxel, in first-appearance order.
+    keys: Vec<(i64, i64)>,
+    sums: Vec<[f64; 2]>,
+    counts: Vec<u32>,
+    voxels: usize,
+    // The nearest centroids `(squared distance, point)`, sorted, `found` of them valid.
+    nearest: Vec<(f64, [f64; 2])>,
+    found: usize,
+    // The obstacles, padded to K.
+    obstacles: Vec<[f64; 2]>,
+    valid_beams: usize,
+}
+
+fn hash(key: (i64, i64)) -> u64 {
+    // splitmix64 finalizer over both coordinates.
+    let mut z = (key.0 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (key.1 as u64).rotate_left(32);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl ObstaclePipeline {
+    /// A pipeline for scans of up to [`MAX_BEAMS`] beams, voxels of `voxel_size` (m) and `k`
+    /// obstacles.
+    pub fn new(voxel_size: f64, k: usize) -> Result<Self, PerceptionError> {
+        Self::with_capacity(voxel_size, k, MAX_BEAMS)
+    }
+
+    /// A pipeline for scans of up to `max_beams` beams.
+    pub fn with_capacity(voxel_size: f64, k: usize, max_beams: usize) -> Result<Self, PerceptionError> {
+        if !(voxel_size.is_finite() && voxel_size > 0.0) {
+            return Err(PerceptionError::InvalidVoxelSize);
+        }
+        if k == 0 || max_beams == 0 || max_beams >= u32::MAX as usize / 4 {
+            return Err(PerceptionError::InvalidCapacity);
+        }
+        let table_len = (2 * max_beams).next_power_of_two();
+        Ok(Self {
+            voxel_size,
+            k,
+            capacity: max_beams,
+            table: vec![EMPTY; table_len],
+            keys: vec![(0, 0); max_beams],
+            sums: vec![[0.0; 2]; max_beams],
+            counts: vec![0; max_beams],
+            voxels: 0,
+            nearest: vec![(0.0, [0.0; 2]); k],
+            found: 0,
+            obstacles: vec![[PAD_DISTANCE, 0.0]; k],
+            valid_beams: 0,
+        })
+    }
+
+    /// The voxel edge (m).
+    pub fn voxel_size(&self) -> f64 {
+        self.voxel_size
+    }
+
+    /// The obstacle count `K`.
+    pub fn k(&self) -> usize {
+        self.k
+    }
+
+    /// The beam capacity.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Processes one scan taken at `pose`; returns the number of real centroids kept
+    /// (`min(K, voxels)`). On error nothing is changed.
+    pub fn process(&mut self, scan: &Scan<'_>, pose: Pose) -> Result<usize, PerceptionError> {
+        if scan.ranges.len() > self.capacity {
+            return Err(PerceptionError::TooManyBeams);
+        }
+        if !(pose.x.is_finite() && pose.y.is_finite() && pose.theta.is_finite()) {
+            return Err(PerceptionError::InvalidPose);
+        }
+        self.table.fill(EMPTY);
+        self.voxels = 0;
+        self.valid_beams = 0;
+        let mask = self.table.len() - 1;
+        let (st, ct) = pose.theta.sin_cos();
+        for (i, &r) in scan.ranges.iter().enumerate() {
+            if !r.is_finite() || r < scan.range_min || r > scan.range_max {
+                continue;
+            }
+            let a = scan.angle_min + i as f64 * scan.angle_increment;
+            let (sa, ca) = a.sin_cos();
+            let (lx, ly) = (r * ca, r * sa);
+            let px = pose.x + (ct * lx - st * ly);
+            let py = pose.y + (st * lx + ct * ly);
+            if !(px.is_finite() && py.is_finite()) {
+                continue;
+            }
+            self.valid_beams += 1;
+            let key = ((px / self.voxel_size) as i64, (py / self.voxel_size) as i64);
+            let mut slot = hash(key) as usize & mask;
+            let v = loop {
+                let v = self.table[slot];
+                if v == EMPTY {
+                    let v = self.voxels;
+                    self.table[slot] = v as u32;
+                    self.keys[v] = key;
+                    self.sums[v] = [0.0; 2];
+                    self.counts[v] = 0;
+                    self.voxels += 1;
+                    break v;
+                }
+                if self.keys[v as usize] == key {
+                    break v as usize;
+                }
+                slot = (slot + 1) & mask;
+            };
+            self.sums[v][0] += px;
+            self.sums[v][1] += py;
+            self.counts[v] += 1;
+        }
+        // Stable selection of the K nearest: a new centroid goes after every kept one at an
+        // equal or smaller distance, so ties keep first-appearance order.
+        self.found = 0;
+        for v in 0..self.voxels {
+            let n = f64::from(self.counts[v]);
+            let c = [self.sums[v][0] / n, self.sums[v][1] / n];
+            let (dx, dy) = (c[0] - pose.x, c[1] - pose.y);
+            let d = dx * dx + dy * dy;
+            if self.found == self.k && d >= self.nearest[self.k - 1].0 {
+                continue;
+            }
+            let mut i = if self.found < self.k {
+                self.found += 1;
+                self.found - 1
+            } else {
+                self.k - 1
+            };
+            while i > 0 && self.nearest[i - 1].0 > d {
+                self.nearest[i] = self.nearest[i - 1];
+                i -= 1;
+            }
+            self.nearest[i] = (d, c);
+        }
+        for j in 0..self.k {
+            self.obstacles[j] =
+                if j < self.found { self.nearest[j].1 } else { [pose.x + PAD_DISTANCE, pose.y] };
+        }
+        Ok(self.found)
+    }
+
+    /// The number of real centroids of the last scan (the rest of [`Self::obstacles`] is padding).
+    pub fn found(&self) -> usize {
+        self.found
+    }
+
+    /// The number of voxels (centroids) of the last scan, before keeping the nearest `K`.
+    pub fn voxel_count(&self) -> usize {
+        self.voxels
+    }
+
+    /// The number of beams of the last scan that were used.
+    pub fn valid_beams(&self) -> usize {
+        self.valid_beams
+    }
+
+    /// The `K` obstacles of the last scan, nearest first, padded (see [`PAD_DISTANCE`]).
+    pub fn obstacles(&self) -> &[[f64; 2]] {
+        &self.obstacles
+    }
+
+    /// Writes the obstacles in the solver's layout `[K][N + 1][2]` (obstacle-major), the same
+    /// (static) point at every stage `0..=n`.
+    pub fn write_stages(&self, n: usize, out: &mut [f64]) -> Result<(), PerceptionError> {
+        write_static_obstacles(&self.obstacles, n, out)
+    }
+}
+
+/// Writes static obstacle points into the solver's layout `[K][N + 1][2]`, each point repeated
+/// over the stages `0..=n`. `out` must have `points.len() * (n + 1) * 2` values.
+pub fn write_static_obstacles(points: &[[f64; 2]], n: usize, out: &mut [f64]) -> Result<(), PerceptionError> {
+    if out.len() != points.len() * (n + 1) * 2 {
+        return Err(PerceptionError::WrongOutputLength);
+    }
+    for (block, p) in out.chunks_exact_mut((n + 1) * 2).zip(points) {
+        for xy in block.chunks_exact_mut(2) {
+            xy.copy_from_slice(p);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,739 @@
+//! The interior-point iteration: evaluation, residuals, Riccati step, line search.
+
+use std::time::Instant;
+
+use super::linalg::{cholesky, cholesky_solve};
+use super::{soft_row_weight, Errors, Iterate, Kkt, Report, Solver, Status};
+use crate::problem::Ocp;
+
+/// Largest step in (0, 1] keeping `s + a ds >= (1 - tau) s` over `(s, ds)` pairs.
+#[inline]
+fn ftb(alpha: f64, s: f64, ds: f64, tau: f64) -> f64 {
+    if ds < 0.0 {
+        let a = -tau * s / ds;
+        if a < alpha {
+            return a;
+        }
+    }
+    alpha
+}
+
+/// Barrier weight `z_l / s_l + z_u / s_u` and barrier gradient `-mu / s_l + mu / s_u` of variable
+/// `idx`.
+#[inline]
+fn bound_terms(lo: &[f64], hi: &[f64], it: &Iterate, idx: usize, mu: f64) -> (f64, f64) {
+    let (l, h, v) = (lo[idx], hi[idx], it.v[idx]);
+    let mut sig = 0.0;
+    let mut gb = 0.0;
+    if l.is_finite() {
+        let s = v - l;
+        sig += it.zl[idx] / s;
+        gb -= mu / s;
+    }
+    if h.is_finite() {
+        let s = h - v;
+        sig += it.zu[idx] / s;
+        gb += mu / s;
+    }
+    (sig, gb)
+}
+
+impl<P: Ocp> Solver<P> {
+    /// Objective `J` of an iterate (no barrier terms) and, into `self.phi`/`self.g`, its values.
+    fn eval_values(&mut self, which_trial: bool) -> f64 {
+        let (n, nw, nx, np, ng) = (P::N, P::NW, P::NX, P::NP, P::NG);
+        let it = if which_trial { &self.trial } else { &self.it };
+        let mut j = 0.0;
+        for k in 0..n {
+            let w = &it.v[k * nw..(k + 1) * nw];
+            let pk = &self.p[k * np..(k + 1) * np];
+            let g = if k < P::M { &mut self.g[k * ng..(k + 1) * ng] } else { &mut self.g_scratch[..] };
+            let c = P::stage_values(w, pk, &mut self.phi[k * nx..(k + 1) * nx], g);
+            self.cost[k] = c;
+            j += c;
+        }
+        let cn = P::terminal_value(&it.v[n * nw..n * nw + nx], &self.p[n * np..(n + 1) * np]);
+        self.cost[n] = cn;
+        j += cn;
+        for s in &it.sigma {
+            j += P::G_SOFT_WEIGHT * s * s;
+        }
+        j
+    }
+
+    /// First derivatives at `self.it`.
+    fn eval_jacobians(&mut self) {
+        let (n, nw, nx, np, ng) = (P::N, P::NW, P::NX, P::NP, P::NG);
+        for k in 0..n {
+            let w = &self.it.v[k * nw..(k + 1) * nw];
+            let pk = &self.p[k * np..(k + 1) * np];
+            let jg = if k < P::M {
+                &mut self.jg[k * ng * nw..(k + 1) * ng * nw]
+            } else {
+                &mut self.jg_scratch[..]
+            };
+            P::stage_jacobians(
+                w,
+                pk,
+                &mut self.grad[k * nw..(k + 1) * nw],
+                &mut self.jphi[k * nx * nw..(k + 1) * nx * nw],
+                jg,
+            );
+        }
+        P::terminal_gradient(
+            &self.it.v[n * nw..n * nw + nx],
+            &self.p[n * np..(n + 1) * np],
+            &mut self.grad[n * nw..n * nw + nx],
+        );
+    }
+
+    /// Hessians of the Lagrangian at `self.it` (`lam_phi = lam_k`, `lam_g = -y`).
+    fn eval_hessians(&mut self) {
+        let (n, nw, nx, np, ng) = (P::N, P::NW, P::NX, P::NP, P::NG);
+        for k in 0..n {
+            let w = &self.it.v[k * nw..(k + 1) * nw];
+            let pk = &self.p[k * np..(k + 1) * np];
+            let lg = &mut self.trial_g;
+            for j in 0..ng {
+                lg[j] = if k < P::M { -self.it.y[k * ng + j] } else { 0.0 };
+            }
+            P::stage_hessian(
+                w,
+                pk,
+                &self.it.lam[k * nx..(k + 1) * nx],
+                lg,
+                &mut self.hess[k * nw * nw..(k + 1) * nw * nw],
+            );
+        }
+        P::terminal_hessian(
+            &self.it.v[n * nw..n * nw + nx],
+            &self.p[n * np..(n + 1) * np],
+            &mut self.hess[n * nw * nw..],
+        );
+    }
+
+    /// KKT residuals at `self.it` (values and Jacobians evaluated) for barrier parameter `mu`.
+    fn errors(&self, mu: f64) -> Errors {
+        let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
+        let it = &self.it;
+        let mut primal = 0.0f64;
+        let mut dual = 0.0f64;
+        let mut compl0 = 0.0f64;
+        let mut complmu = 0.0f64;
+        // Dynamics residuals.
+        for k in 0..n {
+            for i in 0..nx {
+                let r = self.phi[k * nx + i] - it.v[(k + 1) * nw + i];
+                primal = primal.max(r.abs());
+            }
+        }
+        // Soft rows.
+        for r in 0..Self::NSOFT {
+            primal = primal.max((self.g[r] + it.sigma[r] - it.t[r]).abs());
+            dual = dual.max((2.0 * P::G_SOFT_WEIGHT * it.sigma[r] - it.y[r]).abs());
+            dual = dual.max((it.y[r] - it.zt[r]).abs());
+            let c = it.zt[r] * it.t[r];
+            compl0 = compl0.max(c.abs());
+            complmu = complmu.max((c - mu).abs());
+        }
+        // Stationarity in w_k and x_N.
+        for k in 0..=n {
+            let len = if k < n { nw } else { nx };
+            for i in 0..len {
+                if k == 0 && i < nx {
+                    continue;
+                }
+                let idx = k * nw + i;
+                let mut r = self.grad[idx] - it.zl[idx] + it.zu[idx];
+                if k < n {
+                    let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
+                    for a in 0..nx {
+                        r += jp[a * nw + i] * it.lam[k * nx + a];
+                    }
+                    if k < P::M {
+                        let jg = &self.jg[k * ng * nw..(k + 1) * ng * nw];
+                        for j in 0..ng {
+                            r -= jg[j * nw + i] * it.y[k * ng + j];
+                        }
+                    }
+                }
+                if i < nx && k > 0 {
+                    r -= it.lam[(k - 1) * nx + i];
+                }
+                dual = dual.max(r.abs());
+            }
+        }
+        let mut z1 = 0.0;
+        for i in 0..Self::NV {
+            let (l, h) = (self.lo[i], self.hi[i]);
+            if l.is_finite() {
+                let c = it.zl[i] * (it.v[i] - l);
+                compl0 = compl0.max(c.abs());
+                complmu = complmu.max((c - mu).abs());
+                z1 += it.zl[i].abs();
+            }
+            if h.is_finite() {
+                let c = it.zu[i] * (h - it.v[i]);
+                compl0 = compl0.max(c.abs());
+                complmu = complmu.max((c - mu).abs());
+                z1 += it.zu[i].abs();
+            }
+        }
+        z1 += it.zt.iter().map(|v| v.abs()).sum::<f64>();
+        let lam1: f64 =
+            it.lam.iter().map(|v| v.abs()).sum::<f64>() + it.y.iter().map(|v| v.abs()).sum::<f64>();
+        let nvar = (Self::NV - nx + 2 * Self::NSOFT) as f64;
+        let ncon = (n * nx + Self::NSOFT) as f64;
+        let smax = self.settings.s_max;
+        let s_d = smax.max((lam1 + z1) / (ncon + nvar)) / smax;
+        let s_c = smax.max(z1 / nvar) / smax;
+        let kkt = Kkt {
+            primal,
+            dual: dual / s_d,
+            complementarity: compl0 / s_c,
+            dual_unscaled: dual,
+            complementarity_unscaled: compl0,
+            s_d,
+            s_c,
+        };
+        let barrier = primal.max(dual / s_d).max(complmu / s_c);
+        Errors { kkt, barrier }
+    }
+
+    /// Backward Riccati pass with regularization `delta`; `false` when a stage's reduced Hessian
+    /// is not positive definite.
+    fn riccati_backward(&mut self, mu: f64, delta: f64) -> bool {
+        let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
+        let nq = Self::NQ;
+        let a2 = P::G_SOFT_WEIGHT;
+        // Terminal: P_N = H_N + Sigma_N + delta, p_N = grad + barrier gradient.
+        {
+            let pm = &mut self.pmat[n * nx * nx..(n + 1) * nx * nx];
+            pm.copy_from_slice(&self.hess[n * nw * nw..n * nw * nw + nx * nx]);
+            for i in 0..nx {
+                let idx = n * nw + i;
+                let (sig, gb) = bound_terms(&self.lo, &self.hi, &self.it, idx, mu);
+                pm[i * nx + i] += sig + delta;
+                self.pvec[n * nx + i] = self.grad[idx] + gb;
+            }
+        }
+        for k in (0..n).rev() {
+            let z = &mut self.z;
+            z.copy_from_slice(&self.hess[k * nw * nw..(k + 1) * nw * nw]);
+            for i in 0..nw {
+                let idx = k * nw + i;
+                let (sig, gb) = if k == 0 && i < nx {
+                    (0.0, 0.0)
+                } else {
+                    bound_terms(&self.lo, &self.hi, &self.it, idx, mu)
+                };
+                z[i * nw + i] += sig + delta;
+                self.gz[i] = self.grad[idx] + gb;
+            }
+            if k < P::M {
+                let jg = &self.jg[k * ng * nw..(k + 1) * ng * nw];
+                for j in 0..ng {
+                    let r = k * ng + j;
+                    let (t, zt) = (self.it.t[r], self.it.zt[r]);
+                    let d = soft_row_weight(zt / t, a2);
+                    let e = -d * (t - self.g[r] + mu / zt);
+                    let row = &jg[j * nw..(j + 1) * nw];
+                    for a in 0..nw {
+                        if row[a] == 0.0 {
+                            continue;
+                        }
+                        self.gz[a] += row[a] * e;
+                        let da = d * row[a];
+                        for b in 0..nw {
+                            z[a * nw + b] += da * row[b];
+                        }
+                    }
+                }
+            }
+            // Z += Jphi' P Jphi, gz += Jphi' (P c + p).
+            let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
+            let pm = &self.pmat[(k + 1) * nx * nx..(k + 2) * nx * nx];
+            // Only the structural nonzeros of d phi / d w (PHI_JAC_NZ) enter the products.
+            let t = &mut self.tmp;
+            t.fill(0.0);
+            for &(c, b) in P::PHI_JAC_NZ {
+                let (c, b) = (c as usize, b as usize);
+                if c >= nx || b >= nw {
+                    continue;
+                }
+                let jcb = jp[c * nw + b];
+                for a in 0..nx {
+                    t[a * nw + b] += pm[a * nx + c] * jcb;
+                }
+            }
+            for &(c, a) in P::PHI_JAC_NZ {
+                let (c, a) = (c as usize, a as usize);
+                if c >= nx || a >= nw {
+                    continue;
+                }
+                let jca = jp[c * nw + a];
+                for b in 0..nw {
+                    z[a * nw + b] += jca * t[c * nw + b];
+                }
+            }
+            for a in 0..nx {
+                let mut s = self.pvec[(k + 1) * nx + a];
+                for c in 0..nx {
+                    let cc = self.phi[k * nx + c] - self.it.v[(k + 1) * nw + c];
+                    s += pm[a * nx + c] * cc;
+                }
+                self.tmpv[a] = s;
+            }
+            for b in 0..nw {
+                let mut s = 0.0;
+                for c in 0..nx {
+                    s += jp[c * nw + b] * self.tmpv[c];
+                }
+                self.gz[b] += s;
+            }
+            // Factor Zqq (stored in the leading nq x nq of `kmat` scratch: use `tmp`-free layout).
+            // Extract Zqq into `col`-sized rows of a local buffer: reuse `self.tmp` (nx*nw >= nq*nq
+            // is not guaranteed), so factor in place inside `z` copied to a compact block.
+            let lq = &mut self.qq;
+            for a in 0..nq {
+                for b in 0..nq {
+                    lq[a * nq + b] = z[(nx + a) * nw + nx + b];
+                }
+            }
+            if !cholesky(lq, nq) {
+                return false;
+            }
+            // K = -Zqq^{-1} Zqx (nq x nx), k = -Zqq^{-1} zq.
+            let km = &mut self.kmat[k * nq * nx..(k + 1) * nq * nx];
+            for c in 0..nx {
+                for a in 0..nq {
+                    self.col[a] = -z[(nx + a) * nw + c];
+                }
+                cholesky_solve(lq, nq, &mut self.col);
+                for a in 0..nq {
+                    km[a * nx + c] = self.col[a];
+                }
+            }
+            for a in 0..nq {
+                self.col[a] = -self.gz[nx + a];
+            }
+            cholesky_solve(lq, nq, &mut self.col);
+            self.kvec[k * nq..(k + 1) * nq].copy_from_slice(&self.col);
+            if k > 0 {
+                // P_k = Zxx + Zqx' K, p_k = zx + Zqx' k.
+                let pk = &mut self.pmat[k * nx * nx..(k + 1) * nx * nx];
+                for a in 0..nx {
+                    for b in 0..nx {
+                        let mut s = z[a * nw + b];
+                        for c in 0..nq {
+                            s += z[(nx + c) * nw + a] * km[c * nx + b];
+                        }
+                        pk[a * nx + b] = s;
+                    }
+                }
+                for a in 0..nx {
+                    for b in 0..a {
+                        let m = 0.5 * (pk[a * nx + b] + pk[b * nx + a]);
+                        pk[a * nx + b] = m;
+                        pk[b * nx + a] = m;
+                    }
+                }
+                for a in 0..nx {
+                    let mut s = self.gz[a];
+                    for c in 0..nq {
+                        s += z[(nx + c) * nw + a] * self.col[c];
+                    }
+                    self.pvec[k * nx + a] = s;
+                }
+            }
+        }
+        true
+    }
+
+    /// Forward pass: the primal step, new dynamics multipliers, and the eliminated quantities.
+    fn riccati_forward(&mut self, mu: f64) {
+        let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
+        let nq = Self::NQ;
+        let a2 = P::G_SOFT_WEIGHT;
+        self.dx.fill(0.0);
+        for k in 0..n {
+            let km = &self.kmat[k * nq * nx..(k + 1) * nq * nx];
+            let dw = &mut self.dv[k * nw..(k + 1) * nw];
+            dw[..nx].copy_from_slice(&self.dx);
+            for a in 0..nq {
+                let mut s = self.kvec[k * nq + a];
+                for c in 0..nx {
+                    s += km[a * nx + c] * self.dx[c];
+                }
+                dw[nx + a] = s;
+            }
+            let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
+            for a in 0..nx {
+                let mut s = self.phi[k * nx + a] - self.it.v[(k + 1) * nw + a];
+                for b in 0..nw {
+                    s += jp[a * nw + b] * dw[b];
+                }
+                self.tmpv[a] = s;
+            }
+            self.dx.copy_from_slice(&self.tmpv[..nx]);
+            let pm = &self.pmat[(k + 1) * nx * nx..(k + 2) * nx * nx];
+            for a in 0..nx {
+                let mut s = self.pvec[(k + 1) * nx + a];
+                for c in 0..nx {
+                    s += pm[a * nx + c] * self.dx[c];
+                }
+                self.lam_new[k * nx + a] = s;
+            }
+        }
+        self.dv[n * nw..].copy_from_slice(&self.dx);
+        // Soft rows.
+        for k in 0..P::M.min(n) {
+            let jg = &self.jg[k * ng * nw..(k + 1) * ng * nw];
+            let dw = &self.dv[k * nw..(k + 1) * nw];
+            for j in 0..ng {
+                let r = k * ng + j;
+                let (t, zt, y, sg) = (self.it.t[r], self.it.zt[r], self.it.y[r], self.it.sigma[r]);
+                let st = zt / t;
+                let d = soft_row_weight(st, a2);
+                let mut jdw = 0.0;
+                for b in 0..nw {
+                    jdw += jg[j * nw + b] * dw[b];
+                }
+                let e = t - self.g[r] - y / (2.0 * a2) - y / st + mu / zt;
+                let dy = d * (-jdw + e);
+                self.dy[r] = dy;
+                self.dsigma[r] = (y + dy) / (2.0 * a2) - sg;
+                let dt = (mu / t - y - dy) / st;
+                self.dt[r] = dt;
+                self.dzt[r] = mu / t - zt - st * dt;
+            }
+        }
+        // Bound multipliers.
+        for i in 0..Self::NV {
+            let (l, h, v, dv) = (self.lo[i], self.hi[i], self.it.v[i], self.dv[i]);
+            self.dzl[i] = 0.0;
+            self.dzu[i] = 0.0;
+            if l.is_finite() {
+                let s = v - l;
+                self.dzl[i] = mu / s - self.it.zl[i] - self.it.zl[i] / s * dv;
+            }
+            if h.is_finite() {
+                let s = h - v;
+                self.dzu[i] = mu / s - self.it.zu[i] + self.it.zu[i] / s * dv;
+            }
+        }
+    }
+
+    /// The barrier objective `phi_mu` and the constraint violation `theta = ||c||_1` of
+    /// `self.trial` (its values evaluated into phi/g), and the magnitudes of their terms (the
+    /// scale of their rounding errors).
+    fn measure_trial(&mut self, mu: f64) -> (f64, f64, f64, f64) {
+        let mut m = self.eval_values(true);
+        let mut mag = self.cost.iter().map(|c| c.abs()).sum::<f64>();
+        let tr = &self.trial;
+        let (n, nw, nx) = (P::N, P::NW, P::NX);
+        for i in 0..Self::NV {
+            let (l, h) = (self.lo[i], self.hi[i]);
+            if l.is_finite() {
+                let b = mu * (tr.v[i] - l).ln();
+                m -= b;
+                mag += b.abs();
+            }
+            if h.is_finite() {
+                let b = mu * (h - tr.v[i]).ln();
+                m -= b;
+                mag += b.abs();
+            }
+        }
+        let mut c1 = 0.0;
+        let mut cmag = 0.0;
+        for r in 0..Self::NSOFT {
+            let b = mu * tr.t[r].ln();
+            m -= b;
+            mag += b.abs() + P::G_SOFT_WEIGHT * tr.sigma[r] * tr.sigma[r];
+            c1 += (self.g[r] + tr.sigma[r] - tr.t[r]).abs();
+            cmag += self.g[r].abs() + tr.sigma[r].abs() + tr.t[r].abs();
+        }
+        for k in 0..n {
+            for i in 0..nx {
+                c1 += (self.phi[k * nx + i] - tr.v[(k + 1) * nw + i]).abs();
+                cmag += self.phi[k * nx + i].abs() + tr.v[(k + 1) * nw + i].abs();
+            }
+        }
+        (m, c1, mag, cmag)
+    }
+
+    /// The main loop from `self.it`.
+    pub(super) fn iterate(&mut self, start: Instant, warm_started: bool) -> Report {
+        let s = self.settings;
+        let mut mu = if warm_started { s.warm_mu_init } else { s.mu_init };
+        let mu_min = s.tolerance / 10.0;
+        let mut filter_mu = f64::NAN;
+        let (mut theta_max, mut theta_min) = (f64::NAN, f64::NAN);
+        self.filter.clear();
+        let mut best_err = f64::INFINITY;
+        let mut best_report = Report::invalid();
+        best_report.status = Status::NumericalError;
+        let mut stalls = 0usize;
+        let mut iterations = 0usize;
+        let status;
+        loop {
+            let objective = self.eval_values(false);
+            self.eval_jacobians();
+            let mut err = self.errors(mu);
+            let finite = objective.is_finite()
+                && err.kkt.max().is_finite()
+                && self.phi.iter().all(|v| v.is_finite())
+                && self.g.iter().all(|v| v.is_finite())
+                && self.it.is_finite();
+            if !finite {
+                status = Status::NumericalError;
+                break;
+            }
+            let e0 = err.kkt.max();
+            let report = Report {
+                status: Status::IterationLimit,
+                iterations,
+                kkt: err.kkt,
+                objective,
+                solve_time: 0.0,
+                mu,
+            };
+            if e0 <= best_err {
+                best_err = e0;
+                self.best.copy_from(&self.it);
+                best_report = report;
+            }
+            if err.kkt.primal <= s.tolerance
+                && err.kkt.dual <= s.tolerance
+                && err.kkt.complementarity <= s.tolerance
+            {
+                self.best.copy_from(&self.it);
+                best_report = report;
+                status = Status::Converged;
+                break;
+            }
+            while mu > mu_min && err.barrier <= s.barrier_tol_factor * mu {
+                mu = mu_min.max((s.mu_linear_decrease * mu).min(mu.powf(s.mu_superlinear_power)));
+                err = self.errors(mu);
+            }
+            if iterations >= s.max_iterations {
+                status = Status::IterationLimit;
+                break;
+            }
+            if start.elapsed().as_secs_f64() >= s.time_limit {
+                status = Status::TimeLimit;
+                break;
+            }
+            // Newton step with inertia correction.
+            self.eval_hessians();
+            let mut ok = self.riccati_backward(mu, 0.0);
+            if !ok {
+                let mut delta =
+                    if self.reg_last > 0.0 { s.reg_min.max(self.reg_last / 3.0) } else { s.reg_first };
+                loop {
+                    ok = self.riccati_backward(mu, delta);
+                    if ok || delta > s.reg_max {
+                        break;
+                    }
+                    delta *= if self.reg_last > 0.0 { s.reg_growth } else { 100.0 };
+                }
+                if ok {
+                    self.reg_last = delta;
+                }
+            }
+            if !ok {
+                status = Status::NumericalError;
+                break;
+            }
+            self.riccati_forward(mu);
+            if !(self.dv.iter().all(|v| v.is_finite()) && self.lam_new.iter().all(|v| v.is_finite())) {
+                status = Status::NumericalError;
+                break;
+            }
+            iterations += 1;
+            // Fraction to the boundary.
+            let tau = s.tau_min.max(1.0 - mu);
+            let (mut ap, mut ad) = (1.0f64, 1.0f64);
+            for i in 0..Self::NV {
+                let (l, h) = (self.lo[i], self.hi[i]);
+                if l.is_finite() {
+                    ap = ftb(ap, self.it.v[i] - l, self.dv[i], tau);
+                    ad = ftb(ad, self.it.zl[i], self.dzl[i], tau);
+                }
+                if h.is_finite() {
+                    ap = ftb(ap, h - self.it.v[i], -self.dv[i], tau);
+                    ad = ftb(ad, self.it.zu[i], self.dzu[i], tau);
+                }
+            }
+            for r in 0..Self::NSOFT {
+                ap = ftb(ap, self.it.t[r], self.dt[r], tau);
+                ad = ftb(ad, self.it.zt[r], self.dzt[r], tau);
+            }
+            // Filter line search (IPOPT's, without the restoration phase).
+            if mu != filter_mu {
+                self.filter.clear();
+                filter_mu = mu;
+            }
+            self.trial.copy_from(&self.it);
+            let (phi0, theta0, mag0, cmag0) = self.measure_trial(mu);
+            if theta_max.is_nan() {
+                theta_max = 1e4 * theta0.max(1.0);
+                theta_min = 1e-4 * theta0.max(1.0);
+            }
+            // Directional derivative of the barrier objective.
+            let mut dphi = 0.0;
+            for r in 0..Self::NSOFT {
+                dphi += 2.0 * P::G_SOFT_WEIGHT * self.it.sigma[r] * self.dsigma[r]
+                    - mu / self.it.t[r] * self.dt[r];
+            }
+            for i in P::NX..Self::NV {
+                let (_, gb) = bound_terms(&self.lo, &self.hi, &self.it, i, mu);
+                dphi += (self.grad[i] + gb) * self.dv[i];
+            }
+            let tol_phi = 10.0 * f64::EPSILON * mag0.max(1.0);
+            let tol_theta = 10.0 * f64::EPSILON * cmag0.max(1.0);
+            let (gamma_theta, gamma_phi) = (1e-5, 1e-8);
+            let mut alpha = ap;
+            let mut accepted = false;
+            let mut ftype = false;
+            for _ in 0..s.max_backtracks {
+                self.set_trial(alpha);
+                let (phi_t, th_t, _, _) = self.measure_trial(mu);
+                if !(phi_t.is_finite() && th_t.is_finite()) || th_t > theta_max {
+                    alpha *= s.backtrack;
+                    continue;
+                }
+                let dominated =
+                    self.filter.iter().any(|&(tf, pf)| th_t >= tf + tol_theta && phi_t >= pf + tol_phi);
+                if dominated {
+                    alpha *= s.backtrack;
+                    continue;
+                }
+                let switching =
+                    dphi < 0.0 && theta0 <= theta_min && alpha * (-dphi).powf(2.3) > theta0.powf(1.1);
+                if switching {
+                    if phi_t <= phi0 + s.armijo * alpha * dphi + tol_phi {
+                        accepted = true;
+                        ftype = true;
+                        break;
+                    }
+                } else if th_t <= (1.0 - gamma_theta) * theta0 + tol_theta
+                    || phi_t <= phi0 - gamma_phi * theta0 + tol_phi
+                {
+                    accepted = true;
+                    break;
+                }
+                alpha *= s.backtrack;
+            }
+            if accepted && !ftype {
+                if self.filter.len() == self.filter.capacity() {
+                    self.filter.remove(0);
+                }
+                self.filter.push(((1.0 - gamma_theta) * theta0, phi0 - gamma_phi * theta0));
+            }
+            if !accepted {
+                // No restoration phase: take the shortest trial step and restart the filter.
+                self.filter.clear();
+            }
+            if !accepted {
+                stalls += 1;
+                // Take the last (small) trial step to keep moving.
+            } else {
+                stalls = 0;
+            }
+            // Accept.
+            let (nv, nsoft) = (Self::NV, Self::NSOFT);
+            for i in 0..nv {
+                self.it.v[i] = self.trial.v[i];
+            }
+            for r in 0..nsoft {
+                self.it.sigma[r] = self.trial.sigma[r];
+                self.it.t[r] = self.trial.t[r];
+                self.it.y[r] += alpha * self.dy[r];
+            }
+            for (l, ln) in self.it.lam.iter_mut().zip(&self.lam_new) {
+                *l += alpha * (ln - *l);
+            }
+            let kappa = 1e10;
+            for i in 0..nv {
+                let (l, h) = (self.lo[i], self.hi[i]);
+                if l.is_finite() {
+                    let sl = self.it.v[i] - l;
+                    let z = self.it.zl[i] + ad * self.dzl[i];
+                    self.it.zl[i] = z.clamp(mu / (kappa * sl), kappa * mu / sl);
+                }
+                if h.is_finite() {
+                    let su = h - self.it.v[i];
+                    let z = self.it.zu[i] + ad * self.dzu[i];
+                    self.it.zu[i] = z.clamp(mu / (kappa * su), kappa * mu / su);
+                }
+            }
+            for r in 0..nsoft {
+                let t = self.it.t[r];
+                let z = self.it.zt[r] + ad * self.dzt[r];
+                self.it.zt[r] = z.clamp(mu / (kappa * t), kappa * mu / t);
+            }
+            if stalls >= 5 && best_report.kkt.primal > s.acceptable_tolerance {
+                status = Status::LocallyInfeasible;
+                break;
+            }
+        }
+        // Pick the returned iterate.
+        let mut report = best_report;
+        match status {
+            Status::Converged => report.status = Status::Converged,
+            Status::NumericalError => {
+                report.status = Status::NumericalError;
+            }
+            other => {
+                let k = &report.kkt;
+                let acc = s.acceptable_tolerance;
+                report.status = if k.primal <= acc && k.dual <= acc && k.complementarity <= acc {
+                    Status::Acceptable
+                } else {
+                    other
+                };
+            }
+        }
+        report.iterations = iterations;
+        let have_best = best_err.is_finite();
+        if have_best {
+            self.export_best();
+        }
+        if status == Status::NumericalError || !have_best {
+            self.has_warm = false;
+            self.reg_last = 0.0;
+        } else {
+            self.warm.copy_from(&self.best);
+            self.has_warm = true;
+        }
+        report
+    }
+
+    fn set_trial(&mut self, alpha: f64) {
+        for i in 0..Self::NV {
+            self.trial.v[i] = self.it.v[i] + alpha * self.dv[i];
+        }
+        for r in 0..Self::NSOFT {
+            self.trial.sigma[r] = self.it.sigma[r] + alpha * self.dsigma[r];
+            self.trial.t[r] = self.it.t[r] + alpha * self.dt[r];
+        }
+    }
+
+    fn export_best(&mut self) {
+        let (n, nx, nu, ns, nw) = (P::N, P::NX, P::NU, P::NS, P::NW);
+        let b: &Iterate = &self.best;
+        let sol = &mut self.solution;
+        for k in 0..n {
+            let w = &b.v[k * nw..(k + 1) * nw];
+            sol.x[k * nx..(k + 1) * nx].copy_from_slice(&w[..nx]);
+            sol.u[k * nu..(k + 1) * nu].copy_from_slice(&w[nx..nx + nu]);
+            sol.slack[k * ns..(k + 1) * ns].copy_from_slice(&w[nx + nu..]);
+        }
+        sol.x[n * nx..].copy_from_slice(&b.v[n * nw..]);
+        sol.sigma.copy_from_slice(&b.sigma);
+        sol.y.copy_from_slice(&b.y);
+        sol.lam.copy_from_slice(&b.lam);
+    }
+}

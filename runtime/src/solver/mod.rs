@@ -1,0 +1,669 @@
+//! A structure-exploiting primal-dual interior-point solver for the NLP of [`Ocp`].
+//!
+//! # Formulation
+//! The fixed initial state `x_0 = x0` is eliminated (bounds on `x_0` are ignored). Each soft row
+//! `g_j(w_k) + sigma_j >= 0` gets a slack `t_j >= 0` and becomes the equality
+//! `g_j(w_k) + sigma_j - t_j = 0` with multiplier `y_j`; with the Lagrangian
+//! `L = J + sum lam_k' (phi(w_k) - x_{k+1}) - y' (g + sigma - t) - z' (bounds)`, stationarity in
+//! `sigma` and `t` gives `y = 2 alpha2 sigma = z_t >= 0`. In the Newton system `sigma`, `t` and
+//! `y` are eliminated per row: with `Sigma_t = z_t / t` the row adds `D J_g' J_g` to the stage
+//! Hessian with `D = 1 / (1 / Sigma_t + 1 / (2 alpha2))` (the series connection of the barrier
+//! and the quadratic penalty; see [`soft_row_weight`]).
+//!
+//! # Algorithm
+//! - Primal-dual barrier method on the box bounds and the soft-row slacks `t`, Fiacco-McCormick
+//!   monotone barrier update (IPOPT's: `mu+ = max(tol / 10, min(kappa_mu mu, mu^theta_mu))` once
+//!   the barrier problem's scaled error is `<= kappa_eps mu`).
+//! - Exact Hessian of the Lagrangian (`P::stage_hessian` with `lam_phi = lam_k`, `lam_g = -y`).
+//! - Newton step by a Riccati recursion over the stages (cost linear in `N`), the stage
+//!   "controls" being `[u_k, s_k]`. Inertia correction: when a stage's reduced Hessian is not
+//!   positive definite (a Cholesky pivot fails), `delta I` is added to every stage Hessian and the
+//!   recursion is redone, IPOPT style (first `reg_first` or a third of the last, then growing).
+//! - Fraction-to-the-boundary rule with `tau = max(tau_min, 1 - mu)`, separate primal and dual
+//!   step sizes, and IPOPT's filter line search on `(theta, phi_mu)` (constraint violation `||c||_1`
+//!   and barrier objective, switching condition and Armijo on f-type steps) with backtracking;
+//!   no restoration phase (after `max_backtracks` the shortest trial step is taken).
+//! - Convergence: every scaled KKT residual of [`Kkt`] `<= tolerance` (never a step-size test).
+//!
+//! # Memory
+//! [`Solver::new`] allocates every buffer (about `8 * (N (NW^2 + 2 NX NW + NG NW + 2 NQ NX) +
+//! 20 N NW)` bytes, see [`Solver::workspace_bytes`]); [`Solver::solve`] and [`Solver::shift`]
+//! allocate nothing and do not panic.
+
+mod linalg;
+mod types;
+
+use std::marker::PhantomData;
+use std::time::Instant;
+
+use crate::problem::Ocp;
+pub use types::{Guess, Kkt, Params, Report, Settings, SettingsError, Solution, Status, WarmStart};
+
+/// Condensed Newton weight of one soft row after eliminating `sigma` and `t`:
+/// `1 / (1 / sigma_t + 1 / (2 alpha2))`, with `sigma_t = z_t / t` the barrier weight of the row
+/// and `2 alpha2` the curvature of `alpha2 sigma^2`.
+pub fn soft_row_weight(sigma_t: f64, alpha2: f64) -> f64 {
+    1.0 / (1.0 / sigma_t + 1.0 / (2.0 * alpha2))
+}
+
+/// Capacity of the line-search filter; the oldest entry is dropped when it is full.
+const FILTER_CAPACITY: usize = 256;
+
+/// A primal-dual iterate.
+#[derive(Debug, Clone)]
+struct Iterate {
+    /// `[w_0, .., w_{N-1}, x_N]`.
+    v: Vec<f64>,
+    sigma: Vec<f64>,
+    t: Vec<f64>,
+    y: Vec<f64>,
+    zt: Vec<f64>,
+    zl: Vec<f64>,
+    zu: Vec<f64>,
+    lam: Vec<f64>,
+}
+
+impl Iterate {
+    fn new(nv: usize, nsoft: usize, nlam: usize) -> Self {
+        Self {
+            v: vec![0.0; nv],
+            sigma: vec![0.0; nsoft],
+            t: vec![0.0; nsoft],
+            y: vec![0.0; nsoft],
+            zt: vec![0.0; nsoft],
+            zl: vec![0.0; nv],
+            zu: vec![0.0; nv],
+            lam: vec![0.0; nlam],
+        }
+    }
+
+    fn copy_from(&mut self, o: &Iterate) {
+        self.v.copy_from_slice(&o.v);
+        self.sigma.copy_from_slice(&o.sigma);
+        self.t.copy_from_slice(&o.t);
+        self.y.copy_from_slice(&o.y);
+        self.zt.copy_from_slice(&o.zt);
+        self.zl.copy_from_slice(&o.zl);
+        self.zu.copy_from_slice(&o.zu);
+        self.lam.copy_from_slice(&o.lam);
+    }
+
+    fn is_finite(&self) -> bool {
+        [&self.v, &self.sigma, &self.t, &self.y, &self.zt, &self.zl, &self.zu, &self.lam]
+            .iter()
+            .all(|a| a.iter().all(|x| x.is_finite()))
+    }
+}
+
+/// Copies stage blocks of length `len` one stage forward (`a[k] = a[k + 1]`), the last of the
+/// `count` blocks duplicated.
+fn shift_blocks(a: &mut [f64], len: usize, count: usize) {
+    if count < 2 || a.len() < len * count {
+        return;
+    }
+    a.copy_within(len..len * count, 0);
+}
+
+/// Primal-dual interior-point solver for problem `P`, with every buffer allocated at construction.
+#[derive(Debug, Clone)]
+pub struct Solver<P: Ocp> {
+    settings: Settings,
+    // Problem data.
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    p: Vec<f64>,
+    x0: Vec<f64>,
+    // Iterates.
+    it: Iterate,
+    trial: Iterate,
+    best: Iterate,
+    warm: Iterate,
+    has_warm: bool,
+    // Evaluations at `it`.
+    cost: Vec<f64>,
+    phi: Vec<f64>,
+    g: Vec<f64>,
+    g_scratch: Vec<f64>,
+    grad: Vec<f64>,
+    jphi: Vec<f64>,
+    jg: Vec<f64>,
+    jg_scratch: Vec<f64>,
+    hess: Vec<f64>,
+    // Riccati.
+    z: Vec<f64>,
+    gz: Vec<f64>,
+    tmp: Vec<f64>,
+    tmpv: Vec<f64>,
+    pmat: Vec<f64>,
+    pvec: Vec<f64>,
+    kmat: Vec<f64>,
+    kvec: Vec<f64>,
+    col: Vec<f64>,
+    qq: Vec<f64>,
+    dx: Vec<f64>,
+    // Step.
+    dv: Vec<f64>,
+    dsigma: Vec<f64>,
+    dt: Vec<f64>,
+    dy: Vec<f64>,
+    dzt: Vec<f64>,
+    dzl: Vec<f64>,
+    dzu: Vec<f64>,
+    lam_new: Vec<f64>,
+    trial_phi: Vec<f64>,
+    trial_g: Vec<f64>,
+    reg_last: f64,
+    /// Filter entries `(theta, phi)`, fixed capacity.
+    filter: Vec<(f64, f64)>,
+    solution: Solution,
+    _p: PhantomData<P>,
+}
+
+/// Residuals of an iterate.
+#[derive(Debug, Clone, Copy, Default)]
+struct Errors {
+    kkt: Kkt,
+    /// Scaled barrier error `E_mu`.
+    barrier: f64,
+}
+
+impl<P: Ocp> Default for Solver<P> {
+    fn default() -> Self {
+        match Self::new(Settings::for_problem::<P>()) {
+            Ok(s) => s,
+            // The spec's defaults are validated by the generator; fall back to safe values.
+            Err(_) => {
+                let mut s = Settings::for_problem::<P>();
+                s.tolerance = 1e-6;
+                s.acceptable_tolerance = 1e-4;
+                s.max_iterations = 100;
+                s.time_limit = 1.0;
+                Self::build(s)
+            }
+        }
+    }
+}
+
+impl<P: Ocp> Solver<P> {
+    const NV: usize = P::N * P::NW + P::NX;
+    const NQ: usize = P::NW - P::NX;
+    const NSOFT: usize = P::M * P::NG;
+
+    /// Allocates the solver for `P` with `settings` (checked by [`Settings::validate`]).
+    pub fn new(settings: Settings) -> Result<Self, SettingsError> {
+        settings.validate()?;
+        Ok(Self::build(settings))
+    }
+
+    fn build(settings: Settings) -> Self {
+        let (n, nx, nw, ng) = (P::N, P::NX, P::NW, P::NG);
+        let nq = nw - nx;
+        let nv = Self::NV;
+        let mut lo = vec![f64::NEG_INFINITY; nv];
+        let mut hi = vec![f64::INFINITY; nv];
+        for k in 0..n {
+            for i in 0..nw {
+                if k == 0 && i < nx {
+                    continue; // x_0 is fixed
+                }
+                lo[k * nw + i] = P::W_LOWER.get(i).copied().unwrap_or(f64::NEG_INFINITY);
+                hi[k * nw + i] = P::W_UPPER.get(i).copied().unwrap_or(f64::INFINITY);
+            }
+        }
+        for i in 0..nx {
+            lo[n * nw + i] = P::XN_LOWER.get(i).copied().unwrap_or(f64::NEG_INFINITY);
+            hi[n * nw + i] = P::XN_UPPER.get(i).copied().unwrap_or(f64::INFINITY);
+        }
+        let it = Iterate::new(nv, Self::NSOFT, n * nx);
+        Self {
+            settings,
+            lo,
+            hi,
+            p: vec![0.0; (n + 1) * P::NP],
+            x0: vec![0.0; nx],
+            trial: it.clone(),
+            best: it.clone(),
+            warm: it.clone(),
+            it,
+            has_warm: false,
+            cost: vec![0.0; n + 1],
+            phi: vec![0.0; n * nx],
+            g: vec![0.0; Self::NSOFT],
+            g_scratch: vec![0.0; ng],
+            grad: vec![0.0; nv],
+            jphi: vec![0.0; n * nx * nw],
+            jg: vec![0.0; Self::NSOFT * nw],
+            jg_scratch: vec![0.0; ng * nw],
+            hess: vec![0.0; n * nw * nw + nx * nx],
+            z: vec![0.0; nw * nw],
+            gz: vec![0.0; nw],
+            tmp: vec![0.0; nx * nw],
+            tmpv: vec![0.0; nx.max(nw)],
+            pmat: vec![0.0; (n + 1) * nx * nx],
+            pvec: vec![0.0; (n + 1) * nx],
+            kmat: vec![0.0; n * nq * nx],
+            kvec: vec![0.0; n * nq],
+            col: vec![0.0; nq],
+            qq: vec![0.0; nq * nq],
+            dx: vec![0.0; nx],
+            dv: vec![0.0; nv],
+            dsigma: vec![0.0; Self::NSOFT],
+            dt: vec![0.0; Self::NSOFT],
+            dy: vec![0.0; Self::NSOFT],
+            dzt: vec![0.0; Self::NSOFT],
+            dzl: vec![0.0; nv],
+            dzu: vec![0.0; nv],
+            lam_new: vec![0.0; n * nx],
+            trial_phi: vec![0.0; nx],
+            trial_g: vec![0.0; ng],
+            reg_last: 0.0,
+            filter: Vec::with_capacity(FILTER_CAPACITY),
+            solution: Solution {
+                x: vec![0.0; (n + 1) * nx],
+                u: vec![0.0; n * P::NU],
+                slack: vec![0.0; n * P::NS],
+                sigma: vec![0.0; Self::NSOFT],
+                lam: vec![0.0; n * nx],
+                y: vec![0.0; Self::NSOFT],
+                report: Report::invalid(),
+            },
+            _p: PhantomData,
+        }
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Replaces the settings (checked by [`Settings::validate`]; unchanged on error).
+    pub fn set_settings(&mut self, settings: Settings) -> Result<(), SettingsError> {
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
+    /// Bytes held by the workspace (all `f64` buffers).
+    pub fn workspace_bytes(&self) -> usize {
+        let it = |i: &Iterate| i.v.len() + i.sigma.len() * 4 + i.zl.len() + i.zu.len() + i.lam.len();
+        let s = &self.solution;
+        let floats = self.lo.len() * 2
+            + self.p.len()
+            + self.x0.len()
+            + 4 * it(&self.it)
+            + self.cost.len()
+            + self.phi.len()
+            + self.g.len()
+            + self.g_scratch.len()
+            + self.grad.len()
+            + self.jphi.len()
+            + self.jg.len()
+            + self.jg_scratch.len()
+            + self.hess.len()
+            + self.z.len()
+            + self.gz.len()
+            + self.tmp.len()
+            + self.tmpv.len()
+            + self.pmat.len()
+            + self.pvec.len()
+            + self.kmat.len()
+            + self.kvec.len()
+            + self.col.len()
+            + self.qq.len()
+            + self.dx.len()
+            + self.dv.len()
+            + 4 * self.dsigma.len()
+            + 2 * self.dzl.len()
+            + self.lam_new.len()
+            + self.trial_phi.len()
+            + self.trial_g.len()
+            + 2 * self.filter.capacity()
+            + s.x.len()
+            + s.u.len()
+            + s.slack.len()
+            + s.sigma.len()
+            + s.lam.len()
+            + s.y.len();
+        floats * core::mem::size_of::<f64>()
+    }
+
+    /// The last solution (trajectories, multipliers and its report).
+    pub fn solution(&self) -> &Solution {
+        &self.solution
+    }
+
+    /// The command to apply: `U[0]` of the last solution.
+    pub fn u0(&self) -> &[f64] {
+        &self.solution.u[..P::NU]
+    }
+
+    /// Whether a previous solution is stored for [`WarmStart::Previous`].
+    pub fn has_warm_start(&self) -> bool {
+        self.has_warm
+    }
+
+    /// Stage `k` of the stored previous solution (`w_k` for `k < N`, `x_N` for `k == N`), or
+    /// `None` when there is none or `k > N`.
+    pub fn warm_start_stage(&self, k: usize) -> Option<&[f64]> {
+        if !self.has_warm || k > P::N {
+            return None;
+        }
+        let len = if k < P::N { P::NW } else { P::NX };
+        self.warm.v.get(k * P::NW..k * P::NW + len)
+    }
+
+    /// Forgets the stored previous solution: the next `WarmStart::Previous` starts cold.
+    pub fn reset_warm_start(&mut self) {
+        self.has_warm = false;
+    }
+
+    /// Shifts the stored previous solution one stage for the next control cycle, primal and
+    /// dual: stage `k` takes stage `k + 1`'s values, the last stage is duplicated (`w_{N-1}` keeps
+    /// its controls and takes `x_N` as its state). No allocation.
+    pub fn shift(&mut self) {
+        if !self.has_warm {
+            return;
+        }
+        let (n, nx, nw) = (P::N, P::NX, P::NW);
+        let w = &mut self.warm;
+        for a in [&mut w.v, &mut w.zl, &mut w.zu] {
+            if n >= 2 {
+                a.copy_within(nw..n * nw, 0);
+            }
+            // w_{N-1}: state from x_N, controls duplicated.
+            a.copy_within(n * nw..n * nw + nx, (n - 1) * nw);
+        }
+        shift_blocks(&mut w.lam, nx, n);
+        for a in [&mut w.sigma, &mut w.t, &mut w.y, &mut w.zt] {
+            shift_blocks(a, P::NG, P::M);
+        }
+    }
+
+    fn check_inputs(params: &Params<'_>, warm: &WarmStart<'_>) -> bool {
+        let (n, nx) = (P::N, P::NX);
+        let fin = |a: &[f64]| a.iter().all(|v| v.is_finite());
+        let ok = params.x0.len() == nx
+            && params.xref.len() == (n + 1) * nx
+            && params.obstacles.len() == P::NOBS * (n + 1) * 2
+            && fin(params.x0)
+            && fin(params.xref)
+            && fin(params.obstacles);
+        if !ok {
+            return false;
+        }
+        if let WarmStart::Guess(g) = warm {
+            let sized =
+                |a: &[f64], len: usize, opt: bool| (a.len() == len || (opt && a.is_empty())) && fin(a);
+            return sized(g.x, (n + 1) * nx, false)
+                && sized(g.u, n * P::NU, false)
+                && sized(g.slack, n * P::NS, true)
+                && sized(g.sigma, Self::NSOFT, true)
+                && sized(g.lam, n * nx, true);
+        }
+        true
+    }
+
+    /// Solves the NLP for `params` from `warm`. Never allocates and never panics; the outcome is
+    /// the report's status. On `InvalidInput` nothing inside changes; otherwise
+    /// [`Solver::solution`] holds the returned iterate (the best one on a limit).
+    pub fn solve(&mut self, params: &Params<'_>, warm: WarmStart<'_>) -> Report {
+        let start = Instant::now();
+        if !Self::check_inputs(params, &warm) {
+            let mut r = Report::invalid();
+            r.solve_time = start.elapsed().as_secs_f64();
+            return r;
+        }
+        self.assemble_params(params);
+        let warm_started = self.initialize(&warm);
+        let mut report = self.iterate(start, warm_started);
+        report.solve_time = start.elapsed().as_secs_f64();
+        self.solution.report = report;
+        report
+    }
+
+    fn assemble_params(&mut self, params: &Params<'_>) {
+        let (n, nx, np) = (P::N, P::NX, P::NP);
+        self.x0.copy_from_slice(params.x0);
+        for k in 0..=n {
+            let pk = &mut self.p[k * np..(k + 1) * np];
+            pk[P::P_XREF..P::P_XREF + nx].copy_from_slice(&params.xref[k * nx..(k + 1) * nx]);
+            for j in 0..P::NOBS {
+                let cur = (j * (n + 1) + k) * 2;
+                let next = (j * (n + 1) + (k + 1).min(n)) * 2;
+                pk[P::P_OBS + 2 * j..P::P_OBS + 2 * j + 2].copy_from_slice(&params.obstacles[cur..cur + 2]);
+                pk[P::P_OBS_NEXT + 2 * j..P::P_OBS_NEXT + 2 * j + 2]
+                    .copy_from_slice(&params.obstacles[next..next + 2]);
+            }
+        }
+    }
+
+    /// Sets `self.it` from the warm start; returns whether the start was warm (primal-dual).
+    fn initialize(&mut self, warm: &WarmStart<'_>) -> bool {
+        let (n, nx, nu, ns, nw) = (P::N, P::NX, P::NU, P::NS, P::NW);
+        let s = self.settings;
+        let mut from_previous = false;
+        self.it.sigma.fill(0.0);
+        self.it.lam.fill(0.0);
+        match warm {
+            WarmStart::Previous if self.has_warm => {
+                self.it.copy_from(&self.warm);
+                from_previous = true;
+            }
+            WarmStart::Guess(g) => {
+                for k in 0..n {
+                    let w = &mut self.it.v[k * nw..(k + 1) * nw];
+                    w[..nx].copy_from_slice(&g.x[k * nx..(k + 1) * nx]);
+                    w[nx..nx + nu].copy_from_slice(&g.u[k * nu..(k + 1) * nu]);
+                    if g.slack.is_empty() {
+                        w[nx + nu..].fill(0.0);
+                    } else {
+                        w[nx + nu..].copy_from_slice(&g.slack[k * ns..(k + 1) * ns]);
+                    }
+                }
+                self.it.v[n * nw..].copy_from_slice(&g.x[n * nx..(n + 1) * nx]);
+                if !g.sigma.is_empty() {
+                    self.it.sigma.copy_from_slice(g.sigma);
+                }
+                if !g.lam.is_empty() {
+                    self.it.lam.copy_from_slice(g.lam);
+                }
+            }
+            _ => {
+                for k in 0..n {
+                    let w = &mut self.it.v[k * nw..(k + 1) * nw];
+                    w[..nx].copy_from_slice(&self.x0);
+                    w[nx..].fill(0.0);
+                }
+                self.it.v[n * nw..].copy_from_slice(&self.x0);
+            }
+        }
+        self.it.v[..nx].copy_from_slice(&self.x0);
+        // A primal-dual warm start (the previous solution, or a guess with multipliers) starts at
+        // the small warm barrier parameter; a primal-only guess starts at the cold one.
+        let warm_started = from_previous || matches!(warm, WarmStart::Guess(g) if !g.lam.is_empty());
+        let mu0 = if warm_started { s.warm_mu_init } else { s.mu_init };
+        let push = if warm_started { s.warm_bound_push } else { s.bound_push };
+        // Push into the bounds; centre or keep the bound multipliers.
+        for i in 0..Self::NV {
+            let (l, h) = (self.lo[i], self.hi[i]);
+            let v = &mut self.it.v[i];
+            if l.is_finite() && h.is_finite() {
+                let pl = (push * l.abs().max(1.0)).min(push * (h - l));
+                let pu = (push * h.abs().max(1.0)).min(push * (h - l));
+                *v = v.clamp(l + pl, h - pu);
+            } else if l.is_finite() {
+                *v = v.max(l + push * l.abs().max(1.0));
+            } else if h.is_finite() {
+                *v = v.min(h - push * h.abs().max(1.0));
+            }
+            let (zl, zu) = (&mut self.it.zl[i], &mut self.it.zu[i]);
+            let cl = if l.is_finite() { mu0 / (*v - l) } else { 0.0 };
+            let cu = if h.is_finite() { mu0 / (h - *v) } else { 0.0 };
+            if from_previous {
+                *zl = if l.is_finite() { zl.max(1e-2 * cl) } else { 0.0 };
+                *zu = if h.is_finite() { zu.max(1e-2 * cu) } else { 0.0 };
+            } else {
+                *zl = cl;
+                *zu = cu;
+            }
+        }
+        // Soft rows: t = max(g + sigma, push), sigma = t - g (feasible).
+        for k in 0..P::M.min(n) {
+            let w = &self.it.v[k * nw..(k + 1) * nw];
+            let pk = &self.p[k * P::NP..(k + 1) * P::NP];
+            P::stage_values(w, pk, &mut self.trial_phi, &mut self.trial_g);
+            for j in 0..P::NG {
+                let r = k * P::NG + j;
+                let g = self.trial_g[j];
+                let tpush = push.max(1e-8);
+                let t = if g.is_finite() { (g + self.it.sigma[r]).max(tpush) } else { 1.0 };
+                self.it.t[r] = t;
+                self.it.sigma[r] = if g.is_finite() { t - g } else { 0.0 };
+                let centred = mu0 / t;
+                if from_previous {
+                    self.it.zt[r] = self.it.zt[r].max(1e-2 * centred);
+                } else {
+                    self.it.zt[r] = centred.max(2.0 * P::G_SOFT_WEIGHT * self.it.sigma[r]);
+                }
+                self.it.y[r] = self.it.zt[r];
+            }
+        }
+        warm_started
+    }
+}
+
+mod ipm;
+
+#[cfg(test)]
+mod tests {
+    use super::soft_row_weight;
+    use super::types::Settings;
+    use crate::problem::{Ocp, SolverDefaults};
+
+    /// Eliminating `(dsigma, dt, dy)` of one soft row from the full Newton system
+    /// `[2 a2, 0, -1; 0, St, 1; 1, -1, 0]` (rows: sigma- and t-stationarity, linearized
+    /// `g + sigma - t = 0` with `J dw` moved right) gives `dy = D (e - J dw)`, i.e. the row adds
+    /// `D J' J` to the Hessian with `D = 1 / (1 / St + 1 / (2 a2))`.
+    #[test]
+    fn condensed_soft_row_weight_matches_the_full_system() {
+        for &(st, a2, jdw) in &[(3.0, 1000.0, 0.7), (1e-6, 10.0, -2.0), (1e8, 0.5, 0.1)] {
+            // Unknowns (ds, dt, dy) with zero residuals except the constraint row `jdw`:
+            // 2 a2 ds - dy = 0; st dt + dy = 0; ds - dt = -jdw.
+            // => ds = dy / (2 a2), dt = -dy / st, dy (1 / (2 a2) + 1 / st) = -jdw.
+            let m = [[2.0 * a2, 0.0, -1.0], [0.0, st, 1.0], [1.0, -1.0, 0.0]];
+            let rhs = [0.0, 0.0, -jdw];
+            let sol = solve3(m, rhs);
+            let d = soft_row_weight(st, a2);
+            assert!((sol[2] - (-d * jdw)).abs() <= 1e-9 * (1.0 + (d * jdw).abs()), "{st} {a2}");
+        }
+        // Limits: a huge barrier weight leaves the quadratic penalty, a tiny one switches it off.
+        assert!((soft_row_weight(1e300, 7.0) - 14.0).abs() < 1e-9);
+        assert!(soft_row_weight(1e-12, 7.0) < 1.1e-12);
+    }
+
+    fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> [f64; 3] {
+        for c in 0..3 {
+            let p = (c..3).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs())).unwrap();
+            m.swap(c, p);
+            b.swap(c, p);
+            for r in c + 1..3 {
+                let f = m[r][c] / m[c][c];
+                for k in c..3 {
+                    m[r][k] -= f * m[c][k];
+                }
+                b[r] -= f * b[c];
+            }
+        }
+        let mut x = [0.0; 3];
+        for r in (0..3).rev() {
+            let s: f64 = (r + 1..3).map(|k| m[r][k] * x[k]).sum();
+            x[r] = (b[r] - s) / m[r][r];
+        }
+        x
+    }
+
+    struct Dummy;
+    impl Ocp for Dummy {
+        const NAME: &'static str = "dummy";
+        const N: usize = 1;
+        const NX: usize = 1;
+        const NU: usize = 1;
+        const NS: usize = 0;
+        const NW: usize = 2;
+        const NOBS: usize = 0;
+        const NG: usize = 0;
+        const M: usize = 0;
+        const NP: usize = 1;
+        const P_XREF: usize = 0;
+        const P_OBS: usize = 1;
+        const P_OBS_NEXT: usize = 1;
+        const DT: f64 = 0.1;
+        const STATE_NAMES: &'static [&'static str] = &["x"];
+        const CONTROL_NAMES: &'static [&'static str] = &["u"];
+        const STATE_WRAPS: &'static [bool] = &[false];
+        const W_LOWER: &'static [f64] = &[f64::NEG_INFINITY, -1.0];
+        const W_UPPER: &'static [f64] = &[f64::INFINITY, 1.0];
+        const XN_LOWER: &'static [f64] = &[f64::NEG_INFINITY];
+        const XN_UPPER: &'static [f64] = &[f64::INFINITY];
+        const G_SOFT_WEIGHT: f64 = 1.0;
+        const DEFAULTS: SolverDefaults = SolverDefaults {
+            tolerance: 1e-8,
+            acceptable_tolerance: 1e-6,
+            max_iterations: 50,
+            time_limit: 1.0,
+        };
+        const PHI_JAC_NZ: &'static [(u16, u16)] = &[(0, 0), (0, 1)];
+        const G_JAC_NZ: &'static [(u16, u16)] = &[];
+        const COST_GRAD_NZ: &'static [u16] = &[0, 1];
+        const HESS_NZ: &'static [(u16, u16)] = &[(0, 0), (1, 1)];
+        const TERMINAL_GRAD_NZ: &'static [u16] = &[0];
+        const TERMINAL_HESS_NZ: &'static [(u16, u16)] = &[(0, 0)];
+        fn stage_values(w: &[f64], p: &[f64], phi: &mut [f64], _g: &mut [f64]) -> f64 {
+            phi[0] = w[0] + w[1];
+            (w[0] - p[0]).powi(2) + w[1] * w[1]
+        }
+        fn stage_jacobians(w: &[f64], p: &[f64], grad: &mut [f64], jac: &mut [f64], _g: &mut [f64]) {
+            grad[0] = 2.0 * (w[0] - p[0]);
+            grad[1] = 2.0 * w[1];
+            jac[0] = 1.0;
+            jac[1] = 1.0;
+        }
+        fn stage_hessian(_w: &[f64], _p: &[f64], _l: &[f64], _lg: &[f64], h: &mut [f64]) {
+            h[0] = 2.0;
+            h[3] = 2.0;
+        }
+        fn terminal_value(x: &[f64], p: &[f64]) -> f64 {
+            (x[0] - p[0]).powi(2)
+        }
+        fn terminal_gradient(x: &[f64], p: &[f64], g: &mut [f64]) {
+            g[0] = 2.0 * (x[0] - p[0]);
+        }
+        fn terminal_hessian(_x: &[f64], _p: &[f64], h: &mut [f64]) {
+            h[0] = 2.0;
+        }
+    }
+
+    /// min (x1 - 5)^2 + u^2 s.t. x1 = x0 + u, |u| <= 1, x0 = 0: the unconstrained optimum u = 2.5
+    /// is cut to the bound u = 1.
+    #[test]
+    fn solves_a_scalar_problem_with_an_active_bound() {
+        let mut s = super::Solver::<Dummy>::new(Settings::for_problem::<Dummy>()).unwrap();
+        let params = super::Params { x0: &[0.0], xref: &[0.0, 5.0], obstacles: &[] };
+        let r = s.solve(&params, super::WarmStart::Cold);
+        assert_eq!(r.status, super::Status::Converged, "{r:?}");
+        assert!((s.u0()[0] - 1.0).abs() < 1e-6);
+        assert!((r.objective - 17.0).abs() < 1e-6, "J = (1 - 5)^2 + 1 = 17: {}", r.objective);
+        let bad = super::Params { x0: &[f64::NAN], xref: &[0.0, 5.0], obstacles: &[] };
+        assert_eq!(s.solve(&bad, super::WarmStart::Previous).status, super::Status::InvalidInput);
+        assert!((s.u0()[0] - 1.0).abs() < 1e-6, "an invalid call changes nothing");
+    }
+
+    #[test]
+    fn settings_are_validated() {
+        let mut s = Settings::for_problem::<Dummy>();
+        assert!(s.validate().is_ok());
+        s.tolerance = f64::NAN;
+        assert!(s.validate().is_err());
+        assert!(super::Solver::<Dummy>::new(s).is_err());
+    }
+}

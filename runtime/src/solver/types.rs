@@ -1,0 +1,271 @@
+//! Settings, parameters, warm starts and results of the interior-point solver.
+
+use crate::problem::Ocp;
+
+/// Settings of [`Solver`](super::Solver). `Default` takes the tolerances and limits from the
+/// spec's [`Ocp::DEFAULTS`] through [`Settings::for_problem`]; the barrier and line-search
+/// parameters are IPOPT's defaults unless noted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Convergence tolerance: "converged" means every scaled KKT residual is `<=` this.
+    pub tolerance: f64,
+    /// Tolerance of the `Acceptable` status, used when a limit is hit.
+    pub acceptable_tolerance: f64,
+    /// Iteration limit (Newton steps).
+    pub max_iterations: usize,
+    /// Wall-time limit of one solve in seconds, checked once per iteration.
+    pub time_limit: f64,
+    /// Initial barrier parameter of a cold start.
+    pub mu_init: f64,
+    /// Initial barrier parameter when warm starting from a previous solution (primal and dual).
+    pub warm_mu_init: f64,
+    /// Barrier decrease factor `kappa_mu` of the Fiacco-McCormick update.
+    pub mu_linear_decrease: f64,
+    /// Superlinear exponent `theta_mu` of the barrier update: `mu+ = min(kappa_mu mu, mu^theta)`.
+    pub mu_superlinear_power: f64,
+    /// The barrier problem is solved to `barrier_tol_factor * mu` before `mu` decreases.
+    pub barrier_tol_factor: f64,
+    /// Lower bound of the fraction-to-the-boundary parameter `tau = max(tau_min, 1 - mu)`.
+    pub tau_min: f64,
+    /// Relative push of the initial point into the interior of its bounds (cold start).
+    pub bound_push: f64,
+    /// Relative push of the initial point into the interior of its bounds (warm start).
+    pub warm_bound_push: f64,
+    /// Armijo constant of the merit line search.
+    pub armijo: f64,
+    /// Backtracking factor of the line search.
+    pub backtrack: f64,
+    /// Maximum number of backtracking steps; the last trial step is taken after that.
+    pub max_backtracks: usize,
+    /// IPOPT's `s_max` of the scaled dual and complementarity residuals.
+    pub s_max: f64,
+    /// First Hessian regularization tried when the reduced Hessian is not positive definite.
+    pub reg_first: f64,
+    /// Smallest Hessian regularization.
+    pub reg_min: f64,
+    /// Largest Hessian regularization; beyond it the solve stops with `NumericalError`.
+    pub reg_max: f64,
+    /// Growth factor of the regularization after a failed factorization.
+    pub reg_growth: f64,
+}
+
+impl Settings {
+    /// The settings for problem `P`: the spec's defaults and IPOPT's barrier parameters.
+    pub fn for_problem<P: Ocp>() -> Self {
+        let d = P::DEFAULTS;
+        Self {
+            tolerance: d.tolerance,
+            acceptable_tolerance: d.acceptable_tolerance,
+            max_iterations: d.max_iterations,
+            time_limit: d.time_limit,
+            mu_init: 0.1,
+            warm_mu_init: 1e-3,
+            mu_linear_decrease: 0.2,
+            mu_superlinear_power: 1.5,
+            barrier_tol_factor: 10.0,
+            tau_min: 0.99,
+            bound_push: 1e-2,
+            warm_bound_push: 1e-3,
+            armijo: 1e-4,
+            backtrack: 0.5,
+            max_backtracks: 30,
+            s_max: 100.0,
+            reg_first: 1e-4,
+            reg_min: 1e-20,
+            reg_max: 1e40,
+            reg_growth: 8.0,
+        }
+    }
+
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        let pos = |v: f64| v > 0.0 && v.is_finite();
+        let unit = |v: f64| v > 0.0 && v < 1.0;
+        let checks: [(bool, &'static str); 19] = [
+            (pos(self.tolerance), "tolerance must be positive and finite"),
+            (
+                pos(self.acceptable_tolerance) && self.acceptable_tolerance >= self.tolerance,
+                "acceptable_tolerance must be finite and >= tolerance",
+            ),
+            (self.max_iterations > 0, "max_iterations must be positive"),
+            (self.time_limit > 0.0 && !self.time_limit.is_nan(), "time_limit must be positive"),
+            (pos(self.mu_init), "mu_init must be positive and finite"),
+            (pos(self.warm_mu_init), "warm_mu_init must be positive and finite"),
+            (unit(self.mu_linear_decrease), "mu_linear_decrease must be in (0, 1)"),
+            (
+                self.mu_superlinear_power > 1.0 && self.mu_superlinear_power < 2.0,
+                "mu_superlinear_power must be in (1, 2)",
+            ),
+            (pos(self.barrier_tol_factor), "barrier_tol_factor must be positive"),
+            (unit(self.tau_min), "tau_min must be in (0, 1)"),
+            (unit(self.bound_push), "bound_push must be in (0, 1)"),
+            (unit(self.warm_bound_push), "warm_bound_push must be in (0, 1)"),
+            (self.armijo > 0.0 && self.armijo < 0.5, "armijo must be in (0, 0.5)"),
+            (unit(self.backtrack), "backtrack must be in (0, 1)"),
+            (self.max_backtracks > 0, "max_backtracks must be positive"),
+            (self.s_max >= 1.0 && self.s_max.is_finite(), "s_max must be >= 1 and finite"),
+            (pos(self.reg_first) && pos(self.reg_min), "reg_first and reg_min must be positive"),
+            (pos(self.reg_max) && self.reg_max > self.reg_first, "reg_max must exceed reg_first"),
+            (self.reg_growth > 1.0 && self.reg_growth.is_finite(), "reg_growth must be > 1"),
+        ];
+        for (ok, msg) in checks {
+            if !ok {
+                return Err(SettingsError(msg));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// An invalid [`Settings`] field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SettingsError(pub &'static str);
+
+impl core::fmt::Display for SettingsError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "invalid solver settings: {}", self.0)
+    }
+}
+
+impl std::error::Error for SettingsError {}
+
+/// The parameters of one solve, flat row-major slices.
+#[derive(Debug, Clone, Copy)]
+pub struct Params<'a> {
+    /// Measured state `x0` (`NX`).
+    pub x0: &'a [f64],
+    /// Reference states for stages `0..=N` (`(N + 1) x NX`, stage-major).
+    pub xref: &'a [f64],
+    /// Obstacle points `(x, y)`, obstacle-major: `[NOBS][N + 1][2]`, as in the instance files.
+    pub obstacles: &'a [f64],
+}
+
+/// A user-supplied initial guess.
+#[derive(Debug, Clone, Copy)]
+pub struct Guess<'a> {
+    /// States `(N + 1) x NX`; the first row is replaced by `x0`.
+    pub x: &'a [f64],
+    /// Controls `N x NU`.
+    pub u: &'a [f64],
+    /// Dynamics slacks `N x NS`, or empty for zeros.
+    pub slack: &'a [f64],
+    /// Soft-row slacks `M x NG` (stage-major), or empty to start feasible with `sigma = max(0, -g)`.
+    pub sigma: &'a [f64],
+    /// Dynamics multipliers `N x NX` (the multiplier of `phi(w_k) - x_{k+1} = 0` in
+    /// `L = J + lam' (phi - x) + ...`), or empty for zeros.
+    pub lam: &'a [f64],
+}
+
+/// Where a solve starts.
+#[derive(Debug, Clone, Copy)]
+pub enum WarmStart<'a> {
+    /// `X = x0` repeated, `U = 0`, slacks at their lower bounds pushed inside, multipliers centred.
+    Cold,
+    /// The solver's stored previous solution (primal and dual), as left by the last solve or by
+    /// [`Solver::shift`](super::Solver::shift). Falls back to `Cold` when there is none (first
+    /// call, or after a `NumericalError`).
+    Previous,
+    /// A user guess; bound multipliers are centred on the warm barrier parameter.
+    Guess(Guess<'a>),
+}
+
+/// Outcome of a solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Every scaled KKT residual `<= tolerance`.
+    Converged,
+    /// A limit was hit with every scaled residual `<= acceptable_tolerance` (best iterate).
+    Acceptable,
+    /// The iteration limit was hit; the solution is the best iterate seen.
+    IterationLimit,
+    /// The time limit was hit; the solution is the best iterate seen.
+    TimeLimit,
+    /// The line search stalled repeatedly far from feasibility: the constraints look infeasible.
+    LocallyInfeasible,
+    /// A parameter or warm start was non-finite or wrongly sized; nothing was changed.
+    InvalidInput,
+    /// A non-finite value appeared or regularization failed; the warm start is reset.
+    NumericalError,
+}
+
+/// Final KKT residuals (infinity norms).
+///
+/// IPOPT's scaling: with `n` variables, `m` equality constraints and `s_max = 100`,
+/// `s_d = max(s_max, (||lam||_1 + ||y||_1 + ||z||_1) / (m + n)) / s_max` and
+/// `s_c = max(s_max, ||z||_1 / n) / s_max`, where `lam` are the dynamics multipliers, `y` the
+/// soft-row multipliers and `z` all bound multipliers. `dual = ||grad L||_inf / s_d`,
+/// `complementarity = max_i |z_i s_i| / s_c` (with `mu = 0`), `primal` unscaled.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Kkt {
+    /// Constraint violation: dynamics and soft-row residuals (unscaled).
+    pub primal: f64,
+    /// Scaled stationarity residual `||grad L||_inf / s_d`.
+    pub dual: f64,
+    /// Scaled complementarity `max |z s| / s_c`.
+    pub complementarity: f64,
+    /// Unscaled stationarity residual.
+    pub dual_unscaled: f64,
+    /// Unscaled complementarity.
+    pub complementarity_unscaled: f64,
+    /// The dual scaling factor `s_d`.
+    pub s_d: f64,
+    /// The complementarity scaling factor `s_c`.
+    pub s_c: f64,
+}
+
+impl Kkt {
+    /// The largest scaled residual.
+    pub fn max(&self) -> f64 {
+        self.primal.max(self.dual).max(self.complementarity)
+    }
+}
+
+/// Summary of one solve call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Report {
+    /// Outcome.
+    pub status: Status,
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// Final residuals of the returned iterate.
+    pub kkt: Kkt,
+    /// Objective `J` of the returned iterate as the seed writes it: all stage costs (x_0's term
+    /// included) + `alpha2 ||sigma||^2` + terminal cost.
+    pub objective: f64,
+    /// Wall time of the call (s).
+    pub solve_time: f64,
+    /// Final barrier parameter.
+    pub mu: f64,
+}
+
+impl Report {
+    pub(crate) fn invalid() -> Self {
+        Self {
+            status: Status::InvalidInput,
+            iterations: 0,
+            kkt: Kkt::default(),
+            objective: f64::NAN,
+            solve_time: 0.0,
+            mu: 0.0,
+        }
+    }
+}
+
+/// The trajectories of the last solve that returned an iterate (any status but `InvalidInput`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// States `(N + 1) x NX`.
+    pub x: Vec<f64>,
+    /// Controls `N x NU`; the first `NU` entries are the command.
+    pub u: Vec<f64>,
+    /// Dynamics slacks `N x NS`.
+    pub slack: Vec<f64>,
+    /// Soft-row slacks `sigma`, `M x NG` stage-major.
+    pub sigma: Vec<f64>,
+    /// Dynamics multipliers `N x NX`.
+    pub lam: Vec<f64>,
+    /// Soft-row multipliers `y = 2 alpha2 sigma >= 0` at a solution, `M x NG`.
+    pub y: Vec<f64>,
+    /// The report of the solve that produced it.
+    pub report: Report,
+}

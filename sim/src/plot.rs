@@ -1,0 +1,238 @@
+//! SVG plots of a run, drawn with plotters' SVG backend:
+//!
+//! - `map.svg`: walls and boxes, the planned and the driven base paths, the obstacle centroids
+//!   the controller used;
+//! - `clearance.svg`: the true clearance of the robot centre over time against d_safe;
+//! - `joints.svg`: torso and arm joints (solid) against their references (pale);
+//! - `solve_time.svg`: solve time per control step;
+//! - `overview.svg`: the four in one figure.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::run::Run;
+
+/// A plot that could not be drawn or written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotError(pub String);
+
+impl std::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "plot: {}", self.0)
+    }
+}
+
+impl std::error::Error for PlotError {}
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+fn pe<E: std::fmt::Display>(e: E) -> PlotError {
+    PlotError(e.to_string())
+}
+
+fn span(lo: f64, hi: f64, pad: f64) -> std::ops::Range<f64> {
+    if lo.is_finite() && hi.is_finite() && hi > lo {
+        (lo - pad)..(hi + pad)
+    } else {
+        -1.0..1.0
+    }
+}
+
+fn draw_map(area: &Area<'_>, run: &Run) -> Result<(), PlotError> {
+    let (x0, x1, y0, y1) = run.world.bounds();
+    let mut chart = ChartBuilder::on(area)
+        .caption("Map: planned and driven base paths", ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(span(x0, x1, 0.3), span(y0, y1, 0.3))
+        .map_err(pe)?;
+    chart.configure_mesh().x_desc("x (m)").y_desc("y (m)").draw().map_err(pe)?;
+    for w in &run.world.walls {
+        chart
+            .draw_series(LineSeries::new([(w.x0, w.y0), (w.x1, w.y1)], BLACK.stroke_width(3)))
+            .map_err(pe)?;
+    }
+    chart
+        .draw_series(
+            run.world
+                .boxes
+                .iter()
+                .map(|b| Rectangle::new([(b.x0, b.y0), (b.x1, b.y1)], BLACK.mix(0.35).filled())),
+        )
+        .map_err(pe)?;
+    let mut seen = std::collections::BTreeSet::new();
+    let centroids: Vec<(f64, f64)> = run
+        .steps
+        .iter()
+        .flat_map(|s| s.centroids.iter())
+        .filter(|c| seen.insert((c[0].to_bits(), c[1].to_bits())))
+        .map(|c| (c[0], c[1]))
+        .collect();
+    chart
+        .draw_series(centroids.iter().map(|&p| Circle::new(p, 2, RGBColor(230, 120, 0).filled())))
+        .map_err(pe)?
+        .label("obstacle centroids")
+        .legend(|(x, y)| Circle::new((x + 10, y), 3, RGBColor(230, 120, 0).filled()));
+    chart
+        .draw_series(LineSeries::new(run.steps.iter().map(|s| (s.xref[0], s.xref[1])), BLUE.stroke_width(2)))
+        .map_err(pe)?
+        .label("plan")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
+    chart
+        .draw_series(LineSeries::new(run.steps.iter().map(|s| (s.x[0], s.x[1])), RED.stroke_width(2)))
+        .map_err(pe)?
+        .label("driven")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(pe)?;
+    Ok(())
+}
+
+fn draw_clearance(area: &Area<'_>, run: &Run) -> Result<(), PlotError> {
+    let t_end = run.steps.last().map_or(1.0, |s| s.t);
+    let d = run.config.d_safe;
+    let top = run.steps.iter().map(|s| s.clearance).fold(d, f64::max).min(8.0 * d).max(1.5 * d);
+    let mut chart = ChartBuilder::on(area)
+        .caption("True clearance of the robot centre", ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(0.0..t_end, 0.0..top)
+        .map_err(pe)?;
+    chart.configure_mesh().x_desc("t (s)").y_desc("clearance (m)").draw().map_err(pe)?;
+    chart
+        .draw_series(LineSeries::new([(0.0, d), (t_end, d)], BLACK.stroke_width(2)))
+        .map_err(pe)?
+        .label(format!("d_safe = {d} m"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    chart
+        .draw_series(LineSeries::new([(0.0, d - 0.02), (t_end, d - 0.02)], BLACK.mix(0.4)))
+        .map_err(pe)?
+        .label("d_safe - 0.02 m")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
+    chart
+        .draw_series(LineSeries::new(
+            run.steps.iter().map(|s| (s.t, s.clearance.min(top))),
+            RED.stroke_width(2),
+        ))
+        .map_err(pe)?
+        .label("clearance")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(pe)?;
+    Ok(())
+}
+
+fn draw_joints(area: &Area<'_>, run: &Run) -> Result<(), PlotError> {
+    let t_end = run.steps.last().map_or(1.0, |s| s.t);
+    let nx = run.state_names.len();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in &run.steps {
+        for j in 3..nx {
+            lo = lo.min(s.x[j]).min(s.xref[j]);
+            hi = hi.max(s.x[j]).max(s.xref[j]);
+        }
+    }
+    let mut chart = ChartBuilder::on(area)
+        .caption("Joints (solid) and references (pale)", ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(0.0..t_end, span(lo, hi, 0.1))
+        .map_err(pe)?;
+    chart.configure_mesh().x_desc("t (s)").y_desc("position (rad, m)").draw().map_err(pe)?;
+    for j in 3..nx {
+        let color = Palette99::pick(j - 3).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                run.steps.iter().map(|s| (s.t, s.xref[j])),
+                color.mix(0.35).stroke_width(4),
+            ))
+            .map_err(pe)?;
+        chart
+            .draw_series(LineSeries::new(run.steps.iter().map(|s| (s.t, s.x[j])), color.stroke_width(1)))
+            .map_err(pe)?
+            .label(run.state_names[j])
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 11))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(pe)?;
+    Ok(())
+}
+
+fn draw_solve_time(area: &Area<'_>, run: &Run) -> Result<(), PlotError> {
+    let t_end = run.steps.last().map_or(1.0, |s| s.t);
+    let top = run.steps.iter().map(|s| 1e3 * s.solve_time).fold(0.0, f64::max).max(1e-3) * 1.1;
+    let mut chart = ChartBuilder::on(area)
+        .caption("Solve time per control step", ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(0.0..t_end, 0.0..top)
+        .map_err(pe)?;
+    chart.configure_mesh().x_desc("t (s)").y_desc("solve time (ms)").draw().map_err(pe)?;
+    chart
+        .draw_series(LineSeries::new(
+            run.steps.iter().map(|s| (s.t, 1e3 * s.solve_time)),
+            BLUE.stroke_width(1),
+        ))
+        .map_err(pe)?;
+    chart
+        .draw_series(run.steps.iter().map(|s| Circle::new((s.t, 1e3 * s.solve_time), 2, BLUE.filled())))
+        .map_err(pe)?;
+    Ok(())
+}
+
+type Draw = fn(&Area<'_>, &Run) -> Result<(), PlotError>;
+
+const PLOTS: [(&str, Draw); 4] = [
+    ("map.svg", draw_map),
+    ("clearance.svg", draw_clearance),
+    ("joints.svg", draw_joints),
+    ("solve_time.svg", draw_solve_time),
+];
+
+/// Writes the plots of `run` into `dir` (created if needed); returns the paths written.
+pub fn write_plots(run: &Run, dir: impl AsRef<Path>) -> Result<Vec<PathBuf>, PlotError> {
+    let dir = dir.as_ref();
+    std::fs::create_dir_all(dir).map_err(pe)?;
+    let mut written = Vec::new();
+    for (name, draw) in PLOTS {
+        let path = dir.join(name);
+        {
+            let root = SVGBackend::new(&path, (900, 600)).into_drawing_area();
+            root.fill(&WHITE).map_err(pe)?;
+            draw(&root, run)?;
+            root.present().map_err(pe)?;
+        }
+        written.push(path);
+    }
+    let path = dir.join("overview.svg");
+    {
+        let root = SVGBackend::new(&path, (1600, 1000)).into_drawing_area();
+        root.fill(&WHITE).map_err(pe)?;
+        for (area, (_, draw)) in root.split_evenly((2, 2)).iter().zip(PLOTS) {
+            draw(area, run)?;
+        }
+        root.present().map_err(pe)?;
+    }
+    written.push(path);
+    Ok(written)
+}

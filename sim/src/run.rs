@@ -1,0 +1,239 @@
+//! The closed loop: perception at 5 Hz beside control at 10 Hz, in simulated time.
+//!
+//! Every control step `k` (time `k dt`):
+//! 1. every [`SimConfig::perception_every`] steps (2: 5 Hz at dt = 0.1 s), the LIDAR scans the
+//!    world from the true pose, the scan goes through the [`ObstaclePipeline`] (voxels,
+//!    centroids, the `K` nearest, padding) into the solver's obstacle layout, and is published
+//!    on the [`exchange`](mpc_runtime::exchange) channel;
+//! 2. control reads the latest complete set from the channel (never waiting), builds the
+//!    reference for stages `0..=N` from the [`Plan`], solves from the true state (warm-started
+//!    from the shifted previous solution), applies `u_0` to the RK4 plant, and shifts.
+//!
+//! The solver's wall-clock limit is disabled by default ([`SimConfig::time_limit`] = `None`), so
+//! a run depends only on its inputs and seed: two runs give identical logs (except the measured
+//! solve times).
+
+use mpc_runtime::exchange::{channel, Stamp};
+use mpc_runtime::perception::{ObstaclePipeline, Pose};
+use mpc_runtime::solver::{Params, Report, Settings, Solver, Status, WarmStart};
+use mpc_runtime::Ocp;
+
+use crate::lidar::{Lidar, LidarConfig};
+use crate::plan::Plan;
+use crate::plant;
+use crate::world::World;
+
+/// Simulation settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimConfig {
+    /// The spec's d_safe (m), for the metrics (the problem has it compiled in).
+    pub d_safe: f64,
+    /// The spec's voxel size (m) of the obstacle pipeline.
+    pub voxel_size: f64,
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// The whole-body plan.
+    pub plan: Plan,
+    /// The LIDAR.
+    pub lidar: LidarConfig,
+    /// Seed of the LIDAR noise.
+    pub seed: u64,
+    /// RK4 substeps of the plant per control step.
+    pub substeps: usize,
+    /// Control steps between two scans (2: perception at 5 Hz beside control at 10 Hz).
+    pub perception_every: usize,
+    /// Wall-clock limit of one solve (s), or `None` to disable it (deterministic runs).
+    pub time_limit: Option<f64>,
+    /// Goal: base position error (m) to the final plan pose.
+    pub goal_base_tolerance: f64,
+    /// Goal: largest joint error (rad, m for the torso) to the final plan pose.
+    pub goal_joint_tolerance: f64,
+    /// "Away from the boxes": steps whose planned base position is farther than this (m) from
+    /// every box, for the mean base tracking error.
+    pub away_distance: f64,
+    /// Initial state; `None` starts on the plan at t = 0.
+    pub x0: Option<Vec<f64>>,
+}
+
+impl Default for SimConfig {
+    /// The seed's demo: d_safe 0.45 m, voxels 0.2 m, 16 s (the 12 s plan and 4 s of holding).
+    fn default() -> Self {
+        SimConfig {
+            d_safe: 0.45,
+            voxel_size: 0.2,
+            duration: 16.0,
+            plan: Plan::default(),
+            lidar: LidarConfig::default(),
+            seed: 0,
+            substeps: 10,
+            perception_every: 2,
+            time_limit: None,
+            goal_base_tolerance: 0.05,
+            goal_joint_tolerance: 0.05,
+            away_distance: 1.0,
+            x0: None,
+        }
+    }
+}
+
+/// One control step's record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepLog {
+    /// Simulated time (s).
+    pub t: f64,
+    /// True state at the step (before applying `u`).
+    pub x: Vec<f64>,
+    /// Reference (stage 0) at the step.
+    pub xref: Vec<f64>,
+    /// Applied control (the solver's `u_0`, before the actuators' clamping).
+    pub u: Vec<f64>,
+    /// Measured solve time (s, wall clock).
+    pub solve_time: f64,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Solver status.
+    pub status: Status,
+    /// True clearance from the robot centre to the real geometry (walls and boxes) (m).
+    pub clearance: f64,
+    /// True clearance to the boxes only (m).
+    pub box_clearance: f64,
+    /// The real (not padding) obstacle centroids used by this solve.
+    pub centroids: Vec<[f64; 2]>,
+    /// Sequence number of the obstacle set used (0 for none yet).
+    pub obstacle_seq: u64,
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The problem's name.
+    pub problem: &'static str,
+    /// Control period (s).
+    pub dt: f64,
+    /// State names.
+    pub state_names: Vec<&'static str>,
+    /// The settings used.
+    pub config: SimConfig,
+    /// The world.
+    pub world: World,
+    /// Per-step records.
+    pub steps: Vec<StepLog>,
+}
+
+/// Why a simulation could not run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimError(pub String);
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "simulate: {}", self.0)
+    }
+}
+
+impl std::error::Error for SimError {}
+
+/// Runs the closed loop of problem `P` in `world`.
+///
+/// `P` must have the differential-base layout: states `[x, y, theta, joints...]` and controls
+/// `[v, omega, joint velocities...]` (`NU = NX - 1`).
+pub fn simulate<P: Ocp>(world: &World, config: &SimConfig) -> Result<Run, SimError> {
+    simulate_observed::<P, _>(world, config, |_, _, _| {})
+}
+
+/// [`simulate`], calling `observe(step, params, report)` after every solve with the exact
+/// parameters the solver was given, so another solver can solve the same instance (the
+/// comparison benchmark does).
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
+    world: &World,
+    config: &SimConfig,
+    mut observe: F,
+) -> Result<Run, SimError> {
+    let (n, nx, nu, k) = (P::N, P::NX, P::NU, P::NOBS);
+    if nx < 3 || nu + 1 != nx || P::STATE_NAMES.get(..3) != Some(&["x", "y", "theta"][..]) {
+        return Err(SimError(format!(
+            "`{}` does not have the differential-base layout [x, y, theta, joints] / [v, omega, joint velocities]",
+            P::NAME
+        )));
+    }
+    if k == 0 {
+        return Err(SimError(format!("`{}` has no obstacles", P::NAME)));
+    }
+    if !(config.duration.is_finite() && config.duration > 0.0) || config.perception_every == 0 {
+        return Err(SimError("duration must be positive and perception_every at least 1".into()));
+    }
+    let mut settings = Settings::for_problem::<P>();
+    settings.time_limit = config.time_limit.unwrap_or(f64::INFINITY);
+    let mut solver = Solver::<P>::new(settings).map_err(|e| SimError(e.to_string()))?;
+    let mut pipeline = ObstaclePipeline::new(config.voxel_size, k).map_err(|e| SimError(e.to_string()))?;
+    let mut lidar = Lidar::new(config.lidar, config.seed);
+    if lidar.beams() > pipeline.capacity() {
+        return Err(SimError(format!(
+            "the LIDAR has {} beams, more than {}",
+            lidar.beams(),
+            pipeline.capacity()
+        )));
+    }
+    let len = k * (n + 1) * 2;
+    let (mut publisher, mut subscriber) = channel(len);
+    let mut published = vec![0.0; len];
+    let mut obstacles = vec![0.0; len];
+    let mut xref = vec![0.0; (n + 1) * nx];
+
+    let mut x = vec![0.0; nx];
+    match &config.x0 {
+        Some(x0) if x0.len() == nx => x.copy_from_slice(x0),
+        Some(x0) => return Err(SimError(format!("x0 has {} values, expected {nx}", x0.len()))),
+        None => config.plan.state(0.0, &mut x),
+    }
+    let steps = (config.duration / P::DT).round() as usize;
+    let mut logs = Vec::with_capacity(steps);
+    let mut stamp = Stamp { seq: 0, tag: 0 };
+    for step in 0..steps {
+        let t = step as f64 * P::DT;
+        if step % config.perception_every == 0 {
+            let pose = Pose { x: x[0], y: x[1], theta: x[2] };
+            let scan = lidar.scan(world, x[0], x[1], x[2]);
+            let found = pipeline.process(&scan, pose).map_err(|e| SimError(e.to_string()))?;
+            pipeline.write_stages(n, &mut published).map_err(|e| SimError(e.to_string()))?;
+            publisher.publish(found as u64, &published).map_err(|e| SimError(e.to_string()))?;
+        }
+        if let Some(s) = subscriber.read(&mut obstacles).map_err(|e| SimError(e.to_string()))? {
+            stamp = s;
+        }
+        config.plan.reference(t, P::DT, nx, &mut xref);
+        let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
+        let params = Params { x0: &x, xref: &xref, obstacles: &obstacles };
+        let report = solver.solve(&params, warm);
+        observe(step, &params, &report);
+        let u = solver.u0().to_vec();
+        let centroids = (0..stamp.tag as usize)
+            .map(|j| [obstacles[j * (n + 1) * 2], obstacles[j * (n + 1) * 2 + 1]])
+            .collect();
+        logs.push(StepLog {
+            t,
+            x: x.clone(),
+            xref: xref[..nx].to_vec(),
+            u: u.clone(),
+            solve_time: report.solve_time,
+            iterations: report.iterations,
+            status: report.status,
+            clearance: world.clearance(x[0], x[1]),
+            box_clearance: world.box_clearance(x[0], x[1]),
+            centroids,
+            obstacle_seq: stamp.seq,
+        });
+        plant::step::<P>(&mut x, &u, P::DT, config.substeps);
+        solver.shift();
+    }
+    Ok(Run {
+        problem: P::NAME,
+        dt: P::DT,
+        state_names: P::STATE_NAMES.to_vec(),
+        config: config.clone(),
+        world: world.clone(),
+        steps: logs,
+    })
+}

@@ -1,0 +1,186 @@
+//! Shared helpers of the solver tests: instances and an independent check of a solution.
+#![allow(dead_code)]
+
+use mpc_runtime::solver::{Params, Settings, Solution};
+use mpc_runtime::Ocp;
+
+/// The spec's settings with a generous time limit: the tests assert on statuses, and a loaded
+/// machine must not turn a converging solve into `TimeLimit`.
+pub fn settings<P: Ocp>() -> Settings {
+    let mut s = Settings::for_problem::<P>();
+    s.time_limit = 60.0;
+    s
+}
+
+/// One set of solve parameters, owned.
+#[derive(Debug, Clone)]
+pub struct Instance {
+    /// Measured state.
+    pub x0: Vec<f64>,
+    /// Reference, `(N + 1) x NX`.
+    pub xref: Vec<f64>,
+    /// Obstacle points `[NOBS][N + 1][2]`.
+    pub obstacles: Vec<f64>,
+}
+
+impl Instance {
+    /// Borrowed as solver parameters.
+    pub fn params(&self) -> Params<'_> {
+        Params { x0: &self.x0, xref: &self.xref, obstacles: &self.obstacles }
+    }
+}
+
+/// Robot at `x0`, reference moving along +x at `speed` m/s from `x0`, arm reference `arm`, every
+/// obstacle far away (100 m).
+pub fn straight<P: Ocp>(x0: &[f64], speed: f64, arm: f64) -> Instance {
+    let (n, nx) = (P::N, P::NX);
+    let mut xref = vec![0.0; (n + 1) * nx];
+    for k in 0..=n {
+        let r = &mut xref[k * nx..(k + 1) * nx];
+        r.copy_from_slice(x0);
+        r[0] = x0[0] + speed * P::DT * k as f64;
+        for v in &mut r[3..] {
+            *v = arm;
+        }
+    }
+    let mut obstacles = vec![0.0; P::NOBS * (n + 1) * 2];
+    for j in 0..P::NOBS {
+        for k in 0..=n {
+            obstacles[(j * (n + 1) + k) * 2] = 100.0 + j as f64;
+            obstacles[(j * (n + 1) + k) * 2 + 1] = 100.0;
+        }
+    }
+    Instance { x0: x0.to_vec(), xref, obstacles }
+}
+
+/// Places obstacle `j` statically at `(x, y)`.
+pub fn put_obstacle<P: Ocp>(inst: &mut Instance, j: usize, x: f64, y: f64) {
+    let n = P::N;
+    for k in 0..=n {
+        inst.obstacles[(j * (n + 1) + k) * 2] = x;
+        inst.obstacles[(j * (n + 1) + k) * 2 + 1] = y;
+    }
+}
+
+/// The stage parameters `p_k` the way `problem.rs` documents them.
+pub fn stage_params<P: Ocp>(inst: &Instance, k: usize) -> Vec<f64> {
+    let (n, nx) = (P::N, P::NX);
+    let mut p = vec![0.0; P::NP];
+    p[P::P_XREF..P::P_XREF + nx].copy_from_slice(&inst.xref[k * nx..(k + 1) * nx]);
+    for j in 0..P::NOBS {
+        let c = (j * (n + 1) + k) * 2;
+        let nn = (j * (n + 1) + (k + 1).min(n)) * 2;
+        p[P::P_OBS + 2 * j..][..2].copy_from_slice(&inst.obstacles[c..c + 2]);
+        p[P::P_OBS_NEXT + 2 * j..][..2].copy_from_slice(&inst.obstacles[nn..nn + 2]);
+    }
+    p
+}
+
+/// The stage vector `w_k` of a solution.
+pub fn stage_w<P: Ocp>(sol: &Solution, k: usize) -> Vec<f64> {
+    let (nx, nu, ns) = (P::NX, P::NU, P::NS);
+    let mut w = Vec::with_capacity(P::NW);
+    w.extend_from_slice(&sol.x[k * nx..(k + 1) * nx]);
+    w.extend_from_slice(&sol.u[k * nu..(k + 1) * nu]);
+    w.extend_from_slice(&sol.slack[k * ns..(k + 1) * ns]);
+    w
+}
+
+/// Objective J recomputed with the kernels.
+pub fn objective<P: Ocp>(inst: &Instance, sol: &Solution) -> f64 {
+    let mut j = 0.0;
+    let (mut phi, mut g) = (vec![0.0; P::NX], vec![0.0; P::NG]);
+    for k in 0..P::N {
+        j += P::stage_values(&stage_w::<P>(sol, k), &stage_params::<P>(inst, k), &mut phi, &mut g);
+    }
+    j += P::terminal_value(&sol.x[P::N * P::NX..], &stage_params::<P>(inst, P::N));
+    j + P::G_SOFT_WEIGHT * sol.sigma.iter().map(|s| s * s).sum::<f64>()
+}
+
+/// Checks a solution independently of the solver's residuals, with the kernels: `x_0 = x0`,
+/// dynamics, bounds, soft rows with `y = 2 alpha2 sigma >= 0` and `y (g + sigma) = 0`, and
+/// stationarity of the Lagrangian, the implied bound multipliers `z_l - z_u = grad L` being
+/// complementary to their bounds. Returns the largest violation.
+pub fn check_first_order<P: Ocp>(inst: &Instance, sol: &Solution) -> f64 {
+    let (n, nx, nw, ng) = (P::N, P::NX, P::NW, P::NG);
+    let mut worst = 0.0f64;
+    for i in 0..nx {
+        worst = worst.max((sol.x[i] - inst.x0[i]).abs());
+    }
+    let mut phi = vec![0.0; nx];
+    let mut g = vec![0.0; ng];
+    let mut grad = vec![0.0; nw];
+    let mut jphi = vec![0.0; nx * nw];
+    let mut jg = vec![0.0; ng * nw];
+    // Gradient of the Lagrangian per variable: stage k's block, then x_N.
+    let mut gl = vec![0.0; n * nw + nx];
+    for k in 0..n {
+        let w = stage_w::<P>(sol, k);
+        let p = stage_params::<P>(inst, k);
+        P::stage_values(&w, &p, &mut phi, &mut g);
+        P::stage_jacobians(&w, &p, &mut grad, &mut jphi, &mut jg);
+        for i in 0..nx {
+            worst = worst.max((phi[i] - sol.x[(k + 1) * nx + i]).abs());
+        }
+        for i in 0..nw {
+            let mut r = grad[i];
+            for a in 0..nx {
+                r += jphi[a * nw + i] * sol.lam[k * nx + a];
+            }
+            if k < P::M {
+                for j in 0..ng {
+                    r -= jg[j * nw + i] * sol.y[k * ng + j];
+                }
+            }
+            gl[k * nw + i] += r;
+        }
+        for a in 0..nx {
+            gl[(k + 1) * nw + a] -= sol.lam[k * nx + a];
+        }
+        if k < P::M {
+            for j in 0..ng {
+                let (s, y) = (sol.sigma[k * ng + j], sol.y[k * ng + j]);
+                worst = worst.max((2.0 * P::G_SOFT_WEIGHT * s - y).abs());
+                worst = worst.max((-y).max(0.0));
+                let row = g[j] + s;
+                worst = worst.max((-row).max(0.0));
+                worst = worst.max((y * row).abs());
+            }
+        }
+        for i in 0..nw {
+            if k == 0 && i < nx {
+                continue;
+            }
+            let v = w[i];
+            worst = worst.max((P::W_LOWER[i] - v).max(0.0)).max((v - P::W_UPPER[i]).max(0.0));
+        }
+    }
+    let xn = &sol.x[n * nx..];
+    grad.fill(0.0);
+    P::terminal_gradient(xn, &stage_params::<P>(inst, n), &mut grad[..nx]);
+    for i in 0..nx {
+        gl[n * nw + i] += grad[i];
+        worst = worst.max((P::XN_LOWER[i] - xn[i]).max(0.0)).max((xn[i] - P::XN_UPPER[i]).max(0.0));
+    }
+    // Stationarity with the bound-multiplier sign conditions.
+    for k in 0..=n {
+        let len = if k < n { nw } else { nx };
+        for i in 0..len {
+            if k == 0 && i < nx {
+                continue;
+            }
+            let (lo, hi) =
+                if k < n { (P::W_LOWER[i], P::W_UPPER[i]) } else { (P::XN_LOWER[i], P::XN_UPPER[i]) };
+            let v = if k < n { stage_w::<P>(sol, k)[i] } else { xn[i] };
+            let r = gl[k * nw + i];
+            // Implied bound multipliers z_l - z_u = r; each must be zero without its bound and
+            // complementary to its bound's distance.
+            let (zl, zu) = (r.max(0.0), (-r).max(0.0));
+            let cl = if lo.is_finite() { zl * (v - lo) } else { zl };
+            let cu = if hi.is_finite() { zu * (hi - v) } else { zu };
+            let viol = cl.max(cu);
+            worst = worst.max(viol);
+        }
+    }
+    worst
+}

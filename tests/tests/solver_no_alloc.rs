@@ -1,0 +1,97 @@
+//! Zero allocations in `solve` and `shift` after construction, over a 100-step closed loop past
+//! static obstacles, under a counting global allocator.
+
+#[path = "solver_common.rs"]
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::{put_obstacle, stage_params, straight};
+use mpc_generated::FetchSeed;
+use mpc_runtime::solver::{Solver, Status, WarmStart};
+use mpc_runtime::Ocp;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// Set on the test's thread while it counts: allocations by the test harness's own threads
+    /// are not the solver's (the solver runs on the caller's thread only).
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
+// SAFETY: forwards to the system allocator; only counts calls.
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn solve_and_shift_do_not_allocate() {
+    let (n, nx) = (FetchSeed::N, FetchSeed::NX);
+    let x0 = [0.0, 0.0, 0.0, 0.2, 0.0, 0.5, 0.0, 1.0, 0.0, 0.5, 0.0];
+    let mut inst = straight::<FetchSeed>(&x0, 0.6, 0.3);
+    put_obstacle::<FetchSeed>(&mut inst, 0, 1.5, 0.35);
+    put_obstacle::<FetchSeed>(&mut inst, 1, 3.0, -0.4);
+    put_obstacle::<FetchSeed>(&mut inst, 2, 4.5, 0.3);
+    let p = stage_params::<FetchSeed>(&inst, 0);
+    let mut solver = Solver::<FetchSeed>::new(common::settings::<FetchSeed>()).unwrap();
+    let (mut w, mut phi, mut g) = (vec![0.0; FetchSeed::NW], vec![0.0; nx], vec![0.0; FetchSeed::NG]);
+    let mut x = x0.to_vec();
+    let mut u0 = vec![0.0; FetchSeed::NU];
+    let mut statuses = [0usize; 2];
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    for step in 0..100 {
+        inst.x0.copy_from_slice(&x);
+        for k in 0..=n {
+            inst.xref[k * nx] = 0.6 * FetchSeed::DT * (step + k) as f64;
+        }
+        let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
+        let r = solver.solve(&inst.params(), warm);
+        statuses[(r.status == Status::Converged) as usize] += 1;
+        u0.copy_from_slice(solver.u0());
+        solver.shift();
+        w.fill(0.0);
+        w[..nx].copy_from_slice(&x);
+        w[nx..nx + FetchSeed::NU].copy_from_slice(&u0);
+        FetchSeed::stage_values(&w, &p, &mut phi, &mut g);
+        x.copy_from_slice(&phi);
+    }
+    COUNTING.with(|c| c.set(false));
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(after - before, 0, "solve/shift allocated {} times", after - before);
+    assert_eq!(statuses[0], 0, "every closed-loop solve converges");
+    assert!(x[0] > 4.0, "the robot moved past the obstacles: x = {}", x[0]);
+    assert!(solver.workspace_bytes() > 0);
+    // The counter itself works.
+    COUNTING.with(|c| c.set(true));
+    let v = std::hint::black_box(vec![1u8; 16]);
+    COUNTING.with(|c| c.set(false));
+    assert!(ALLOCATIONS.load(Ordering::SeqCst) > after && v.len() == 16);
+}
