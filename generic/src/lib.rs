@@ -46,6 +46,7 @@
 pub mod psd;
 pub mod tape;
 
+use std::path::Path;
 use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
@@ -357,6 +358,20 @@ impl std::fmt::Debug for GenericSolver {
 }
 
 impl GenericSolver {
+    /// Loads the spec at `path` through [`mpc_spec::load`] and builds its solver (as
+    /// [`GenericSolver::new`]).
+    ///
+    /// The spec is validated once, in `mpc-spec`, exactly as the generator (`mpc_codegen::Builder`)
+    /// validates it: the generic path accepts the specs the generator accepts and rejects the
+    /// others with the same [`mpc_spec::Report`] (every problem found, rendered identically).
+    /// Relative paths are kept as given, as in the generator's diagnostics.
+    ///
+    /// # Errors
+    /// The loader's report when the spec (or its URDF) is unreadable or invalid.
+    pub fn from_spec(path: impl AsRef<Path>) -> Result<GenericSolver, mpc_spec::Report> {
+        mpc_spec::load(path).map(|problem| GenericSolver::new(&problem))
+    }
+
     /// Builds the solver of a validated problem with [`GenericSettings::of`] the problem.
     pub fn new(problem: &Problem) -> GenericSolver {
         let funcs = ocp::build(problem);

@@ -38,6 +38,63 @@ fn bound_terms(lo: &[f64], hi: &[f64], it: &Iterate, idx: usize, mu: f64) -> (f6
     (sig, gb)
 }
 
+/// `sum ln(x_i)` and `sum |ln(x_i)|` over the barrier slacks with two logarithms in all instead
+/// of one per slack: the slacks `>= 1` and those `< 1` are multiplied up separately, the running
+/// products renormalized to `[0.5, 1)` by their exponent bits after every factor so they can
+/// neither overflow nor underflow. Values outside `[1e-300, 1e300]` (and zero, negative or
+/// non-finite ones) take the direct `ln`, so the result is what summing logarithms would give
+/// (`-inf` for a zero slack, NaN for a negative one), up to rounding.
+#[derive(Debug, Clone, Copy)]
+struct LnSum {
+    hi: f64,
+    hi_exp: i64,
+    lo: f64,
+    lo_exp: i64,
+    direct: f64,
+    direct_abs: f64,
+}
+
+impl Default for LnSum {
+    fn default() -> Self {
+        LnSum { hi: 1.0, hi_exp: 0, lo: 1.0, lo_exp: 0, direct: 0.0, direct_abs: 0.0 }
+    }
+}
+
+impl LnSum {
+    /// `v = f 2^e` with `f` in `[0.5, 1)`, for a positive normal `v`.
+    #[inline]
+    fn split(v: f64) -> (f64, i64) {
+        let bits = v.to_bits();
+        let e = ((bits >> 52) & 0x7ff) as i64 - 1022;
+        (f64::from_bits((bits & 0x800f_ffff_ffff_ffff) | (1022u64 << 52)), e)
+    }
+
+    #[inline]
+    fn push(&mut self, x: f64) {
+        if (1.0..=1e300).contains(&x) {
+            let (f, e) = Self::split(self.hi * x);
+            self.hi = f;
+            self.hi_exp += e;
+        } else if (1e-300..1.0).contains(&x) {
+            let (f, e) = Self::split(self.lo * x);
+            self.lo = f;
+            self.lo_exp += e;
+        } else {
+            let l = x.ln();
+            self.direct += l;
+            self.direct_abs += l.abs();
+        }
+    }
+
+    /// `(sum ln x, sum |ln x|)`.
+    fn finish(&self) -> (f64, f64) {
+        let ln2 = core::f64::consts::LN_2;
+        let big = self.hi.ln() + self.hi_exp as f64 * ln2;
+        let small = self.lo.ln() + self.lo_exp as f64 * ln2;
+        (big + small + self.direct, big - small + self.direct_abs)
+    }
+}
+
 impl<P: Ocp> Solver<P> {
     /// Objective `J` of an iterate (no barrier terms) and, into `self.phi`/`self.g`, its values.
     fn eval_values(&mut self, which_trial: bool) -> f64 {
@@ -113,7 +170,7 @@ impl<P: Ocp> Solver<P> {
     }
 
     /// KKT residuals at `self.it` (values and Jacobians evaluated) for barrier parameter `mu`.
-    fn errors(&self, mu: f64) -> Errors {
+    fn errors(&mut self, mu: f64) -> Errors {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
         let it = &self.it;
         let mut primal = 0.0f64;
@@ -136,30 +193,37 @@ impl<P: Ocp> Solver<P> {
             compl0 = compl0.max(c.abs());
             complmu = complmu.max((c - mu).abs());
         }
-        // Stationarity in w_k and x_N.
+        // Stationarity in w_k and x_N, over the structural nonzeros of the Jacobians only.
         for k in 0..=n {
             let len = if k < n { nw } else { nx };
-            for i in 0..len {
-                if k == 0 && i < nx {
-                    continue;
-                }
+            let res = &mut self.res[..len];
+            for (i, r) in res.iter_mut().enumerate() {
                 let idx = k * nw + i;
-                let mut r = self.grad[idx] - it.zl[idx] + it.zu[idx];
-                if k < n {
-                    let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
-                    for a in 0..nx {
-                        r += jp[a * nw + i] * it.lam[k * nx + a];
+                *r = self.grad[idx] - it.zl[idx] + it.zu[idx];
+                if i < nx && k > 0 {
+                    *r -= it.lam[(k - 1) * nx + i];
+                }
+            }
+            if k < n {
+                let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
+                for &(a, i) in P::PHI_JAC_NZ {
+                    let (a, i) = (a as usize, i as usize);
+                    if a < nx && i < nw {
+                        res[i] += jp[a * nw + i] * it.lam[k * nx + a];
                     }
-                    if k < P::M {
-                        let jg = &self.jg[k * ng * nw..(k + 1) * ng * nw];
-                        for j in 0..ng {
-                            r -= jg[j * nw + i] * it.y[k * ng + j];
+                }
+                if k < P::M {
+                    let jg = &self.jg[k * ng * nw..(k + 1) * ng * nw];
+                    for &(j, i) in P::G_JAC_NZ {
+                        let (j, i) = (j as usize, i as usize);
+                        if j < ng && i < nw {
+                            res[i] -= jg[j * nw + i] * it.y[k * ng + j];
                         }
                     }
                 }
-                if i < nx && k > 0 {
-                    r -= it.lam[(k - 1) * nx + i];
-                }
+            }
+            let skip = if k == 0 { nx } else { 0 };
+            for r in &res[skip..] {
                 dual = dual.max(r.abs());
             }
         }
@@ -200,150 +264,180 @@ impl<P: Ocp> Solver<P> {
         Errors { kkt, barrier }
     }
 
-    /// Backward Riccati pass with regularization `delta`; `false` when a stage's reduced Hessian
-    /// is not positive definite.
+    /// Backward Riccati pass with regularization `delta`, component by component (see
+    /// [`super::structure`]); `false` when a stage's reduced Hessian is not positive definite.
     fn riccati_backward(&mut self, mu: f64, delta: f64) -> bool {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
-        let nq = Self::NQ;
         let a2 = P::G_SOFT_WEIGHT;
+        let (pl, kl, ql) = (self.structure.p_len, self.structure.k_len, self.structure.q_len);
         // Terminal: P_N = H_N + Sigma_N + delta, p_N = grad + barrier gradient.
-        {
-            let pm = &mut self.pmat[n * nx * nx..(n + 1) * nx * nx];
-            pm.copy_from_slice(&self.hess[n * nw * nw..n * nw * nw + nx * nx]);
-            for i in 0..nx {
-                let idx = n * nw + i;
-                let (sig, gb) = bound_terms(&self.lo, &self.hi, &self.it, idx, mu);
-                pm[i * nx + i] += sig + delta;
-                self.pvec[n * nx + i] = self.grad[idx] + gb;
+        let hn = n * nw * nw;
+        for c in &self.structure.components {
+            let m = c.m;
+            let pm = &mut self.pmat[n * pl + c.p_off..n * pl + c.p_off + m * m];
+            for a in 0..m {
+                for b in 0..m {
+                    pm[a * m + b] = self.hess[hn + c.vars[a] * nx + c.vars[b]];
+                }
+            }
+        }
+        for i in 0..nx {
+            let idx = n * nw + i;
+            let (_, gb) = bound_terms(&self.lo, &self.hi, &self.it, idx, mu);
+            self.pvec[n * nx + i] = self.grad[idx] + gb;
+        }
+        for c in &self.structure.components {
+            let m = c.m;
+            for a in 0..m {
+                let (sig, _) = bound_terms(&self.lo, &self.hi, &self.it, n * nw + c.vars[a], mu);
+                self.pmat[n * pl + c.p_off + a * m + a] += sig + delta;
             }
         }
         for k in (0..n).rev() {
-            let z = &mut self.z;
-            z.copy_from_slice(&self.hess[k * nw * nw..(k + 1) * nw * nw]);
-            for i in 0..nw {
-                let idx = k * nw + i;
-                let (sig, gb) = if k == 0 && i < nx {
-                    (0.0, 0.0)
-                } else {
-                    bound_terms(&self.lo, &self.hi, &self.it, idx, mu)
-                };
-                z[i * nw + i] += sig + delta;
-                self.gz[i] = self.grad[idx] + gb;
-            }
-            if k < P::M {
-                let jg = &self.jg[k * ng * nw..(k + 1) * ng * nw];
-                for j in 0..ng {
-                    let r = k * ng + j;
-                    let (t, zt) = (self.it.t[r], self.it.zt[r]);
-                    let d = soft_row_weight(zt / t, a2);
-                    let e = -d * (t - self.g[r] + mu / zt);
-                    let row = &jg[j * nw..(j + 1) * nw];
-                    for a in 0..nw {
-                        if row[a] == 0.0 {
-                            continue;
-                        }
-                        self.gz[a] += row[a] * e;
-                        let da = d * row[a];
-                        for b in 0..nw {
-                            z[a * nw + b] += da * row[b];
-                        }
-                    }
-                }
-            }
-            // Z += Jphi' P Jphi, gz += Jphi' (P c + p).
+            let hk = k * nw * nw;
+            let jg = &self.jg[(k.min(P::M.saturating_sub(1))) * ng * nw..];
             let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
-            let pm = &self.pmat[(k + 1) * nx * nx..(k + 2) * nx * nx];
-            // Only the structural nonzeros of d phi / d w (PHI_JAC_NZ) enter the products.
-            let t = &mut self.tmp;
-            t.fill(0.0);
-            for &(c, b) in P::PHI_JAC_NZ {
-                let (c, b) = (c as usize, b as usize);
-                if c >= nx || b >= nw {
-                    continue;
+            for c in &self.structure.components {
+                let (m, r, nl) = (c.m, c.r, c.len());
+                let vars = &c.vars;
+                // Z = H + barrier diagonal + delta, gz = gradient + barrier gradient (local order).
+                let z = &mut self.z[..nl * nl];
+                for a in 0..nl {
+                    for b in 0..nl {
+                        z[a * nl + b] = self.hess[hk + vars[a] * nw + vars[b]];
+                    }
+                    let idx = k * nw + vars[a];
+                    let (sig, gb) = if k == 0 && vars[a] < nx {
+                        (0.0, 0.0)
+                    } else {
+                        bound_terms(&self.lo, &self.hi, &self.it, idx, mu)
+                    };
+                    z[a * nl + a] += sig + delta;
+                    self.gz[a] = self.grad[idx] + gb;
                 }
-                let jcb = jp[c * nw + b];
-                for a in 0..nx {
-                    t[a * nw + b] += pm[a * nx + c] * jcb;
-                }
-            }
-            for &(c, a) in P::PHI_JAC_NZ {
-                let (c, a) = (c as usize, a as usize);
-                if c >= nx || a >= nw {
-                    continue;
-                }
-                let jca = jp[c * nw + a];
-                for b in 0..nw {
-                    z[a * nw + b] += jca * t[c * nw + b];
-                }
-            }
-            for a in 0..nx {
-                let mut s = self.pvec[(k + 1) * nx + a];
-                for c in 0..nx {
-                    let cc = self.phi[k * nx + c] - self.it.v[(k + 1) * nw + c];
-                    s += pm[a * nx + c] * cc;
-                }
-                self.tmpv[a] = s;
-            }
-            for b in 0..nw {
-                let mut s = 0.0;
-                for c in 0..nx {
-                    s += jp[c * nw + b] * self.tmpv[c];
-                }
-                self.gz[b] += s;
-            }
-            // Factor Zqq (stored in the leading nq x nq of `kmat` scratch: use `tmp`-free layout).
-            // Extract Zqq into `col`-sized rows of a local buffer: reuse `self.tmp` (nx*nw >= nq*nq
-            // is not guaranteed), so factor in place inside `z` copied to a compact block.
-            let lq = &mut self.qq;
-            for a in 0..nq {
-                for b in 0..nq {
-                    lq[a * nq + b] = z[(nx + a) * nw + nx + b];
-                }
-            }
-            if !cholesky(lq, nq) {
-                return false;
-            }
-            // K = -Zqq^{-1} Zqx (nq x nx), k = -Zqq^{-1} zq.
-            let km = &mut self.kmat[k * nq * nx..(k + 1) * nq * nx];
-            for c in 0..nx {
-                for a in 0..nq {
-                    self.col[a] = -z[(nx + a) * nw + c];
-                }
-                cholesky_solve(lq, nq, &mut self.col);
-                for a in 0..nq {
-                    km[a * nx + c] = self.col[a];
-                }
-            }
-            for a in 0..nq {
-                self.col[a] = -self.gz[nx + a];
-            }
-            cholesky_solve(lq, nq, &mut self.col);
-            self.kvec[k * nq..(k + 1) * nq].copy_from_slice(&self.col);
-            if k > 0 {
-                // P_k = Zxx + Zqx' K, p_k = zx + Zqx' k.
-                let pk = &mut self.pmat[k * nx * nx..(k + 1) * nx * nx];
-                for a in 0..nx {
-                    for b in 0..nx {
-                        let mut s = z[a * nw + b];
-                        for c in 0..nq {
-                            s += z[(nx + c) * nw + a] * km[c * nx + b];
+                // Soft rows, condensed: Z += D J' J, gz += J' e.
+                if k < P::M {
+                    for &j in &c.rows {
+                        let rr = k * ng + j;
+                        let (t, zt) = (self.it.t[rr], self.it.zt[rr]);
+                        let d = soft_row_weight(zt / t, a2);
+                        let e = -d * (t - self.g[rr] + mu / zt);
+                        let row = &jg[j * nw..(j + 1) * nw];
+                        let rl = &mut self.cv[..nl];
+                        for (a, v) in rl.iter_mut().enumerate() {
+                            *v = row[vars[a]];
                         }
-                        pk[a * nx + b] = s;
+                        for a in 0..nl {
+                            let ra = rl[a];
+                            if ra == 0.0 {
+                                continue;
+                            }
+                            self.gz[a] += ra * e;
+                            let da = d * ra;
+                            let za = &mut z[a * nl..(a + 1) * nl];
+                            for (zb, rb) in za.iter_mut().zip(rl.iter()) {
+                                *zb += da * rb;
+                            }
+                        }
                     }
                 }
-                for a in 0..nx {
-                    for b in 0..a {
-                        let m = 0.5 * (pk[a * nx + b] + pk[b * nx + a]);
-                        pk[a * nx + b] = m;
-                        pk[b * nx + a] = m;
+                // Dynamics: with J the component's rows of d phi / d w (m x nl) and P its value
+                // Hessian at k + 1: Z += J' P J, gz += J' (P c + p).
+                let jl = &mut self.jl[..m * nl];
+                for a in 0..m {
+                    for b in 0..nl {
+                        jl[a * nl + b] = jp[vars[a] * nw + vars[b]];
                     }
                 }
-                for a in 0..nx {
-                    let mut s = self.gz[a];
-                    for c in 0..nq {
-                        s += z[(nx + c) * nw + a] * self.col[c];
+                let pm = &self.pmat[(k + 1) * pl + c.p_off..(k + 1) * pl + c.p_off + m * m];
+                let t = &mut self.tmp[..m * nl];
+                for a in 0..m {
+                    for b in 0..nl {
+                        let mut s = 0.0;
+                        for e in 0..m {
+                            s += pm[a * m + e] * jl[e * nl + b];
+                        }
+                        t[a * nl + b] = s;
                     }
-                    self.pvec[k * nx + a] = s;
+                }
+                for a in 0..nl {
+                    for b in 0..nl {
+                        let mut s = 0.0;
+                        for e in 0..m {
+                            s += jl[e * nl + a] * t[e * nl + b];
+                        }
+                        z[a * nl + b] += s;
+                    }
+                }
+                for a in 0..m {
+                    let i = vars[a];
+                    self.cv[a] = self.phi[k * nx + i] - self.it.v[(k + 1) * nw + i];
+                }
+                for a in 0..m {
+                    let mut s = self.pvec[(k + 1) * nx + vars[a]];
+                    for e in 0..m {
+                        s += pm[a * m + e] * self.cv[e];
+                    }
+                    self.tmpv[a] = s;
+                }
+                for b in 0..nl {
+                    let mut s = 0.0;
+                    for e in 0..m {
+                        s += jl[e * nl + b] * self.tmpv[e];
+                    }
+                    self.gz[b] += s;
+                }
+                // Factor Z_qq; K = -Z_qq^-1 Z_qx (r x m), kv = -Z_qq^-1 z_q.
+                let lq = &mut self.qq[..r * r];
+                for a in 0..r {
+                    for b in 0..r {
+                        lq[a * r + b] = z[(m + a) * nl + m + b];
+                    }
+                }
+                if !cholesky(lq, r) {
+                    return false;
+                }
+                let km = &mut self.kmat[k * kl + c.k_off..k * kl + c.k_off + r * m];
+                for e in 0..m {
+                    for a in 0..r {
+                        self.col[a] = -z[(m + a) * nl + e];
+                    }
+                    cholesky_solve(lq, r, &mut self.col[..r]);
+                    for a in 0..r {
+                        km[a * m + e] = self.col[a];
+                    }
+                }
+                for a in 0..r {
+                    self.col[a] = -self.gz[m + a];
+                }
+                cholesky_solve(lq, r, &mut self.col[..r]);
+                self.kvec[k * ql + c.q_off..k * ql + c.q_off + r].copy_from_slice(&self.col[..r]);
+                if k > 0 {
+                    // P_k = Z_xx + Z_qx' K, p_k = z_x + Z_qx' kv.
+                    let pk = &mut self.pmat[k * pl + c.p_off..k * pl + c.p_off + m * m];
+                    for a in 0..m {
+                        for b in 0..m {
+                            let mut s = z[a * nl + b];
+                            for e in 0..r {
+                                s += z[(m + e) * nl + a] * km[e * m + b];
+                            }
+                            pk[a * m + b] = s;
+                        }
+                    }
+                    for a in 0..m {
+                        for b in 0..a {
+                            let v = 0.5 * (pk[a * m + b] + pk[b * m + a]);
+                            pk[a * m + b] = v;
+                            pk[b * m + a] = v;
+                        }
+                    }
+                    for a in 0..m {
+                        let mut s = self.gz[a];
+                        for e in 0..r {
+                            s += z[(m + e) * nl + a] * self.col[e];
+                        }
+                        self.pvec[k * nx + vars[a]] = s;
+                    }
                 }
             }
         }
@@ -353,36 +447,46 @@ impl<P: Ocp> Solver<P> {
     /// Forward pass: the primal step, new dynamics multipliers, and the eliminated quantities.
     fn riccati_forward(&mut self, mu: f64) {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
-        let nq = Self::NQ;
         let a2 = P::G_SOFT_WEIGHT;
+        let (pl, kl, ql) = (self.structure.p_len, self.structure.k_len, self.structure.q_len);
         self.dx.fill(0.0);
         for k in 0..n {
-            let km = &self.kmat[k * nq * nx..(k + 1) * nq * nx];
             let dw = &mut self.dv[k * nw..(k + 1) * nw];
             dw[..nx].copy_from_slice(&self.dx);
-            for a in 0..nq {
-                let mut s = self.kvec[k * nq + a];
-                for c in 0..nx {
-                    s += km[a * nx + c] * self.dx[c];
+            for c in &self.structure.components {
+                let (m, r) = (c.m, c.r);
+                let km = &self.kmat[k * kl + c.k_off..k * kl + c.k_off + r * m];
+                let kv = &self.kvec[k * ql + c.q_off..k * ql + c.q_off + r];
+                for a in 0..r {
+                    let mut s = kv[a];
+                    for e in 0..m {
+                        s += km[a * m + e] * self.dx[c.vars[e]];
+                    }
+                    dw[c.vars[m + a]] = s;
                 }
-                dw[nx + a] = s;
             }
+            // x_{k+1} step from the linearized dynamics, over the structural nonzeros only.
             let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
             for a in 0..nx {
-                let mut s = self.phi[k * nx + a] - self.it.v[(k + 1) * nw + a];
-                for b in 0..nw {
-                    s += jp[a * nw + b] * dw[b];
+                self.tmpv[a] = self.phi[k * nx + a] - self.it.v[(k + 1) * nw + a];
+            }
+            for &(a, b) in P::PHI_JAC_NZ {
+                let (a, b) = (a as usize, b as usize);
+                if a < nx && b < nw {
+                    self.tmpv[a] += jp[a * nw + b] * dw[b];
                 }
-                self.tmpv[a] = s;
             }
             self.dx.copy_from_slice(&self.tmpv[..nx]);
-            let pm = &self.pmat[(k + 1) * nx * nx..(k + 2) * nx * nx];
-            for a in 0..nx {
-                let mut s = self.pvec[(k + 1) * nx + a];
-                for c in 0..nx {
-                    s += pm[a * nx + c] * self.dx[c];
+            for c in &self.structure.components {
+                let m = c.m;
+                let pm = &self.pmat[(k + 1) * pl + c.p_off..(k + 1) * pl + c.p_off + m * m];
+                for a in 0..m {
+                    let mut s = self.pvec[(k + 1) * nx + c.vars[a]];
+                    for e in 0..m {
+                        s += pm[a * m + e] * self.dx[c.vars[e]];
+                    }
+                    self.lam_new[k * nx + c.vars[a]] = s;
                 }
-                self.lam_new[k * nx + a] = s;
             }
         }
         self.dv[n * nw..].copy_from_slice(&self.dx);
@@ -432,25 +536,26 @@ impl<P: Ocp> Solver<P> {
         let mut mag = self.cost.iter().map(|c| c.abs()).sum::<f64>();
         let tr = &self.trial;
         let (n, nw, nx) = (P::N, P::NW, P::NX);
+        let mut logs = LnSum::default();
         for i in 0..Self::NV {
             let (l, h) = (self.lo[i], self.hi[i]);
             if l.is_finite() {
-                let b = mu * (tr.v[i] - l).ln();
-                m -= b;
-                mag += b.abs();
+                logs.push(tr.v[i] - l);
             }
             if h.is_finite() {
-                let b = mu * (h - tr.v[i]).ln();
-                m -= b;
-                mag += b.abs();
+                logs.push(h - tr.v[i]);
             }
         }
+        for r in 0..Self::NSOFT {
+            logs.push(tr.t[r]);
+            mag += P::G_SOFT_WEIGHT * tr.sigma[r] * tr.sigma[r];
+        }
+        let (sum, abs) = logs.finish();
+        m -= mu * sum;
+        mag += mu * abs;
         let mut c1 = 0.0;
         let mut cmag = 0.0;
         for r in 0..Self::NSOFT {
-            let b = mu * tr.t[r].ln();
-            m -= b;
-            mag += b.abs() + P::G_SOFT_WEIGHT * tr.sigma[r] * tr.sigma[r];
             c1 += (self.g[r] + tr.sigma[r] - tr.t[r]).abs();
             cmag += self.g[r].abs() + tr.sigma[r].abs() + tr.t[r].abs();
         }
@@ -735,5 +840,39 @@ impl<P: Ocp> Solver<P> {
         sol.sigma.copy_from_slice(&b.sigma);
         sol.y.copy_from_slice(&b.y);
         sol.lam.copy_from_slice(&b.lam);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LnSum;
+
+    #[test]
+    fn ln_sum_equals_the_sum_of_logarithms() {
+        let xs: Vec<f64> =
+            (0..500).map(|i| (1.0 + i as f64).powf(if i % 2 == 0 { 7.3 } else { -9.1 })).collect();
+        let mut s = LnSum::default();
+        for &x in &xs {
+            s.push(x);
+        }
+        let (sum, abs) = s.finish();
+        let want: f64 = xs.iter().map(|x| x.ln()).sum();
+        let want_abs: f64 = xs.iter().map(|x| x.ln().abs()).sum();
+        assert!((sum - want).abs() <= 1e-12 * want_abs, "{sum} vs {want}");
+        assert!((abs - want_abs).abs() <= 1e-12 * want_abs, "{abs} vs {want_abs}");
+        // Extremes and invalid slacks behave as the direct logarithm does.
+        let mut s = LnSum::default();
+        for x in [1e-310, 1e305, 0.5, 2.0] {
+            s.push(x);
+        }
+        let (sum, _) = s.finish();
+        let want = [1e-310f64, 1e305, 0.5, 2.0].iter().map(|x| x.ln()).sum::<f64>();
+        assert!((sum - want).abs() < 1e-9);
+        let mut s = LnSum::default();
+        s.push(0.0);
+        assert_eq!(s.finish().0, f64::NEG_INFINITY);
+        let mut s = LnSum::default();
+        s.push(-1.0);
+        assert!(s.finish().0.is_nan());
     }
 }

@@ -31,12 +31,14 @@
 //! allocate nothing and do not panic.
 
 mod linalg;
+mod structure;
 mod types;
 
 use std::marker::PhantomData;
 use std::time::Instant;
 
 use crate::problem::Ocp;
+use structure::Structure;
 pub use types::{Guess, Kkt, Params, Report, Settings, SettingsError, Solution, Status, WarmStart};
 
 /// Condensed Newton weight of one soft row after eliminating `sigma` and `t`:
@@ -129,7 +131,12 @@ pub struct Solver<P: Ocp> {
     jg: Vec<f64>,
     jg_scratch: Vec<f64>,
     hess: Vec<f64>,
-    // Riccati.
+    // Riccati, per decoupled component (packed blocks, see `structure`).
+    structure: Structure,
+    /// Stationarity residual of one stage.
+    res: Vec<f64>,
+    jl: Vec<f64>,
+    cv: Vec<f64>,
     z: Vec<f64>,
     gz: Vec<f64>,
     tmp: Vec<f64>,
@@ -186,7 +193,6 @@ impl<P: Ocp> Default for Solver<P> {
 
 impl<P: Ocp> Solver<P> {
     const NV: usize = P::N * P::NW + P::NX;
-    const NQ: usize = P::NW - P::NX;
     const NSOFT: usize = P::M * P::NG;
 
     /// Allocates the solver for `P` with `settings` (checked by [`Settings::validate`]).
@@ -215,6 +221,9 @@ impl<P: Ocp> Solver<P> {
             hi[n * nw + i] = P::XN_UPPER.get(i).copied().unwrap_or(f64::INFINITY);
         }
         let it = Iterate::new(nv, Self::NSOFT, n * nx);
+        let structure = Structure::of::<P>();
+        debug_assert_eq!(structure.q_len, nq);
+        let ml = structure.max_len.max(1);
         Self {
             settings,
             lo,
@@ -235,16 +244,20 @@ impl<P: Ocp> Solver<P> {
             jg: vec![0.0; Self::NSOFT * nw],
             jg_scratch: vec![0.0; ng * nw],
             hess: vec![0.0; n * nw * nw + nx * nx],
-            z: vec![0.0; nw * nw],
-            gz: vec![0.0; nw],
-            tmp: vec![0.0; nx * nw],
+            res: vec![0.0; nw],
+            jl: vec![0.0; ml * ml],
+            cv: vec![0.0; ml],
+            z: vec![0.0; ml * ml],
+            gz: vec![0.0; ml],
+            tmp: vec![0.0; ml * ml],
             tmpv: vec![0.0; nx.max(nw)],
-            pmat: vec![0.0; (n + 1) * nx * nx],
+            pmat: vec![0.0; (n + 1) * structure.p_len],
             pvec: vec![0.0; (n + 1) * nx],
-            kmat: vec![0.0; n * nq * nx],
+            kmat: vec![0.0; n * structure.k_len],
             kvec: vec![0.0; n * nq],
-            col: vec![0.0; nq],
-            qq: vec![0.0; nq * nq],
+            col: vec![0.0; ml],
+            qq: vec![0.0; ml * ml],
+            structure,
             dx: vec![0.0; nx],
             dv: vec![0.0; nv],
             dsigma: vec![0.0; Self::NSOFT],
@@ -300,6 +313,9 @@ impl<P: Ocp> Solver<P> {
             + self.jg.len()
             + self.jg_scratch.len()
             + self.hess.len()
+            + self.res.len()
+            + self.jl.len()
+            + self.cv.len()
             + self.z.len()
             + self.gz.len()
             + self.tmp.len()

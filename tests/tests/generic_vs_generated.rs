@@ -1,0 +1,240 @@
+//! Issue 4, acceptance 1: the generic solver (`mpc-generic`, SQP with Clarabel QPs, sizes known
+//! only at run time) and the generated one (`FetchSeed`, interior point) agree on every
+//! cross-check instance (`tests/fixtures/crosscheck/NN_*.instance.json`), from the instance's own
+//! start (cold, or its warm start as given): objective within 1e-5 relative, U within 1e-4
+//! (largest absolute difference).
+//!
+//! Both solve at a tolerance tighter than the spec's: 1e-9 for the generated solver (its dynamics
+//! slacks sit at a bound with a zero multiplier, where an interior point is `O(sqrt(mu))` from the
+//! solution), 1e-8 for the generic one, with a large time limit so a loaded machine cannot turn a
+//! converging solve into a time-out.
+//!
+//! The NLP is nonconvex (the CBF rows), so two correct solvers may stop at different KKT points.
+//! Only the instances of [`OTHER_LOCAL`] may do so, and for each the test asserts why it is
+//! excluded from the agreement check: see there.
+//!
+//! `cargo test -p mpc-tests --release --test generic_vs_generated -- --nocapture` prints the
+//! per-instance table.
+
+#[path = "solver_common.rs"]
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{check_first_order, Instance};
+use mpc_generated::FetchSeed;
+use mpc_generic::{GenericSolver, GenericStatus};
+use mpc_runtime::solver::{Guess, Solver, Status, WarmStart};
+use mpc_runtime::Ocp;
+use serde_json::Value;
+
+/// Objective agreement, relative.
+const OBJECTIVE_REL: f64 = 1e-5;
+/// U agreement, largest absolute difference.
+const U_ABS: f64 = 1e-4;
+
+/// Instances on which the generated solver, from the instance's own start, converges to another
+/// KKT point than the generic solver (and IPOPT), with their justification.
+///
+/// `26_random_0` (a random instance, cold start): the generated interior point method stops at a
+/// first-order optimal point (status `Converged` at 1e-9, independent first-order check below
+/// 1e-5) with objective 19.54, while the generic solver finds IPOPT's point, 12.97 (measured when
+/// this list was written). The test asserts exactly that: the generated point is first-order
+/// optimal and worse, the generic point is IPOPT's (objective within 1e-5), and the generated
+/// solver started from the generic solution (`WarmStart::Guess`, primal only) converges to the
+/// generic solver's point within the agreement tolerances. So the two solvers solve the same NLP
+/// there; only the basin of the cold start differs.
+const OTHER_LOCAL: &[&str] = &["26_random_0"];
+
+fn fixtures() -> Vec<(String, PathBuf)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/crosscheck");
+    let mut out: Vec<(String, PathBuf)> = std::fs::read_dir(&dir)
+        .expect("fixture directory")
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            let stem = p.file_name()?.to_str()?.strip_suffix(".instance.json")?.to_string();
+            Some((stem, p))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+fn read(p: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).expect("readable fixture")).expect("JSON fixture")
+}
+
+/// Nested arrays of numbers, flattened row-major.
+fn flatten(v: &Value) -> Vec<f64> {
+    match v {
+        Value::Array(a) => a.iter().flat_map(flatten).collect(),
+        Value::Number(n) => vec![n.as_f64().unwrap()],
+        other => panic!("not a number: {other}"),
+    }
+}
+
+/// `[n_obs][M]` obstacle-major (files) to the solvers' `[M][NG]` stage-major layout.
+fn cbf_to_stage_major(v: &[f64]) -> Vec<f64> {
+    let (m, ng) = (FetchSeed::M, FetchSeed::NG);
+    assert_eq!(v.len(), m * ng, "cbf slack size");
+    let mut out = vec![0.0; m * ng];
+    for j in 0..ng {
+        for k in 0..m {
+            out[k * ng + j] = v[j * m + k];
+        }
+    }
+    out
+}
+
+/// The instance's warm start, `(X, U, dynamics slacks, sigma stage-major)`; all empty when cold.
+fn warm_start(inst: &Value) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let ws = &inst["warm_start"];
+    if !ws.is_object() {
+        return Default::default();
+    }
+    let get = |k: &str| ws.get(k).map(flatten).unwrap_or_default();
+    let sigma = get("cbf_slack");
+    let sigma = if sigma.is_empty() { sigma } else { cbf_to_stage_major(&sigma) };
+    (get("X"), get("U"), get("slack_dyn"), sigma)
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+fn rel_diff(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-12)
+}
+
+#[test]
+fn generic_and_generated_agree_on_every_crosscheck_instance() {
+    let list = fixtures();
+    assert!(list.len() >= 20, "expected at least 20 fixtures, found {}", list.len());
+
+    let mut settings = common::settings::<FetchSeed>();
+    settings.tolerance = 1e-9;
+    settings.acceptable_tolerance = 1e-8;
+    settings.max_iterations = 300;
+    settings.time_limit = 1e6;
+    let mut generated = Solver::<FetchSeed>::new(settings).expect("settings");
+
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/specs/fetch_seed.yaml");
+    let mut generic = GenericSolver::from_spec(&spec).expect("the reference spec loads");
+    generic.settings.tolerance = 1e-8;
+    generic.settings.max_iterations = 300;
+
+    println!(
+        "{:34} {:>6} {:>5} {:>5} {:>18} {:>10} {:>9}",
+        "instance", "start", "it_gn", "it_gc", "J generated", "rel dJ", "max|dU|"
+    );
+    let (mut worst_j, mut worst_u) = ((0.0f64, String::new()), (0.0f64, String::new()));
+    let mut other_local = Vec::new();
+    for (name, path) in &list {
+        let inst = read(path);
+        assert_eq!(inst["N"].as_u64(), Some(FetchSeed::N as u64), "{name}: horizon");
+        let instance = Instance {
+            x0: flatten(&inst["x0"]),
+            xref: flatten(&inst["xref"]),
+            obstacles: flatten(&inst["obstacles"]),
+        };
+        let (wx, wu, wslack, wsigma) = warm_start(&inst);
+        let cold = wx.is_empty();
+
+        let gen_warm = if cold {
+            WarmStart::Cold
+        } else {
+            WarmStart::Guess(Guess { x: &wx, u: &wu, slack: &wslack, sigma: &wsigma, lam: &[] })
+        };
+        let rg = generated.solve(&instance.params(), gen_warm);
+        assert_eq!(rg.status, Status::Converged, "{name}: generated {rg:?}");
+        let gen_u = generated.solution().u.to_vec();
+
+        let gc_warm = (!cold).then_some(mpc_generic::WarmStart::Guess(mpc_generic::Guess {
+            x: &wx,
+            u: &wu,
+            slacks: &wslack,
+            sigma: &wsigma,
+            duals: &[],
+        }));
+        let rc = generic.solve(&instance.x0, &instance.xref, &instance.obstacles, gc_warm);
+        assert_eq!(rc.status, GenericStatus::Converged, "{name}: generic {rc:?}");
+
+        let dj = rel_diff(rg.objective, rc.objective);
+        let du = max_abs_diff(&gen_u, generic.u());
+        println!(
+            "{name:34} {:>6} {:>5} {:>5} {:>18.12} {dj:>10.2e} {du:>9.2e}",
+            if cold { "cold" } else { "warm" },
+            rg.iterations,
+            rc.iterations,
+            rg.objective
+        );
+
+        if OTHER_LOCAL.contains(&name.as_str()) && (dj > OBJECTIVE_REL || du > U_ABS) {
+            // Another KKT point (see OTHER_LOCAL): first-order optimal, worse, and the same point
+            // as the generic one when the generated solver starts from the generic solution.
+            assert!(
+                check_first_order::<FetchSeed>(&instance, generated.solution()) <= 1e-5,
+                "{name}: the generated point is not first-order optimal"
+            );
+            assert!(
+                rg.objective > rc.objective * (1.0 + OBJECTIVE_REL),
+                "{name}: the generated local optimum ({}) is not worse than the generic one ({})",
+                rg.objective,
+                rc.objective
+            );
+            let ipopt = read(&path.with_file_name(format!("{name}.ipopt.json")));
+            let j_ipopt = ipopt["objective"].as_f64().expect("IPOPT objective");
+            assert!(
+                rel_diff(rc.objective, j_ipopt) <= OBJECTIVE_REL,
+                "{name}: the generic point ({}) is not IPOPT's ({j_ipopt})",
+                rc.objective
+            );
+            let (gx, gu, gs, gsig) = (
+                generic.x().to_vec(),
+                generic.u().to_vec(),
+                generic.slacks().to_vec(),
+                generic.sigma().to_vec(),
+            );
+            let guess = Guess { x: &gx, u: &gu, slack: &gs, sigma: &gsig, lam: &[] };
+            let r2 = generated.solve(&instance.params(), WarmStart::Guess(guess));
+            let dj2 = rel_diff(r2.objective, rc.objective);
+            let du2 = max_abs_diff(&generated.solution().u, generic.u());
+            println!("  {name}: generic J {:.12}, IPOPT J {j_ipopt:.12}", rc.objective);
+            println!(
+                "  {name} generated from the generic solution: {:?}, {} it, J {:.12}, rel dJ {dj2:.2e}, max|dU| {du2:.2e}",
+                r2.status, r2.iterations, r2.objective
+            );
+            assert_eq!(r2.status, Status::Converged, "{name}: generated from the generic solution");
+            assert!(
+                dj2 <= OBJECTIVE_REL && du2 <= U_ABS,
+                "{name}: from the generic solution, the generated solver does not stay at it"
+            );
+            other_local.push(name.clone());
+            continue;
+        }
+
+        assert!(
+            dj <= OBJECTIVE_REL,
+            "{name}: objective generated {} vs generic {}",
+            rg.objective,
+            rc.objective
+        );
+        assert!(du <= U_ABS, "{name}: U differs by {du:.3e}");
+        if dj >= worst_j.0 {
+            worst_j = (dj, name.clone());
+        }
+        if du >= worst_u.0 {
+            worst_u = (du, name.clone());
+        }
+    }
+    println!(
+        "{} of {} instances agree; worst rel dJ {:.2e} ({}), worst max|dU| {:.2e} ({}); other local optima: {other_local:?}",
+        list.len() - other_local.len(),
+        list.len(),
+        worst_j.0,
+        worst_j.1,
+        worst_u.0,
+        worst_u.1
+    );
+}
