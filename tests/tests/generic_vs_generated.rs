@@ -33,18 +33,13 @@ const OBJECTIVE_REL: f64 = 1e-5;
 /// U agreement, largest absolute difference.
 const U_ABS: f64 = 1e-4;
 
-/// Instances on which the generated solver, from the instance's own start, converges to another
-/// KKT point than the generic solver (and IPOPT), with their justification.
-///
-/// `26_random_0` (a random instance, cold start): the generated interior point method stops at a
-/// first-order optimal point (status `Converged` at 1e-9, independent first-order check below
-/// 1e-5) with objective 19.54, while the generic solver finds IPOPT's point, 12.97 (measured when
-/// this list was written). The test asserts exactly that: the generated point is first-order
-/// optimal and worse, the generic point is IPOPT's (objective within 1e-5), and the generated
-/// solver started from the generic solution (`WarmStart::Guess`, primal only) converges to the
-/// generic solver's point within the agreement tolerances. So the two solvers solve the same NLP
-/// there; only the basin of the cold start differs.
-const OTHER_LOCAL: &[&str] = &["26_random_0"];
+/// Instances on which the generated solver, from the instance's own start, may converge to another
+/// KKT point than the generic solver (and IPOPT), with their justification. Empty: since every
+/// solve starts its inertia correction afresh, `26_random_0` (once listed here: objective 19.54
+/// against 12.97) reaches IPOPT's point too. The machinery stays for the record: an entry is
+/// excused only if its point is first-order optimal and worse, the generic point is IPOPT's, and
+/// the generated solver started from the generic solution reaches the generic solver's point.
+const OTHER_LOCAL: &[&str] = &[];
 
 fn fixtures() -> Vec<(String, PathBuf)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/crosscheck");

@@ -1,9 +1,9 @@
 //! The interior-point solver against IPOPT's reference solutions in `tests/fixtures/crosscheck/`
 //! (`tests/ipopt/README.md`): objective within 1e-6 relative, X and U within 1e-5, from the
-//! fixture's own start (cold, or its warm start). Where the solver reaches another KKT point of
-//! the nonconvex problem, that point must be checked first-order optimal and not better than
-//! IPOPT's, and the solver must find IPOPT's point when started from it; at most two fixtures may
-//! do so.
+//! fixture's own start (cold, or its warm start), on every fixture. Should the solver ever reach
+//! another KKT point of the nonconvex problem, the test still reports whether that point is
+//! first-order optimal and whether the solver finds IPOPT's point when started from it, and then
+//! fails.
 
 #[path = "solver_common.rs"]
 mod common;
@@ -144,6 +144,6 @@ fn matches_ipopt_on_every_fixture() {
         other_local.push(name.clone());
     }
     eprintln!("{matched} of {} fixtures match IPOPT from the fixture's start; other local solutions: {other_local:?}", list.len());
-    assert!(matched + 2 >= list.len(), "too many fixtures reach another local solution: {other_local:?}");
+    assert!(other_local.is_empty(), "fixtures that reach another local solution: {other_local:?}");
     eprintln!("worst: rel J {:.1e}, X {:.1e}, U {:.1e}", worst.0, worst.1, worst.2);
 }

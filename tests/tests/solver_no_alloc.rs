@@ -88,6 +88,7 @@ fn solve_and_shift_do_not_allocate() {
     assert_eq!(after - before, 0, "solve/shift allocated {} times", after - before);
     assert_eq!(statuses[0], 0, "every closed-loop solve converges");
     assert!(x[0] > 4.0, "the robot moved past the obstacles: x = {}", x[0]);
+    eprintln!("workspace: {} bytes", solver.workspace_bytes());
     assert!(solver.workspace_bytes() > 0);
     // The counter itself works.
     COUNTING.with(|c| c.set(true));

@@ -2,7 +2,7 @@
 
 use std::time::Instant;
 
-use super::linalg::{cholesky, cholesky_solve};
+use super::linalg::{cholesky, cholesky_solve_multi};
 use super::{soft_row_weight, Errors, Iterate, Kkt, Report, Solver, Status};
 use crate::problem::Ocp;
 
@@ -397,20 +397,20 @@ impl<P: Ocp> Solver<P> {
                 if !cholesky(lq, r) {
                     return false;
                 }
-                let km = &mut self.kmat[k * kl + c.k_off..k * kl + c.k_off + r * m];
-                for e in 0..m {
-                    for a in 0..r {
-                        self.col[a] = -z[(m + a) * nl + e];
-                    }
-                    cholesky_solve(lq, r, &mut self.col[..r]);
-                    for a in 0..r {
-                        km[a * m + e] = self.col[a];
-                    }
-                }
+                // One sweep for all m + 1 right-hand sides [-Z_qx | -z_q] (r x (m + 1)).
+                let rhs = &mut self.tmp[..r * (m + 1)];
                 for a in 0..r {
-                    self.col[a] = -self.gz[m + a];
+                    for e in 0..m {
+                        rhs[a * (m + 1) + e] = -z[(m + a) * nl + e];
+                    }
+                    rhs[a * (m + 1) + m] = -self.gz[m + a];
                 }
-                cholesky_solve(lq, r, &mut self.col[..r]);
+                cholesky_solve_multi(lq, r, rhs, m + 1);
+                let km = &mut self.kmat[k * kl + c.k_off..k * kl + c.k_off + r * m];
+                for a in 0..r {
+                    km[a * m..(a + 1) * m].copy_from_slice(&rhs[a * (m + 1)..a * (m + 1) + m]);
+                    self.col[a] = rhs[a * (m + 1) + m];
+                }
                 self.kvec[k * ql + c.q_off..k * ql + c.q_off + r].copy_from_slice(&self.col[..r]);
                 if k > 0 {
                     // P_k = Z_xx + Z_qx' K, p_k = z_x + Z_qx' kv.
@@ -532,9 +532,15 @@ impl<P: Ocp> Solver<P> {
     /// `self.trial` (its values evaluated into phi/g), and the magnitudes of their terms (the
     /// scale of their rounding errors).
     fn measure_trial(&mut self, mu: f64) -> (f64, f64, f64, f64) {
-        let mut m = self.eval_values(true);
+        let m = self.eval_values(true);
+        self.measure(mu, m, true)
+    }
+
+    /// The barrier objective, constraint violation and their magnitudes of `self.trial`
+    /// (`trial`) or `self.it`, whose values are in `cost`/`phi`/`g` and whose objective is `m`.
+    fn measure(&self, mu: f64, mut m: f64, trial: bool) -> (f64, f64, f64, f64) {
         let mut mag = self.cost.iter().map(|c| c.abs()).sum::<f64>();
-        let tr = &self.trial;
+        let tr = if trial { &self.trial } else { &self.it };
         let (n, nw, nx) = (P::N, P::NW, P::NX);
         let mut logs = LnSum::default();
         for i in 0..Self::NV {
@@ -582,8 +588,15 @@ impl<P: Ocp> Solver<P> {
         let mut stalls = 0usize;
         let mut iterations = 0usize;
         let status;
+        let mut values_current = false;
         loop {
-            let objective = self.eval_values(false);
+            // After an accepted trial, cost/phi/g already hold the values at the new `it`.
+            let objective = if values_current {
+                self.cost.iter().sum::<f64>()
+                    + self.it.sigma.iter().map(|s| P::G_SOFT_WEIGHT * s * s).sum::<f64>()
+            } else {
+                self.eval_values(false)
+            };
             self.eval_jacobians();
             let mut err = self.errors(mu);
             let finite = objective.is_finite()
@@ -680,8 +693,8 @@ impl<P: Ocp> Solver<P> {
                 self.filter.clear();
                 filter_mu = mu;
             }
-            self.trial.copy_from(&self.it);
-            let (phi0, theta0, mag0, cmag0) = self.measure_trial(mu);
+            // phi/g/cost still hold the values at `it` (evaluated at the top of the iteration).
+            let (phi0, theta0, mag0, cmag0) = self.measure(mu, objective, false);
             if theta_max.is_nan() {
                 theta_max = 1e4 * theta0.max(1.0);
                 theta_min = 1e-4 * theta0.max(1.0);
@@ -747,7 +760,9 @@ impl<P: Ocp> Solver<P> {
             } else {
                 stalls = 0;
             }
-            // Accept.
+            // Accept. The values in cost/phi/g are the last trial's: current for the new `it`
+            // only when that trial was the accepted one.
+            values_current = accepted;
             let (nv, nsoft) = (Self::NV, Self::NSOFT);
             for i in 0..nv {
                 self.it.v[i] = self.trial.v[i];

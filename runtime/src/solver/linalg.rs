@@ -29,7 +29,9 @@ pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
     true
 }
 
-/// Solves `L L' x = b` in place (`b` of length `n`) with the factor from [`cholesky`].
+/// Solves `L L' x = b` in place (`b` of length `n`) with the factor from [`cholesky`] (the
+/// one-right-hand-side reference the tests check [`cholesky_solve_multi`] against).
+#[cfg(test)]
 pub(crate) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];
@@ -44,6 +46,39 @@ pub(crate) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
             s -= l[k * n + i] * b[k];
         }
         b[i] = s / l[i * n + i];
+    }
+}
+
+/// Solves `L L' X = B` in place for the `n x c` row-major block `b` (all `c` right-hand sides in
+/// one sweep) with the factor from [`cholesky`].
+pub(crate) fn cholesky_solve_multi(l: &[f64], n: usize, b: &mut [f64], c: usize) {
+    if l.len() < n * n || b.len() < n * c {
+        return;
+    }
+    let b = &mut b[..n * c];
+    for i in 0..n {
+        let (done, rest) = b.split_at_mut(i * c);
+        let row = &mut rest[..c];
+        for k in 0..i {
+            let lik = l[i * n + k];
+            for (x, y) in row.iter_mut().zip(&done[k * c..(k + 1) * c]) {
+                *x -= lik * y;
+            }
+        }
+        let inv = 1.0 / l[i * n + i];
+        row.iter_mut().for_each(|x| *x *= inv);
+    }
+    for i in (0..n).rev() {
+        let (head, tail) = b.split_at_mut((i + 1) * c);
+        let row = &mut head[i * c..];
+        for k in i + 1..n {
+            let lki = l[k * n + i];
+            for (x, y) in row.iter_mut().zip(&tail[(k - i - 1) * c..(k - i) * c]) {
+                *x -= lki * y;
+            }
+        }
+        let inv = 1.0 / l[i * n + i];
+        row.iter_mut().for_each(|x| *x *= inv);
     }
 }
 
@@ -62,6 +97,23 @@ mod tests {
         for i in 0..3 {
             let r: f64 = (0..3).map(|j| a0[i * 3 + j] * b[j]).sum();
             assert!((r - b0[i]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn multi_rhs_solve_matches_column_by_column() {
+        let a = [4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0];
+        let mut l = a;
+        assert!(cholesky(&mut l, 3));
+        let b = [1.0, -2.0, 0.5, 3.0, 0.0, 1.0];
+        let mut x = b;
+        cholesky_solve_multi(&l, 3, &mut x, 2);
+        for c in 0..2 {
+            let mut col = [b[c], b[2 + c], b[4 + c]];
+            cholesky_solve(&l, 3, &mut col);
+            for i in 0..3 {
+                assert!((x[i * 2 + c] - col[i]).abs() < 1e-14);
+            }
         }
     }
 

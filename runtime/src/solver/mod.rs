@@ -16,9 +16,13 @@
 //!   the barrier problem's scaled error is `<= kappa_eps mu`).
 //! - Exact Hessian of the Lagrangian (`P::stage_hessian` with `lam_phi = lam_k`, `lam_g = -y`).
 //! - Newton step by a Riccati recursion over the stages (cost linear in `N`), the stage
-//!   "controls" being `[u_k, s_k]`. Inertia correction: when a stage's reduced Hessian is not
-//!   positive definite (a Cholesky pivot fails), `delta I` is added to every stage Hessian and the
-//!   recursion is redone, IPOPT style (first `reg_first` or a third of the last, then growing).
+//!   "controls" being `[u_k, s_k]`, run separately on each decoupled component of the stage
+//!   (found once from the generated sparsity patterns, see `structure.rs`: for the seed's robot
+//!   the base with 3 states and 5 inputs, and 8 joints with 1 state and 2 inputs each, instead of
+//!   one recursion with 11 states and 21 inputs). Inertia correction: when a stage's reduced
+//!   Hessian is not positive definite (a Cholesky pivot fails), `delta I` is added to every stage
+//!   Hessian and the recursion is redone, IPOPT style (first `reg_first` or a third of the last
+//!   within the solve, then growing; every solve starts afresh).
 //! - Fraction-to-the-boundary rule with `tau = max(tau_min, 1 - mu)`, separate primal and dual
 //!   step sizes, and IPOPT's filter line search on `(theta, phi_mu)` (constraint violation `||c||_1`
 //!   and barrier objective, switching condition and Armijo on f-type steps) with backtracking;
@@ -26,8 +30,9 @@
 //! - Convergence: every scaled KKT residual of [`Kkt`] `<= tolerance` (never a step-size test).
 //!
 //! # Memory
-//! [`Solver::new`] allocates every buffer (about `8 * (N (NW^2 + 2 NX NW + NG NW + 2 NQ NX) +
-//! 20 N NW)` bytes, see [`Solver::workspace_bytes`]); [`Solver::solve`] and [`Solver::shift`]
+//! [`Solver::new`] allocates every buffer (about `8 * N (NW^2 + 2 NX NW + NG NW + 20 NW)` bytes,
+//! dominated by the stage Hessians and Jacobians; [`Solver::workspace_bytes`] gives the exact
+//! figure: 386 kB for the seed's problem at N = 20); [`Solver::solve`] and [`Solver::shift`]
 //! allocate nothing and do not panic.
 
 mod linalg;
@@ -431,6 +436,9 @@ impl<P: Ocp> Solver<P> {
         }
         self.assemble_params(params);
         let warm_started = self.initialize(&warm);
+        // Every solve starts its inertia correction afresh, so a solve does not depend on the
+        // regularization history of earlier ones (a cold start is a cold start).
+        self.reg_last = 0.0;
         let mut report = self.iterate(start, warm_started);
         report.solve_time = start.elapsed().as_secs_f64();
         self.solution.report = report;
