@@ -126,5 +126,6 @@ fn generated_values_equal_the_seeds_formulas() {
             "the seed has no terminal cost"
         );
     }
+    eprintln!("largest relative difference over 10,000 points: {worst:e}");
     assert!(worst <= 1e-12, "largest relative difference {worst:e}");
 }

@@ -6,6 +6,14 @@ use super::linalg::{cholesky, cholesky_solve_multi};
 use super::{soft_row_weight, Errors, Iterate, Kkt, Report, Solver, Status};
 use crate::problem::Ocp;
 
+/// `x` limited to `[lo, hi]` without `f64::clamp`'s panic when `lo > hi` or a bound is NaN
+/// (possible after rounding with hostile inputs): `max` then `min`, which never panic; a NaN
+/// then surfaces in the next iteration's finiteness check as a `NumericalError` status.
+#[inline]
+fn clamp_no_panic(x: f64, lo: f64, hi: f64) -> f64 {
+    x.max(lo).min(hi)
+}
+
 /// Largest step in (0, 1] keeping `s + a ds >= (1 - tau) s` over `(s, ds)` pairs.
 #[inline]
 fn ftb(alpha: f64, s: f64, ds: f64, tau: f64) -> f64 {
@@ -781,18 +789,18 @@ impl<P: Ocp> Solver<P> {
                 if l.is_finite() {
                     let sl = self.it.v[i] - l;
                     let z = self.it.zl[i] + ad * self.dzl[i];
-                    self.it.zl[i] = z.clamp(mu / (kappa * sl), kappa * mu / sl);
+                    self.it.zl[i] = clamp_no_panic(z, mu / (kappa * sl), kappa * mu / sl);
                 }
                 if h.is_finite() {
                     let su = h - self.it.v[i];
                     let z = self.it.zu[i] + ad * self.dzu[i];
-                    self.it.zu[i] = z.clamp(mu / (kappa * su), kappa * mu / su);
+                    self.it.zu[i] = clamp_no_panic(z, mu / (kappa * su), kappa * mu / su);
                 }
             }
             for r in 0..nsoft {
                 let t = self.it.t[r];
                 let z = self.it.zt[r] + ad * self.dzt[r];
-                self.it.zt[r] = z.clamp(mu / (kappa * t), kappa * mu / t);
+                self.it.zt[r] = clamp_no_panic(z, mu / (kappa * t), kappa * mu / t);
             }
             if stalls >= 5 && best_report.kkt.primal > s.acceptable_tolerance {
                 status = Status::LocallyInfeasible;

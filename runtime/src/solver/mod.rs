@@ -514,7 +514,7 @@ impl<P: Ocp> Solver<P> {
             if l.is_finite() && h.is_finite() {
                 let pl = (push * l.abs().max(1.0)).min(push * (h - l));
                 let pu = (push * h.abs().max(1.0)).min(push * (h - l));
-                *v = v.clamp(l + pl, h - pu);
+                *v = v.max(l + pl).min(h - pu);
             } else if l.is_finite() {
                 *v = v.max(l + push * l.abs().max(1.0));
             } else if h.is_finite() {
