@@ -176,10 +176,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     println!(
         "generated vs generic solver, same closed loop ({}), interleaved step by step; 2-core machine, shared and noisy",
-        spec.display()
+        crate::shown(&spec)
     );
     println!(
-        "{:<15} {:>3} {:<9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>12} {:>10}",
+        "{:<15} {:>3} {:<9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>15} {:>15}",
         "problem",
         "N",
         "solver",
@@ -189,8 +189,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         "iter med",
         "iter max",
         "allocs",
-        "obj rel max",
-        "|dU| max"
+        "dJ/J med/max",
+        "|dU| med/max"
     );
     for r in &rows {
         for (label, s) in [("generated", &r.generated), ("generic", &r.generic)] {
@@ -198,7 +198,13 @@ pub fn run(args: &Args) -> Result<(), String> {
                 continue;
             }
             let agreement = if label == "generic" {
-                format!("{:>12.1e} {:>10.1e}", max(&r.objective_rel), max(&r.u_diff))
+                format!(
+                    "{:>7.1e}/{:<7.1e} {:>7.1e}/{:<7.1e}",
+                    pct(&r.objective_rel, 50.0),
+                    max(&r.objective_rel),
+                    pct(&r.u_diff, 50.0),
+                    max(&r.u_diff)
+                )
             } else {
                 String::new()
             };
@@ -235,6 +241,11 @@ pub fn run(args: &Args) -> Result<(), String> {
             );
         }
     }
-    println!("allocs: allocations per solve, median (the generated solver's must be 0)");
+    println!(
+        "allocs: allocations per solve, median (the generated solver's must be 0); dJ/J and |dU|: the two"
+    );
+    println!(
+        "solvers' objectives (relative) and controls on the same instance, at the spec's tolerance (1e-6)"
+    );
     Ok(())
 }

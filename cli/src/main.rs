@@ -37,6 +37,14 @@ const USAGE: &str = "usage:
 /// The reference specs, for the defaults of `simulate` and `bench`.
 const SPECS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/specs");
 
+/// How a spec path is shown: the reference specs as `generated/specs/<file>`, others as given.
+pub(crate) fn shown(spec: &Path) -> String {
+    match (spec.strip_prefix(SPECS), spec.file_name()) {
+        (Ok(_), Some(f)) => format!("generated/specs/{}", f.to_string_lossy()),
+        _ => spec.display().to_string(),
+    }
+}
+
 #[derive(Debug, Default)]
 struct Args {
     command: String,
@@ -310,7 +318,7 @@ fn simulate(args: &Args) -> Result<(), String> {
         let config = sim_config(args, &generated.problem)?;
         let run = (compiled.simulate)(&world, &config).map_err(|e| format!("error: {e}"))?;
         let summary = Summary::of(&run);
-        println!("== {} ({})", compiled.name, spec.display());
+        println!("== {} ({})", compiled.name, shown(spec));
         println!("{summary}");
         let json = summary.write_json(dir).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
         let plots = mpc_sim::plot::write_plots(&run, dir).map_err(|e| format!("error: {}", e.0))?;
