@@ -1,14 +1,16 @@
-//! Closed-loop benchmark of the generated solver (a bench binary, not a timed test):
-//! 150 steps past two boxes with warm starts (shift + previous solution), for N = 20, 40, 80.
+//! Closed-loop benchmark of the generated solver (a bench binary, not a timed test): the demo's
+//! closed loop (`mpc_sim`: LIDAR, voxel pipeline, RK4 plant) for 150 steps past two boxes with
+//! warm starts (shift + previous solution), for N = 20, 40, 80.
 //! Reports median, p90, p99 and max solve time, iterations, and time per iteration.
 //!
 //! `cargo bench -p mpc-tests --bench closed_loop` (release profile). The machine is shared and
 //! noisy: read medians and spreads, and compare horizons as the ratios printed from the same run.
 
 use mpc_generated::{FetchSeed, FetchSeedN40, FetchSeedN80};
-use mpc_runtime::solver::{Params, Settings, Solver, Status, WarmStart};
+use mpc_runtime::solver::Status;
 use mpc_runtime::Ocp;
-use mpc_tests::scenario::{percentile, Scenario};
+use mpc_sim::metrics::percentile;
+use mpc_sim::{simulate, SimConfig, World};
 
 const STEPS: usize = 150;
 
@@ -22,30 +24,16 @@ struct Run {
 }
 
 fn run<P: Ocp>() -> Run {
-    let scenario = Scenario::new();
-    let mut solver = Solver::<P>::new(Settings::for_problem::<P>()).expect("settings");
-    let mut x = vec![0.0; P::NX];
-    scenario.plan(0.0, &mut x);
-    let mut xref = vec![0.0; (P::N + 1) * P::NX];
-    let mut obstacles = vec![0.0; P::NOBS * (P::N + 1) * 2];
-    let (mut times, mut iterations, mut statuses) = (Vec::new(), Vec::new(), Vec::new());
-    let mut min_clearance = f64::INFINITY;
-    for k in 0..STEPS {
-        let t = k as f64 * P::DT;
-        scenario.reference::<P>(t, &mut xref);
-        scenario.obstacles::<P>(x[0], x[1], &mut obstacles);
-        let params = Params { x0: &x, xref: &xref, obstacles: &obstacles };
-        let warm = if k == 0 { WarmStart::Cold } else { WarmStart::Previous };
-        let report = solver.solve(&params, warm);
-        times.push(report.solve_time);
-        iterations.push(report.iterations as f64);
-        statuses.push(report.status);
-        let u0 = solver.u0().to_vec();
-        Scenario::step::<P>(&mut x, &u0, P::DT, 10);
-        min_clearance = min_clearance.min(scenario.clearance(x[0], x[1]));
-        solver.shift();
+    let config = SimConfig { duration: STEPS as f64 * P::DT, ..SimConfig::default() };
+    let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
+    Run {
+        name: P::NAME,
+        n: P::N,
+        times: run.steps.iter().map(|s| s.solve_time).collect(),
+        iterations: run.steps.iter().map(|s| s.iterations as f64).collect(),
+        statuses: run.steps.iter().map(|s| s.status).collect(),
+        min_clearance: run.steps.iter().map(|s| s.clearance).fold(f64::INFINITY, f64::min),
     }
-    Run { name: P::NAME, n: P::N, times, iterations, statuses, min_clearance }
 }
 
 fn main() {
@@ -56,7 +44,7 @@ fn main() {
     } else {
         vec![run::<FetchSeed>(), run::<FetchSeedN40>(), run::<FetchSeedN80>()]
     };
-    println!("closed loop: {STEPS} steps, warm-started, 2 boxes closer than d_safe to the plan (2-core machine, noisy)");
+    println!("closed loop (the demo's, with the seed's spec): {STEPS} steps, warm-started, 2 boxes closer than d_safe to the plan (2-core machine, noisy)");
     println!(
         "{:<16} {:>3} {:>10} {:>10} {:>10} {:>10} {:>9} {:>7} {:>12} {:>10}  statuses",
         "problem",

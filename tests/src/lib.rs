@@ -1,4 +1,3 @@
 //! Shared helpers for the cross-crate tests.
 
 pub mod rng;
-pub mod scenario;
