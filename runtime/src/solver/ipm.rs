@@ -46,6 +46,48 @@ fn bound_terms(lo: &[f64], hi: &[f64], it: &Iterate, idx: usize, mu: f64) -> (f6
     (sig, gb)
 }
 
+/// The sizes of a component: compile-time for the common shapes ([`Fixed`]), run-time otherwise
+/// ([`Dyn`]); the backward step is written once, over this trait.
+trait Shape: Copy {
+    /// States.
+    fn m(self) -> usize;
+    /// States plus inputs.
+    fn nl(self) -> usize;
+}
+
+/// A component shape known at compile time: `M` states, `L - M` inputs.
+#[derive(Clone, Copy)]
+struct Fixed<const M: usize, const L: usize>;
+
+impl<const M: usize, const L: usize> Shape for Fixed<M, L> {
+    #[inline(always)]
+    fn m(self) -> usize {
+        M
+    }
+    #[inline(always)]
+    fn nl(self) -> usize {
+        L
+    }
+}
+
+/// A component shape known at run time.
+#[derive(Clone, Copy)]
+struct Dyn {
+    m: usize,
+    nl: usize,
+}
+
+impl Shape for Dyn {
+    #[inline(always)]
+    fn m(self) -> usize {
+        self.m
+    }
+    #[inline(always)]
+    fn nl(self) -> usize {
+        self.nl
+    }
+}
+
 /// `sum ln(x_i)` and `sum |ln(x_i)|` over the barrier slacks with two logarithms in all instead
 /// of one per slack: the slacks `>= 1` and those `< 1` are multiplied up separately, the running
 /// products renormalized to `[0.5, 1)` by their exponent bits after every factor so they can
@@ -275,9 +317,8 @@ impl<P: Ocp> Solver<P> {
     /// Backward Riccati pass with regularization `delta`, component by component (see
     /// [`super::structure`]); `false` when a stage's reduced Hessian is not positive definite.
     fn riccati_backward(&mut self, mu: f64, delta: f64) -> bool {
-        let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
-        let a2 = P::G_SOFT_WEIGHT;
-        let (pl, kl, ql) = (self.structure.p_len, self.structure.k_len, self.structure.q_len);
+        let (n, nw, nx) = (P::N, P::NW, P::NX);
+        let pl = self.structure.p_len;
         // Terminal: P_N = H_N + Sigma_N + delta, p_N = grad + barrier gradient.
         let hn = n * nw * nw;
         for c in &self.structure.components {
@@ -302,151 +343,178 @@ impl<P: Ocp> Solver<P> {
             }
         }
         for k in (0..n).rev() {
-            let hk = k * nw * nw;
-            let jg = &self.jg[(k.min(P::M.saturating_sub(1))) * ng * nw..];
-            let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
-            for c in &self.structure.components {
-                let (m, r, nl) = (c.m, c.r, c.len());
-                let vars = &c.vars;
-                // Z = H + barrier diagonal + delta, gz = gradient + barrier gradient (local order).
-                let z = &mut self.z[..nl * nl];
-                for a in 0..nl {
-                    for b in 0..nl {
-                        z[a * nl + b] = self.hess[hk + vars[a] * nw + vars[b]];
-                    }
-                    let idx = k * nw + vars[a];
-                    let (sig, gb) = if k == 0 && vars[a] < nx {
-                        (0.0, 0.0)
-                    } else {
-                        bound_terms(&self.lo, &self.hi, &self.it, idx, mu)
-                    };
-                    z[a * nl + a] += sig + delta;
-                    self.gz[a] = self.grad[idx] + gb;
-                }
-                // Soft rows, condensed: Z += D J' J, gz += J' e.
-                if k < P::M {
-                    for &j in &c.rows {
-                        let rr = k * ng + j;
-                        let (t, zt) = (self.it.t[rr], self.it.zt[rr]);
-                        let d = soft_row_weight(zt / t, a2);
-                        let e = -d * (t - self.g[rr] + mu / zt);
-                        let row = &jg[j * nw..(j + 1) * nw];
-                        let rl = &mut self.cv[..nl];
-                        for (a, v) in rl.iter_mut().enumerate() {
-                            *v = row[vars[a]];
-                        }
-                        for a in 0..nl {
-                            let ra = rl[a];
-                            if ra == 0.0 {
-                                continue;
-                            }
-                            self.gz[a] += ra * e;
-                            let da = d * ra;
-                            let za = &mut z[a * nl..(a + 1) * nl];
-                            for (zb, rb) in za.iter_mut().zip(rl.iter()) {
-                                *zb += da * rb;
-                            }
-                        }
-                    }
-                }
-                // Dynamics: with J the component's rows of d phi / d w (m x nl) and P its value
-                // Hessian at k + 1: Z += J' P J, gz += J' (P c + p).
-                let jl = &mut self.jl[..m * nl];
-                for a in 0..m {
-                    for b in 0..nl {
-                        jl[a * nl + b] = jp[vars[a] * nw + vars[b]];
-                    }
-                }
-                let pm = &self.pmat[(k + 1) * pl + c.p_off..(k + 1) * pl + c.p_off + m * m];
-                let t = &mut self.tmp[..m * nl];
-                for a in 0..m {
-                    for b in 0..nl {
-                        let mut s = 0.0;
-                        for e in 0..m {
-                            s += pm[a * m + e] * jl[e * nl + b];
-                        }
-                        t[a * nl + b] = s;
-                    }
-                }
-                for a in 0..nl {
-                    for b in 0..nl {
-                        let mut s = 0.0;
-                        for e in 0..m {
-                            s += jl[e * nl + a] * t[e * nl + b];
-                        }
-                        z[a * nl + b] += s;
-                    }
-                }
-                for a in 0..m {
-                    let i = vars[a];
-                    self.cv[a] = self.phi[k * nx + i] - self.it.v[(k + 1) * nw + i];
-                }
-                for a in 0..m {
-                    let mut s = self.pvec[(k + 1) * nx + vars[a]];
-                    for e in 0..m {
-                        s += pm[a * m + e] * self.cv[e];
-                    }
-                    self.tmpv[a] = s;
-                }
-                for b in 0..nl {
-                    let mut s = 0.0;
-                    for e in 0..m {
-                        s += jl[e * nl + b] * self.tmpv[e];
-                    }
-                    self.gz[b] += s;
-                }
-                // Factor Z_qq; K = -Z_qq^-1 Z_qx (r x m), kv = -Z_qq^-1 z_q.
-                let lq = &mut self.qq[..r * r];
-                for a in 0..r {
-                    for b in 0..r {
-                        lq[a * r + b] = z[(m + a) * nl + m + b];
-                    }
-                }
-                if !cholesky(lq, r) {
+            for ci in 0..self.structure.components.len() {
+                let (m, nl) = (self.structure.components[ci].m, self.structure.components[ci].len());
+                // Monomorphized for the common shapes (the loops unroll, the bounds checks go):
+                // 1 state with a velocity control (and its slack), a planar base with 2 or 3
+                // controls (and 3 slacks); any other shape takes the general path.
+                let ok = match (m, nl) {
+                    (1, 2) => self.component_backward(k, ci, mu, delta, Fixed::<1, 2>),
+                    (1, 3) => self.component_backward(k, ci, mu, delta, Fixed::<1, 3>),
+                    (3, 5) => self.component_backward(k, ci, mu, delta, Fixed::<3, 5>),
+                    (3, 6) => self.component_backward(k, ci, mu, delta, Fixed::<3, 6>),
+                    (3, 8) => self.component_backward(k, ci, mu, delta, Fixed::<3, 8>),
+                    (3, 9) => self.component_backward(k, ci, mu, delta, Fixed::<3, 9>),
+                    _ => self.component_backward(k, ci, mu, delta, Dyn { m, nl }),
+                };
+                if !ok {
                     return false;
                 }
-                // One sweep for all m + 1 right-hand sides [-Z_qx | -z_q] (r x (m + 1)).
-                let rhs = &mut self.tmp[..r * (m + 1)];
-                for a in 0..r {
-                    for e in 0..m {
-                        rhs[a * (m + 1) + e] = -z[(m + a) * nl + e];
-                    }
-                    rhs[a * (m + 1) + m] = -self.gz[m + a];
+            }
+        }
+        true
+    }
+
+    /// One component's backward Riccati step at stage `k`; `false` on a failed pivot.
+    #[inline(always)]
+    fn component_backward<S: Shape>(&mut self, k: usize, ci: usize, mu: f64, delta: f64, shape: S) -> bool {
+        let (nw, nx, ng) = (P::NW, P::NX, P::NG);
+        let a2 = P::G_SOFT_WEIGHT;
+        let (pl, kl, ql) = (self.structure.p_len, self.structure.k_len, self.structure.q_len);
+        let (m, nl) = (shape.m(), shape.nl());
+        let r = nl - m;
+        let c = &self.structure.components[ci];
+        let hk = k * nw * nw;
+        let jg = &self.jg[(k.min(P::M.saturating_sub(1))) * ng * nw..];
+        let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
+        let vars = &c.vars[..nl];
+        // Z = H + barrier diagonal + delta, gz = gradient + barrier gradient (local order).
+        let z = &mut self.z[..nl * nl];
+        for a in 0..nl {
+            for b in 0..nl {
+                z[a * nl + b] = self.hess[hk + vars[a] * nw + vars[b]];
+            }
+            let idx = k * nw + vars[a];
+            let (sig, gb) = if k == 0 && vars[a] < nx {
+                (0.0, 0.0)
+            } else {
+                bound_terms(&self.lo, &self.hi, &self.it, idx, mu)
+            };
+            z[a * nl + a] += sig + delta;
+            self.gz[a] = self.grad[idx] + gb;
+        }
+        // Soft rows, condensed: Z += D J' J, gz += J' e.
+        if k < P::M {
+            for &j in &c.rows {
+                let rr = k * ng + j;
+                let (t, zt) = (self.it.t[rr], self.it.zt[rr]);
+                let d = soft_row_weight(zt / t, a2);
+                let e = -d * (t - self.g[rr] + mu / zt);
+                let row = &jg[j * nw..(j + 1) * nw];
+                let rl = &mut self.cv[..nl];
+                for (a, v) in rl.iter_mut().enumerate() {
+                    *v = row[vars[a]];
                 }
-                cholesky_solve_multi(lq, r, rhs, m + 1);
-                let km = &mut self.kmat[k * kl + c.k_off..k * kl + c.k_off + r * m];
-                for a in 0..r {
-                    km[a * m..(a + 1) * m].copy_from_slice(&rhs[a * (m + 1)..a * (m + 1) + m]);
-                    self.col[a] = rhs[a * (m + 1) + m];
-                }
-                self.kvec[k * ql + c.q_off..k * ql + c.q_off + r].copy_from_slice(&self.col[..r]);
-                if k > 0 {
-                    // P_k = Z_xx + Z_qx' K, p_k = z_x + Z_qx' kv.
-                    let pk = &mut self.pmat[k * pl + c.p_off..k * pl + c.p_off + m * m];
-                    for a in 0..m {
-                        for b in 0..m {
-                            let mut s = z[a * nl + b];
-                            for e in 0..r {
-                                s += z[(m + e) * nl + a] * km[e * m + b];
-                            }
-                            pk[a * m + b] = s;
-                        }
+                for a in 0..nl {
+                    let ra = rl[a];
+                    if ra == 0.0 {
+                        continue;
                     }
-                    for a in 0..m {
-                        for b in 0..a {
-                            let v = 0.5 * (pk[a * m + b] + pk[b * m + a]);
-                            pk[a * m + b] = v;
-                            pk[b * m + a] = v;
-                        }
-                    }
-                    for a in 0..m {
-                        let mut s = self.gz[a];
-                        for e in 0..r {
-                            s += z[(m + e) * nl + a] * self.col[e];
-                        }
-                        self.pvec[k * nx + vars[a]] = s;
+                    self.gz[a] += ra * e;
+                    let da = d * ra;
+                    let za = &mut z[a * nl..(a + 1) * nl];
+                    for (zb, rb) in za.iter_mut().zip(rl.iter()) {
+                        *zb += da * rb;
                     }
                 }
+            }
+        }
+        // Dynamics: with J the component's rows of d phi / d w (m x nl) and P its value
+        // Hessian at k + 1: Z += J' P J, gz += J' (P c + p).
+        let jl = &mut self.jl[..m * nl];
+        for a in 0..m {
+            for b in 0..nl {
+                jl[a * nl + b] = jp[vars[a] * nw + vars[b]];
+            }
+        }
+        let pm = &self.pmat[(k + 1) * pl + c.p_off..(k + 1) * pl + c.p_off + m * m];
+        let t = &mut self.tmp[..m * nl];
+        for a in 0..m {
+            for b in 0..nl {
+                let mut s = 0.0;
+                for e in 0..m {
+                    s += pm[a * m + e] * jl[e * nl + b];
+                }
+                t[a * nl + b] = s;
+            }
+        }
+        for a in 0..nl {
+            for b in 0..nl {
+                let mut s = 0.0;
+                for e in 0..m {
+                    s += jl[e * nl + a] * t[e * nl + b];
+                }
+                z[a * nl + b] += s;
+            }
+        }
+        for a in 0..m {
+            let i = vars[a];
+            self.cv[a] = self.phi[k * nx + i] - self.it.v[(k + 1) * nw + i];
+        }
+        for a in 0..m {
+            let mut s = self.pvec[(k + 1) * nx + vars[a]];
+            for e in 0..m {
+                s += pm[a * m + e] * self.cv[e];
+            }
+            self.tmpv[a] = s;
+        }
+        for b in 0..nl {
+            let mut s = 0.0;
+            for e in 0..m {
+                s += jl[e * nl + b] * self.tmpv[e];
+            }
+            self.gz[b] += s;
+        }
+        // Factor Z_qq; K = -Z_qq^-1 Z_qx (r x m), kv = -Z_qq^-1 z_q.
+        let lq = &mut self.qq[..r * r];
+        for a in 0..r {
+            for b in 0..r {
+                lq[a * r + b] = z[(m + a) * nl + m + b];
+            }
+        }
+        if !cholesky(lq, r) {
+            return false;
+        }
+        // One sweep for all m + 1 right-hand sides [-Z_qx | -z_q] (r x (m + 1)).
+        let rhs = &mut self.tmp[..r * (m + 1)];
+        for a in 0..r {
+            for e in 0..m {
+                rhs[a * (m + 1) + e] = -z[(m + a) * nl + e];
+            }
+            rhs[a * (m + 1) + m] = -self.gz[m + a];
+        }
+        cholesky_solve_multi(lq, r, rhs, m + 1);
+        let km = &mut self.kmat[k * kl + c.k_off..k * kl + c.k_off + r * m];
+        for a in 0..r {
+            km[a * m..(a + 1) * m].copy_from_slice(&rhs[a * (m + 1)..a * (m + 1) + m]);
+            self.col[a] = rhs[a * (m + 1) + m];
+        }
+        self.kvec[k * ql + c.q_off..k * ql + c.q_off + r].copy_from_slice(&self.col[..r]);
+        if k > 0 {
+            // P_k = Z_xx + Z_qx' K, p_k = z_x + Z_qx' kv.
+            let pk = &mut self.pmat[k * pl + c.p_off..k * pl + c.p_off + m * m];
+            for a in 0..m {
+                for b in 0..m {
+                    let mut s = z[a * nl + b];
+                    for e in 0..r {
+                        s += z[(m + e) * nl + a] * km[e * m + b];
+                    }
+                    pk[a * m + b] = s;
+                }
+            }
+            for a in 0..m {
+                for b in 0..a {
+                    let v = 0.5 * (pk[a * m + b] + pk[b * m + a]);
+                    pk[a * m + b] = v;
+                    pk[b * m + a] = v;
+                }
+            }
+            for a in 0..m {
+                let mut s = self.gz[a];
+                for e in 0..r {
+                    s += z[(m + e) * nl + a] * self.col[e];
+                }
+                self.pvec[k * nx + vars[a]] = s;
             }
         }
         true

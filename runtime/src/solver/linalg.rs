@@ -3,6 +3,7 @@
 /// In-place Cholesky factorization `A = L L'` of the leading `n x n` block of `a` (row-major,
 /// stride `n`); the lower triangle receives `L`. Returns `false` (leaving `a` partly overwritten)
 /// when a pivot is not positive and finite, i.e. when `A` is not numerically positive definite.
+#[inline(always)]
 pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
     if a.len() < n * n {
         return false;
@@ -51,6 +52,7 @@ pub(crate) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
 
 /// Solves `L L' X = B` in place for the `n x c` row-major block `b` (all `c` right-hand sides in
 /// one sweep) with the factor from [`cholesky`].
+#[inline(always)]
 pub(crate) fn cholesky_solve_multi(l: &[f64], n: usize, b: &mut [f64], c: usize) {
     if l.len() < n * n || b.len() < n * c {
         return;
