@@ -28,7 +28,7 @@ fn ftb(alpha: f64, s: f64, ds: f64, tau: f64) -> f64 {
 
 /// Barrier weight `z_l / s_l + z_u / s_u` and barrier gradient `-mu / s_l + mu / s_u` of variable
 /// `idx`.
-#[inline]
+#[inline(always)]
 fn bound_terms(lo: &[f64], hi: &[f64], it: &Iterate, idx: usize, mu: f64) -> (f64, f64) {
     let (l, h, v) = (lo[idx], hi[idx], it.v[idx]);
     let mut sig = 0.0;
@@ -217,6 +217,26 @@ impl<P: Ocp> Solver<P> {
             &self.p[n * np..(n + 1) * np],
             &mut self.hess[n * nw * nw..],
         );
+    }
+
+    /// `max |z s - mu|` over every complementarity pair at `self.it` (the part of the barrier
+    /// error that depends on `mu`, recomputed alone when `mu` decreases).
+    fn complementarity_mu(&self, mu: f64) -> f64 {
+        let it = &self.it;
+        let mut c = 0.0f64;
+        for r in 0..Self::NSOFT {
+            c = c.max((it.zt[r] * it.t[r] - mu).abs());
+        }
+        for i in 0..Self::NV {
+            let (l, h) = (self.lo[i], self.hi[i]);
+            if l.is_finite() {
+                c = c.max((it.zl[i] * (it.v[i] - l) - mu).abs());
+            }
+            if h.is_finite() {
+                c = c.max((it.zu[i] * (h - it.v[i]) - mu).abs());
+            }
+        }
+        c
     }
 
     /// KKT residuals at `self.it` (values and Jacobians evaluated) for barrier parameter `mu`.
@@ -709,7 +729,7 @@ impl<P: Ocp> Solver<P> {
             }
             while mu > mu_min && err.barrier <= s.barrier_tol_factor * mu {
                 mu = mu_min.max((s.mu_linear_decrease * mu).min(mu.powf(s.mu_superlinear_power)));
-                err = self.errors(mu);
+                err.barrier = err.kkt.primal.max(err.kkt.dual).max(self.complementarity_mu(mu) / err.kkt.s_c);
             }
             if iterations >= s.max_iterations {
                 status = Status::IterationLimit;
