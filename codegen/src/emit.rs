@@ -348,6 +348,9 @@ pub fn emit(
     let ty_doc = format!("The generated problem of `{}`; implements [`mpc_runtime::Ocp`].", problem.name);
     let name_lit = problem.name.as_str();
 
+    // `M <= N` only when there are CBF stages (with M = 0 the comparison is trivially true and
+    // clippy rejects it in the user's crate).
+    let horizon_guard = if sz.m > 0 { quote!(assert!(M <= N);) } else { quote!() };
     let inner = quote! {
             /// Horizon length (control intervals).
             pub const N: usize = #n;
@@ -385,7 +388,7 @@ pub fn emit(
             const _: () = {
                 assert!(NW == NX + NU + NS);
                 assert!(NP == NX + 4 * NOBS);
-                assert!(M <= N);
+                #horizon_guard
                 assert!(STATE_NAMES.len() == NX && CONTROL_NAMES.len() == NU);
             };
 
