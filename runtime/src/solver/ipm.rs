@@ -227,14 +227,11 @@ impl<P: Ocp> Solver<P> {
         for r in 0..Self::NSOFT {
             c = c.max((it.zt[r] * it.t[r] - mu).abs());
         }
-        for i in 0..Self::NV {
-            let (l, h) = (self.lo[i], self.hi[i]);
-            if l.is_finite() {
-                c = c.max((it.zl[i] * (it.v[i] - l) - mu).abs());
-            }
-            if h.is_finite() {
-                c = c.max((it.zu[i] * (h - it.v[i]) - mu).abs());
-            }
+        for &i in &self.lower_idx {
+            c = c.max((it.zl[i] * (it.v[i] - self.lo[i]) - mu).abs());
+        }
+        for &i in &self.upper_idx {
+            c = c.max((it.zu[i] * (self.hi[i] - it.v[i]) - mu).abs());
         }
         c
     }
@@ -298,20 +295,17 @@ impl<P: Ocp> Solver<P> {
             }
         }
         let mut z1 = 0.0;
-        for i in 0..Self::NV {
-            let (l, h) = (self.lo[i], self.hi[i]);
-            if l.is_finite() {
-                let c = it.zl[i] * (it.v[i] - l);
-                compl0 = compl0.max(c.abs());
-                complmu = complmu.max((c - mu).abs());
-                z1 += it.zl[i].abs();
-            }
-            if h.is_finite() {
-                let c = it.zu[i] * (h - it.v[i]);
-                compl0 = compl0.max(c.abs());
-                complmu = complmu.max((c - mu).abs());
-                z1 += it.zu[i].abs();
-            }
+        for &i in &self.lower_idx {
+            let c = it.zl[i] * (it.v[i] - self.lo[i]);
+            compl0 = compl0.max(c.abs());
+            complmu = complmu.max((c - mu).abs());
+            z1 += it.zl[i].abs();
+        }
+        for &i in &self.upper_idx {
+            let c = it.zu[i] * (self.hi[i] - it.v[i]);
+            compl0 = compl0.max(c.abs());
+            complmu = complmu.max((c - mu).abs());
+            z1 += it.zu[i].abs();
         }
         z1 += it.zt.iter().map(|v| v.abs()).sum::<f64>();
         let lam1: f64 =
@@ -609,18 +603,14 @@ impl<P: Ocp> Solver<P> {
             }
         }
         // Bound multipliers.
-        for i in 0..Self::NV {
-            let (l, h, v, dv) = (self.lo[i], self.hi[i], self.it.v[i], self.dv[i]);
-            self.dzl[i] = 0.0;
-            self.dzu[i] = 0.0;
-            if l.is_finite() {
-                let s = v - l;
-                self.dzl[i] = mu / s - self.it.zl[i] - self.it.zl[i] / s * dv;
-            }
-            if h.is_finite() {
-                let s = h - v;
-                self.dzu[i] = mu / s - self.it.zu[i] + self.it.zu[i] / s * dv;
-            }
+        // dzl/dzu stay 0 where there is no bound (set once at construction).
+        for &i in &self.lower_idx {
+            let s = self.it.v[i] - self.lo[i];
+            self.dzl[i] = mu / s - self.it.zl[i] - self.it.zl[i] / s * self.dv[i];
+        }
+        for &i in &self.upper_idx {
+            let s = self.hi[i] - self.it.v[i];
+            self.dzu[i] = mu / s - self.it.zu[i] + self.it.zu[i] / s * self.dv[i];
         }
     }
 
@@ -639,14 +629,11 @@ impl<P: Ocp> Solver<P> {
         let tr = if trial { &self.trial } else { &self.it };
         let (n, nw, nx) = (P::N, P::NW, P::NX);
         let mut logs = LnSum::default();
-        for i in 0..Self::NV {
-            let (l, h) = (self.lo[i], self.hi[i]);
-            if l.is_finite() {
-                logs.push(tr.v[i] - l);
-            }
-            if h.is_finite() {
-                logs.push(h - tr.v[i]);
-            }
+        for &i in &self.lower_idx {
+            logs.push(tr.v[i] - self.lo[i]);
+        }
+        for &i in &self.upper_idx {
+            logs.push(self.hi[i] - tr.v[i]);
         }
         for r in 0..Self::NSOFT {
             logs.push(tr.t[r]);
@@ -769,16 +756,13 @@ impl<P: Ocp> Solver<P> {
             // Fraction to the boundary.
             let tau = s.tau_min.max(1.0 - mu);
             let (mut ap, mut ad) = (1.0f64, 1.0f64);
-            for i in 0..Self::NV {
-                let (l, h) = (self.lo[i], self.hi[i]);
-                if l.is_finite() {
-                    ap = ftb(ap, self.it.v[i] - l, self.dv[i], tau);
-                    ad = ftb(ad, self.it.zl[i], self.dzl[i], tau);
-                }
-                if h.is_finite() {
-                    ap = ftb(ap, h - self.it.v[i], -self.dv[i], tau);
-                    ad = ftb(ad, self.it.zu[i], self.dzu[i], tau);
-                }
+            for &i in &self.lower_idx {
+                ap = ftb(ap, self.it.v[i] - self.lo[i], self.dv[i], tau);
+                ad = ftb(ad, self.it.zl[i], self.dzl[i], tau);
+            }
+            for &i in &self.upper_idx {
+                ap = ftb(ap, self.hi[i] - self.it.v[i], -self.dv[i], tau);
+                ad = ftb(ad, self.it.zu[i], self.dzu[i], tau);
             }
             for r in 0..Self::NSOFT {
                 ap = ftb(ap, self.it.t[r], self.dt[r], tau);
@@ -872,18 +856,15 @@ impl<P: Ocp> Solver<P> {
                 *l += alpha * (ln - *l);
             }
             let kappa = 1e10;
-            for i in 0..nv {
-                let (l, h) = (self.lo[i], self.hi[i]);
-                if l.is_finite() {
-                    let sl = self.it.v[i] - l;
-                    let z = self.it.zl[i] + ad * self.dzl[i];
-                    self.it.zl[i] = clamp_no_panic(z, mu / (kappa * sl), kappa * mu / sl);
-                }
-                if h.is_finite() {
-                    let su = h - self.it.v[i];
-                    let z = self.it.zu[i] + ad * self.dzu[i];
-                    self.it.zu[i] = clamp_no_panic(z, mu / (kappa * su), kappa * mu / su);
-                }
+            for &i in &self.lower_idx {
+                let sl = self.it.v[i] - self.lo[i];
+                let z = self.it.zl[i] + ad * self.dzl[i];
+                self.it.zl[i] = clamp_no_panic(z, mu / (kappa * sl), kappa * mu / sl);
+            }
+            for &i in &self.upper_idx {
+                let su = self.hi[i] - self.it.v[i];
+                let z = self.it.zu[i] + ad * self.dzu[i];
+                self.it.zu[i] = clamp_no_panic(z, mu / (kappa * su), kappa * mu / su);
             }
             for r in 0..nsoft {
                 let t = self.it.t[r];

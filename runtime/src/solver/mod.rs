@@ -118,6 +118,9 @@ pub struct Solver<P: Ocp> {
     // Problem data.
     lo: Vec<f64>,
     hi: Vec<f64>,
+    /// Indices of `lo` that are finite (the bounded variables), and likewise of `hi`.
+    lower_idx: Vec<usize>,
+    upper_idx: Vec<usize>,
     p: Vec<f64>,
     x0: Vec<f64>,
     // Iterates.
@@ -225,6 +228,8 @@ impl<P: Ocp> Solver<P> {
             lo[n * nw + i] = P::XN_LOWER.get(i).copied().unwrap_or(f64::NEG_INFINITY);
             hi[n * nw + i] = P::XN_UPPER.get(i).copied().unwrap_or(f64::INFINITY);
         }
+        let lower_idx = (0..nv).filter(|&i| lo[i].is_finite()).collect();
+        let upper_idx = (0..nv).filter(|&i| hi[i].is_finite()).collect();
         let it = Iterate::new(nv, Self::NSOFT, n * nx);
         let structure = Structure::of::<P>();
         debug_assert_eq!(structure.q_len, nq);
@@ -233,6 +238,8 @@ impl<P: Ocp> Solver<P> {
             settings,
             lo,
             hi,
+            lower_idx,
+            upper_idx,
             p: vec![0.0; (n + 1) * P::NP],
             x0: vec![0.0; nx],
             trial: it.clone(),
@@ -306,6 +313,8 @@ impl<P: Ocp> Solver<P> {
         let it = |i: &Iterate| i.v.len() + i.sigma.len() * 4 + i.zl.len() + i.zu.len() + i.lam.len();
         let s = &self.solution;
         let floats = self.lo.len() * 2
+            + self.lower_idx.len()
+            + self.upper_idx.len()
             + self.p.len()
             + self.x0.len()
             + 4 * it(&self.it)
