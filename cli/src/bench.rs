@@ -5,43 +5,14 @@
 //! iterations, objective and U agreement, allocations per solve, and the speedup ratio measured
 //! in the same run.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
+use mpc_runtime::alloc_count::allocations;
 use mpc_runtime::solver::{Params, Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 use mpc_sim::{SimConfig, World};
 
 use crate::Args;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-/// The system allocator, counting allocations (one relaxed atomic add each).
-pub struct CountingAllocator;
-
-// SAFETY: every call forwards to the system allocator with the caller's arguments.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller upholds `GlobalAlloc::alloc`'s contract.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: the caller upholds `GlobalAlloc::dealloc`'s contract.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller upholds `GlobalAlloc::realloc`'s contract.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-fn allocations() -> usize {
-    ALLOCATIONS.load(Ordering::Relaxed)
-}
 
 /// One solver's figures over a run.
 #[derive(Debug, Clone, Default)]

@@ -20,7 +20,7 @@ use instance::{InstanceFile, SolutionFile};
 
 /// Counts allocations, for `bench`'s allocations-per-solve column.
 #[global_allocator]
-static ALLOCATOR: bench::CountingAllocator = bench::CountingAllocator;
+static ALLOCATOR: mpc_runtime::alloc_count::CountingAllocator = mpc_runtime::alloc_count::CountingAllocator;
 
 const USAGE: &str = "usage:
   mpc check SPEC [--urdf URDF]              validate SPEC and print the resolved problem

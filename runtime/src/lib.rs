@@ -5,6 +5,7 @@
 //! row-major blocks. This crate holds what does not depend on the spec: the problem interface and
 //! the small math helpers the generated kernels call.
 
+pub mod alloc_count;
 pub mod exchange;
 pub mod math;
 pub mod perception;

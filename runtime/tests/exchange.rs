@@ -2,67 +2,32 @@
 //! values all equal their sequence number, a reader checking it never sees a torn set and that
 //! sequence numbers never go backwards; neither side allocates (counting global allocator).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+use mpc_runtime::alloc_count::{allocations, CountingAllocator};
 use mpc_runtime::exchange::{channel, LengthMismatch, Stamp};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-fn count() {
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: forwards to the system allocator; only counts calls (per thread).
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn publish_and_read_allocate_nothing() {
     let (mut p, mut s) = channel(420);
     let values = vec![1.5; 420];
     let mut out = vec![0.0; 420];
-    let before = ALLOCATIONS.with(Cell::get);
+    let before = allocations();
     for k in 0..100u64 {
         p.publish(k, &values).unwrap();
         if k % 2 == 0 {
             assert!(s.read(&mut out).unwrap().is_some());
         }
     }
-    assert_eq!(ALLOCATIONS.with(Cell::get) - before, 0);
+    assert_eq!(allocations() - before, 0);
     assert_eq!(out, values);
     // The counter does count.
     let v = std::hint::black_box(vec![0u8; 8]);
-    assert!(ALLOCATIONS.with(Cell::get) > before && v.len() == 8);
+    assert!(allocations() > before && v.len() == 8);
 }
 
 #[test]

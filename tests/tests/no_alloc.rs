@@ -1,37 +1,12 @@
 //! No generated kernel allocates: every kernel of both reference problems is called, through the
 //! trait (slices) and directly (arrays), under a counting global allocator.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use mpc_generated::{FetchSeed, Tiago};
+use mpc_runtime::alloc_count::{allocations, CountingAllocator};
 use mpc_runtime::Ocp;
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator; only counts calls.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// Buffers for one problem, allocated before counting starts.
 struct Buffers {
@@ -84,7 +59,7 @@ fn kernels_do_not_allocate() {
     let mut tiago = buffers::<Tiago>();
     let (mut w, p) = ([0.3; mpc_generated::fetch_seed::NW], [0.2; mpc_generated::fetch_seed::NP]);
     let (mut phi, mut g) = ([0.0; mpc_generated::fetch_seed::NX], [0.0; mpc_generated::fetch_seed::NG]);
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     let mut acc = 0.0;
     for k in 0..100 {
         fetch.w[2] = 0.01 * k as f64;
@@ -95,7 +70,7 @@ fn kernels_do_not_allocate() {
         acc +=
             mpc_generated::fetch_seed::kernels::stage_values(std::hint::black_box(&w), &p, &mut phi, &mut g);
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "generated kernels allocated {} times", after - before);
 }

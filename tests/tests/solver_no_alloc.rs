@@ -4,52 +4,14 @@
 #[path = "solver_common.rs"]
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use common::{put_obstacle, stage_params, straight};
 use mpc_generated::FetchSeed;
+use mpc_runtime::alloc_count::{allocations, CountingAllocator};
 use mpc_runtime::solver::{Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    /// Set on the test's thread while it counts: allocations by the test harness's own threads
-    /// are not the solver's (the solver runs on the caller's thread only).
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if COUNTING.try_with(Cell::get).unwrap_or(false) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-// SAFETY: forwards to the system allocator; only counts calls.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn solve_and_shift_do_not_allocate() {
@@ -65,8 +27,7 @@ fn solve_and_shift_do_not_allocate() {
     let mut x = x0.to_vec();
     let mut u0 = vec![0.0; FetchSeed::NU];
     let mut statuses = [0usize; 2];
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    COUNTING.with(|c| c.set(true));
+    let before = allocations();
     for step in 0..100 {
         inst.x0.copy_from_slice(&x);
         for k in 0..=n {
@@ -83,16 +44,13 @@ fn solve_and_shift_do_not_allocate() {
         FetchSeed::stage_values(&w, &p, &mut phi, &mut g);
         x.copy_from_slice(&phi);
     }
-    COUNTING.with(|c| c.set(false));
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     assert_eq!(after - before, 0, "solve/shift allocated {} times", after - before);
     assert_eq!(statuses[0], 0, "every closed-loop solve converges");
     assert!(x[0] > 4.0, "the robot moved past the obstacles: x = {}", x[0]);
     eprintln!("workspace: {} bytes", solver.workspace_bytes());
     assert!(solver.workspace_bytes() > 0);
     // The counter itself works.
-    COUNTING.with(|c| c.set(true));
     let v = std::hint::black_box(vec![1u8; 16]);
-    COUNTING.with(|c| c.set(false));
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > after && v.len() == 16);
+    assert!(allocations() > after && v.len() == 16);
 }
