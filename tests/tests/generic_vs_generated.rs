@@ -19,14 +19,12 @@
 #[path = "solver_common.rs"]
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use common::{check_first_order, Instance};
+use common::{check_first_order, fixture_paths, Fixture};
 use mpc_generated::FetchSeed;
 use mpc_generic::{GenericSolver, GenericStatus};
 use mpc_runtime::solver::{Guess, Solver, Status, WarmStart};
-use mpc_runtime::Ocp;
-use serde_json::Value;
 
 /// Objective agreement, relative.
 const OBJECTIVE_REL: f64 = 1e-5;
@@ -41,58 +39,6 @@ const U_ABS: f64 = 1e-4;
 /// the generated solver started from the generic solution reaches the generic solver's point.
 const OTHER_LOCAL: &[&str] = &[];
 
-fn fixtures() -> Vec<(String, PathBuf)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/crosscheck");
-    let mut out: Vec<(String, PathBuf)> = std::fs::read_dir(&dir)
-        .expect("fixture directory")
-        .filter_map(|e| {
-            let p = e.ok()?.path();
-            let stem = p.file_name()?.to_str()?.strip_suffix(".instance.json")?.to_string();
-            Some((stem, p))
-        })
-        .collect();
-    out.sort();
-    out
-}
-
-fn read(p: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).expect("readable fixture")).expect("JSON fixture")
-}
-
-/// Nested arrays of numbers, flattened row-major.
-fn flatten(v: &Value) -> Vec<f64> {
-    match v {
-        Value::Array(a) => a.iter().flat_map(flatten).collect(),
-        Value::Number(n) => vec![n.as_f64().unwrap()],
-        other => panic!("not a number: {other}"),
-    }
-}
-
-/// `[n_obs][M]` obstacle-major (files) to the solvers' `[M][NG]` stage-major layout.
-fn cbf_to_stage_major(v: &[f64]) -> Vec<f64> {
-    let (m, ng) = (FetchSeed::M, FetchSeed::NG);
-    assert_eq!(v.len(), m * ng, "cbf slack size");
-    let mut out = vec![0.0; m * ng];
-    for j in 0..ng {
-        for k in 0..m {
-            out[k * ng + j] = v[j * m + k];
-        }
-    }
-    out
-}
-
-/// The instance's warm start, `(X, U, dynamics slacks, sigma stage-major)`; all empty when cold.
-fn warm_start(inst: &Value) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
-    let ws = &inst["warm_start"];
-    if !ws.is_object() {
-        return Default::default();
-    }
-    let get = |k: &str| ws.get(k).map(flatten).unwrap_or_default();
-    let sigma = get("cbf_slack");
-    let sigma = if sigma.is_empty() { sigma } else { cbf_to_stage_major(&sigma) };
-    (get("X"), get("U"), get("slack_dyn"), sigma)
-}
-
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
@@ -104,7 +50,7 @@ fn rel_diff(a: f64, b: f64) -> f64 {
 
 #[test]
 fn generic_and_generated_agree_on_every_crosscheck_instance() {
-    let list = fixtures();
+    let list = fixture_paths();
     assert!(list.len() >= 20, "expected at least 20 fixtures, found {}", list.len());
 
     let mut settings = common::settings::<FetchSeed>();
@@ -126,30 +72,21 @@ fn generic_and_generated_agree_on_every_crosscheck_instance() {
     let (mut worst_j, mut worst_u) = ((0.0f64, String::new()), (0.0f64, String::new()));
     let mut other_local = Vec::new();
     for (name, path) in &list {
-        let inst = read(path);
-        assert_eq!(inst["N"].as_u64(), Some(FetchSeed::N as u64), "{name}: horizon");
-        let instance = Instance {
-            x0: flatten(&inst["x0"]),
-            xref: flatten(&inst["xref"]),
-            obstacles: flatten(&inst["obstacles"]),
-        };
-        let (wx, wu, wslack, wsigma) = warm_start(&inst);
+        let fixture = Fixture::load::<FetchSeed>(name, path);
+        let instance = &fixture.instance;
+        let (wx, wu, wslack, wsigma) = (&fixture.x, &fixture.u, &fixture.slack, &fixture.sigma);
         let cold = wx.is_empty();
 
-        let gen_warm = if cold {
-            WarmStart::Cold
-        } else {
-            WarmStart::Guess(Guess { x: &wx, u: &wu, slack: &wslack, sigma: &wsigma, lam: &[] })
-        };
+        let gen_warm = fixture.generated_start();
         let rg = generated.solve(&instance.params(), gen_warm);
         assert_eq!(rg.status, Status::Converged, "{name}: generated {rg:?}");
         let gen_u = generated.solution().u.to_vec();
 
         let gc_warm = (!cold).then_some(mpc_generic::WarmStart::Guess(mpc_generic::Guess {
-            x: &wx,
-            u: &wu,
-            slacks: &wslack,
-            sigma: &wsigma,
+            x: wx,
+            u: wu,
+            slacks: wslack,
+            sigma: wsigma,
             duals: &[],
         }));
         let rc = generic.solve(&instance.x0, &instance.xref, &instance.obstacles, gc_warm);
@@ -169,7 +106,7 @@ fn generic_and_generated_agree_on_every_crosscheck_instance() {
             // Another KKT point (see OTHER_LOCAL): first-order optimal, worse, and the same point
             // as the generic one when the generated solver starts from the generic solution.
             assert!(
-                check_first_order::<FetchSeed>(&instance, generated.solution()) <= 1e-5,
+                check_first_order::<FetchSeed>(instance, generated.solution()) <= 1e-5,
                 "{name}: the generated point is not first-order optimal"
             );
             assert!(
@@ -178,7 +115,7 @@ fn generic_and_generated_agree_on_every_crosscheck_instance() {
                 rg.objective,
                 rc.objective
             );
-            let ipopt = read(&path.with_file_name(format!("{name}.ipopt.json")));
+            let ipopt = fixture.reference();
             let j_ipopt = ipopt["objective"].as_f64().expect("IPOPT objective");
             assert!(
                 rel_diff(rc.objective, j_ipopt) <= OBJECTIVE_REL,

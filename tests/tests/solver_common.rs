@@ -184,3 +184,114 @@ pub fn check_first_order<P: Ocp>(inst: &Instance, sol: &Solution) -> f64 {
     }
     worst
 }
+
+// ---- The IPOPT cross-check fixtures (`tests/fixtures/crosscheck`, `tests/ipopt/README.md`) ----
+
+/// The fixtures' names and instance files, sorted by name.
+pub fn fixture_paths() -> Vec<(String, std::path::PathBuf)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/crosscheck");
+    let mut out: Vec<(String, std::path::PathBuf)> = std::fs::read_dir(&dir)
+        .expect("fixture directory")
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            let stem = p.file_name()?.to_str()?.strip_suffix(".instance.json")?.to_string();
+            Some((stem, p))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// A JSON file.
+pub fn read_json(p: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).expect("readable fixture")).expect("JSON fixture")
+}
+
+/// Nested arrays of numbers, flattened row-major.
+pub fn flatten(v: &serde_json::Value) -> Vec<f64> {
+    match v {
+        serde_json::Value::Array(a) => a.iter().flat_map(flatten).collect(),
+        serde_json::Value::Number(n) => vec![n.as_f64().expect("a number")],
+        other => panic!("not a number: {other}"),
+    }
+}
+
+/// `[n_obs][M]` obstacle-major (files) to the solvers' `[M][NG]` stage-major layout.
+pub fn cbf_to_stage_major<P: Ocp>(v: &[f64]) -> Vec<f64> {
+    let (m, ng) = (P::M, P::NG);
+    assert_eq!(v.len(), m * ng, "cbf slack size");
+    let mut out = vec![0.0; m * ng];
+    for j in 0..ng {
+        for k in 0..m {
+            out[k * ng + j] = v[j * m + k];
+        }
+    }
+    out
+}
+
+/// One fixture: the instance and its start (`X`, `U`, dynamics slacks, sigma stage-major; all
+/// empty for a cold start).
+pub struct Fixture {
+    /// File stem.
+    pub name: String,
+    /// The instance file.
+    pub path: std::path::PathBuf,
+    /// The instance's data.
+    pub instance: Instance,
+    /// Warm-start states.
+    pub x: Vec<f64>,
+    /// Warm-start controls.
+    pub u: Vec<f64>,
+    /// Warm-start dynamics slacks.
+    pub slack: Vec<f64>,
+    /// Warm-start CBF slacks, `[M][NG]`.
+    pub sigma: Vec<f64>,
+}
+
+impl Fixture {
+    /// Loads a fixture for problem `P`, checking its horizon.
+    pub fn load<P: Ocp>(name: &str, path: &std::path::Path) -> Fixture {
+        let inst = read_json(path);
+        assert_eq!(inst["N"].as_u64(), Some(P::N as u64), "{name}: horizon");
+        let ws = &inst["warm_start"];
+        let get =
+            |k: &str| if ws.is_object() { ws.get(k).map(flatten).unwrap_or_default() } else { Vec::new() };
+        let sigma = get("cbf_slack");
+        let sigma = if sigma.is_empty() { sigma } else { cbf_to_stage_major::<P>(&sigma) };
+        Fixture {
+            name: name.to_string(),
+            path: path.to_path_buf(),
+            instance: Instance {
+                x0: flatten(&inst["x0"]),
+                xref: flatten(&inst["xref"]),
+                obstacles: flatten(&inst["obstacles"]),
+            },
+            x: get("X"),
+            u: get("U"),
+            slack: get("slack_dyn"),
+            sigma,
+        }
+    }
+
+    /// IPOPT's solution of this fixture.
+    pub fn reference(&self) -> serde_json::Value {
+        let file = self.path.with_file_name(format!("{}.ipopt.json", self.name));
+        assert!(file.exists(), "{}: no reference solution", self.name);
+        read_json(&file)
+    }
+
+    /// The fixture's start for the generated solver.
+    pub fn generated_start(&self) -> mpc_runtime::solver::WarmStart<'_> {
+        if self.x.is_empty() {
+            mpc_runtime::solver::WarmStart::Cold
+        } else {
+            mpc_runtime::solver::WarmStart::Guess(mpc_runtime::solver::Guess {
+                x: &self.x,
+                u: &self.u,
+                slack: &self.slack,
+                sigma: &self.sigma,
+                lam: &[],
+            })
+        }
+    }
+}

@@ -8,64 +8,13 @@
 #[path = "solver_common.rs"]
 mod common;
 
-use std::path::PathBuf;
-
-use common::{check_first_order, Instance};
+use common::{cbf_to_stage_major, check_first_order, fixture_paths, flatten, Fixture};
 use mpc_generated::FetchSeed;
 use mpc_runtime::solver::{Guess, Solver, Status, WarmStart};
-use mpc_runtime::Ocp;
-use serde_json::Value;
-
-fn fixtures() -> Vec<(String, PathBuf, PathBuf)> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/crosscheck");
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(&dir).expect("fixture directory") {
-        let p = e.unwrap().path();
-        let name = p.file_name().unwrap().to_string_lossy().to_string();
-        if let Some(stem) = name.strip_suffix(".instance.json") {
-            let reference = dir.join(format!("{stem}.ipopt.json"));
-            assert!(reference.exists(), "{stem}: no reference solution");
-            out.push((stem.to_string(), p.clone(), reference));
-        }
-    }
-    out.sort();
-    out
-}
-
-fn read(p: &PathBuf) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
-
-/// Flattens nested arrays of numbers, row-major.
-fn flat(v: &Value, out: &mut Vec<f64>) {
-    match v {
-        Value::Array(a) => a.iter().for_each(|x| flat(x, out)),
-        Value::Number(n) => out.push(n.as_f64().unwrap()),
-        other => panic!("not a number: {other}"),
-    }
-}
-
-fn flatten(v: &Value) -> Vec<f64> {
-    let mut out = Vec::new();
-    flat(v, &mut out);
-    out
-}
-
-/// `[n_obs][M]` obstacle-major to the solver's `[M][NG]` stage-major layout.
-fn cbf_to_stage_major(v: &[f64]) -> Vec<f64> {
-    let (m, ng) = (FetchSeed::M, FetchSeed::NG);
-    let mut out = vec![0.0; m * ng];
-    for j in 0..ng {
-        for k in 0..m {
-            out[k * ng + j] = v[j * m + k];
-        }
-    }
-    out
-}
 
 #[test]
 fn matches_ipopt_on_every_fixture() {
-    let list = fixtures();
+    let list = fixture_paths();
     assert!(list.len() >= 20, "expected at least 20 fixtures, found {}", list.len());
     // The dynamics slacks sit at their bound 0 with a zero multiplier (no strict complementarity):
     // there an interior point is O(sqrt(mu)) from the solution, so matching a reference solved at
@@ -78,29 +27,11 @@ fn matches_ipopt_on_every_fixture() {
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
     let mut matched = 0usize;
     let mut other_local: Vec<String> = Vec::new();
-    for (name, inst_path, ref_path) in &list {
-        let inst = read(inst_path);
-        let reference = read(ref_path);
-        assert_eq!(inst["N"].as_u64(), Some(FetchSeed::N as u64));
-        let instance = Instance {
-            x0: flatten(&inst["x0"]),
-            xref: flatten(&inst["xref"]),
-            obstacles: flatten(&inst["obstacles"]),
-        };
-        let ws = &inst["warm_start"];
-        let (wx, wu, ws_slack, ws_sigma) = if ws.is_object() {
-            let get = |k: &str| if ws.get(k).is_some() { flatten(&ws[k]) } else { Vec::new() };
-            let sigma = get("cbf_slack");
-            let sigma = if sigma.is_empty() { sigma } else { cbf_to_stage_major(&sigma) };
-            (get("X"), get("U"), get("slack_dyn"), sigma)
-        } else {
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new())
-        };
-        let warm = if wx.is_empty() {
-            WarmStart::Cold
-        } else {
-            WarmStart::Guess(Guess { x: &wx, u: &wu, slack: &ws_slack, sigma: &ws_sigma, lam: &[] })
-        };
+    for (name, path) in &list {
+        let fixture = Fixture::load::<FetchSeed>(name, path);
+        let reference = fixture.reference();
+        let instance = &fixture.instance;
+        let warm = fixture.generated_start();
         let r = solver.solve(&instance.params(), warm);
         let sol = solver.solution();
         let xr = flatten(&reference["X"]);
@@ -118,7 +49,7 @@ fn matches_ipopt_on_every_fixture() {
             jr
         );
         assert_eq!(r.status, Status::Converged, "{name}");
-        assert!(check_first_order::<FetchSeed>(&instance, sol) <= 1e-5, "{name}");
+        assert!(check_first_order::<FetchSeed>(instance, sol) <= 1e-5, "{name}");
         if dj <= 1e-6 && dx <= 1e-5 && du <= 1e-5 {
             worst = (worst.0.max(dj), worst.1.max(dx), worst.2.max(du));
             matched += 1;
@@ -128,7 +59,7 @@ fn matches_ipopt_on_every_fixture() {
         // better than IPOPT's, and started from IPOPT's primal solution the solver must find it.
         assert!(r.objective >= jr * (1.0 - 1e-6), "{name}: lower objective than IPOPT");
         let su = flatten(&reference["slack_dyn"]);
-        let ss = cbf_to_stage_major(&flatten(&reference["cbf_slack"]));
+        let ss = cbf_to_stage_major::<FetchSeed>(&flatten(&reference["cbf_slack"]));
         let guess = Guess { x: &xr, u: &ur, slack: &su, sigma: &ss, lam: &[] };
         let r2 = solver.solve(&instance.params(), WarmStart::Guess(guess));
         let sol = solver.solution();
