@@ -47,24 +47,42 @@ fn warm_started_closed_loop_converges_in_few_iterations() {
         simulate::<FetchSeed>(&mut x, &u0, &p, &mut w, &mut phi, &mut g);
         advance(&mut inst, &x, step);
         solver.shift();
+        let before = solver.clone();
         let r = solver.solve(&inst.params(), WarmStart::Previous);
         assert_eq!(r.status, Status::Converged, "step {step}: {r:?}");
         assert!(check_first_order::<FetchSeed>(&inst, solver.solution()) <= 1e-5, "step {step}");
         warm_iters.push(r.iterations);
         times.push(r.solve_time);
-        // The same instance from cold gives the same solution.
+        // The same instance solved from cold gives the same solution. At the spec's tolerance
+        // (1e-6, ending at mu = 1e-7) both carry the barrier's bias, up to sqrt(mu / r) ~ 1e-3 on
+        // a control at a weakly active bound and about n mu ~ 1e-4 relative in the objective, and
+        // two such solutions differ by that much; so the tight comparison solves the warm start
+        // (the solver as it stood before this cycle's solve) and a cold start at tolerance 1e-10.
         if step % 10 == 0 {
-            let mut fresh = Solver::<FetchSeed>::new(common::settings::<FetchSeed>()).unwrap();
+            let mut tight = common::settings::<FetchSeed>();
+            tight.tolerance = 1e-10;
+            tight.acceptable_tolerance = 1e-8;
+            let mut warm_tight = before.clone();
+            warm_tight.set_settings(tight).unwrap();
+            let rw = warm_tight.solve(&inst.params(), WarmStart::Previous);
+            let mut fresh = Solver::<FetchSeed>::new(tight).unwrap();
             let rc = fresh.solve(&inst.params(), WarmStart::Cold);
-            assert_eq!(rc.status, Status::Converged);
-            let d = fresh
-                .solution()
-                .u
-                .iter()
-                .zip(&solver.solution().u)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            assert!(d < 1e-4, "step {step}: warm and cold solutions differ by {d:e}");
+            assert_eq!((rw.status, rc.status), (Status::Converged, Status::Converged));
+            let du = |a: &Solver<FetchSeed>, b: &Solver<FetchSeed>| {
+                a.solution().u.iter().zip(&b.solution().u).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+            };
+            let d = du(&fresh, &warm_tight);
+            assert!(d < 1e-5, "step {step}: warm and cold solutions (tol 1e-10) differ by {d:e}");
+            let rel = (rw.objective - rc.objective).abs() / rc.objective.abs().max(1.0);
+            assert!(rel < 1e-8, "step {step}: objectives (tol 1e-10) differ by {rel:e} relative");
+            // At the spec's tolerance, within the barrier's bias.
+            let mut fresh_loose = Solver::<FetchSeed>::new(common::settings::<FetchSeed>()).unwrap();
+            let rl = fresh_loose.solve(&inst.params(), WarmStart::Cold);
+            assert_eq!(rl.status, Status::Converged);
+            let d = du(&fresh_loose, &solver);
+            assert!(d < 1e-3, "step {step}: warm and cold solutions (tol 1e-6) differ by {d:e}");
+            let rel = (r.objective - rl.objective).abs() / rl.objective.abs().max(1.0);
+            assert!(rel < 1e-3, "step {step}: objectives (tol 1e-6) differ by {rel:e} relative");
             eprintln!("step {step}: warm {} iterations, cold {}", r.iterations, rc.iterations);
         }
     }

@@ -3,7 +3,8 @@
 use std::time::Instant;
 
 use super::linalg::{cholesky, cholesky_solve_multi};
-use super::{soft_row_weight, Errors, Iterate, Kkt, Report, Solver, Status};
+use super::structure::Run;
+use super::{all_finite, soft_row_weight, Errors, Kkt, Report, Solver, Status};
 use crate::problem::Ocp;
 
 /// `x` limited to `[lo, hi]` without `f64::clamp`'s panic when `lo > hi` or a bound is NaN
@@ -24,26 +25,6 @@ fn ftb(alpha: f64, s: f64, ds: f64, tau: f64) -> f64 {
         }
     }
     alpha
-}
-
-/// Barrier weight `z_l / s_l + z_u / s_u` and barrier gradient `-mu / s_l + mu / s_u` of variable
-/// `idx`.
-#[inline(always)]
-fn bound_terms(lo: &[f64], hi: &[f64], it: &Iterate, idx: usize, mu: f64) -> (f64, f64) {
-    let (l, h, v) = (lo[idx], hi[idx], it.v[idx]);
-    let mut sig = 0.0;
-    let mut gb = 0.0;
-    if l.is_finite() {
-        let s = v - l;
-        sig += it.zl[idx] / s;
-        gb -= mu / s;
-    }
-    if h.is_finite() {
-        let s = h - v;
-        sig += it.zu[idx] / s;
-        gb += mu / s;
-    }
-    (sig, gb)
 }
 
 /// The sizes of a component: compile-time for the common shapes ([`Fixed`]), run-time otherwise
@@ -88,52 +69,70 @@ impl Shape for Dyn {
     }
 }
 
-/// `sum ln(x_i)` and `sum |ln(x_i)|` over the barrier slacks with two logarithms in all instead
-/// of one per slack: the slacks `>= 1` and those `< 1` are multiplied up separately, the running
-/// products renormalized to `[0.5, 1)` by their exponent bits after every factor so they can
-/// neither overflow nor underflow. Values outside `[1e-300, 1e300]` (and zero, negative or
-/// non-finite ones) take the direct `ln`, so the result is what summing logarithms would give
-/// (`-inf` for a zero slack, NaN for a negative one), up to rounding.
+/// `sum ln(x_i)` and `sum |ln(x_i)|` over the barrier slacks with a few logarithms in all
+/// instead of one per slack: each slack is split into its binary exponent and a mantissa in
+/// `[0.5, 1)`; the exponents are summed exactly and the mantissas multiplied up, separately for
+/// the slacks `>= 1` and those `< 1` (for the sum of absolute values), the products renormalized
+/// every 64 factors so they cannot underflow. Values outside `[1e-300, 1e300]` (and zero,
+/// negative or non-finite ones) take the direct `ln`, so the result is what summing logarithms
+/// would give (`-inf` for a zero slack, NaN for a negative one), up to rounding.
 #[derive(Debug, Clone, Copy)]
 struct LnSum {
     hi: f64,
     hi_exp: i64,
     lo: f64,
     lo_exp: i64,
+    count: u32,
     direct: f64,
     direct_abs: f64,
 }
 
 impl Default for LnSum {
     fn default() -> Self {
-        LnSum { hi: 1.0, hi_exp: 0, lo: 1.0, lo_exp: 0, direct: 0.0, direct_abs: 0.0 }
+        LnSum { hi: 1.0, hi_exp: 0, lo: 1.0, lo_exp: 0, count: 0, direct: 0.0, direct_abs: 0.0 }
     }
 }
 
 impl LnSum {
     /// `v = f 2^e` with `f` in `[0.5, 1)`, for a positive normal `v`.
-    #[inline]
+    #[inline(always)]
     fn split(v: f64) -> (f64, i64) {
         let bits = v.to_bits();
         let e = ((bits >> 52) & 0x7ff) as i64 - 1022;
         (f64::from_bits((bits & 0x800f_ffff_ffff_ffff) | (1022u64 << 52)), e)
     }
 
-    #[inline]
+    #[inline(always)]
     fn push(&mut self, x: f64) {
-        if (1.0..=1e300).contains(&x) {
-            let (f, e) = Self::split(self.hi * x);
-            self.hi = f;
-            self.hi_exp += e;
-        } else if (1e-300..1.0).contains(&x) {
-            let (f, e) = Self::split(self.lo * x);
-            self.lo = f;
-            self.lo_exp += e;
+        if (1e-300..=1e300).contains(&x) {
+            let (f, e) = Self::split(x);
+            // Branch-free choice of the product (the comparison is data-dependent).
+            let big = x >= 1.0;
+            self.hi *= if big { f } else { 1.0 };
+            self.hi_exp += if big { e } else { 0 };
+            self.lo *= if big { 1.0 } else { f };
+            self.lo_exp += if big { 0 } else { e };
+            self.count += 1;
+            if self.count % 64 == 0 {
+                self.renormalize();
+            }
         } else {
             let l = x.ln();
             self.direct += l;
             self.direct_abs += l.abs();
         }
+    }
+
+    /// Moves the products' exponents into the exponent sums (64 mantissas in `[0.5, 1)` keep a
+    /// product above `2^-64`).
+    #[inline]
+    fn renormalize(&mut self) {
+        let (f, e) = Self::split(self.hi);
+        self.hi = f;
+        self.hi_exp += e;
+        let (f, e) = Self::split(self.lo);
+        self.lo = f;
+        self.lo_exp += e;
     }
 
     /// `(sum ln x, sum |ln x|)`.
@@ -142,6 +141,34 @@ impl LnSum {
         let big = self.hi.ln() + self.hi_exp as f64 * ln2;
         let small = self.lo.ln() + self.lo_exp as f64 * ln2;
         (big + small + self.direct, big - small + self.direct_abs)
+    }
+}
+
+/// The parts of the line search's merit values of one iterate that do not depend on `mu`, so
+/// that an accepted trial's parts serve the next iteration at any `mu`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Merit {
+    /// The objective `J`.
+    objective: f64,
+    /// `sum ln(slack)` over every barrier term, and `sum |ln(slack)|`.
+    ln_sum: f64,
+    ln_abs: f64,
+    /// `sum |cost terms|`, the scale of the objective's rounding errors.
+    magnitude: f64,
+    /// `theta = ||c||_1` and `sum` of the magnitudes of its terms.
+    theta: f64,
+    theta_magnitude: f64,
+}
+
+impl Merit {
+    /// `(phi_mu, theta, magnitude of phi_mu, magnitude of theta)`.
+    fn at(&self, mu: f64) -> (f64, f64, f64, f64) {
+        (
+            self.objective - mu * self.ln_sum,
+            self.theta,
+            self.magnitude + mu * self.ln_abs,
+            self.theta_magnitude,
+        )
     }
 }
 
@@ -168,24 +195,30 @@ impl<P: Ocp> Solver<P> {
         j
     }
 
-    /// First derivatives at `self.it`.
+    /// First derivatives at `self.it`: the gradient, and the Jacobians packed per component.
     fn eval_jacobians(&mut self) {
-        let (n, nw, nx, np, ng) = (P::N, P::NW, P::NX, P::NP, P::NG);
+        let (n, nw, nx, np) = (P::N, P::NW, P::NX, P::NP);
+        let (jl, gl) = (self.structure.j_len, self.structure.g_len);
         for k in 0..n {
             let w = &self.it.v[k * nw..(k + 1) * nw];
             let pk = &self.p[k * np..(k + 1) * np];
-            let jg = if k < P::M {
-                &mut self.jg[k * ng * nw..(k + 1) * ng * nw]
-            } else {
-                &mut self.jg_scratch[..]
-            };
             P::stage_jacobians(
                 w,
                 pk,
                 &mut self.grad[k * nw..(k + 1) * nw],
-                &mut self.jphi[k * nx * nw..(k + 1) * nx * nw],
-                jg,
+                &mut self.jphi_dense,
+                &mut self.jg_dense,
             );
+            let jc = &mut self.jc[k * jl..(k + 1) * jl];
+            for &(dst, src) in &self.structure.jac_gather {
+                jc[dst] = self.jphi_dense[src];
+            }
+            if k < P::M {
+                let gc = &mut self.gc[k * gl..(k + 1) * gl];
+                for &(dst, src) in &self.structure.g_gather {
+                    gc[dst] = self.jg_dense[src];
+                }
+            }
         }
         P::terminal_gradient(
             &self.it.v[n * nw..n * nw + nx],
@@ -194,9 +227,11 @@ impl<P: Ocp> Solver<P> {
         );
     }
 
-    /// Hessians of the Lagrangian at `self.it` (`lam_phi = lam_k`, `lam_g = -y`).
+    /// Hessians of the Lagrangian at `self.it` (`lam_phi = lam_k`, `lam_g = -y`), packed per
+    /// component.
     fn eval_hessians(&mut self) {
         let (n, nw, nx, np, ng) = (P::N, P::NW, P::NX, P::NP, P::NG);
+        let hl = self.structure.h_len;
         for k in 0..n {
             let w = &self.it.v[k * nw..(k + 1) * nw];
             let pk = &self.p[k * np..(k + 1) * np];
@@ -204,19 +239,37 @@ impl<P: Ocp> Solver<P> {
             for j in 0..ng {
                 lg[j] = if k < P::M { -self.it.y[k * ng + j] } else { 0.0 };
             }
-            P::stage_hessian(
-                w,
-                pk,
-                &self.it.lam[k * nx..(k + 1) * nx],
-                lg,
-                &mut self.hess[k * nw * nw..(k + 1) * nw * nw],
-            );
+            P::stage_hessian(w, pk, &self.it.lam[k * nx..(k + 1) * nx], lg, &mut self.hess_dense);
+            let hc = &mut self.hc[k * hl..(k + 1) * hl];
+            for &(dst, src) in &self.structure.hess_gather {
+                hc[dst] = self.hess_dense[src];
+            }
         }
         P::terminal_hessian(
             &self.it.v[n * nw..n * nw + nx],
             &self.p[n * np..(n + 1) * np],
-            &mut self.hess[n * nw * nw..],
+            &mut self.hterm_dense,
         );
+        for &(dst, src) in &self.structure.term_gather {
+            self.hterm[dst] = self.hterm_dense[src];
+        }
+    }
+
+    /// Barrier weight and gradient of every variable at `self.it` for `mu` into `bsig`/`bgrad`
+    /// (zero where a variable has no bound).
+    fn barrier_terms(&mut self, mu: f64) {
+        self.bsig.fill(0.0);
+        self.bgrad.fill(0.0);
+        for &i in &self.lower_idx {
+            let s = self.it.v[i] - self.lo[i];
+            self.bsig[i] += self.it.zl[i] / s;
+            self.bgrad[i] -= mu / s;
+        }
+        for &i in &self.upper_idx {
+            let s = self.hi[i] - self.it.v[i];
+            self.bsig[i] += self.it.zu[i] / s;
+            self.bgrad[i] += mu / s;
+        }
     }
 
     /// `max |z s - mu|` over every complementarity pair at `self.it` (the part of the barrier
@@ -260,31 +313,38 @@ impl<P: Ocp> Solver<P> {
             compl0 = compl0.max(c.abs());
             complmu = complmu.max((c - mu).abs());
         }
-        // Stationarity in w_k and x_N, over the structural nonzeros of the Jacobians only.
+        // Stationarity in w_k and x_N, over the packed Jacobian blocks.
+        let (jlen, glen) = (self.structure.j_len, self.structure.g_len);
         for k in 0..=n {
             let len = if k < n { nw } else { nx };
             let res = &mut self.res[..len];
             for (i, r) in res.iter_mut().enumerate() {
                 let idx = k * nw + i;
                 *r = self.grad[idx] - it.zl[idx] + it.zu[idx];
-                if i < nx && k > 0 {
-                    *r -= it.lam[(k - 1) * nx + i];
+            }
+            if k > 0 {
+                for (r, l) in res[..nx].iter_mut().zip(&it.lam[(k - 1) * nx..k * nx]) {
+                    *r -= l;
                 }
             }
             if k < n {
-                let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
-                for &(a, i) in P::PHI_JAC_NZ {
-                    let (a, i) = (a as usize, i as usize);
-                    if a < nx && i < nw {
-                        res[i] += jp[a * nw + i] * it.lam[k * nx + a];
+                let lam = &it.lam[k * nx..(k + 1) * nx];
+                for c in &self.structure.components {
+                    let nl = c.len();
+                    let blk = &self.jc[k * jlen + c.j_off..k * jlen + c.j_off + c.m * nl];
+                    for (row, &i) in blk.chunks_exact(nl).zip(&c.vars) {
+                        let l = lam[i];
+                        for (&jv, &b) in row.iter().zip(&c.vars) {
+                            res[b] += jv * l;
+                        }
                     }
-                }
-                if k < P::M {
-                    let jg = &self.jg[k * ng * nw..(k + 1) * ng * nw];
-                    for &(j, i) in P::G_JAC_NZ {
-                        let (j, i) = (j as usize, i as usize);
-                        if j < ng && i < nw {
-                            res[i] -= jg[j * nw + i] * it.y[k * ng + j];
+                    if k < P::M {
+                        let blk = &self.gc[k * glen + c.g_off..k * glen + c.g_off + c.rows.len() * nl];
+                        for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
+                            let y = it.y[k * ng + j];
+                            for (&jv, &b) in row.iter().zip(&c.vars) {
+                                res[b] -= jv * y;
+                            }
                         }
                     }
                 }
@@ -330,46 +390,38 @@ impl<P: Ocp> Solver<P> {
 
     /// Backward Riccati pass with regularization `delta`, component by component (see
     /// [`super::structure`]); `false` when a stage's reduced Hessian is not positive definite.
+    /// Needs the packed Jacobians and Hessians and the barrier terms of `self.it`.
     fn riccati_backward(&mut self, mu: f64, delta: f64) -> bool {
         let (n, nw, nx) = (P::N, P::NW, P::NX);
         let pl = self.structure.p_len;
-        // Terminal: P_N = H_N + Sigma_N + delta, p_N = grad + barrier gradient.
-        let hn = n * nw * nw;
+        // Terminal: P_N = H_N + Sigma_N + delta I, p_N = grad + barrier gradient.
+        let pn = &mut self.pmat[n * pl..(n + 1) * pl];
+        pn.copy_from_slice(&self.hterm);
         for c in &self.structure.components {
             let m = c.m;
-            let pm = &mut self.pmat[n * pl + c.p_off..n * pl + c.p_off + m * m];
-            for a in 0..m {
-                for b in 0..m {
-                    pm[a * m + b] = self.hess[hn + c.vars[a] * nx + c.vars[b]];
-                }
+            for (a, &i) in c.vars[..m].iter().enumerate() {
+                pn[c.p_off + a * m + a] += self.bsig[n * nw + i] + delta;
             }
         }
         for i in 0..nx {
             let idx = n * nw + i;
-            let (_, gb) = bound_terms(&self.lo, &self.hi, &self.it, idx, mu);
-            self.pvec[n * nx + i] = self.grad[idx] + gb;
-        }
-        for c in &self.structure.components {
-            let m = c.m;
-            for a in 0..m {
-                let (sig, _) = bound_terms(&self.lo, &self.hi, &self.it, n * nw + c.vars[a], mu);
-                self.pmat[n * pl + c.p_off + a * m + a] += sig + delta;
-            }
+            self.pvec[n * nx + i] = self.grad[idx] + self.bgrad[idx];
         }
         for k in (0..n).rev() {
-            for ci in 0..self.structure.components.len() {
-                let (m, nl) = (self.structure.components[ci].m, self.structure.components[ci].len());
+            for ri in 0..self.structure.runs.len() {
+                let run = self.structure.runs[ri];
+                let (m, nl) = (run.m, run.nl);
                 // Monomorphized for the common shapes (the loops unroll, the bounds checks go):
                 // 1 state with a velocity control (and its slack), a planar base with 2 or 3
                 // controls (and 3 slacks); any other shape takes the general path.
                 let ok = match (m, nl) {
-                    (1, 2) => self.component_backward(k, ci, mu, delta, Fixed::<1, 2>),
-                    (1, 3) => self.component_backward(k, ci, mu, delta, Fixed::<1, 3>),
-                    (3, 5) => self.component_backward(k, ci, mu, delta, Fixed::<3, 5>),
-                    (3, 6) => self.component_backward(k, ci, mu, delta, Fixed::<3, 6>),
-                    (3, 8) => self.component_backward(k, ci, mu, delta, Fixed::<3, 8>),
-                    (3, 9) => self.component_backward(k, ci, mu, delta, Fixed::<3, 9>),
-                    _ => self.component_backward(k, ci, mu, delta, Dyn { m, nl }),
+                    (1, 2) => self.run_backward(k, run, mu, delta, Fixed::<1, 2>),
+                    (1, 3) => self.run_backward(k, run, mu, delta, Fixed::<1, 3>),
+                    (3, 5) => self.run_backward(k, run, mu, delta, Fixed::<3, 5>),
+                    (3, 6) => self.run_backward(k, run, mu, delta, Fixed::<3, 6>),
+                    (3, 8) => self.run_backward(k, run, mu, delta, Fixed::<3, 8>),
+                    (3, 9) => self.run_backward(k, run, mu, delta, Fixed::<3, 9>),
+                    _ => self.run_backward(k, run, mu, delta, Dyn { m, nl }),
                 };
                 if !ok {
                     return false;
@@ -379,156 +431,164 @@ impl<P: Ocp> Solver<P> {
         true
     }
 
-    /// One component's backward Riccati step at stage `k`; `false` on a failed pivot.
+    /// The backward Riccati step at stage `k` of every component of `run`; `false` on a failed
+    /// pivot. The run's slices are cut once; each component then works on its own small dense
+    /// blocks in the local order of its variables (states first).
     #[inline(always)]
-    fn component_backward<S: Shape>(&mut self, k: usize, ci: usize, mu: f64, delta: f64, shape: S) -> bool {
+    fn run_backward<S: Shape>(&mut self, k: usize, run: Run, mu: f64, delta: f64, shape: S) -> bool {
         let (nw, nx, ng) = (P::NW, P::NX, P::NG);
         let a2 = P::G_SOFT_WEIGHT;
-        let (pl, kl, ql) = (self.structure.p_len, self.structure.k_len, self.structure.q_len);
+        let st = &self.structure;
         let (m, nl) = (shape.m(), shape.nl());
         let r = nl - m;
-        let c = &self.structure.components[ci];
-        let hk = k * nw * nw;
-        let jg = &self.jg[(k.min(P::M.saturating_sub(1))) * ng * nw..];
-        let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
-        let vars = &c.vars[..nl];
-        // Z = H + barrier diagonal + delta, gz = gradient + barrier gradient (local order).
+        let cnt = run.count;
+        let pl = st.p_len;
+        let hz = &self.hc[k * st.h_len + run.h_off..][..cnt * nl * nl];
+        let jc = &self.jc[k * st.j_len + run.j_off..][..cnt * m * nl];
+        let (pcur, pnext) = self.pmat.split_at_mut((k + 1) * pl);
+        let pcur = &mut pcur[k * pl + run.p_off..][..cnt * m * m];
+        let pnext = &pnext[run.p_off..][..cnt * m * m];
+        let (pv_cur, pv_next) = self.pvec.split_at_mut((k + 1) * nx);
+        let pv_cur = &mut pv_cur[k * nx..];
+        let pv_next = &pv_next[..nx];
+        let km_all = &mut self.kmat[k * st.k_len + run.k_off..][..cnt * r * m];
+        let kv_all = &mut self.kvec[k * st.q_len + run.q_off..][..cnt * r];
+        let vars_all = &st.vars[run.v_off..][..cnt * nl];
+        let grad = &self.grad[k * nw..(k + 1) * nw];
+        let bsig = &self.bsig[k * nw..(k + 1) * nw];
+        let bgrad = &self.bgrad[k * nw..(k + 1) * nw];
+        let phi = &self.phi[k * nx..(k + 1) * nx];
+        let xnext = &self.it.v[(k + 1) * nw..(k + 1) * nw + nx];
         let z = &mut self.z[..nl * nl];
-        for a in 0..nl {
-            for b in 0..nl {
-                z[a * nl + b] = self.hess[hk + vars[a] * nw + vars[b]];
-            }
-            let idx = k * nw + vars[a];
-            let (sig, gb) = if k == 0 && vars[a] < nx {
-                (0.0, 0.0)
-            } else {
-                bound_terms(&self.lo, &self.hi, &self.it, idx, mu)
-            };
-            z[a * nl + a] += sig + delta;
-            self.gz[a] = self.grad[idx] + gb;
-        }
-        // Soft rows, condensed: Z += D J' J, gz += J' e.
-        if k < P::M {
-            for &j in &c.rows {
-                let rr = k * ng + j;
-                let (t, zt) = (self.it.t[rr], self.it.zt[rr]);
-                let d = soft_row_weight(zt / t, a2);
-                let e = -d * (t - self.g[rr] + mu / zt);
-                let row = &jg[j * nw..(j + 1) * nw];
-                let rl = &mut self.cv[..nl];
-                for (a, v) in rl.iter_mut().enumerate() {
-                    *v = row[vars[a]];
-                }
-                for a in 0..nl {
-                    let ra = rl[a];
-                    if ra == 0.0 {
-                        continue;
-                    }
-                    self.gz[a] += ra * e;
-                    let da = d * ra;
-                    let za = &mut z[a * nl..(a + 1) * nl];
-                    for (zb, rb) in za.iter_mut().zip(rl.iter()) {
-                        *zb += da * rb;
-                    }
-                }
-            }
-        }
-        // Dynamics: with J the component's rows of d phi / d w (m x nl) and P its value
-        // Hessian at k + 1: Z += J' P J, gz += J' (P c + p).
-        let jl = &mut self.jl[..m * nl];
-        for a in 0..m {
-            for b in 0..nl {
-                jl[a * nl + b] = jp[vars[a] * nw + vars[b]];
-            }
-        }
-        let pm = &self.pmat[(k + 1) * pl + c.p_off..(k + 1) * pl + c.p_off + m * m];
+        let gz = &mut self.gz[..nl];
         let t = &mut self.tmp[..m * nl];
-        for a in 0..m {
-            for b in 0..nl {
-                let mut s = 0.0;
-                for e in 0..m {
-                    s += pm[a * m + e] * jl[e * nl + b];
-                }
-                t[a * nl + b] = s;
-            }
-        }
-        for a in 0..nl {
-            for b in 0..nl {
-                let mut s = 0.0;
-                for e in 0..m {
-                    s += jl[e * nl + a] * t[e * nl + b];
-                }
-                z[a * nl + b] += s;
-            }
-        }
-        for a in 0..m {
-            let i = vars[a];
-            self.cv[a] = self.phi[k * nx + i] - self.it.v[(k + 1) * nw + i];
-        }
-        for a in 0..m {
-            let mut s = self.pvec[(k + 1) * nx + vars[a]];
-            for e in 0..m {
-                s += pm[a * m + e] * self.cv[e];
-            }
-            self.tmpv[a] = s;
-        }
-        for b in 0..nl {
-            let mut s = 0.0;
-            for e in 0..m {
-                s += jl[e * nl + b] * self.tmpv[e];
-            }
-            self.gz[b] += s;
-        }
-        // Factor Z_qq; K = -Z_qq^-1 Z_qx (r x m), kv = -Z_qq^-1 z_q.
+        let cv = &mut self.cv[..m];
+        let tv = &mut self.tmpv[..m];
         let lq = &mut self.qq[..r * r];
-        for a in 0..r {
-            for b in 0..r {
-                lq[a * r + b] = z[(m + a) * nl + m + b];
+        let rhs = &mut self.rhs[..r * (m + 1)];
+        for s in 0..cnt {
+            let vars = &vars_all[s * nl..(s + 1) * nl];
+            // Z = H + barrier diagonal + delta, gz = gradient + barrier gradient.
+            z.copy_from_slice(&hz[s * nl * nl..(s + 1) * nl * nl]);
+            for a in 0..nl {
+                let i = vars[a];
+                z[a * nl + a] += bsig[i] + delta;
+                gz[a] = grad[i] + bgrad[i];
             }
-        }
-        if !cholesky(lq, r) {
-            return false;
-        }
-        // One sweep for all m + 1 right-hand sides [-Z_qx | -z_q] (r x (m + 1)).
-        let rhs = &mut self.tmp[..r * (m + 1)];
-        for a in 0..r {
-            for e in 0..m {
-                rhs[a * (m + 1) + e] = -z[(m + a) * nl + e];
-            }
-            rhs[a * (m + 1) + m] = -self.gz[m + a];
-        }
-        cholesky_solve_multi(lq, r, rhs, m + 1);
-        let km = &mut self.kmat[k * kl + c.k_off..k * kl + c.k_off + r * m];
-        for a in 0..r {
-            km[a * m..(a + 1) * m].copy_from_slice(&rhs[a * (m + 1)..a * (m + 1) + m]);
-            self.col[a] = rhs[a * (m + 1) + m];
-        }
-        self.kvec[k * ql + c.q_off..k * ql + c.q_off + r].copy_from_slice(&self.col[..r]);
-        if k > 0 {
-            // P_k = Z_xx + Z_qx' K, p_k = z_x + Z_qx' kv.
-            let pk = &mut self.pmat[k * pl + c.p_off..k * pl + c.p_off + m * m];
-            for a in 0..m {
-                for b in 0..m {
-                    let mut s = z[a * nl + b];
-                    for e in 0..r {
-                        s += z[(m + e) * nl + a] * km[e * m + b];
+            // Soft rows, condensed: Z += D J' J, gz += J' e.
+            if k < P::M {
+                let c = &st.components[run.first + s];
+                let g0 = k * st.g_len + c.g_off;
+                let blk = &self.gc[g0..g0 + c.rows.len() * nl];
+                for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
+                    let row = &row[..nl];
+                    let rr = k * ng + j;
+                    let (tt, zt) = (self.it.t[rr], self.it.zt[rr]);
+                    let d = soft_row_weight(zt / tt, a2);
+                    let e = -d * (tt - self.g[rr] + mu / zt);
+                    for a in 0..nl {
+                        let ra = row[a];
+                        if ra == 0.0 {
+                            continue;
+                        }
+                        gz[a] += ra * e;
+                        let da = d * ra;
+                        let za = &mut z[a * nl..(a + 1) * nl];
+                        for (zb, rb) in za.iter_mut().zip(row) {
+                            *zb += da * rb;
+                        }
                     }
-                    pk[a * m + b] = s;
+                }
+            }
+            // Dynamics: with J the component's rows of d phi / d w (m x nl) and P its value
+            // Hessian at k + 1: Z += J' P J, gz += J' (P c + p).
+            let jl = &jc[s * m * nl..(s + 1) * m * nl];
+            let pm = &pnext[s * m * m..(s + 1) * m * m];
+            for a in 0..m {
+                for b in 0..nl {
+                    let mut acc = 0.0;
+                    for e in 0..m {
+                        acc += pm[a * m + e] * jl[e * nl + b];
+                    }
+                    t[a * nl + b] = acc;
+                }
+            }
+            for a in 0..nl {
+                for b in 0..nl {
+                    let mut acc = 0.0;
+                    for e in 0..m {
+                        acc += jl[e * nl + a] * t[e * nl + b];
+                    }
+                    z[a * nl + b] += acc;
                 }
             }
             for a in 0..m {
-                for b in 0..a {
-                    let v = 0.5 * (pk[a * m + b] + pk[b * m + a]);
-                    pk[a * m + b] = v;
-                    pk[b * m + a] = v;
-                }
+                let i = vars[a];
+                cv[a] = phi[i] - xnext[i];
             }
             for a in 0..m {
-                let mut s = self.gz[a];
-                for e in 0..r {
-                    s += z[(m + e) * nl + a] * self.col[e];
+                let mut acc = pv_next[vars[a]];
+                for e in 0..m {
+                    acc += pm[a * m + e] * cv[e];
                 }
-                self.pvec[k * nx + vars[a]] = s;
+                tv[a] = acc;
+            }
+            for b in 0..nl {
+                let mut acc = 0.0;
+                for e in 0..m {
+                    acc += jl[e * nl + b] * tv[e];
+                }
+                gz[b] += acc;
+            }
+            // Factor Z_qq; K = -Z_qq^-1 Z_qx (r x m), kv = -Z_qq^-1 z_q.
+            for a in 0..r {
+                for b in 0..r {
+                    lq[a * r + b] = z[(m + a) * nl + m + b];
+                }
+            }
+            if !cholesky(lq, r) {
+                return false;
+            }
+            // One sweep for all m + 1 right-hand sides [-Z_qx | -z_q] (r x (m + 1)).
+            for a in 0..r {
+                for e in 0..m {
+                    rhs[a * (m + 1) + e] = -z[(m + a) * nl + e];
+                }
+                rhs[a * (m + 1) + m] = -gz[m + a];
+            }
+            cholesky_solve_multi(lq, r, rhs, m + 1);
+            let km = &mut km_all[s * r * m..(s + 1) * r * m];
+            let kv = &mut kv_all[s * r..(s + 1) * r];
+            for a in 0..r {
+                km[a * m..(a + 1) * m].copy_from_slice(&rhs[a * (m + 1)..a * (m + 1) + m]);
+                kv[a] = rhs[a * (m + 1) + m];
+            }
+            if k > 0 {
+                // P_k = Z_xx + Z_qx' K, p_k = z_x + Z_qx' kv.
+                let pk = &mut pcur[s * m * m..(s + 1) * m * m];
+                for a in 0..m {
+                    for b in 0..m {
+                        let mut acc = z[a * nl + b];
+                        for e in 0..r {
+                            acc += z[(m + e) * nl + a] * km[e * m + b];
+                        }
+                        pk[a * m + b] = acc;
+                    }
+                }
+                for a in 0..m {
+                    for b in 0..a {
+                        let v = 0.5 * (pk[a * m + b] + pk[b * m + a]);
+                        pk[a * m + b] = v;
+                        pk[b * m + a] = v;
+                    }
+                }
+                for a in 0..m {
+                    let mut acc = gz[a];
+                    for e in 0..r {
+                        acc += z[(m + e) * nl + a] * kv[e];
+                    }
+                    pv_cur[vars[a]] = acc;
+                }
             }
         }
         true
@@ -538,70 +598,42 @@ impl<P: Ocp> Solver<P> {
     fn riccati_forward(&mut self, mu: f64) {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
         let a2 = P::G_SOFT_WEIGHT;
-        let (pl, kl, ql) = (self.structure.p_len, self.structure.k_len, self.structure.q_len);
         self.dx.fill(0.0);
         for k in 0..n {
-            let dw = &mut self.dv[k * nw..(k + 1) * nw];
-            dw[..nx].copy_from_slice(&self.dx);
-            for c in &self.structure.components {
-                let (m, r) = (c.m, c.r);
-                let km = &self.kmat[k * kl + c.k_off..k * kl + c.k_off + r * m];
-                let kv = &self.kvec[k * ql + c.q_off..k * ql + c.q_off + r];
-                for a in 0..r {
-                    let mut s = kv[a];
-                    for e in 0..m {
-                        s += km[a * m + e] * self.dx[c.vars[e]];
-                    }
-                    dw[c.vars[m + a]] = s;
+            self.dv[k * nw..k * nw + nx].copy_from_slice(&self.dx);
+            self.jdw.fill(0.0);
+            for ri in 0..self.structure.runs.len() {
+                let run = self.structure.runs[ri];
+                let (m, nl) = (run.m, run.nl);
+                match (m, nl) {
+                    (1, 2) => self.run_forward(k, run, Fixed::<1, 2>),
+                    (1, 3) => self.run_forward(k, run, Fixed::<1, 3>),
+                    (3, 5) => self.run_forward(k, run, Fixed::<3, 5>),
+                    (3, 6) => self.run_forward(k, run, Fixed::<3, 6>),
+                    (3, 8) => self.run_forward(k, run, Fixed::<3, 8>),
+                    (3, 9) => self.run_forward(k, run, Fixed::<3, 9>),
+                    _ => self.run_forward(k, run, Dyn { m, nl }),
                 }
             }
-            // x_{k+1} step from the linearized dynamics, over the structural nonzeros only.
-            let jp = &self.jphi[k * nx * nw..(k + 1) * nx * nw];
-            for a in 0..nx {
-                self.tmpv[a] = self.phi[k * nx + a] - self.it.v[(k + 1) * nw + a];
-            }
-            for &(a, b) in P::PHI_JAC_NZ {
-                let (a, b) = (a as usize, b as usize);
-                if a < nx && b < nw {
-                    self.tmpv[a] += jp[a * nw + b] * dw[b];
-                }
-            }
-            self.dx.copy_from_slice(&self.tmpv[..nx]);
-            for c in &self.structure.components {
-                let m = c.m;
-                let pm = &self.pmat[(k + 1) * pl + c.p_off..(k + 1) * pl + c.p_off + m * m];
-                for a in 0..m {
-                    let mut s = self.pvec[(k + 1) * nx + c.vars[a]];
-                    for e in 0..m {
-                        s += pm[a * m + e] * self.dx[c.vars[e]];
-                    }
-                    self.lam_new[k * nx + c.vars[a]] = s;
+            core::mem::swap(&mut self.dx, &mut self.dxn);
+            // Soft rows of stage k.
+            if k < P::M {
+                for j in 0..ng {
+                    let r = k * ng + j;
+                    let (t, zt, y, sg) = (self.it.t[r], self.it.zt[r], self.it.y[r], self.it.sigma[r]);
+                    let st = zt / t;
+                    let d = soft_row_weight(st, a2);
+                    let e = t - self.g[r] - y / (2.0 * a2) - y / st + mu / zt;
+                    let dy = d * (-self.jdw[j] + e);
+                    self.dy[r] = dy;
+                    self.dsigma[r] = (y + dy) / (2.0 * a2) - sg;
+                    let dt = (mu / t - y - dy) / st;
+                    self.dt[r] = dt;
+                    self.dzt[r] = mu / t - zt - st * dt;
                 }
             }
         }
         self.dv[n * nw..].copy_from_slice(&self.dx);
-        // Soft rows.
-        for k in 0..P::M.min(n) {
-            let jg = &self.jg[k * ng * nw..(k + 1) * ng * nw];
-            let dw = &self.dv[k * nw..(k + 1) * nw];
-            for j in 0..ng {
-                let r = k * ng + j;
-                let (t, zt, y, sg) = (self.it.t[r], self.it.zt[r], self.it.y[r], self.it.sigma[r]);
-                let st = zt / t;
-                let d = soft_row_weight(st, a2);
-                let mut jdw = 0.0;
-                for b in 0..nw {
-                    jdw += jg[j * nw + b] * dw[b];
-                }
-                let e = t - self.g[r] - y / (2.0 * a2) - y / st + mu / zt;
-                let dy = d * (-jdw + e);
-                self.dy[r] = dy;
-                self.dsigma[r] = (y + dy) / (2.0 * a2) - sg;
-                let dt = (mu / t - y - dy) / st;
-                self.dt[r] = dt;
-                self.dzt[r] = mu / t - zt - st * dt;
-            }
-        }
         // Bound multipliers.
         // dzl/dzu stay 0 where there is no bound (set once at construction).
         for &i in &self.lower_idx {
@@ -614,18 +646,90 @@ impl<P: Ocp> Solver<P> {
         }
     }
 
-    /// The barrier objective `phi_mu` and the constraint violation `theta = ||c||_1` of
-    /// `self.trial` (its values evaluated into phi/g), and the magnitudes of their terms (the
-    /// scale of their rounding errors).
-    fn measure_trial(&mut self, mu: f64) -> (f64, f64, f64, f64) {
-        let m = self.eval_values(true);
-        self.measure(mu, m, true)
+    /// The forward step at stage `k` of every component of `run`: the inputs' step from the
+    /// gains, the states' step at `k + 1` into `dxn` from the linearized dynamics, their new
+    /// multipliers, and `J_g dw` of the soft rows into `jdw`.
+    #[inline(always)]
+    fn run_forward<S: Shape>(&mut self, k: usize, run: Run, shape: S) {
+        let (nw, nx) = (P::NW, P::NX);
+        let st = &self.structure;
+        let (m, nl) = (shape.m(), shape.nl());
+        let r = nl - m;
+        let cnt = run.count;
+        let pl = st.p_len;
+        let km_all = &self.kmat[k * st.k_len + run.k_off..][..cnt * r * m];
+        let kv_all = &self.kvec[k * st.q_len + run.q_off..][..cnt * r];
+        let jc = &self.jc[k * st.j_len + run.j_off..][..cnt * m * nl];
+        let pnext = &self.pmat[(k + 1) * pl + run.p_off..][..cnt * m * m];
+        let pv_next = &self.pvec[(k + 1) * nx..(k + 2) * nx];
+        let vars_all = &st.vars[run.v_off..][..cnt * nl];
+        let phi = &self.phi[k * nx..(k + 1) * nx];
+        let xnext = &self.it.v[(k + 1) * nw..(k + 1) * nw + nx];
+        let dx = &self.dx[..nx];
+        let dxn = &mut self.dxn[..nx];
+        let dw = &mut self.dv[k * nw..(k + 1) * nw];
+        let lam = &mut self.lam_new[k * nx..(k + 1) * nx];
+        let dwl = &mut self.col[..nl];
+        let dxl = &mut self.tmpv[..m];
+        for s in 0..cnt {
+            let vars = &vars_all[s * nl..(s + 1) * nl];
+            for a in 0..m {
+                dwl[a] = dx[vars[a]];
+            }
+            let km = &km_all[s * r * m..(s + 1) * r * m];
+            let kv = &kv_all[s * r..(s + 1) * r];
+            for a in 0..r {
+                let mut acc = kv[a];
+                for e in 0..m {
+                    acc += km[a * m + e] * dwl[e];
+                }
+                dwl[m + a] = acc;
+                dw[vars[m + a]] = acc;
+            }
+            let jl = &jc[s * m * nl..(s + 1) * m * nl];
+            for a in 0..m {
+                let i = vars[a];
+                let mut acc = phi[i] - xnext[i];
+                for b in 0..nl {
+                    acc += jl[a * nl + b] * dwl[b];
+                }
+                dxl[a] = acc;
+                dxn[i] = acc;
+            }
+            let pm = &pnext[s * m * m..(s + 1) * m * m];
+            for a in 0..m {
+                let i = vars[a];
+                let mut acc = pv_next[i];
+                for e in 0..m {
+                    acc += pm[a * m + e] * dxl[e];
+                }
+                lam[i] = acc;
+            }
+            if k < P::M {
+                let c = &st.components[run.first + s];
+                let g0 = k * st.g_len + c.g_off;
+                let blk = &self.gc[g0..g0 + c.rows.len() * nl];
+                for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
+                    let mut acc = 0.0;
+                    for (a, b) in row.iter().zip(dwl.iter()) {
+                        acc += a * b;
+                    }
+                    self.jdw[j] = acc;
+                }
+            }
+        }
     }
 
-    /// The barrier objective, constraint violation and their magnitudes of `self.trial`
-    /// (`trial`) or `self.it`, whose values are in `cost`/`phi`/`g` and whose objective is `m`.
-    fn measure(&self, mu: f64, mut m: f64, trial: bool) -> (f64, f64, f64, f64) {
-        let mut mag = self.cost.iter().map(|c| c.abs()).sum::<f64>();
+    /// The merit parts of `self.trial` (its values evaluated into cost/phi/g).
+    fn merit_trial(&mut self) -> Merit {
+        let j = self.eval_values(true);
+        self.merit(j, true)
+    }
+
+    /// The merit parts of `self.trial` (`trial`) or `self.it`, whose values are in
+    /// `cost`/`phi`/`g` and whose objective is `objective`.
+    fn merit(&self, objective: f64, trial: bool) -> Merit {
+        let mut magnitude = self.cost.iter().map(|c| c.abs()).sum::<f64>();
         let tr = if trial { &self.trial } else { &self.it };
         let (n, nw, nx) = (P::N, P::NW, P::NX);
         let mut logs = LnSum::default();
@@ -637,24 +741,24 @@ impl<P: Ocp> Solver<P> {
         }
         for r in 0..Self::NSOFT {
             logs.push(tr.t[r]);
-            mag += P::G_SOFT_WEIGHT * tr.sigma[r] * tr.sigma[r];
+            magnitude += P::G_SOFT_WEIGHT * tr.sigma[r] * tr.sigma[r];
         }
-        let (sum, abs) = logs.finish();
-        m -= mu * sum;
-        mag += mu * abs;
-        let mut c1 = 0.0;
-        let mut cmag = 0.0;
+        let (ln_sum, ln_abs) = logs.finish();
+        let mut theta = 0.0;
+        let mut theta_magnitude = 0.0;
         for r in 0..Self::NSOFT {
-            c1 += (self.g[r] + tr.sigma[r] - tr.t[r]).abs();
-            cmag += self.g[r].abs() + tr.sigma[r].abs() + tr.t[r].abs();
+            theta += (self.g[r] + tr.sigma[r] - tr.t[r]).abs();
+            theta_magnitude += self.g[r].abs() + tr.sigma[r].abs() + tr.t[r].abs();
         }
         for k in 0..n {
-            for i in 0..nx {
-                c1 += (self.phi[k * nx + i] - tr.v[(k + 1) * nw + i]).abs();
-                cmag += self.phi[k * nx + i].abs() + tr.v[(k + 1) * nw + i].abs();
+            let phi = &self.phi[k * nx..(k + 1) * nx];
+            let next = &tr.v[(k + 1) * nw..(k + 1) * nw + nx];
+            for (p, x) in phi.iter().zip(next) {
+                theta += (p - x).abs();
+                theta_magnitude += p.abs() + x.abs();
             }
         }
-        (m, c1, mag, cmag)
+        Merit { objective, ln_sum, ln_abs, magnitude, theta, theta_magnitude }
     }
 
     /// The main loop from `self.it`.
@@ -672,6 +776,8 @@ impl<P: Ocp> Solver<P> {
         let mut iterations = 0usize;
         let status;
         let mut values_current = false;
+        // The merit parts of `self.it` when `values_current` (those of the accepted trial).
+        let mut current_merit: Option<Merit> = None;
         loop {
             // After an accepted trial, cost/phi/g already hold the values at the new `it`.
             let objective = if values_current {
@@ -684,8 +790,8 @@ impl<P: Ocp> Solver<P> {
             let mut err = self.errors(mu);
             let finite = objective.is_finite()
                 && err.kkt.max().is_finite()
-                && self.phi.iter().all(|v| v.is_finite())
-                && self.g.iter().all(|v| v.is_finite())
+                && all_finite(&self.phi)
+                && all_finite(&self.g)
                 && self.it.is_finite();
             if !finite {
                 status = Status::NumericalError;
@@ -728,6 +834,7 @@ impl<P: Ocp> Solver<P> {
             }
             // Newton step with inertia correction.
             self.eval_hessians();
+            self.barrier_terms(mu);
             let mut ok = self.riccati_backward(mu, 0.0);
             if !ok {
                 let mut delta =
@@ -748,7 +855,7 @@ impl<P: Ocp> Solver<P> {
                 break;
             }
             self.riccati_forward(mu);
-            if !(self.dv.iter().all(|v| v.is_finite()) && self.lam_new.iter().all(|v| v.is_finite())) {
+            if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
                 status = Status::NumericalError;
                 break;
             }
@@ -774,7 +881,11 @@ impl<P: Ocp> Solver<P> {
                 filter_mu = mu;
             }
             // phi/g/cost still hold the values at `it` (evaluated at the top of the iteration).
-            let (phi0, theta0, mag0, cmag0) = self.measure(mu, objective, false);
+            let merit0 = match current_merit {
+                Some(m) if values_current => m,
+                _ => self.merit(objective, false),
+            };
+            let (phi0, theta0, mag0, cmag0) = merit0.at(mu);
             if theta_max.is_nan() {
                 theta_max = 1e4 * theta0.max(1.0);
                 theta_min = 1e-4 * theta0.max(1.0);
@@ -785,9 +896,8 @@ impl<P: Ocp> Solver<P> {
                 dphi += 2.0 * P::G_SOFT_WEIGHT * self.it.sigma[r] * self.dsigma[r]
                     - mu / self.it.t[r] * self.dt[r];
             }
-            for i in P::NX..Self::NV {
-                let (_, gb) = bound_terms(&self.lo, &self.hi, &self.it, i, mu);
-                dphi += (self.grad[i] + gb) * self.dv[i];
+            for ((g, gb), dv) in self.grad.iter().zip(&self.bgrad).zip(&self.dv).skip(P::NX) {
+                dphi += (g + gb) * dv;
             }
             let tol_phi = 10.0 * f64::EPSILON * mag0.max(1.0);
             let tol_theta = 10.0 * f64::EPSILON * cmag0.max(1.0);
@@ -795,9 +905,12 @@ impl<P: Ocp> Solver<P> {
             let mut alpha = ap;
             let mut accepted = false;
             let mut ftype = false;
+            let mut last_merit = merit0;
             for _ in 0..s.max_backtracks {
                 self.set_trial(alpha);
-                let (phi_t, th_t, _, _) = self.measure_trial(mu);
+                let merit_t = self.merit_trial();
+                last_merit = merit_t;
+                let (phi_t, th_t, _, _) = merit_t.at(mu);
                 if !(phi_t.is_finite() && th_t.is_finite()) || th_t > theta_max {
                     alpha *= s.backtrack;
                     continue;
@@ -843,6 +956,7 @@ impl<P: Ocp> Solver<P> {
             // Accept. The values in cost/phi/g are the last trial's: current for the new `it`
             // only when that trial was the accepted one.
             values_current = accepted;
+            current_merit = Some(last_merit);
             let (nv, nsoft) = (Self::NV, Self::NSOFT);
             for i in 0..nv {
                 self.it.v[i] = self.trial.v[i];
@@ -920,7 +1034,7 @@ impl<P: Ocp> Solver<P> {
 
     fn export_best(&mut self) {
         let (n, nx, nu, ns, nw) = (P::N, P::NX, P::NU, P::NS, P::NW);
-        let b: &Iterate = &self.best;
+        let b = &self.best;
         let sol = &mut self.solution;
         for k in 0..n {
             let w = &b.v[k * nw..(k + 1) * nw];

@@ -13,15 +13,19 @@
 //! # Algorithm
 //! - Primal-dual barrier method on the box bounds and the soft-row slacks `t`, Fiacco-McCormick
 //!   monotone barrier update (IPOPT's: `mu+ = max(tol / 10, min(kappa_mu mu, mu^theta_mu))` once
-//!   the barrier problem's scaled error is `<= kappa_eps mu`).
+//!   the barrier problem's scaled error is `<= kappa_eps mu`). A warm start from the previous
+//!   solution starts at `mu = tol / 10` with a tiny bound push (IPOPT's warm-start advice), so a
+//!   closed-loop cycle typically takes 2 or 3 Newton steps.
 //! - Exact Hessian of the Lagrangian (`P::stage_hessian` with `lam_phi = lam_k`, `lam_g = -y`).
 //! - Newton step by a Riccati recursion over the stages (cost linear in `N`), the stage
 //!   "controls" being `[u_k, s_k]`, run separately on each decoupled component of the stage
 //!   (found once from the generated sparsity patterns, see `structure.rs`: for the seed's robot
 //!   the base with 3 states and 5 inputs, and 8 joints with 1 state and 2 inputs each, instead of
-//!   one recursion with 11 states and 21 inputs). Inertia correction: when a stage's reduced
-//!   Hessian is not positive definite (a Cholesky pivot fails), `delta I` is added to every stage
-//!   Hessian and the recursion is redone, IPOPT style (first `reg_first` or a third of the last
+//!   one recursion with 11 states and 21 inputs), on the components' Jacobian and Hessian blocks
+//!   packed once per iteration from the kernels' outputs, consecutive components of one shape
+//!   (the joints) walked as a run with their slices cut once. Inertia correction: when a stage's
+//!   reduced Hessian is not positive definite (a Cholesky pivot fails), `delta I` is added to
+//!   every stage Hessian and the recursion is redone, IPOPT style (first `reg_first` or a third of the last
 //!   within the solve, then growing; every solve starts afresh).
 //! - Fraction-to-the-boundary rule with `tau = max(tau_min, 1 - mu)`, separate primal and dual
 //!   step sizes, and IPOPT's filter line search on `(theta, phi_mu)` (constraint violation `||c||_1`
@@ -30,10 +34,12 @@
 //! - Convergence: every scaled KKT residual of [`Kkt`] `<= tolerance` (never a step-size test).
 //!
 //! # Memory
-//! [`Solver::new`] allocates every buffer (about `8 * N (NW^2 + 2 NX NW + NG NW + 20 NW)` bytes,
-//! dominated by the stage Hessians and Jacobians; [`Solver::workspace_bytes`] gives the exact
-//! figure: 386 kB for the seed's problem at N = 20); [`Solver::solve`] and [`Solver::shift`]
-//! allocate nothing and do not panic.
+//! [`Solver::new`] allocates every buffer: about 30 floats per variable (four iterates, the step,
+//! the barrier terms), the stages' Jacobians and Hessians packed per component (only the
+//! components' blocks, not dense `NW x NW` matrices: 136 instead of 1,024 Hessian entries per
+//! stage for the seed's robot), and one stage's dense kernel outputs; [`Solver::workspace_bytes`]
+//! gives the exact figure, 215 kB for the seed's problem at N = 20. [`Solver::solve`] and
+//! [`Solver::shift`] allocate nothing and do not panic.
 
 mod linalg;
 mod structure;
@@ -98,8 +104,26 @@ impl Iterate {
     fn is_finite(&self) -> bool {
         [&self.v, &self.sigma, &self.t, &self.y, &self.zt, &self.zl, &self.zu, &self.lam]
             .iter()
-            .all(|a| a.iter().all(|x| x.is_finite()))
+            .all(|a| all_finite(a))
     }
+}
+
+/// Whether every entry of `a` is finite, without a branch per entry: `0 x` is `0` for a finite
+/// `x` and NaN otherwise, and a sum of zeros stays zero while any NaN makes it NaN.
+#[inline]
+pub(crate) fn all_finite(a: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = a.chunks_exact(4);
+    for c in &mut chunks {
+        for (s, x) in acc.iter_mut().zip(c) {
+            *s += 0.0 * x;
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for x in chunks.remainder() {
+        s += 0.0 * x;
+    }
+    s == 0.0
 }
 
 /// Copies stage blocks of length `len` one stage forward (`a[k] = a[k + 1]`), the last of the
@@ -135,10 +159,22 @@ pub struct Solver<P: Ocp> {
     g: Vec<f64>,
     g_scratch: Vec<f64>,
     grad: Vec<f64>,
-    jphi: Vec<f64>,
-    jg: Vec<f64>,
-    jg_scratch: Vec<f64>,
-    hess: Vec<f64>,
+    /// One stage's dense kernel outputs (only their structural nonzeros are read, through the
+    /// gather lists of `structure`): dynamics Jacobian, soft-row Jacobian, stage and terminal
+    /// Hessian.
+    jphi_dense: Vec<f64>,
+    jg_dense: Vec<f64>,
+    hess_dense: Vec<f64>,
+    hterm_dense: Vec<f64>,
+    /// Packed per-component blocks of every stage: dynamics Jacobians (`N j_len`), soft-row
+    /// Jacobians (`M g_len`), stage Hessians (`N h_len`) and the terminal Hessian (`p_len`).
+    jc: Vec<f64>,
+    gc: Vec<f64>,
+    hc: Vec<f64>,
+    hterm: Vec<f64>,
+    /// Barrier weight `z_l / s_l + z_u / s_u` and gradient `-mu / s_l + mu / s_u` per variable.
+    bsig: Vec<f64>,
+    bgrad: Vec<f64>,
     // Riccati, per decoupled component (packed blocks, see `structure`).
     structure: Structure,
     /// Stationarity residual of one stage.
@@ -155,7 +191,11 @@ pub struct Solver<P: Ocp> {
     kvec: Vec<f64>,
     col: Vec<f64>,
     qq: Vec<f64>,
+    rhs: Vec<f64>,
     dx: Vec<f64>,
+    dxn: Vec<f64>,
+    /// `J_g dw` of one stage's soft rows.
+    jdw: Vec<f64>,
     // Step.
     dv: Vec<f64>,
     dsigma: Vec<f64>,
@@ -252,10 +292,16 @@ impl<P: Ocp> Solver<P> {
             g: vec![0.0; Self::NSOFT],
             g_scratch: vec![0.0; ng],
             grad: vec![0.0; nv],
-            jphi: vec![0.0; n * nx * nw],
-            jg: vec![0.0; Self::NSOFT * nw],
-            jg_scratch: vec![0.0; ng * nw],
-            hess: vec![0.0; n * nw * nw + nx * nx],
+            jphi_dense: vec![0.0; nx * nw],
+            jg_dense: vec![0.0; ng * nw],
+            hess_dense: vec![0.0; nw * nw],
+            hterm_dense: vec![0.0; nx * nx],
+            jc: vec![0.0; n * structure.j_len],
+            gc: vec![0.0; P::M.min(n) * structure.g_len],
+            hc: vec![0.0; n * structure.h_len],
+            hterm: vec![0.0; structure.p_len],
+            bsig: vec![0.0; nv],
+            bgrad: vec![0.0; nv],
             res: vec![0.0; nw],
             jl: vec![0.0; ml * ml],
             cv: vec![0.0; ml],
@@ -269,8 +315,11 @@ impl<P: Ocp> Solver<P> {
             kvec: vec![0.0; n * nq],
             col: vec![0.0; ml],
             qq: vec![0.0; ml * ml],
+            rhs: vec![0.0; ml * (ml + 1)],
             structure,
             dx: vec![0.0; nx],
+            dxn: vec![0.0; nx],
+            jdw: vec![0.0; ng],
             dv: vec![0.0; nv],
             dsigma: vec![0.0; Self::NSOFT],
             dt: vec![0.0; Self::NSOFT],
@@ -323,10 +372,16 @@ impl<P: Ocp> Solver<P> {
             + self.g.len()
             + self.g_scratch.len()
             + self.grad.len()
-            + self.jphi.len()
-            + self.jg.len()
-            + self.jg_scratch.len()
-            + self.hess.len()
+            + self.jphi_dense.len()
+            + self.jg_dense.len()
+            + self.hess_dense.len()
+            + self.hterm_dense.len()
+            + self.jc.len()
+            + self.gc.len()
+            + self.hc.len()
+            + self.hterm.len()
+            + self.bsig.len()
+            + self.bgrad.len()
             + self.res.len()
             + self.jl.len()
             + self.cv.len()
@@ -340,7 +395,10 @@ impl<P: Ocp> Solver<P> {
             + self.kvec.len()
             + self.col.len()
             + self.qq.len()
+            + self.rhs.len()
             + self.dx.len()
+            + self.dxn.len()
+            + self.jdw.len()
             + self.dv.len()
             + 4 * self.dsigma.len()
             + 2 * self.dzl.len()

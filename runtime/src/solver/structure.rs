@@ -29,6 +29,13 @@ pub(crate) struct Component {
     pub(crate) q_off: usize,
     /// Soft rows (indices `0..NG`) whose nonzeros lie in this component.
     pub(crate) rows: Vec<usize>,
+    /// Offset of its `nl x nl` stage Hessian block in a stage's packed Hessian storage.
+    pub(crate) h_off: usize,
+    /// Offset of its `m x nl` dynamics Jacobian block (rows: its states of `x_{k+1}`) in a
+    /// stage's packed Jacobian storage.
+    pub(crate) j_off: usize,
+    /// Offset of its `rows.len() x nl` soft-row Jacobian block in a stage's packed storage.
+    pub(crate) g_off: usize,
 }
 
 impl Component {
@@ -36,6 +43,29 @@ impl Component {
     pub(crate) fn len(&self) -> usize {
         self.m + self.r
     }
+}
+
+/// A run of consecutive components of one shape: their packed blocks follow each other with a
+/// constant stride, so the Riccati recursion walks a run with its slices cut once (the 8 joints
+/// of the seed's robot are one run of 8 components of 1 state and 2 inputs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Run {
+    /// Index of the first component.
+    pub(crate) first: usize,
+    /// Number of components.
+    pub(crate) count: usize,
+    /// States of each.
+    pub(crate) m: usize,
+    /// States plus inputs of each.
+    pub(crate) nl: usize,
+    /// Offsets of the first component's blocks (as in [`Component`]) and of its variables in
+    /// [`Structure::vars`].
+    pub(crate) p_off: usize,
+    pub(crate) k_off: usize,
+    pub(crate) q_off: usize,
+    pub(crate) h_off: usize,
+    pub(crate) j_off: usize,
+    pub(crate) v_off: usize,
 }
 
 /// All components, with the packed sizes of one stage's blocks.
@@ -50,6 +80,26 @@ pub(crate) struct Structure {
     pub(crate) q_len: usize,
     /// Largest `m + r`.
     pub(crate) max_len: usize,
+    /// Sum of `nl^2`: one stage's packed Hessian blocks.
+    pub(crate) h_len: usize,
+    /// Sum of `m nl`: one stage's packed dynamics Jacobian blocks.
+    pub(crate) j_len: usize,
+    /// Sum of `rows nl`: one stage's packed soft-row Jacobian blocks.
+    pub(crate) g_len: usize,
+    /// `(packed, dense)` index pairs of the structural nonzeros of the stage Hessian (both
+    /// triangles): `packed` into the stage's packed blocks, `dense` into the `NW x NW` matrix.
+    pub(crate) hess_gather: Vec<(usize, usize)>,
+    /// Likewise for the terminal Hessian: into the packed `m x m` blocks (laid out as `P`'s) from
+    /// the `NX x NX` matrix.
+    pub(crate) term_gather: Vec<(usize, usize)>,
+    /// Likewise for the dynamics Jacobian (`NX x NW`).
+    pub(crate) jac_gather: Vec<(usize, usize)>,
+    /// Likewise for the soft-row Jacobian (`NG x NW`).
+    pub(crate) g_gather: Vec<(usize, usize)>,
+    /// Every component's `vars`, concatenated in component order.
+    pub(crate) vars: Vec<usize>,
+    /// The components as runs of one shape, in order.
+    pub(crate) runs: Vec<Run>,
 }
 
 fn find(parent: &mut [usize], mut a: usize) -> usize {
@@ -101,6 +151,7 @@ impl Structure {
         let roots: Vec<usize> = (0..nw).map(|i| find(&mut parent, i)).collect();
         let mut components = Vec::new();
         let (mut p_len, mut k_len, mut q_len, mut max_len) = (0, 0, 0, 0);
+        let (mut h_len, mut j_len, mut g_len) = (0, 0, 0);
         for root in 0..nw {
             if roots[root] != root {
                 continue;
@@ -108,7 +159,9 @@ impl Structure {
             let states: Vec<usize> = (0..nx).filter(|&i| roots[i] == root).collect();
             let inputs: Vec<usize> = (nx..nw).filter(|&i| roots[i] == root).collect();
             let (m, r) = (states.len(), inputs.len());
-            let rows = (0..ng).filter(|&j| first_in_row[j].is_some_and(|c| roots[c] == root)).collect();
+            let rows: Vec<usize> =
+                (0..ng).filter(|&j| first_in_row[j].is_some_and(|c| roots[c] == root)).collect();
+            let nrows = rows.len();
             components.push(Component {
                 vars: states.into_iter().chain(inputs).collect(),
                 m,
@@ -117,13 +170,134 @@ impl Structure {
                 k_off: k_len,
                 q_off: q_len,
                 rows,
+                h_off: h_len,
+                j_off: j_len,
+                g_off: g_len,
             });
             p_len += m * m;
             k_len += r * m;
             q_len += r;
             max_len = max_len.max(m + r);
+            h_len += (m + r) * (m + r);
+            j_len += m * (m + r);
+            g_len += nrows * (m + r);
         }
-        Structure { components, p_len, k_len, q_len, max_len }
+        let mut s = Structure {
+            components,
+            p_len,
+            k_len,
+            q_len,
+            max_len,
+            h_len,
+            j_len,
+            g_len,
+            hess_gather: Vec::new(),
+            term_gather: Vec::new(),
+            jac_gather: Vec::new(),
+            g_gather: Vec::new(),
+            vars: Vec::new(),
+            runs: Vec::new(),
+        };
+        s.build_gathers::<P>();
+        s.build_runs();
+        s
+    }
+
+    /// Groups consecutive components of equal shape into runs.
+    fn build_runs(&mut self) {
+        let mut v_off = 0;
+        for (ci, c) in self.components.iter().enumerate() {
+            self.vars.extend_from_slice(&c.vars);
+            let nl = c.len();
+            match self.runs.last_mut() {
+                Some(run) if run.m == c.m && run.nl == nl => run.count += 1,
+                _ => self.runs.push(Run {
+                    first: ci,
+                    count: 1,
+                    m: c.m,
+                    nl,
+                    p_off: c.p_off,
+                    k_off: c.k_off,
+                    q_off: c.q_off,
+                    h_off: c.h_off,
+                    j_off: c.j_off,
+                    v_off,
+                }),
+            }
+            v_off += nl;
+        }
+    }
+
+    /// Where variable `i` of `w` sits: its component and local index.
+    fn locate(&self, i: usize) -> Option<(usize, usize)> {
+        self.components
+            .iter()
+            .enumerate()
+            .find_map(|(ci, c)| c.vars.iter().position(|&v| v == i).map(|a| (ci, a)))
+    }
+
+    /// The gather lists from the generated sparsity patterns (entries out of range or linking
+    /// two components cannot occur by construction and are skipped).
+    fn build_gathers<P: Ocp>(&mut self) {
+        let (nx, nw, ng) = (P::NX, P::NW, P::NG);
+        let mut hess = Vec::new();
+        for &(r, c) in P::HESS_NZ {
+            let (r, c) = (r as usize, c as usize);
+            if let (Some((ca, a)), Some((cb, b))) = (self.locate(r), self.locate(c)) {
+                if ca == cb && r < nw && c < nw {
+                    let comp = &self.components[ca];
+                    let nl = comp.len();
+                    hess.push((comp.h_off + a * nl + b, r * nw + c));
+                    if r != c {
+                        hess.push((comp.h_off + b * nl + a, c * nw + r));
+                    }
+                }
+            }
+        }
+        let mut term = Vec::new();
+        for &(r, c) in P::TERMINAL_HESS_NZ {
+            let (r, c) = (r as usize, c as usize);
+            if let (Some((ca, a)), Some((cb, b))) = (self.locate(r), self.locate(c)) {
+                let comp = &self.components[ca];
+                if ca == cb && a < comp.m && b < comp.m && r < nx && c < nx {
+                    let m = comp.m;
+                    term.push((comp.p_off + a * m + b, r * nx + c));
+                    if r != c {
+                        term.push((comp.p_off + b * m + a, c * nx + r));
+                    }
+                }
+            }
+        }
+        let mut jac = Vec::new();
+        for &(r, c) in P::PHI_JAC_NZ {
+            let (r, c) = (r as usize, c as usize);
+            if let (Some((ca, a)), Some((cb, b))) = (self.locate(r), self.locate(c)) {
+                let comp = &self.components[ca];
+                if ca == cb && a < comp.m && r < nx && c < nw {
+                    jac.push((comp.j_off + a * comp.len() + b, r * nw + c));
+                }
+            }
+        }
+        let mut g = Vec::new();
+        for &(j, c) in P::G_JAC_NZ {
+            let (j, c) = (j as usize, c as usize);
+            if let Some((cb, b)) = self.locate(c) {
+                let comp = &self.components[cb];
+                if let Some(ri) = comp.rows.iter().position(|&row| row == j) {
+                    if j < ng && c < nw {
+                        g.push((comp.g_off + ri * comp.len() + b, j * nw + c));
+                    }
+                }
+            }
+        }
+        for list in [&mut hess, &mut term, &mut jac, &mut g] {
+            list.sort_unstable();
+            list.dedup();
+        }
+        self.hess_gather = hess;
+        self.term_gather = term;
+        self.jac_gather = jac;
+        self.g_gather = g;
     }
 }
 

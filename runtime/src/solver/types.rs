@@ -18,6 +18,11 @@ pub struct Settings {
     /// Initial barrier parameter of a cold start.
     pub mu_init: f64,
     /// Initial barrier parameter when warm starting from a previous solution (primal and dual).
+    /// [`Settings::for_problem`] sets it to the smallest barrier parameter, `tolerance / 10`, at
+    /// which the previous solve ended: its shifted iterate is already close to the central path
+    /// there, a larger `mu` would first pull it away from the boundary only to bring it back (in
+    /// the demo's closed loop with the seed's spec, 1e-3 took a median of 5 Newton steps per
+    /// cycle, `tolerance / 10` takes 3), and a warm solve ends at the same `mu` as a cold one.
     pub warm_mu_init: f64,
     /// Barrier decrease factor `kappa_mu` of the Fiacco-McCormick update.
     pub mu_linear_decrease: f64,
@@ -29,7 +34,9 @@ pub struct Settings {
     pub tau_min: f64,
     /// Relative push of the initial point into the interior of its bounds (cold start).
     pub bound_push: f64,
-    /// Relative push of the initial point into the interior of its bounds (warm start).
+    /// Relative push of the initial point into the interior of its bounds (warm start); small, as
+    /// IPOPT recommends for warm starts (its `warm_start_bound_push`), so that a previous
+    /// solution's variables at their bounds stay where they were.
     pub warm_bound_push: f64,
     /// Armijo constant of the merit line search.
     pub armijo: f64,
@@ -59,13 +66,13 @@ impl Settings {
             max_iterations: d.max_iterations,
             time_limit: d.time_limit,
             mu_init: 0.1,
-            warm_mu_init: 1e-3,
+            warm_mu_init: d.tolerance / 10.0,
             mu_linear_decrease: 0.2,
             mu_superlinear_power: 1.5,
             barrier_tol_factor: 10.0,
             tau_min: 0.99,
             bound_push: 1e-2,
-            warm_bound_push: 1e-3,
+            warm_bound_push: 1e-9,
             armijo: 1e-4,
             backtrack: 0.5,
             max_backtracks: 30,
