@@ -15,6 +15,17 @@ fn clamp_no_panic(x: f64, lo: f64, hi: f64) -> f64 {
     x.max(lo).min(hi)
 }
 
+/// `max(m, x)` as one comparison, for the residual maxima (a NaN `x` is not taken: the callers
+/// detect NaN separately).
+#[inline(always)]
+fn fmax(m: f64, x: f64) -> f64 {
+    if x > m {
+        x
+    } else {
+        m
+    }
+}
+
 /// Largest step in (0, 1] keeping `s + a ds >= (1 - tau) s` over `(s, ds)` pairs.
 #[inline]
 fn ftb(alpha: f64, s: f64, ds: f64, tau: f64) -> f64 {
@@ -69,27 +80,25 @@ impl Shape for Dyn {
     }
 }
 
-/// `sum ln(x_i)` and `sum |ln(x_i)|` over the barrier slacks with a few logarithms in all
-/// instead of one per slack: each slack is split into its binary exponent and a mantissa in
-/// `[0.5, 1)`; the exponents are summed exactly and the mantissas multiplied up, separately for
-/// the slacks `>= 1` and those `< 1` (for the sum of absolute values), the products renormalized
-/// every 64 factors so they cannot underflow. Values outside `[1e-300, 1e300]` (and zero,
-/// negative or non-finite ones) take the direct `ln`, so the result is what summing logarithms
-/// would give (`-inf` for a zero slack, NaN for a negative one), up to rounding.
+/// `sum ln(x_i)` over the barrier slacks with one logarithm in all instead of one per slack: the
+/// slacks are multiplied four at a time (each in `[1e-75, 1e75]`, so a product of four is a
+/// normal number), each product split into its binary exponent, summed exactly, and its mantissa
+/// in `[0.5, 1)`, multiplied up and renormalized every 64 products so it cannot underflow. Each
+/// multiplication adds at most one rounding to the product, i.e. `eps` to the logarithm, so
+/// `count + |sum|` (in units of `eps`) bounds the rounding error: the magnitude the line search's
+/// comparisons allow for. A slack outside the range (or zero, negative, non-finite) makes
+/// [`LnSum::finish`] return `None`, and the caller sums the logarithms one by one.
 #[derive(Debug, Clone, Copy)]
 struct LnSum {
-    hi: f64,
-    hi_exp: i64,
-    lo: f64,
-    lo_exp: i64,
+    mant: f64,
+    expo: i64,
     count: u32,
-    direct: f64,
-    direct_abs: f64,
+    ok: bool,
 }
 
 impl Default for LnSum {
     fn default() -> Self {
-        LnSum { hi: 1.0, hi_exp: 0, lo: 1.0, lo_exp: 0, count: 0, direct: 0.0, direct_abs: 0.0 }
+        LnSum { mant: 1.0, expo: 0, count: 0, ok: true }
     }
 }
 
@@ -103,44 +112,34 @@ impl LnSum {
     }
 
     #[inline(always)]
-    fn push(&mut self, x: f64) {
-        if (1e-300..=1e300).contains(&x) {
-            let (f, e) = Self::split(x);
-            // Branch-free choice of the product (the comparison is data-dependent).
-            let big = x >= 1.0;
-            self.hi *= if big { f } else { 1.0 };
-            self.hi_exp += if big { e } else { 0 };
-            self.lo *= if big { 1.0 } else { f };
-            self.lo_exp += if big { 0 } else { e };
-            self.count += 1;
-            if self.count % 64 == 0 {
-                self.renormalize();
-            }
-        } else {
-            let l = x.ln();
-            self.direct += l;
-            self.direct_abs += l.abs();
+    fn in_range(x: f64) -> bool {
+        (1e-75..=1e75).contains(&x)
+    }
+
+    /// Adds `ln a + ln b + ln c + ln d`.
+    #[inline(always)]
+    fn push4(&mut self, a: f64, b: f64, c: f64, d: f64) {
+        let ok = Self::in_range(a) & Self::in_range(b) & Self::in_range(c) & Self::in_range(d);
+        self.ok &= ok;
+        let p = if ok { (a * b) * (c * d) } else { 1.0 };
+        let (f, e) = Self::split(p);
+        self.mant *= f;
+        self.expo += e;
+        self.count += 1;
+        if self.count % 64 == 0 {
+            let (f, e) = Self::split(self.mant);
+            self.mant = f;
+            self.expo += e;
         }
     }
 
-    /// Moves the products' exponents into the exponent sums (64 mantissas in `[0.5, 1)` keep a
-    /// product above `2^-64`).
-    #[inline]
-    fn renormalize(&mut self) {
-        let (f, e) = Self::split(self.hi);
-        self.hi = f;
-        self.hi_exp += e;
-        let (f, e) = Self::split(self.lo);
-        self.lo = f;
-        self.lo_exp += e;
-    }
-
-    /// `(sum ln x, sum |ln x|)`.
-    fn finish(&self) -> (f64, f64) {
-        let ln2 = core::f64::consts::LN_2;
-        let big = self.hi.ln() + self.hi_exp as f64 * ln2;
-        let small = self.lo.ln() + self.lo_exp as f64 * ln2;
-        (big + small + self.direct, big - small + self.direct_abs)
+    /// `(sum ln x, magnitude)`, or `None` when a slack was out of range.
+    fn finish(&self) -> Option<(f64, f64)> {
+        if !self.ok {
+            return None;
+        }
+        let sum = self.mant.ln() + self.expo as f64 * core::f64::consts::LN_2;
+        Some((sum, 4.0 * self.count as f64 + sum.abs()))
     }
 }
 
@@ -150,7 +149,8 @@ impl LnSum {
 struct Merit {
     /// The objective `J`.
     objective: f64,
-    /// `sum ln(slack)` over every barrier term, and `sum |ln(slack)|`.
+    /// `sum ln(slack)` over every barrier term, and the magnitude that bounds its rounding error
+    /// in units of `eps` (see [`LnSum`]).
     ln_sum: f64,
     ln_abs: f64,
     /// `sum |cost terms|`, the scale of the objective's rounding errors.
@@ -255,20 +255,23 @@ impl<P: Ocp> Solver<P> {
         }
     }
 
-    /// Barrier weight and gradient of every variable at `self.it` for `mu` into `bsig`/`bgrad`
-    /// (zero where a variable has no bound).
+    /// Barrier weight and gradient of every variable at `self.it` for `mu` into `bsig`/`bgrad`,
+    /// and the inverse slacks to the bounds into `inv_sl`/`inv_su`. One pass over all variables
+    /// without a branch: where a bound is infinite its slack is infinite, its inverse zero and
+    /// its multiplier zero, so it adds nothing.
     fn barrier_terms(&mut self, mu: f64) {
-        self.bsig.fill(0.0);
-        self.bgrad.fill(0.0);
-        for &i in &self.lower_idx {
-            let s = self.it.v[i] - self.lo[i];
-            self.bsig[i] += self.it.zl[i] / s;
-            self.bgrad[i] -= mu / s;
-        }
-        for &i in &self.upper_idx {
-            let s = self.hi[i] - self.it.v[i];
-            self.bsig[i] += self.it.zu[i] / s;
-            self.bgrad[i] += mu / s;
+        let nv = Self::NV;
+        let (v, lo, hi) = (&self.it.v[..nv], &self.lo[..nv], &self.hi[..nv]);
+        let (zl, zu) = (&self.it.zl[..nv], &self.it.zu[..nv]);
+        let (il, iu) = (&mut self.inv_sl[..nv], &mut self.inv_su[..nv]);
+        let (bs, bg) = (&mut self.bsig[..nv], &mut self.bgrad[..nv]);
+        for i in 0..nv {
+            let a = 1.0 / (v[i] - lo[i]);
+            let b = 1.0 / (hi[i] - v[i]);
+            il[i] = a;
+            iu[i] = b;
+            bs[i] = zl[i] * a + zu[i] * b;
+            bg[i] = mu * (b - a);
         }
     }
 
@@ -280,11 +283,13 @@ impl<P: Ocp> Solver<P> {
         for r in 0..Self::NSOFT {
             c = c.max((it.zt[r] * it.t[r] - mu).abs());
         }
-        for &i in &self.lower_idx {
-            c = c.max((it.zl[i] * (it.v[i] - self.lo[i]) - mu).abs());
-        }
-        for &i in &self.upper_idx {
-            c = c.max((it.zu[i] * (self.hi[i] - it.v[i]) - mu).abs());
+        let nv = Self::NV;
+        let (v, lo, hi, zl, zu) = (&it.v[..nv], &self.lo[..nv], &self.hi[..nv], &it.zl[..nv], &it.zu[..nv]);
+        let (hl, hh) = (&self.has_lo[..nv], &self.has_hi[..nv]);
+        for i in 0..nv {
+            let cl = if hl[i] { (zl[i] * (v[i] - lo[i]) - mu).abs() } else { 0.0 };
+            let cu = if hh[i] { (zu[i] * (hi[i] - v[i]) - mu).abs() } else { 0.0 };
+            c = fmax(c, fmax(cl, cu));
         }
         c
     }
@@ -297,30 +302,42 @@ impl<P: Ocp> Solver<P> {
         let mut dual = 0.0f64;
         let mut compl0 = 0.0f64;
         let mut complmu = 0.0f64;
+        // `0 r` summed over the residuals: zero unless one is NaN or infinite (the maxima below
+        // take one comparison each and would skip a NaN).
+        let mut guard = 0.0f64;
         // Dynamics residuals.
         for k in 0..n {
-            for i in 0..nx {
-                let r = self.phi[k * nx + i] - it.v[(k + 1) * nw + i];
-                primal = primal.max(r.abs());
+            let phi = &self.phi[k * nx..(k + 1) * nx];
+            let next = &it.v[(k + 1) * nw..(k + 1) * nw + nx];
+            for (p, x) in phi.iter().zip(next) {
+                let r = (p - x).abs();
+                primal = fmax(primal, r);
+                guard += 0.0 * r;
             }
         }
         // Soft rows.
-        for r in 0..Self::NSOFT {
-            primal = primal.max((self.g[r] + it.sigma[r] - it.t[r]).abs());
-            dual = dual.max((2.0 * P::G_SOFT_WEIGHT * it.sigma[r] - it.y[r]).abs());
-            dual = dual.max((it.y[r] - it.zt[r]).abs());
-            let c = it.zt[r] * it.t[r];
-            compl0 = compl0.max(c.abs());
-            complmu = complmu.max((c - mu).abs());
+        let a2 = P::G_SOFT_WEIGHT;
+        let soft = self.g.iter().zip(&it.sigma).zip(&it.t).zip(it.y.iter().zip(&it.zt));
+        for (((g, sg), t), (y, zt)) in soft {
+            let rp = (g + sg - t).abs();
+            let rd = fmax((2.0 * a2 * sg - y).abs(), (y - zt).abs());
+            primal = fmax(primal, rp);
+            dual = fmax(dual, rd);
+            guard += 0.0 * (rp + rd);
+            let c = zt * t;
+            compl0 = fmax(compl0, c.abs());
+            complmu = fmax(complmu, (c - mu).abs());
         }
         // Stationarity in w_k and x_N, over the packed Jacobian blocks.
         let (jlen, glen) = (self.structure.j_len, self.structure.g_len);
         for k in 0..=n {
             let len = if k < n { nw } else { nx };
             let res = &mut self.res[..len];
-            for (i, r) in res.iter_mut().enumerate() {
-                let idx = k * nw + i;
-                *r = self.grad[idx] - it.zl[idx] + it.zu[idx];
+            let base = k * nw;
+            let (grad, zl, zu) =
+                (&self.grad[base..base + len], &it.zl[base..base + len], &it.zu[base..base + len]);
+            for i in 0..len {
+                res[i] = grad[i] - zl[i] + zu[i];
             }
             if k > 0 {
                 for (r, l) in res[..nx].iter_mut().zip(&it.lam[(k - 1) * nx..k * nx]) {
@@ -351,21 +368,27 @@ impl<P: Ocp> Solver<P> {
             }
             let skip = if k == 0 { nx } else { 0 };
             for r in &res[skip..] {
-                dual = dual.max(r.abs());
+                let a = r.abs();
+                dual = fmax(dual, a);
+                guard += 0.0 * a;
             }
         }
-        let mut z1 = 0.0;
-        for &i in &self.lower_idx {
-            let c = it.zl[i] * (it.v[i] - self.lo[i]);
-            compl0 = compl0.max(c.abs());
-            complmu = complmu.max((c - mu).abs());
-            z1 += it.zl[i].abs();
+        if guard != 0.0 {
+            primal = f64::NAN;
         }
-        for &i in &self.upper_idx {
-            let c = it.zu[i] * (self.hi[i] - it.v[i]);
-            compl0 = compl0.max(c.abs());
-            complmu = complmu.max((c - mu).abs());
-            z1 += it.zu[i].abs();
+        let mut z1 = 0.0;
+        let nv = Self::NV;
+        let (v, lo, hi, zl, zu) = (&it.v[..nv], &self.lo[..nv], &self.hi[..nv], &it.zl[..nv], &it.zu[..nv]);
+        let (hl, hh) = (&self.has_lo[..nv], &self.has_hi[..nv]);
+        for i in 0..nv {
+            // Selects, not branches: an unbounded side (zero multiplier) contributes nothing.
+            let cl = if hl[i] { zl[i] * (v[i] - lo[i]) } else { 0.0 };
+            let cu = if hh[i] { zu[i] * (hi[i] - v[i]) } else { 0.0 };
+            compl0 = fmax(compl0, fmax(cl.abs(), cu.abs()));
+            let ml = if hl[i] { (cl - mu).abs() } else { 0.0 };
+            let mh = if hh[i] { (cu - mu).abs() } else { 0.0 };
+            complmu = fmax(complmu, fmax(ml, mh));
+            z1 += zl[i].abs() + zu[i].abs();
         }
         z1 += it.zt.iter().map(|v| v.abs()).sum::<f64>();
         let lam1: f64 =
@@ -634,15 +657,15 @@ impl<P: Ocp> Solver<P> {
             }
         }
         self.dv[n * nw..].copy_from_slice(&self.dx);
-        // Bound multipliers.
-        // dzl/dzu stay 0 where there is no bound (set once at construction).
-        for &i in &self.lower_idx {
-            let s = self.it.v[i] - self.lo[i];
-            self.dzl[i] = mu / s - self.it.zl[i] - self.it.zl[i] / s * self.dv[i];
-        }
-        for &i in &self.upper_idx {
-            let s = self.hi[i] - self.it.v[i];
-            self.dzu[i] = mu / s - self.it.zu[i] + self.it.zu[i] / s * self.dv[i];
+        // Bound multipliers: dz = (mu - z dv) / s - z (zero where there is no bound: zero
+        // multiplier and inverse slack).
+        let nv = Self::NV;
+        let (zl, zu, dv) = (&self.it.zl[..nv], &self.it.zu[..nv], &self.dv[..nv]);
+        let (il, iu) = (&self.inv_sl[..nv], &self.inv_su[..nv]);
+        let (dzl, dzu) = (&mut self.dzl[..nv], &mut self.dzu[..nv]);
+        for i in 0..nv {
+            dzl[i] = il[i] * (mu - zl[i] * dv[i]) - zl[i];
+            dzu[i] = iu[i] * (mu + zu[i] * dv[i]) - zu[i];
         }
     }
 
@@ -732,18 +755,39 @@ impl<P: Ocp> Solver<P> {
         let mut magnitude = self.cost.iter().map(|c| c.abs()).sum::<f64>();
         let tr = if trial { &self.trial } else { &self.it };
         let (n, nw, nx) = (P::N, P::NW, P::NX);
+        let nv = Self::NV;
+        let (v, lo, hi) = (&tr.v[..nv], &self.lo[..nv], &self.hi[..nv]);
+        let (hl, hh) = (&self.has_lo[..nv], &self.has_hi[..nv]);
+        // The slacks of variable i (1 for an absent bound: ln 1 = 0, exactly, in the product).
+        let sl = |i: usize| if hl[i] { v[i] - lo[i] } else { 1.0 };
+        let su = |i: usize| if hh[i] { hi[i] - v[i] } else { 1.0 };
         let mut logs = LnSum::default();
-        for &i in &self.lower_idx {
-            logs.push(tr.v[i] - self.lo[i]);
+        for j in 0..nv / 2 {
+            let i = 2 * j;
+            logs.push4(sl(i), su(i), sl(i + 1), su(i + 1));
         }
-        for &i in &self.upper_idx {
-            logs.push(self.hi[i] - tr.v[i]);
+        if nv % 2 == 1 {
+            logs.push4(sl(nv - 1), su(nv - 1), 1.0, 1.0);
         }
-        for r in 0..Self::NSOFT {
-            logs.push(tr.t[r]);
-            magnitude += P::G_SOFT_WEIGHT * tr.sigma[r] * tr.sigma[r];
+        let ts = &tr.t[..Self::NSOFT];
+        for c in ts.chunks(4) {
+            let t = |k: usize| c.get(k).copied().unwrap_or(1.0);
+            logs.push4(t(0), t(1), t(2), t(3));
         }
-        let (ln_sum, ln_abs) = logs.finish();
+        for sg in &tr.sigma {
+            magnitude += P::G_SOFT_WEIGHT * sg * sg;
+        }
+        let (ln_sum, ln_abs) = logs.finish().unwrap_or_else(|| {
+            // Out of range somewhere: one logarithm per slack (-inf for a zero slack, NaN for a
+            // negative one, as the barrier should say).
+            let (mut sum, mut abs) = (0.0, 0.0);
+            for x in (0..nv).flat_map(|i| [sl(i), su(i)]).chain(ts.iter().copied()) {
+                let l = x.ln();
+                sum += l;
+                abs += l.abs();
+            }
+            (sum, abs)
+        });
         let mut theta = 0.0;
         let mut theta_magnitude = 0.0;
         for r in 0..Self::NSOFT {
@@ -789,7 +833,9 @@ impl<P: Ocp> Solver<P> {
             self.eval_jacobians();
             let mut err = self.errors(mu);
             let finite = objective.is_finite()
-                && err.kkt.max().is_finite()
+                && err.kkt.primal.is_finite()
+                && err.kkt.dual.is_finite()
+                && err.kkt.complementarity.is_finite()
                 && all_finite(&self.phi)
                 && all_finite(&self.g)
                 && self.it.is_finite();
@@ -863,13 +909,19 @@ impl<P: Ocp> Solver<P> {
             // Fraction to the boundary.
             let tau = s.tau_min.max(1.0 - mu);
             let (mut ap, mut ad) = (1.0f64, 1.0f64);
-            for &i in &self.lower_idx {
-                ap = ftb(ap, self.it.v[i] - self.lo[i], self.dv[i], tau);
-                ad = ftb(ad, self.it.zl[i], self.dzl[i], tau);
-            }
-            for &i in &self.upper_idx {
-                ap = ftb(ap, self.hi[i] - self.it.v[i], -self.dv[i], tau);
-                ad = ftb(ad, self.it.zu[i], self.dzu[i], tau);
+            {
+                // Where a bound is infinite, so is the slack (never limiting), and the multiplier
+                // and its step are zero.
+                let nv = Self::NV;
+                let (v, lo, hi, dv) = (&self.it.v[..nv], &self.lo[..nv], &self.hi[..nv], &self.dv[..nv]);
+                let (zl, zu, dzl, dzu) =
+                    (&self.it.zl[..nv], &self.it.zu[..nv], &self.dzl[..nv], &self.dzu[..nv]);
+                for i in 0..nv {
+                    ap = ftb(ap, v[i] - lo[i], dv[i], tau);
+                    ap = ftb(ap, hi[i] - v[i], -dv[i], tau);
+                    ad = ftb(ad, zl[i], dzl[i], tau);
+                    ad = ftb(ad, zu[i], dzu[i], tau);
+                }
             }
             for r in 0..Self::NSOFT {
                 ap = ftb(ap, self.it.t[r], self.dt[r], tau);
@@ -970,15 +1022,18 @@ impl<P: Ocp> Solver<P> {
                 *l += alpha * (ln - *l);
             }
             let kappa = 1e10;
-            for &i in &self.lower_idx {
-                let sl = self.it.v[i] - self.lo[i];
-                let z = self.it.zl[i] + ad * self.dzl[i];
-                self.it.zl[i] = clamp_no_panic(z, mu / (kappa * sl), kappa * mu / sl);
-            }
-            for &i in &self.upper_idx {
-                let su = self.hi[i] - self.it.v[i];
-                let z = self.it.zu[i] + ad * self.dzu[i];
-                self.it.zu[i] = clamp_no_panic(z, mu / (kappa * su), kappa * mu / su);
+            {
+                // IPOPT's safeguard z in [mu / (kappa s), kappa mu / s]; an unbounded side has
+                // s = inf and stays at zero.
+                let (v, lo, hi) = (&self.it.v[..nv], &self.lo[..nv], &self.hi[..nv]);
+                let (zl, zu) = (&mut self.it.zl[..nv], &mut self.it.zu[..nv]);
+                let (dzl, dzu) = (&self.dzl[..nv], &self.dzu[..nv]);
+                for i in 0..nv {
+                    let a = mu / (v[i] - lo[i]);
+                    zl[i] = clamp_no_panic(zl[i] + ad * dzl[i], a / kappa, kappa * a);
+                    let b = mu / (hi[i] - v[i]);
+                    zu[i] = clamp_no_panic(zu[i] + ad * dzu[i], b / kappa, kappa * b);
+                }
             }
             for r in 0..nsoft {
                 let t = self.it.t[r];
@@ -1056,29 +1111,32 @@ mod tests {
     #[test]
     fn ln_sum_equals_the_sum_of_logarithms() {
         let xs: Vec<f64> =
-            (0..500).map(|i| (1.0 + i as f64).powf(if i % 2 == 0 { 7.3 } else { -9.1 })).collect();
+            (0..998).map(|i| (1.0 + i as f64).powf(if i % 2 == 0 { 7.3 } else { -9.1 })).collect();
         let mut s = LnSum::default();
-        for &x in &xs {
-            s.push(x);
+        for c in xs.chunks(4) {
+            let x = |k: usize| c.get(k).copied().unwrap_or(1.0);
+            s.push4(x(0), x(1), x(2), x(3));
         }
-        let (sum, abs) = s.finish();
+        let (sum, magnitude) = s.finish().expect("all in range");
         let want: f64 = xs.iter().map(|x| x.ln()).sum();
         let want_abs: f64 = xs.iter().map(|x| x.ln().abs()).sum();
-        assert!((sum - want).abs() <= 1e-12 * want_abs, "{sum} vs {want}");
-        assert!((abs - want_abs).abs() <= 1e-12 * want_abs, "{abs} vs {want_abs}");
-        // Extremes and invalid slacks behave as the direct logarithm does.
-        let mut s = LnSum::default();
-        for x in [1e-310, 1e305, 0.5, 2.0] {
-            s.push(x);
+        assert!((sum - want).abs() <= 1e-13 * want_abs, "{sum} vs {want}");
+        // The magnitude bounds the rounding error (in units of eps).
+        assert!((sum - want).abs() <= 4.0 * f64::EPSILON * magnitude + 1e-15 * want_abs);
+        // Slacks out of [1e-75, 1e75], zero, negative or NaN: no result, the caller goes direct.
+        for bad in [1e-80, 1e80, 0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let mut s = LnSum::default();
+            s.push4(0.5, 2.0, bad, 1.0);
+            s.push4(3.0, 1.0, 1.0, 1.0);
+            assert!(s.finish().is_none(), "{bad}");
         }
-        let (sum, _) = s.finish();
-        let want = [1e-310f64, 1e305, 0.5, 2.0].iter().map(|x| x.ln()).sum::<f64>();
-        assert!((sum - want).abs() < 1e-9);
+        // Many products: the mantissa is renormalized and never underflows.
         let mut s = LnSum::default();
-        s.push(0.0);
-        assert_eq!(s.finish().0, f64::NEG_INFINITY);
-        let mut s = LnSum::default();
-        s.push(-1.0);
-        assert!(s.finish().0.is_nan());
+        for _ in 0..10_000 {
+            s.push4(0.51, 0.5, 0.52, 0.53);
+        }
+        let (sum, _) = s.finish().unwrap();
+        let want = 10_000.0 * (0.51f64.ln() + 0.5f64.ln() + 0.52f64.ln() + 0.53f64.ln());
+        assert!((sum - want).abs() <= 1e-11 * want.abs(), "{sum} vs {want}");
     }
 }

@@ -142,9 +142,9 @@ pub struct Solver<P: Ocp> {
     // Problem data.
     lo: Vec<f64>,
     hi: Vec<f64>,
-    /// Indices of `lo` that are finite (the bounded variables), and likewise of `hi`.
-    lower_idx: Vec<usize>,
-    upper_idx: Vec<usize>,
+    /// Whether `lo[i]` is finite (variable `i` has a lower bound), and likewise `hi[i]`.
+    has_lo: Vec<bool>,
+    has_hi: Vec<bool>,
     p: Vec<f64>,
     x0: Vec<f64>,
     // Iterates.
@@ -175,6 +175,9 @@ pub struct Solver<P: Ocp> {
     /// Barrier weight `z_l / s_l + z_u / s_u` and gradient `-mu / s_l + mu / s_u` per variable.
     bsig: Vec<f64>,
     bgrad: Vec<f64>,
+    /// `1 / (v - lo)` and `1 / (hi - v)` per variable (zero where there is no bound).
+    inv_sl: Vec<f64>,
+    inv_su: Vec<f64>,
     // Riccati, per decoupled component (packed blocks, see `structure`).
     structure: Structure,
     /// Stationarity residual of one stage.
@@ -268,8 +271,8 @@ impl<P: Ocp> Solver<P> {
             lo[n * nw + i] = P::XN_LOWER.get(i).copied().unwrap_or(f64::NEG_INFINITY);
             hi[n * nw + i] = P::XN_UPPER.get(i).copied().unwrap_or(f64::INFINITY);
         }
-        let lower_idx = (0..nv).filter(|&i| lo[i].is_finite()).collect();
-        let upper_idx = (0..nv).filter(|&i| hi[i].is_finite()).collect();
+        let has_lo = lo.iter().map(|l| l.is_finite()).collect();
+        let has_hi = hi.iter().map(|h| h.is_finite()).collect();
         let it = Iterate::new(nv, Self::NSOFT, n * nx);
         let structure = Structure::of::<P>();
         debug_assert_eq!(structure.q_len, nq);
@@ -278,8 +281,8 @@ impl<P: Ocp> Solver<P> {
             settings,
             lo,
             hi,
-            lower_idx,
-            upper_idx,
+            has_lo,
+            has_hi,
             p: vec![0.0; (n + 1) * P::NP],
             x0: vec![0.0; nx],
             trial: it.clone(),
@@ -302,6 +305,8 @@ impl<P: Ocp> Solver<P> {
             hterm: vec![0.0; structure.p_len],
             bsig: vec![0.0; nv],
             bgrad: vec![0.0; nv],
+            inv_sl: vec![0.0; nv],
+            inv_su: vec![0.0; nv],
             res: vec![0.0; nw],
             jl: vec![0.0; ml * ml],
             cv: vec![0.0; ml],
@@ -362,8 +367,8 @@ impl<P: Ocp> Solver<P> {
         let it = |i: &Iterate| i.v.len() + i.sigma.len() * 4 + i.zl.len() + i.zu.len() + i.lam.len();
         let s = &self.solution;
         let floats = self.lo.len() * 2
-            + self.lower_idx.len()
-            + self.upper_idx.len()
+            + self.inv_sl.len()
+            + self.inv_su.len()
             + self.p.len()
             + self.x0.len()
             + 4 * it(&self.it)
