@@ -38,6 +38,44 @@ fn ftb(alpha: f64, s: f64, ds: f64, tau: f64) -> f64 {
     alpha
 }
 
+/// Evaluates `$body` with `$shape` bound to the shape `($m, $nl)` of a run: a [`Fixed`] shape for
+/// the common ones (the loops unroll, the bounds checks go): 1 state with a velocity control
+/// (and its slack), a planar base with 2 or 3 controls (and 3 slacks); [`Dyn`] otherwise.
+macro_rules! with_shape {
+    ($m:expr, $nl:expr, |$shape:ident| $body:expr) => {
+        match ($m, $nl) {
+            (1, 2) => {
+                let $shape = Fixed::<1, 2>;
+                $body
+            }
+            (1, 3) => {
+                let $shape = Fixed::<1, 3>;
+                $body
+            }
+            (3, 5) => {
+                let $shape = Fixed::<3, 5>;
+                $body
+            }
+            (3, 6) => {
+                let $shape = Fixed::<3, 6>;
+                $body
+            }
+            (3, 8) => {
+                let $shape = Fixed::<3, 8>;
+                $body
+            }
+            (3, 9) => {
+                let $shape = Fixed::<3, 9>;
+                $body
+            }
+            (m, nl) => {
+                let $shape = Dyn { m, nl };
+                $body
+            }
+        }
+    };
+}
+
 /// The sizes of a component: compile-time for the common shapes ([`Fixed`]), run-time otherwise
 /// ([`Dyn`]); the backward step is written once, over this trait.
 trait Shape: Copy {
@@ -265,11 +303,16 @@ impl<P: Ocp> Solver<P> {
         let (zl, zu) = (&self.it.zl[..nv], &self.it.zu[..nv]);
         let (il, iu) = (&mut self.inv_sl[..nv], &mut self.inv_su[..nv]);
         let (bs, bg) = (&mut self.bsig[..nv], &mut self.bgrad[..nv]);
+        if !self.inv_current {
+            // (The step's update leaves them current for the next iteration.)
+            for i in 0..nv {
+                il[i] = 1.0 / (v[i] - lo[i]);
+                iu[i] = 1.0 / (hi[i] - v[i]);
+            }
+            self.inv_current = true;
+        }
         for i in 0..nv {
-            let a = 1.0 / (v[i] - lo[i]);
-            let b = 1.0 / (hi[i] - v[i]);
-            il[i] = a;
-            iu[i] = b;
+            let (a, b) = (il[i], iu[i]);
             bs[i] = zl[i] * a + zu[i] * b;
             bg[i] = mu * (b - a);
         }
@@ -296,8 +339,7 @@ impl<P: Ocp> Solver<P> {
 
     /// KKT residuals at `self.it` (values and Jacobians evaluated) for barrier parameter `mu`.
     fn errors(&mut self, mu: f64) -> Errors {
-        let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
-        let it = &self.it;
+        let (n, nw, nx) = (P::N, P::NW, P::NX);
         let mut primal = 0.0f64;
         let mut dual = 0.0f64;
         let mut compl0 = 0.0f64;
@@ -305,6 +347,7 @@ impl<P: Ocp> Solver<P> {
         // `0 r` summed over the residuals: zero unless one is NaN or infinite (the maxima below
         // take one comparison each and would skip a NaN).
         let mut guard = 0.0f64;
+        let it = &self.it;
         // Dynamics residuals.
         for k in 0..n {
             let phi = &self.phi[k * nx..(k + 1) * nx];
@@ -329,8 +372,8 @@ impl<P: Ocp> Solver<P> {
             complmu = fmax(complmu, (c - mu).abs());
         }
         // Stationarity in w_k and x_N, over the packed Jacobian blocks.
-        let (jlen, glen) = (self.structure.j_len, self.structure.g_len);
         for k in 0..=n {
+            let it = &self.it;
             let len = if k < n { nw } else { nx };
             let res = &mut self.res[..len];
             let base = k * nw;
@@ -345,27 +388,12 @@ impl<P: Ocp> Solver<P> {
                 }
             }
             if k < n {
-                let lam = &it.lam[k * nx..(k + 1) * nx];
-                for c in &self.structure.components {
-                    let nl = c.len();
-                    let blk = &self.jc[k * jlen + c.j_off..k * jlen + c.j_off + c.m * nl];
-                    for (row, &i) in blk.chunks_exact(nl).zip(&c.vars) {
-                        let l = lam[i];
-                        for (&jv, &b) in row.iter().zip(&c.vars) {
-                            res[b] += jv * l;
-                        }
-                    }
-                    if k < P::M {
-                        let blk = &self.gc[k * glen + c.g_off..k * glen + c.g_off + c.rows.len() * nl];
-                        for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
-                            let y = it.y[k * ng + j];
-                            for (&jv, &b) in row.iter().zip(&c.vars) {
-                                res[b] -= jv * y;
-                            }
-                        }
-                    }
+                for ri in 0..self.structure.runs.len() {
+                    let run = self.structure.runs[ri];
+                    with_shape!(run.m, run.nl, |shape| self.run_stationarity(k, run, shape));
                 }
             }
+            let res = &self.res[..len];
             let skip = if k == 0 { nx } else { 0 };
             for r in &res[skip..] {
                 let a = r.abs();
@@ -376,6 +404,7 @@ impl<P: Ocp> Solver<P> {
         if guard != 0.0 {
             primal = f64::NAN;
         }
+        let it = &self.it;
         let mut z1 = 0.0;
         let nv = Self::NV;
         let (v, lo, hi, zl, zu) = (&it.v[..nv], &self.lo[..nv], &self.hi[..nv], &it.zl[..nv], &it.zu[..nv]);
@@ -411,6 +440,45 @@ impl<P: Ocp> Solver<P> {
         Errors { kkt, barrier }
     }
 
+    /// Adds `J_phi' lam_k - J_g' y_k` of the components of `run` at stage `k` to `self.res`.
+    #[inline(always)]
+    fn run_stationarity<S: Shape>(&mut self, k: usize, run: Run, shape: S) {
+        let (nx, ng) = (P::NX, P::NG);
+        let st = &self.structure;
+        let (m, nl) = (shape.m(), shape.nl());
+        let cnt = run.count;
+        let jc = &self.jc[k * st.j_len + run.j_off..][..cnt * m * nl];
+        let vars_all = &st.vars[run.v_off..][..cnt * nl];
+        let lam = &self.it.lam[k * nx..(k + 1) * nx];
+        let res = &mut self.res[..P::NW];
+        let acc = &mut self.col[..nl];
+        for s in 0..cnt {
+            let vars = &vars_all[s * nl..(s + 1) * nl];
+            let blk = &jc[s * m * nl..(s + 1) * m * nl];
+            acc.fill(0.0);
+            for e in 0..m {
+                let l = lam[vars[e]];
+                for b in 0..nl {
+                    acc[b] += blk[e * nl + b] * l;
+                }
+            }
+            if k < P::M {
+                let c = &st.components[run.first + s];
+                let g0 = k * st.g_len + c.g_off;
+                let gb = &self.gc[g0..g0 + c.rows.len() * nl];
+                for (row, &j) in gb.chunks_exact(nl).zip(&c.rows) {
+                    let y = self.it.y[k * ng + j];
+                    for (a, r) in acc.iter_mut().zip(row) {
+                        *a -= r * y;
+                    }
+                }
+            }
+            for b in 0..nl {
+                res[vars[b]] += acc[b];
+            }
+        }
+    }
+
     /// Backward Riccati pass with regularization `delta`, component by component (see
     /// [`super::structure`]); `false` when a stage's reduced Hessian is not positive definite.
     /// Needs the packed Jacobians and Hessians and the barrier terms of `self.it`.
@@ -433,19 +501,7 @@ impl<P: Ocp> Solver<P> {
         for k in (0..n).rev() {
             for ri in 0..self.structure.runs.len() {
                 let run = self.structure.runs[ri];
-                let (m, nl) = (run.m, run.nl);
-                // Monomorphized for the common shapes (the loops unroll, the bounds checks go):
-                // 1 state with a velocity control (and its slack), a planar base with 2 or 3
-                // controls (and 3 slacks); any other shape takes the general path.
-                let ok = match (m, nl) {
-                    (1, 2) => self.run_backward(k, run, mu, delta, Fixed::<1, 2>),
-                    (1, 3) => self.run_backward(k, run, mu, delta, Fixed::<1, 3>),
-                    (3, 5) => self.run_backward(k, run, mu, delta, Fixed::<3, 5>),
-                    (3, 6) => self.run_backward(k, run, mu, delta, Fixed::<3, 6>),
-                    (3, 8) => self.run_backward(k, run, mu, delta, Fixed::<3, 8>),
-                    (3, 9) => self.run_backward(k, run, mu, delta, Fixed::<3, 9>),
-                    _ => self.run_backward(k, run, mu, delta, Dyn { m, nl }),
-                };
+                let ok = with_shape!(run.m, run.nl, |shape| self.run_backward(k, run, mu, delta, shape));
                 if !ok {
                     return false;
                 }
@@ -509,6 +565,7 @@ impl<P: Ocp> Solver<P> {
                     let (tt, zt) = (self.it.t[rr], self.it.zt[rr]);
                     let d = soft_row_weight(zt / tt, a2);
                     let e = -d * (tt - self.g[rr] + mu / zt);
+                    // Lower triangle only (the upper one is never read).
                     for a in 0..nl {
                         let ra = row[a];
                         if ra == 0.0 {
@@ -516,7 +573,7 @@ impl<P: Ocp> Solver<P> {
                         }
                         gz[a] += ra * e;
                         let da = d * ra;
-                        let za = &mut z[a * nl..(a + 1) * nl];
+                        let za = &mut z[a * nl..a * nl + a + 1];
                         for (zb, rb) in za.iter_mut().zip(row) {
                             *zb += da * rb;
                         }
@@ -536,8 +593,9 @@ impl<P: Ocp> Solver<P> {
                     t[a * nl + b] = acc;
                 }
             }
+            // Lower triangle only: the factorization, the gains and P read nothing else.
             for a in 0..nl {
-                for b in 0..nl {
+                for b in 0..=a {
                     let mut acc = 0.0;
                     for e in 0..m {
                         acc += jl[e * nl + a] * t[e * nl + b];
@@ -565,7 +623,7 @@ impl<P: Ocp> Solver<P> {
             }
             // Factor Z_qq; K = -Z_qq^-1 Z_qx (r x m), kv = -Z_qq^-1 z_q.
             for a in 0..r {
-                for b in 0..r {
+                for b in 0..=a {
                     lq[a * r + b] = z[(m + a) * nl + m + b];
                 }
             }
@@ -591,7 +649,7 @@ impl<P: Ocp> Solver<P> {
                 let pk = &mut pcur[s * m * m..(s + 1) * m * m];
                 for a in 0..m {
                     for b in 0..m {
-                        let mut acc = z[a * nl + b];
+                        let mut acc = z[a.max(b) * nl + a.min(b)];
                         for e in 0..r {
                             acc += z[(m + e) * nl + a] * km[e * m + b];
                         }
@@ -617,8 +675,9 @@ impl<P: Ocp> Solver<P> {
         true
     }
 
-    /// Forward pass: the primal step, new dynamics multipliers, and the eliminated quantities.
-    fn riccati_forward(&mut self, mu: f64) {
+    /// Forward pass: the primal step, new dynamics multipliers, and the eliminated quantities;
+    /// returns the fraction-to-the-boundary step sizes `(primal, dual)` over the bounds (`tau`).
+    fn riccati_forward(&mut self, mu: f64, tau: f64) -> (f64, f64) {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
         let a2 = P::G_SOFT_WEIGHT;
         self.dx.fill(0.0);
@@ -627,16 +686,7 @@ impl<P: Ocp> Solver<P> {
             self.jdw.fill(0.0);
             for ri in 0..self.structure.runs.len() {
                 let run = self.structure.runs[ri];
-                let (m, nl) = (run.m, run.nl);
-                match (m, nl) {
-                    (1, 2) => self.run_forward(k, run, Fixed::<1, 2>),
-                    (1, 3) => self.run_forward(k, run, Fixed::<1, 3>),
-                    (3, 5) => self.run_forward(k, run, Fixed::<3, 5>),
-                    (3, 6) => self.run_forward(k, run, Fixed::<3, 6>),
-                    (3, 8) => self.run_forward(k, run, Fixed::<3, 8>),
-                    (3, 9) => self.run_forward(k, run, Fixed::<3, 9>),
-                    _ => self.run_forward(k, run, Dyn { m, nl }),
-                }
+                with_shape!(run.m, run.nl, |shape| self.run_forward(k, run, shape));
             }
             core::mem::swap(&mut self.dx, &mut self.dxn);
             // Soft rows of stage k.
@@ -658,15 +708,24 @@ impl<P: Ocp> Solver<P> {
         }
         self.dv[n * nw..].copy_from_slice(&self.dx);
         // Bound multipliers: dz = (mu - z dv) / s - z (zero where there is no bound: zero
-        // multiplier and inverse slack).
+        // multiplier and inverse slack), and the fraction to the boundary (where a bound is
+        // infinite, so is the slack: never limiting).
         let nv = Self::NV;
+        let (v, lo, hi) = (&self.it.v[..nv], &self.lo[..nv], &self.hi[..nv]);
         let (zl, zu, dv) = (&self.it.zl[..nv], &self.it.zu[..nv], &self.dv[..nv]);
         let (il, iu) = (&self.inv_sl[..nv], &self.inv_su[..nv]);
         let (dzl, dzu) = (&mut self.dzl[..nv], &mut self.dzu[..nv]);
+        let (mut ap, mut ad) = (1.0f64, 1.0f64);
         for i in 0..nv {
-            dzl[i] = il[i] * (mu - zl[i] * dv[i]) - zl[i];
-            dzu[i] = iu[i] * (mu + zu[i] * dv[i]) - zu[i];
+            let (l, u) = (il[i] * (mu - zl[i] * dv[i]) - zl[i], iu[i] * (mu + zu[i] * dv[i]) - zu[i]);
+            dzl[i] = l;
+            dzu[i] = u;
+            ap = ftb(ap, v[i] - lo[i], dv[i], tau);
+            ap = ftb(ap, hi[i] - v[i], -dv[i], tau);
+            ad = ftb(ad, zl[i], l, tau);
+            ad = ftb(ad, zu[i], u, tau);
         }
+        (ap, ad)
     }
 
     /// The forward step at stage `k` of every component of `run`: the inputs' step from the
@@ -814,6 +873,9 @@ impl<P: Ocp> Solver<P> {
         let (mut theta_max, mut theta_min) = (f64::NAN, f64::NAN);
         self.filter.clear();
         let mut best_err = f64::INFINITY;
+        // The best iterate is `self.it` itself (no copy) or, once a step moved away from it,
+        // `self.best`: the buffers are swapped, never copied.
+        let mut best_is_it = false;
         let mut best_report = Report::invalid();
         best_report.status = Status::NumericalError;
         let mut stalls = 0usize;
@@ -854,14 +916,14 @@ impl<P: Ocp> Solver<P> {
             };
             if e0 <= best_err {
                 best_err = e0;
-                self.best.copy_from(&self.it);
+                best_is_it = true;
                 best_report = report;
             }
             if err.kkt.primal <= s.tolerance
                 && err.kkt.dual <= s.tolerance
                 && err.kkt.complementarity <= s.tolerance
             {
-                self.best.copy_from(&self.it);
+                best_is_it = true;
                 best_report = report;
                 status = Status::Converged;
                 break;
@@ -900,29 +962,14 @@ impl<P: Ocp> Solver<P> {
                 status = Status::NumericalError;
                 break;
             }
-            self.riccati_forward(mu);
+            // Fraction to the boundary, on the bounds within the forward pass.
+            let tau = s.tau_min.max(1.0 - mu);
+            let (mut ap, mut ad) = self.riccati_forward(mu, tau);
             if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
                 status = Status::NumericalError;
                 break;
             }
             iterations += 1;
-            // Fraction to the boundary.
-            let tau = s.tau_min.max(1.0 - mu);
-            let (mut ap, mut ad) = (1.0f64, 1.0f64);
-            {
-                // Where a bound is infinite, so is the slack (never limiting), and the multiplier
-                // and its step are zero.
-                let nv = Self::NV;
-                let (v, lo, hi, dv) = (&self.it.v[..nv], &self.lo[..nv], &self.hi[..nv], &self.dv[..nv]);
-                let (zl, zu, dzl, dzu) =
-                    (&self.it.zl[..nv], &self.it.zu[..nv], &self.dzl[..nv], &self.dzu[..nv]);
-                for i in 0..nv {
-                    ap = ftb(ap, v[i] - lo[i], dv[i], tau);
-                    ap = ftb(ap, hi[i] - v[i], -dv[i], tau);
-                    ad = ftb(ad, zl[i], dzl[i], tau);
-                    ad = ftb(ad, zu[i], dzu[i], tau);
-                }
-            }
             for r in 0..Self::NSOFT {
                 ap = ftb(ap, self.it.t[r], self.dt[r], tau);
                 ad = ftb(ad, self.it.zt[r], self.dzt[r], tau);
@@ -1009,36 +1056,45 @@ impl<P: Ocp> Solver<P> {
             // only when that trial was the accepted one.
             values_current = accepted;
             current_merit = Some(last_merit);
+            // The trial's buffer becomes the new iterate (its v, sigma and t are the step's), the
+            // old iterate's the trial's (or the best's, when it was the best so far).
             let (nv, nsoft) = (Self::NV, Self::NSOFT);
-            for i in 0..nv {
-                self.it.v[i] = self.trial.v[i];
-            }
+            core::mem::swap(&mut self.it, &mut self.trial);
+            let old = &self.trial;
             for r in 0..nsoft {
-                self.it.sigma[r] = self.trial.sigma[r];
-                self.it.t[r] = self.trial.t[r];
-                self.it.y[r] += alpha * self.dy[r];
+                self.it.y[r] = old.y[r] + alpha * self.dy[r];
             }
-            for (l, ln) in self.it.lam.iter_mut().zip(&self.lam_new) {
-                *l += alpha * (ln - *l);
+            for ((l, lo), ln) in self.it.lam.iter_mut().zip(&old.lam).zip(&self.lam_new) {
+                *l = lo + alpha * (ln - lo);
             }
             let kappa = 1e10;
             {
                 // IPOPT's safeguard z in [mu / (kappa s), kappa mu / s]; an unbounded side has
-                // s = inf and stays at zero.
+                // s = inf and stays at zero. The inverse slacks of the new iterate are kept
+                // for its barrier terms.
                 let (v, lo, hi) = (&self.it.v[..nv], &self.lo[..nv], &self.hi[..nv]);
                 let (zl, zu) = (&mut self.it.zl[..nv], &mut self.it.zu[..nv]);
+                let (zl0, zu0) = (&old.zl[..nv], &old.zu[..nv]);
                 let (dzl, dzu) = (&self.dzl[..nv], &self.dzu[..nv]);
+                let (il, iu) = (&mut self.inv_sl[..nv], &mut self.inv_su[..nv]);
                 for i in 0..nv {
-                    let a = mu / (v[i] - lo[i]);
-                    zl[i] = clamp_no_panic(zl[i] + ad * dzl[i], a / kappa, kappa * a);
-                    let b = mu / (hi[i] - v[i]);
-                    zu[i] = clamp_no_panic(zu[i] + ad * dzu[i], b / kappa, kappa * b);
+                    let (ia, ib) = (1.0 / (v[i] - lo[i]), 1.0 / (hi[i] - v[i]));
+                    il[i] = ia;
+                    iu[i] = ib;
+                    let (a, b) = (mu * ia, mu * ib);
+                    zl[i] = clamp_no_panic(zl0[i] + ad * dzl[i], a / kappa, kappa * a);
+                    zu[i] = clamp_no_panic(zu0[i] + ad * dzu[i], b / kappa, kappa * b);
                 }
+                self.inv_current = true;
             }
             for r in 0..nsoft {
                 let t = self.it.t[r];
-                let z = self.it.zt[r] + ad * self.dzt[r];
+                let z = old.zt[r] + ad * self.dzt[r];
                 self.it.zt[r] = clamp_no_panic(z, mu / (kappa * t), kappa * mu / t);
+            }
+            if best_is_it {
+                core::mem::swap(&mut self.best, &mut self.trial);
+                best_is_it = false;
             }
             if stalls >= 5 && best_report.kkt.primal > s.acceptable_tolerance {
                 status = Status::LocallyInfeasible;
@@ -1064,6 +1120,9 @@ impl<P: Ocp> Solver<P> {
         }
         report.iterations = iterations;
         let have_best = best_err.is_finite();
+        if best_is_it {
+            core::mem::swap(&mut self.best, &mut self.it);
+        }
         if have_best {
             self.export_best();
         }
@@ -1071,7 +1130,7 @@ impl<P: Ocp> Solver<P> {
             self.has_warm = false;
             self.reg_last = 0.0;
         } else {
-            self.warm.copy_from(&self.best);
+            core::mem::swap(&mut self.warm, &mut self.best);
             self.has_warm = true;
         }
         report

@@ -90,17 +90,6 @@ impl Iterate {
         }
     }
 
-    fn copy_from(&mut self, o: &Iterate) {
-        self.v.copy_from_slice(&o.v);
-        self.sigma.copy_from_slice(&o.sigma);
-        self.t.copy_from_slice(&o.t);
-        self.y.copy_from_slice(&o.y);
-        self.zt.copy_from_slice(&o.zt);
-        self.zl.copy_from_slice(&o.zl);
-        self.zu.copy_from_slice(&o.zu);
-        self.lam.copy_from_slice(&o.lam);
-    }
-
     fn is_finite(&self) -> bool {
         [&self.v, &self.sigma, &self.t, &self.y, &self.zt, &self.zl, &self.zu, &self.lam]
             .iter()
@@ -178,6 +167,8 @@ pub struct Solver<P: Ocp> {
     /// `1 / (v - lo)` and `1 / (hi - v)` per variable (zero where there is no bound).
     inv_sl: Vec<f64>,
     inv_su: Vec<f64>,
+    /// Whether `inv_sl`/`inv_su` belong to the current `it.v`.
+    inv_current: bool,
     // Riccati, per decoupled component (packed blocks, see `structure`).
     structure: Structure,
     /// Stationarity residual of one stage.
@@ -307,6 +298,7 @@ impl<P: Ocp> Solver<P> {
             bgrad: vec![0.0; nv],
             inv_sl: vec![0.0; nv],
             inv_su: vec![0.0; nv],
+            inv_current: false,
             res: vec![0.0; nw],
             jl: vec![0.0; ml * ml],
             cv: vec![0.0; ml],
@@ -538,11 +530,13 @@ impl<P: Ocp> Solver<P> {
         let (n, nx, nu, ns, nw) = (P::N, P::NX, P::NU, P::NS, P::NW);
         let s = self.settings;
         let mut from_previous = false;
+        self.inv_current = false;
         self.it.sigma.fill(0.0);
         self.it.lam.fill(0.0);
         match warm {
             WarmStart::Previous if self.has_warm => {
-                self.it.copy_from(&self.warm);
+                // The previous solution moves in (a swap, not a copy); `warm` is refilled at the end.
+                core::mem::swap(&mut self.it, &mut self.warm);
                 from_previous = true;
             }
             WarmStart::Guess(g) => {
