@@ -298,24 +298,26 @@ impl<P: Ocp> Solver<P> {
     /// without a branch: where a bound is infinite its slack is infinite, its inverse zero and
     /// its multiplier zero, so it adds nothing.
     fn barrier_terms(&mut self, mu: f64) {
-        let nv = Self::NV;
-        let (v, lo, hi) = (&self.it.v[..nv], &self.lo[..nv], &self.hi[..nv]);
-        let (zl, zu) = (&self.it.zl[..nv], &self.it.zu[..nv]);
-        let (il, iu) = (&mut self.inv_sl[..nv], &mut self.inv_su[..nv]);
-        let (bs, bg) = (&mut self.bsig[..nv], &mut self.bgrad[..nv]);
-        if !self.inv_current {
-            // (The step's update leaves them current for the next iteration.)
-            for i in 0..nv {
-                il[i] = 1.0 / (v[i] - lo[i]);
-                iu[i] = 1.0 / (hi[i] - v[i]);
+        for &(a, b) in &self.spans {
+            let (v, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);
+            let (zl, zu) = (&self.it.zl[a..b], &self.it.zu[a..b]);
+            let (il, iu) = (&mut self.inv_sl[a..b], &mut self.inv_su[a..b]);
+            let (bs, bg) = (&mut self.bsig[a..b], &mut self.bgrad[a..b]);
+            let len = b - a;
+            if !self.inv_current {
+                // (The step's update leaves them current for the next iteration.)
+                for i in 0..len {
+                    il[i] = 1.0 / (v[i] - lo[i]);
+                    iu[i] = 1.0 / (hi[i] - v[i]);
+                }
             }
-            self.inv_current = true;
+            for i in 0..len {
+                let (x, y) = (il[i], iu[i]);
+                bs[i] = zl[i] * x + zu[i] * y;
+                bg[i] = mu * (y - x);
+            }
         }
-        for i in 0..nv {
-            let (a, b) = (il[i], iu[i]);
-            bs[i] = zl[i] * a + zu[i] * b;
-            bg[i] = mu * (b - a);
-        }
+        self.inv_current = true;
     }
 
     /// `max |z s - mu|` over every complementarity pair at `self.it` (the part of the barrier
@@ -326,13 +328,15 @@ impl<P: Ocp> Solver<P> {
         for r in 0..Self::NSOFT {
             c = c.max((it.zt[r] * it.t[r] - mu).abs());
         }
-        let nv = Self::NV;
-        let (v, lo, hi, zl, zu) = (&it.v[..nv], &self.lo[..nv], &self.hi[..nv], &it.zl[..nv], &it.zu[..nv]);
-        let (hl, hh) = (&self.has_lo[..nv], &self.has_hi[..nv]);
-        for i in 0..nv {
-            let cl = if hl[i] { (zl[i] * (v[i] - lo[i]) - mu).abs() } else { 0.0 };
-            let cu = if hh[i] { (zu[i] * (hi[i] - v[i]) - mu).abs() } else { 0.0 };
-            c = fmax(c, fmax(cl, cu));
+        for &(a, b) in &self.spans {
+            let (v, lo, hi, zl, zu) =
+                (&it.v[a..b], &self.lo[a..b], &self.hi[a..b], &it.zl[a..b], &it.zu[a..b]);
+            let (hl, hh) = (&self.has_lo[a..b], &self.has_hi[a..b]);
+            for i in 0..b - a {
+                let cl = if hl[i] { (zl[i] * (v[i] - lo[i]) - mu).abs() } else { 0.0 };
+                let cu = if hh[i] { (zu[i] * (hi[i] - v[i]) - mu).abs() } else { 0.0 };
+                c = fmax(c, fmax(cl, cu));
+            }
         }
         c
     }
@@ -406,18 +410,20 @@ impl<P: Ocp> Solver<P> {
         }
         let it = &self.it;
         let mut z1 = 0.0;
-        let nv = Self::NV;
-        let (v, lo, hi, zl, zu) = (&it.v[..nv], &self.lo[..nv], &self.hi[..nv], &it.zl[..nv], &it.zu[..nv]);
-        let (hl, hh) = (&self.has_lo[..nv], &self.has_hi[..nv]);
-        for i in 0..nv {
-            // Selects, not branches: an unbounded side (zero multiplier) contributes nothing.
-            let cl = if hl[i] { zl[i] * (v[i] - lo[i]) } else { 0.0 };
-            let cu = if hh[i] { zu[i] * (hi[i] - v[i]) } else { 0.0 };
-            compl0 = fmax(compl0, fmax(cl.abs(), cu.abs()));
-            let ml = if hl[i] { (cl - mu).abs() } else { 0.0 };
-            let mh = if hh[i] { (cu - mu).abs() } else { 0.0 };
-            complmu = fmax(complmu, fmax(ml, mh));
-            z1 += zl[i].abs() + zu[i].abs();
+        for &(a, b) in &self.spans {
+            let (v, lo, hi, zl, zu) =
+                (&it.v[a..b], &self.lo[a..b], &self.hi[a..b], &it.zl[a..b], &it.zu[a..b]);
+            let (hl, hh) = (&self.has_lo[a..b], &self.has_hi[a..b]);
+            for i in 0..b - a {
+                // Selects, not branches: an unbounded side (zero multiplier) contributes nothing.
+                let cl = if hl[i] { zl[i] * (v[i] - lo[i]) } else { 0.0 };
+                let cu = if hh[i] { zu[i] * (hi[i] - v[i]) } else { 0.0 };
+                compl0 = fmax(compl0, fmax(cl.abs(), cu.abs()));
+                let ml = if hl[i] { (cl - mu).abs() } else { 0.0 };
+                let mh = if hh[i] { (cu - mu).abs() } else { 0.0 };
+                complmu = fmax(complmu, fmax(ml, mh));
+                z1 += zl[i].abs() + zu[i].abs();
+            }
         }
         z1 += it.zt.iter().map(|v| v.abs()).sum::<f64>();
         let lam1: f64 =
@@ -710,20 +716,21 @@ impl<P: Ocp> Solver<P> {
         // Bound multipliers: dz = (mu - z dv) / s - z (zero where there is no bound: zero
         // multiplier and inverse slack), and the fraction to the boundary (where a bound is
         // infinite, so is the slack: never limiting).
-        let nv = Self::NV;
-        let (v, lo, hi) = (&self.it.v[..nv], &self.lo[..nv], &self.hi[..nv]);
-        let (zl, zu, dv) = (&self.it.zl[..nv], &self.it.zu[..nv], &self.dv[..nv]);
-        let (il, iu) = (&self.inv_sl[..nv], &self.inv_su[..nv]);
-        let (dzl, dzu) = (&mut self.dzl[..nv], &mut self.dzu[..nv]);
         let (mut ap, mut ad) = (1.0f64, 1.0f64);
-        for i in 0..nv {
-            let (l, u) = (il[i] * (mu - zl[i] * dv[i]) - zl[i], iu[i] * (mu + zu[i] * dv[i]) - zu[i]);
-            dzl[i] = l;
-            dzu[i] = u;
-            ap = ftb(ap, v[i] - lo[i], dv[i], tau);
-            ap = ftb(ap, hi[i] - v[i], -dv[i], tau);
-            ad = ftb(ad, zl[i], l, tau);
-            ad = ftb(ad, zu[i], u, tau);
+        for &(a, b) in &self.spans {
+            let (v, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);
+            let (zl, zu, dv) = (&self.it.zl[a..b], &self.it.zu[a..b], &self.dv[a..b]);
+            let (il, iu) = (&self.inv_sl[a..b], &self.inv_su[a..b]);
+            let (dzl, dzu) = (&mut self.dzl[a..b], &mut self.dzu[a..b]);
+            for i in 0..b - a {
+                let (l, u) = (il[i] * (mu - zl[i] * dv[i]) - zl[i], iu[i] * (mu + zu[i] * dv[i]) - zu[i]);
+                dzl[i] = l;
+                dzu[i] = u;
+                ap = ftb(ap, v[i] - lo[i], dv[i], tau);
+                ap = ftb(ap, hi[i] - v[i], -dv[i], tau);
+                ad = ftb(ad, zl[i], l, tau);
+                ad = ftb(ad, zu[i], u, tau);
+            }
         }
         (ap, ad)
     }
@@ -821,12 +828,15 @@ impl<P: Ocp> Solver<P> {
         let sl = |i: usize| if hl[i] { v[i] - lo[i] } else { 1.0 };
         let su = |i: usize| if hh[i] { hi[i] - v[i] } else { 1.0 };
         let mut logs = LnSum::default();
-        for j in 0..nv / 2 {
-            let i = 2 * j;
-            logs.push4(sl(i), su(i), sl(i + 1), su(i + 1));
-        }
-        if nv % 2 == 1 {
-            logs.push4(sl(nv - 1), su(nv - 1), 1.0, 1.0);
+        for &(a, b) in &self.spans {
+            let mut i = a;
+            while i + 1 < b {
+                logs.push4(sl(i), su(i), sl(i + 1), su(i + 1));
+                i += 2;
+            }
+            if i < b {
+                logs.push4(sl(i), su(i), 1.0, 1.0);
+            }
         }
         let ts = &tr.t[..Self::NSOFT];
         for c in ts.chunks(4) {
@@ -840,7 +850,8 @@ impl<P: Ocp> Solver<P> {
             // Out of range somewhere: one logarithm per slack (-inf for a zero slack, NaN for a
             // negative one, as the barrier should say).
             let (mut sum, mut abs) = (0.0, 0.0);
-            for x in (0..nv).flat_map(|i| [sl(i), su(i)]).chain(ts.iter().copied()) {
+            let bounded = self.spans.iter().flat_map(|&(a, b)| a..b);
+            for x in bounded.flat_map(|i| [sl(i), su(i)]).chain(ts.iter().copied()) {
                 let l = x.ln();
                 sum += l;
                 abs += l.abs();
@@ -1058,7 +1069,7 @@ impl<P: Ocp> Solver<P> {
             current_merit = Some(last_merit);
             // The trial's buffer becomes the new iterate (its v, sigma and t are the step's), the
             // old iterate's the trial's (or the best's, when it was the best so far).
-            let (nv, nsoft) = (Self::NV, Self::NSOFT);
+            let nsoft = Self::NSOFT;
             core::mem::swap(&mut self.it, &mut self.trial);
             let old = &self.trial;
             for r in 0..nsoft {
@@ -1072,18 +1083,20 @@ impl<P: Ocp> Solver<P> {
                 // IPOPT's safeguard z in [mu / (kappa s), kappa mu / s]; an unbounded side has
                 // s = inf and stays at zero. The inverse slacks of the new iterate are kept
                 // for its barrier terms.
-                let (v, lo, hi) = (&self.it.v[..nv], &self.lo[..nv], &self.hi[..nv]);
-                let (zl, zu) = (&mut self.it.zl[..nv], &mut self.it.zu[..nv]);
-                let (zl0, zu0) = (&old.zl[..nv], &old.zu[..nv]);
-                let (dzl, dzu) = (&self.dzl[..nv], &self.dzu[..nv]);
-                let (il, iu) = (&mut self.inv_sl[..nv], &mut self.inv_su[..nv]);
-                for i in 0..nv {
-                    let (ia, ib) = (1.0 / (v[i] - lo[i]), 1.0 / (hi[i] - v[i]));
-                    il[i] = ia;
-                    iu[i] = ib;
-                    let (a, b) = (mu * ia, mu * ib);
-                    zl[i] = clamp_no_panic(zl0[i] + ad * dzl[i], a / kappa, kappa * a);
-                    zu[i] = clamp_no_panic(zu0[i] + ad * dzu[i], b / kappa, kappa * b);
+                for &(a, b) in &self.spans {
+                    let (v, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);
+                    let (zl, zu) = (&mut self.it.zl[a..b], &mut self.it.zu[a..b]);
+                    let (zl0, zu0) = (&old.zl[a..b], &old.zu[a..b]);
+                    let (dzl, dzu) = (&self.dzl[a..b], &self.dzu[a..b]);
+                    let (il, iu) = (&mut self.inv_sl[a..b], &mut self.inv_su[a..b]);
+                    for i in 0..b - a {
+                        let (ia, ib) = (1.0 / (v[i] - lo[i]), 1.0 / (hi[i] - v[i]));
+                        il[i] = ia;
+                        iu[i] = ib;
+                        let (x, y) = (mu * ia, mu * ib);
+                        zl[i] = clamp_no_panic(zl0[i] + ad * dzl[i], x / kappa, kappa * x);
+                        zu[i] = clamp_no_panic(zu0[i] + ad * dzu[i], y / kappa, kappa * y);
+                    }
                 }
                 self.inv_current = true;
             }

@@ -134,6 +134,9 @@ pub struct Solver<P: Ocp> {
     /// Whether `lo[i]` is finite (variable `i` has a lower bound), and likewise `hi[i]`.
     has_lo: Vec<bool>,
     has_hi: Vec<bool>,
+    /// The maximal ranges `a..b` of consecutive variables with a bound: the bound passes run
+    /// over these only (for the seed's robot, the 21 inputs of each stage but not its states).
+    spans: Vec<(usize, usize)>,
     p: Vec<f64>,
     x0: Vec<f64>,
     // Iterates.
@@ -262,8 +265,15 @@ impl<P: Ocp> Solver<P> {
             lo[n * nw + i] = P::XN_LOWER.get(i).copied().unwrap_or(f64::NEG_INFINITY);
             hi[n * nw + i] = P::XN_UPPER.get(i).copied().unwrap_or(f64::INFINITY);
         }
-        let has_lo = lo.iter().map(|l| l.is_finite()).collect();
-        let has_hi = hi.iter().map(|h| h.is_finite()).collect();
+        let has_lo: Vec<bool> = lo.iter().map(|l| l.is_finite()).collect();
+        let has_hi: Vec<bool> = hi.iter().map(|h| h.is_finite()).collect();
+        let mut spans: Vec<(usize, usize)> = Vec::new();
+        for i in (0..nv).filter(|&i| has_lo[i] || has_hi[i]) {
+            match spans.last_mut() {
+                Some((_, b)) if *b == i => *b = i + 1,
+                _ => spans.push((i, i + 1)),
+            }
+        }
         let it = Iterate::new(nv, Self::NSOFT, n * nx);
         let structure = Structure::of::<P>();
         debug_assert_eq!(structure.q_len, nq);
@@ -274,6 +284,7 @@ impl<P: Ocp> Solver<P> {
             hi,
             has_lo,
             has_hi,
+            spans,
             p: vec![0.0; (n + 1) * P::NP],
             x0: vec![0.0; nx],
             trial: it.clone(),
@@ -361,6 +372,7 @@ impl<P: Ocp> Solver<P> {
         let floats = self.lo.len() * 2
             + self.inv_sl.len()
             + self.inv_su.len()
+            + self.spans.len() * 2
             + self.p.len()
             + self.x0.len()
             + 4 * it(&self.it)
