@@ -200,6 +200,7 @@ pub fn emit(
     let phi_jac_nz = pattern(&funcs.phi_jac, sz.nw, false);
     let g_jac_nz = pattern(&funcs.g_jac, sz.nw.max(1), false);
     let hess_nz = pattern(&funcs.hess, sz.nw, true);
+    let hess_ns_nz = pattern(&funcs.hess_no_soft, sz.nw, true);
     let thess_nz = pattern(&funcs.terminal_hess, sz.nx, true);
     let cost_grad_nz = singles(&funcs.cost_grad);
     let tgrad_nz = singles(&funcs.terminal_grad);
@@ -214,6 +215,7 @@ pub fn emit(
     ];
     let (phi_jac_tokens, g_jac_tokens, hess_tokens, thess_tokens) =
         (pairs(&phi_jac_nz), pairs(&g_jac_nz), pairs(&hess_nz), pairs(&thess_nz));
+    let (hess_ns_tokens, n_hess_ns) = (pairs(&hess_ns_nz), usize_lit(hess_ns_nz.len()));
     let (n_phi_jac, n_g_jac, n_hess, n_thess) = (
         usize_lit(phi_jac_nz.len()),
         usize_lit(g_jac_nz.len()),
@@ -276,6 +278,37 @@ pub fn emit(
             ],
             ret: None,
             writes: block("hess", &funcs.hess, sz.nw, "w_at"),
+        },
+        KernelDef {
+            name: "stage_values_no_soft",
+            doc: "`stage_values` of a stage without soft rows (`k >= M`): writes `phi(w)`, returns the stage cost.",
+            params: vec![Param::input("w", Arg::W, "NW"), Param::input("p", Arg::P, "NP"), Param::output("phi", "NX")],
+            ret: Some(funcs.cost),
+            writes: flat("phi", &funcs.phi),
+        },
+        KernelDef {
+            name: "stage_jacobians_no_soft",
+            doc: "`stage_jacobians` of a stage without soft rows: cost gradient and `d phi / d w`.",
+            params: vec![
+                Param::input("w", Arg::W, "NW"),
+                Param::input("p", Arg::P, "NP"),
+                Param::output("grad", "NW"),
+                Param::output("phi_jac", "NX * NW"),
+            ],
+            ret: None,
+            writes: [flat("grad", &funcs.cost_grad), block("phi_jac", &funcs.phi_jac, sz.nw, "w_at")].concat(),
+        },
+        KernelDef {
+            name: "stage_hessian_no_soft",
+            doc: "Hessian of `l + lam_phi' phi` (a stage without soft rows; row-major, both triangles).",
+            params: vec![
+                Param::input("w", Arg::W, "NW"),
+                Param::input("p", Arg::P, "NP"),
+                Param::input("lam_phi", Arg::LamPhi, "NX"),
+                Param::output("hess", "NW * NW"),
+            ],
+            ret: None,
+            writes: block("hess", &funcs.hess_no_soft, sz.nw, "w_at"),
         },
         KernelDef {
             name: "terminal_value",
@@ -426,6 +459,9 @@ pub fn emit(
             pub const COST_GRAD_NZ: [u16; #n_cost_grad] = [#(#cost_grad_nz),*];
             /// Structural nonzeros `(row, col)`, lower triangle, of the stage Lagrangian Hessian.
             pub const HESS_NZ: [(u16, u16); #n_hess] = [#(#hess_tokens),*];
+            /// Structural nonzeros `(row, col)`, lower triangle, of the Hessian of the stages
+            /// without soft rows (`stage_hessian_no_soft`; a subset of `HESS_NZ`).
+            pub const HESS_NO_SOFT_NZ: [(u16, u16); #n_hess_ns] = [#(#hess_ns_tokens),*];
             /// Structural nonzeros of the terminal cost gradient.
             pub const TERMINAL_GRAD_NZ: [u16; #n_tgrad] = [#(#tgrad_nz),*];
             /// Structural nonzeros `(row, col)`, lower triangle, of the terminal cost Hessian.
@@ -468,6 +504,7 @@ pub fn emit(
                 const G_JAC_NZ: &'static [(u16, u16)] = &G_JAC_NZ;
                 const COST_GRAD_NZ: &'static [u16] = &COST_GRAD_NZ;
                 const HESS_NZ: &'static [(u16, u16)] = &HESS_NZ;
+                const HESS_NO_SOFT_NZ: &'static [(u16, u16)] = &HESS_NO_SOFT_NZ;
                 const TERMINAL_GRAD_NZ: &'static [u16] = &TERMINAL_GRAD_NZ;
                 const TERMINAL_HESS_NZ: &'static [(u16, u16)] = &TERMINAL_HESS_NZ;
                 #(#trait_fns)*

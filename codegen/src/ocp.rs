@@ -88,6 +88,8 @@ pub struct StageFunctions {
     pub g_jac: Vec<Id>,
     /// Hessian of `l + lam_phi' phi + lam_g' g`, nw * nw entries, row-major, symmetric.
     pub hess: Vec<Id>,
+    /// Hessian of `l + lam_phi' phi` (the stages without soft rows), nw * nw entries.
+    pub hess_no_soft: Vec<Id>,
     /// Terminal cost `l_N(x, p)` (inputs `W` 0..nx are the state).
     pub terminal: Id,
     /// Gradient of the terminal cost, nx entries.
@@ -233,17 +235,20 @@ pub fn build(problem: &Problem) -> StageFunctions {
     let lam_phi: Vec<Id> = (0..sz.nx).map(|i| g.input(Arg::LamPhi, i)).collect();
     let lam_g: Vec<Id> = (0..sz.ng).map(|i| g.input(Arg::LamG, i)).collect();
     let mut grad_l = Vec::with_capacity(sz.nw);
+    let mut grad_l_no_soft = Vec::with_capacity(sz.nw);
     for j in 0..sz.nw {
         let mut t = vec![cost_grad[j]];
         for i in 0..sz.nx {
             t.push(g.mul(lam_phi[i], phi_jac[i * sz.nw + j]));
         }
+        grad_l_no_soft.push(g.sum(t.clone()));
         for r in 0..sz.ng {
             t.push(g.mul(lam_g[r], g_jac[r * sz.nw + j]));
         }
         grad_l.push(g.sum(t));
     }
     let hess = symmetric_hessian(&mut g, &grad_l, &vars, &mut memos, sz.nw);
+    let hess_no_soft = symmetric_hessian(&mut g, &grad_l_no_soft, &vars, &mut memos, sz.nw);
     let terminal_hess = symmetric_hessian(&mut g, &terminal_grad, &vars, &mut memos, sz.nx);
 
     StageFunctions {
@@ -256,6 +261,7 @@ pub fn build(problem: &Problem) -> StageFunctions {
         phi_jac,
         g_jac,
         hess,
+        hess_no_soft,
         terminal,
         terminal_grad,
         terminal_hess,

@@ -104,6 +104,9 @@ pub trait Ocp {
     const COST_GRAD_NZ: &'static [u16];
     /// Structural nonzeros (lower triangle) of the stage Lagrangian Hessian (NW x NW).
     const HESS_NZ: &'static [(u16, u16)];
+    /// Structural nonzeros (lower triangle) of [`Ocp::stage_hessian_no_soft`], a subset of
+    /// `HESS_NZ`.
+    const HESS_NO_SOFT_NZ: &'static [(u16, u16)];
     /// Structural nonzeros of the terminal cost gradient (indices into `x`).
     const TERMINAL_GRAD_NZ: &'static [u16];
     /// Structural nonzeros (lower triangle) of the terminal cost Hessian (NX x NX).
@@ -120,6 +123,19 @@ pub trait Ocp {
     /// Hessian (NW x NW) of the stage Lagrangian `l(w, p) + lam_phi' phi(w) + lam_g' g(w, p)`,
     /// with `lam_phi` (NX) and `lam_g` (NG) as given (the caller chooses the signs).
     fn stage_hessian(w: &[f64], p: &[f64], lam_phi: &[f64], lam_g: &[f64], hess: &mut [f64]);
+
+    /// [`Ocp::stage_values`] of a stage without soft rows (`k >= M`): writes `phi(w)` only and
+    /// returns the stage cost, without the work of `g`.
+    fn stage_values_no_soft(w: &[f64], p: &[f64], phi: &mut [f64]) -> f64;
+
+    /// [`Ocp::stage_jacobians`] of a stage without soft rows: the cost gradient and
+    /// `d phi / d w` only.
+    fn stage_jacobians_no_soft(w: &[f64], p: &[f64], grad: &mut [f64], phi_jac: &mut [f64]);
+
+    /// Hessian of `l(w, p) + lam_phi' phi(w)`: [`Ocp::stage_hessian`] with `lam_g = 0`, without
+    /// the work of the soft rows' second derivatives. It writes the structural nonzeros of its
+    /// own (smaller) pattern, a subset of `HESS_NZ`.
+    fn stage_hessian_no_soft(w: &[f64], p: &[f64], lam_phi: &[f64], hess: &mut [f64]);
 
     /// Terminal cost `l_N(x, p)` (0 when the spec has none).
     fn terminal_value(x: &[f64], p: &[f64]) -> f64;

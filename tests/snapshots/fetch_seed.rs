@@ -11,7 +11,7 @@
 pub mod fetch_seed {
     /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
     /// generated code, so a tool can tell whether a spec matches a compiled problem.
-    pub const FINGERPRINT: u64 = 501000464338616272;
+    pub const FINGERPRINT: u64 = 14699528392738774646;
     /// Horizon length (control intervals).
     pub const N: usize = 20;
     /// States per stage.
@@ -381,6 +381,43 @@ pub mod fetch_seed {
         (30, 30),
         (31, 31),
     ];
+    /// Structural nonzeros `(row, col)`, lower triangle, of the Hessian of the stages
+    /// without soft rows (`stage_hessian_no_soft`; a subset of `HESS_NZ`).
+    pub const HESS_NO_SOFT_NZ: [(u16, u16); 33] = [
+        (0, 0),
+        (1, 1),
+        (2, 2),
+        (3, 3),
+        (4, 4),
+        (5, 5),
+        (6, 6),
+        (7, 7),
+        (8, 8),
+        (9, 9),
+        (10, 10),
+        (11, 2),
+        (11, 11),
+        (12, 12),
+        (13, 13),
+        (14, 14),
+        (15, 15),
+        (16, 16),
+        (17, 17),
+        (18, 18),
+        (19, 19),
+        (20, 20),
+        (21, 21),
+        (22, 22),
+        (23, 23),
+        (24, 24),
+        (25, 25),
+        (26, 26),
+        (27, 27),
+        (28, 28),
+        (29, 29),
+        (30, 30),
+        (31, 31),
+    ];
     /// Structural nonzeros of the terminal cost gradient.
     pub const TERMINAL_GRAD_NZ: [u16; 0] = [];
     /// Structural nonzeros `(row, col)`, lower triangle, of the terminal cost Hessian.
@@ -421,6 +458,7 @@ pub mod fetch_seed {
         const G_JAC_NZ: &'static [(u16, u16)] = &G_JAC_NZ;
         const COST_GRAD_NZ: &'static [u16] = &COST_GRAD_NZ;
         const HESS_NZ: &'static [(u16, u16)] = &HESS_NZ;
+        const HESS_NO_SOFT_NZ: &'static [(u16, u16)] = &HESS_NO_SOFT_NZ;
         const TERMINAL_GRAD_NZ: &'static [u16] = &TERMINAL_GRAD_NZ;
         const TERMINAL_HESS_NZ: &'static [(u16, u16)] = &TERMINAL_HESS_NZ;
         #[inline]
@@ -464,6 +502,45 @@ pub mod fetch_seed {
                 hess.try_into(),
             ) {
                 kernels::stage_hessian(w, p, lam_phi, lam_g, hess);
+            }
+        }
+        #[inline]
+        fn stage_values_no_soft(w: &[f64], p: &[f64], phi: &mut [f64]) -> f64 {
+            match (w.try_into(), p.try_into(), phi.try_into()) {
+                (Ok(w), Ok(p), Ok(phi)) => kernels::stage_values_no_soft(w, p, phi),
+                _ => f64::NAN,
+            }
+        }
+        #[inline]
+        fn stage_jacobians_no_soft(
+            w: &[f64],
+            p: &[f64],
+            grad: &mut [f64],
+            phi_jac: &mut [f64],
+        ) {
+            if let (Ok(w), Ok(p), Ok(grad), Ok(phi_jac)) = (
+                w.try_into(),
+                p.try_into(),
+                grad.try_into(),
+                phi_jac.try_into(),
+            ) {
+                kernels::stage_jacobians_no_soft(w, p, grad, phi_jac);
+            }
+        }
+        #[inline]
+        fn stage_hessian_no_soft(
+            w: &[f64],
+            p: &[f64],
+            lam_phi: &[f64],
+            hess: &mut [f64],
+        ) {
+            if let (Ok(w), Ok(p), Ok(lam_phi), Ok(hess)) = (
+                w.try_into(),
+                p.try_into(),
+                lam_phi.try_into(),
+                hess.try_into(),
+            ) {
+                kernels::stage_hessian_no_soft(w, p, lam_phi, hess);
             }
         }
         #[inline]
@@ -1162,6 +1239,294 @@ pub mod fetch_seed {
             hess[w_at(22, 2)] = t27;
             hess[w_at(22, 11)] = t31;
             hess[w_at(22, 22)] = t47;
+            hess[w_at(23, 23)] = 20000.0;
+            hess[w_at(24, 24)] = 20000.0;
+            hess[w_at(25, 25)] = 20000.0;
+            hess[w_at(26, 26)] = 20000.0;
+            hess[w_at(27, 27)] = 20000.0;
+            hess[w_at(28, 28)] = 20000.0;
+            hess[w_at(29, 29)] = 20000.0;
+            hess[w_at(30, 30)] = 20000.0;
+            hess[w_at(31, 31)] = 20000.0;
+        }
+        ///`stage_values` of a stage without soft rows (`k >= M`): writes `phi(w)`, returns the stage cost.
+        ///
+        ///Operations: 64 add/sub, 70 mul, 0 neg, 1 trig, 4 wrap.
+        #[inline]
+        pub fn stage_values_no_soft(
+            w: &[f64; NW],
+            p: &[f64; NP],
+            phi: &mut [f64; NX],
+        ) -> f64 {
+            let x_x = w[0];
+            let x_y = w[1];
+            let x_theta = w[2];
+            let x_torso_lift_joint = w[3];
+            let x_shoulder_pan_joint = w[4];
+            let x_shoulder_lift_joint = w[5];
+            let x_upperarm_roll_joint = w[6];
+            let x_elbow_flex_joint = w[7];
+            let x_forearm_roll_joint = w[8];
+            let x_wrist_flex_joint = w[9];
+            let x_wrist_roll_joint = w[10];
+            let u_v = w[11];
+            let u_omega = w[12];
+            let u_torso_lift_joint = w[13];
+            let u_shoulder_pan_joint = w[14];
+            let u_shoulder_lift_joint = w[15];
+            let u_upperarm_roll_joint = w[16];
+            let u_elbow_flex_joint = w[17];
+            let u_forearm_roll_joint = w[18];
+            let u_wrist_flex_joint = w[19];
+            let u_wrist_roll_joint = w[20];
+            let s_x = w[21];
+            let s_y = w[22];
+            let s_theta = w[23];
+            let s_torso_lift_joint = w[24];
+            let s_shoulder_pan_joint = w[25];
+            let s_shoulder_lift_joint = w[26];
+            let s_upperarm_roll_joint = w[27];
+            let s_elbow_flex_joint = w[28];
+            let s_forearm_roll_joint = w[29];
+            let s_wrist_flex_joint = w[30];
+            let s_wrist_roll_joint = w[31];
+            let xref_x = p[0];
+            let xref_y = p[1];
+            let xref_theta = p[2];
+            let xref_torso_lift_joint = p[3];
+            let xref_shoulder_pan_joint = p[4];
+            let xref_shoulder_lift_joint = p[5];
+            let xref_upperarm_roll_joint = p[6];
+            let xref_elbow_flex_joint = p[7];
+            let xref_forearm_roll_joint = p[8];
+            let xref_wrist_flex_joint = p[9];
+            let xref_wrist_roll_joint = p[10];
+            let (sin_0, cos_0) = x_theta.sin_cos();
+            let t1 = x_x - xref_x;
+            let t2 = x_y - xref_y;
+            let t3 = ::mpc_runtime::math::wrap_angle(x_theta - xref_theta);
+            let t4 = x_torso_lift_joint - xref_torso_lift_joint;
+            let t5 = x_shoulder_pan_joint - xref_shoulder_pan_joint;
+            let t6 = x_shoulder_lift_joint - xref_shoulder_lift_joint;
+            let t7 = ::mpc_runtime::math::wrap_angle(
+                x_upperarm_roll_joint - xref_upperarm_roll_joint,
+            );
+            let t8 = x_elbow_flex_joint - xref_elbow_flex_joint;
+            let t9 = ::mpc_runtime::math::wrap_angle(
+                x_forearm_roll_joint - xref_forearm_roll_joint,
+            );
+            let t10 = x_wrist_flex_joint - xref_wrist_flex_joint;
+            let t11 = ::mpc_runtime::math::wrap_angle(
+                x_wrist_roll_joint - xref_wrist_roll_joint,
+            );
+            phi[0] = x_x + 0.1 * (u_v * cos_0) + s_x;
+            phi[1] = x_y + 0.1 * (u_v * sin_0) + s_y;
+            phi[2] = x_theta + 0.1 * u_omega + s_theta;
+            phi[3] = x_torso_lift_joint + 0.1 * u_torso_lift_joint + s_torso_lift_joint;
+            phi[4] = x_shoulder_pan_joint + 0.1 * u_shoulder_pan_joint
+                + s_shoulder_pan_joint;
+            phi[5] = x_shoulder_lift_joint + 0.1 * u_shoulder_lift_joint
+                + s_shoulder_lift_joint;
+            phi[6] = x_upperarm_roll_joint + 0.1 * u_upperarm_roll_joint
+                + s_upperarm_roll_joint;
+            phi[7] = x_elbow_flex_joint + 0.1 * u_elbow_flex_joint + s_elbow_flex_joint;
+            phi[8] = x_forearm_roll_joint + 0.1 * u_forearm_roll_joint
+                + s_forearm_roll_joint;
+            phi[9] = x_wrist_flex_joint + 0.1 * u_wrist_flex_joint + s_wrist_flex_joint;
+            phi[10] = x_wrist_roll_joint + 0.1 * u_wrist_roll_joint + s_wrist_roll_joint;
+            10.0 * (t1 * t1) + 10.0 * (t2 * t2) + 5.0 * (t3 * t3) + 2.0 * (t4 * t4)
+                + t5 * t5 + t6 * t6 + t7 * t7 + t8 * t8 + t9 * t9 + t10 * t10 + t11 * t11
+                + 0.1 * (u_v * u_v) + 0.1 * (u_omega * u_omega)
+                + 0.1 * (u_torso_lift_joint * u_torso_lift_joint)
+                + 0.05 * (u_shoulder_pan_joint * u_shoulder_pan_joint)
+                + 0.05 * (u_shoulder_lift_joint * u_shoulder_lift_joint)
+                + 0.05 * (u_upperarm_roll_joint * u_upperarm_roll_joint)
+                + 0.05 * (u_elbow_flex_joint * u_elbow_flex_joint)
+                + 0.05 * (u_forearm_roll_joint * u_forearm_roll_joint)
+                + 0.05 * (u_wrist_flex_joint * u_wrist_flex_joint)
+                + 0.05 * (u_wrist_roll_joint * u_wrist_roll_joint)
+                + 10000.0 * (s_x * s_x) + 10000.0 * (s_y * s_y)
+                + 10000.0 * (s_theta * s_theta)
+                + 10000.0 * (s_torso_lift_joint * s_torso_lift_joint)
+                + 10000.0 * (s_shoulder_pan_joint * s_shoulder_pan_joint)
+                + 10000.0 * (s_shoulder_lift_joint * s_shoulder_lift_joint)
+                + 10000.0 * (s_upperarm_roll_joint * s_upperarm_roll_joint)
+                + 10000.0 * (s_elbow_flex_joint * s_elbow_flex_joint)
+                + 10000.0 * (s_forearm_roll_joint * s_forearm_roll_joint)
+                + 10000.0 * (s_wrist_flex_joint * s_wrist_flex_joint)
+                + 10000.0 * (s_wrist_roll_joint * s_wrist_roll_joint)
+        }
+        ///`stage_jacobians` of a stage without soft rows: cost gradient and `d phi / d w`.
+        ///
+        ///Operations: 11 add/sub, 38 mul, 0 neg, 1 trig, 4 wrap.
+        #[inline]
+        pub fn stage_jacobians_no_soft(
+            w: &[f64; NW],
+            p: &[f64; NP],
+            grad: &mut [f64; NW],
+            phi_jac: &mut [f64; NX * NW],
+        ) {
+            let x_x = w[0];
+            let x_y = w[1];
+            let x_theta = w[2];
+            let x_torso_lift_joint = w[3];
+            let x_shoulder_pan_joint = w[4];
+            let x_shoulder_lift_joint = w[5];
+            let x_upperarm_roll_joint = w[6];
+            let x_elbow_flex_joint = w[7];
+            let x_forearm_roll_joint = w[8];
+            let x_wrist_flex_joint = w[9];
+            let x_wrist_roll_joint = w[10];
+            let u_v = w[11];
+            let u_omega = w[12];
+            let u_torso_lift_joint = w[13];
+            let u_shoulder_pan_joint = w[14];
+            let u_shoulder_lift_joint = w[15];
+            let u_upperarm_roll_joint = w[16];
+            let u_elbow_flex_joint = w[17];
+            let u_forearm_roll_joint = w[18];
+            let u_wrist_flex_joint = w[19];
+            let u_wrist_roll_joint = w[20];
+            let s_x = w[21];
+            let s_y = w[22];
+            let s_theta = w[23];
+            let s_torso_lift_joint = w[24];
+            let s_shoulder_pan_joint = w[25];
+            let s_shoulder_lift_joint = w[26];
+            let s_upperarm_roll_joint = w[27];
+            let s_elbow_flex_joint = w[28];
+            let s_forearm_roll_joint = w[29];
+            let s_wrist_flex_joint = w[30];
+            let s_wrist_roll_joint = w[31];
+            let xref_x = p[0];
+            let xref_y = p[1];
+            let xref_theta = p[2];
+            let xref_torso_lift_joint = p[3];
+            let xref_shoulder_pan_joint = p[4];
+            let xref_shoulder_lift_joint = p[5];
+            let xref_upperarm_roll_joint = p[6];
+            let xref_elbow_flex_joint = p[7];
+            let xref_forearm_roll_joint = p[8];
+            let xref_wrist_flex_joint = p[9];
+            let xref_wrist_roll_joint = p[10];
+            let (sin_0, cos_0) = x_theta.sin_cos();
+            grad[0] = 20.0 * (x_x - xref_x);
+            grad[1] = 20.0 * (x_y - xref_y);
+            grad[2] = 10.0 * ::mpc_runtime::math::wrap_angle(x_theta - xref_theta);
+            grad[3] = 4.0 * (x_torso_lift_joint - xref_torso_lift_joint);
+            grad[4] = 2.0 * (x_shoulder_pan_joint - xref_shoulder_pan_joint);
+            grad[5] = 2.0 * (x_shoulder_lift_joint - xref_shoulder_lift_joint);
+            grad[6] = 2.0
+                * ::mpc_runtime::math::wrap_angle(
+                    x_upperarm_roll_joint - xref_upperarm_roll_joint,
+                );
+            grad[7] = 2.0 * (x_elbow_flex_joint - xref_elbow_flex_joint);
+            grad[8] = 2.0
+                * ::mpc_runtime::math::wrap_angle(
+                    x_forearm_roll_joint - xref_forearm_roll_joint,
+                );
+            grad[9] = 2.0 * (x_wrist_flex_joint - xref_wrist_flex_joint);
+            grad[10] = 2.0
+                * ::mpc_runtime::math::wrap_angle(
+                    x_wrist_roll_joint - xref_wrist_roll_joint,
+                );
+            grad[11] = 0.2 * u_v;
+            grad[12] = 0.2 * u_omega;
+            grad[13] = 0.2 * u_torso_lift_joint;
+            grad[14] = 0.1 * u_shoulder_pan_joint;
+            grad[15] = 0.1 * u_shoulder_lift_joint;
+            grad[16] = 0.1 * u_upperarm_roll_joint;
+            grad[17] = 0.1 * u_elbow_flex_joint;
+            grad[18] = 0.1 * u_forearm_roll_joint;
+            grad[19] = 0.1 * u_wrist_flex_joint;
+            grad[20] = 0.1 * u_wrist_roll_joint;
+            grad[21] = 20000.0 * s_x;
+            grad[22] = 20000.0 * s_y;
+            grad[23] = 20000.0 * s_theta;
+            grad[24] = 20000.0 * s_torso_lift_joint;
+            grad[25] = 20000.0 * s_shoulder_pan_joint;
+            grad[26] = 20000.0 * s_shoulder_lift_joint;
+            grad[27] = 20000.0 * s_upperarm_roll_joint;
+            grad[28] = 20000.0 * s_elbow_flex_joint;
+            grad[29] = 20000.0 * s_forearm_roll_joint;
+            grad[30] = 20000.0 * s_wrist_flex_joint;
+            grad[31] = 20000.0 * s_wrist_roll_joint;
+            phi_jac[w_at(0, 0)] = 1.0;
+            phi_jac[w_at(0, 2)] = -0.1 * (u_v * sin_0);
+            phi_jac[w_at(0, 11)] = 0.1 * cos_0;
+            phi_jac[w_at(0, 21)] = 1.0;
+            phi_jac[w_at(1, 1)] = 1.0;
+            phi_jac[w_at(1, 2)] = 0.1 * (u_v * cos_0);
+            phi_jac[w_at(1, 11)] = 0.1 * sin_0;
+            phi_jac[w_at(1, 22)] = 1.0;
+            phi_jac[w_at(2, 2)] = 1.0;
+            phi_jac[w_at(2, 12)] = 0.1;
+            phi_jac[w_at(2, 23)] = 1.0;
+            phi_jac[w_at(3, 3)] = 1.0;
+            phi_jac[w_at(3, 13)] = 0.1;
+            phi_jac[w_at(3, 24)] = 1.0;
+            phi_jac[w_at(4, 4)] = 1.0;
+            phi_jac[w_at(4, 14)] = 0.1;
+            phi_jac[w_at(4, 25)] = 1.0;
+            phi_jac[w_at(5, 5)] = 1.0;
+            phi_jac[w_at(5, 15)] = 0.1;
+            phi_jac[w_at(5, 26)] = 1.0;
+            phi_jac[w_at(6, 6)] = 1.0;
+            phi_jac[w_at(6, 16)] = 0.1;
+            phi_jac[w_at(6, 27)] = 1.0;
+            phi_jac[w_at(7, 7)] = 1.0;
+            phi_jac[w_at(7, 17)] = 0.1;
+            phi_jac[w_at(7, 28)] = 1.0;
+            phi_jac[w_at(8, 8)] = 1.0;
+            phi_jac[w_at(8, 18)] = 0.1;
+            phi_jac[w_at(8, 29)] = 1.0;
+            phi_jac[w_at(9, 9)] = 1.0;
+            phi_jac[w_at(9, 19)] = 0.1;
+            phi_jac[w_at(9, 30)] = 1.0;
+            phi_jac[w_at(10, 10)] = 1.0;
+            phi_jac[w_at(10, 20)] = 0.1;
+            phi_jac[w_at(10, 31)] = 1.0;
+        }
+        ///Hessian of `l + lam_phi' phi` (a stage without soft rows; row-major, both triangles).
+        ///
+        ///Operations: 3 add/sub, 10 mul, 0 neg, 1 trig, 0 wrap.
+        #[inline]
+        pub fn stage_hessian_no_soft(
+            w: &[f64; NW],
+            _p: &[f64; NP],
+            lam_phi: &[f64; NX],
+            hess: &mut [f64; NW * NW],
+        ) {
+            let x_theta = w[2];
+            let u_v = w[11];
+            let (sin_0, cos_0) = x_theta.sin_cos();
+            let t1 = 0.1 * (lam_phi[1] * cos_0) - 0.1 * (lam_phi[0] * sin_0);
+            hess[w_at(0, 0)] = 20.0;
+            hess[w_at(1, 1)] = 20.0;
+            hess[w_at(2, 2)] = 10.0 - 0.1 * (lam_phi[0] * (u_v * cos_0))
+                - 0.1 * (lam_phi[1] * (u_v * sin_0));
+            hess[w_at(2, 11)] = t1;
+            hess[w_at(3, 3)] = 4.0;
+            hess[w_at(4, 4)] = 2.0;
+            hess[w_at(5, 5)] = 2.0;
+            hess[w_at(6, 6)] = 2.0;
+            hess[w_at(7, 7)] = 2.0;
+            hess[w_at(8, 8)] = 2.0;
+            hess[w_at(9, 9)] = 2.0;
+            hess[w_at(10, 10)] = 2.0;
+            hess[w_at(11, 2)] = t1;
+            hess[w_at(11, 11)] = 0.2;
+            hess[w_at(12, 12)] = 0.2;
+            hess[w_at(13, 13)] = 0.2;
+            hess[w_at(14, 14)] = 0.1;
+            hess[w_at(15, 15)] = 0.1;
+            hess[w_at(16, 16)] = 0.1;
+            hess[w_at(17, 17)] = 0.1;
+            hess[w_at(18, 18)] = 0.1;
+            hess[w_at(19, 19)] = 0.1;
+            hess[w_at(20, 20)] = 0.1;
+            hess[w_at(21, 21)] = 20000.0;
+            hess[w_at(22, 22)] = 20000.0;
             hess[w_at(23, 23)] = 20000.0;
             hess[w_at(24, 24)] = 20000.0;
             hess[w_at(25, 25)] = 20000.0;

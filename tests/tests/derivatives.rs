@@ -234,3 +234,54 @@ fn patterns_are_sorted_unique_and_in_range() {
     check::<FetchSeed>();
     check::<Tiago>();
 }
+
+/// The kernels of the stages without soft rows (`k >= M`) are the full kernels with the soft
+/// rows dropped and `lam_g = 0`: equal values, gradients, dynamics Jacobians and Hessians, to
+/// rounding (they are the same expressions minus the soft rows' terms).
+fn check_no_soft<P: Ocp>(seed: u64) {
+    assert!(P::HESS_NO_SOFT_NZ.iter().all(|e| P::HESS_NZ.contains(e)), "no-soft pattern within HESS_NZ");
+    let mut rng = Rng::new(seed);
+    let close = |a: f64, b: f64, what: &str| {
+        let scale = a.abs().max(b.abs()).max(1.0);
+        assert!((a - b).abs() <= 1e-12 * scale, "{what}: {a:e} vs {b:e}");
+    };
+    let (nw, nx, ng) = (P::NW, P::NX, P::NG);
+    for _ in 0..POINTS {
+        let pt = point::<P>(&mut rng);
+        let (mut phi, mut g, mut phi_ns) = (vec![0.0; nx], vec![0.0; ng], vec![f64::NAN; nx]);
+        let c = P::stage_values(&pt.w, &pt.p, &mut phi, &mut g);
+        let c_ns = P::stage_values_no_soft(&pt.w, &pt.p, &mut phi_ns);
+        close(c_ns, c, "no-soft stage cost");
+        for (a, b) in phi_ns.iter().zip(&phi) {
+            close(*a, *b, "no-soft phi");
+        }
+        let (mut grad, mut jac, mut gj) = (vec![0.0; nw], vec![0.0; nx * nw], vec![0.0; ng * nw]);
+        let (mut grad_ns, mut jac_ns) = (vec![0.0; nw], vec![0.0; nx * nw]);
+        P::stage_jacobians(&pt.w, &pt.p, &mut grad, &mut jac, &mut gj);
+        P::stage_jacobians_no_soft(&pt.w, &pt.p, &mut grad_ns, &mut jac_ns);
+        for (a, b) in grad_ns.iter().zip(&grad).chain(jac_ns.iter().zip(&jac)) {
+            close(*a, *b, "no-soft first derivatives");
+        }
+        let (mut h, mut h_ns) = (vec![0.0; nw * nw], vec![0.0; nw * nw]);
+        P::stage_hessian(&pt.w, &pt.p, &pt.lam_phi, &vec![0.0; ng], &mut h);
+        P::stage_hessian_no_soft(&pt.w, &pt.p, &pt.lam_phi, &mut h_ns);
+        for (a, b) in h_ns.iter().zip(&h) {
+            close(*a, *b, "no-soft Hessian");
+        }
+        // Its pattern: every nonzero it writes is listed, and the list is part of HESS_NZ.
+        for (i, &v) in h_ns.iter().enumerate() {
+            let (r, c) = ((i / nw).max(i % nw) as u16, (i / nw).min(i % nw) as u16);
+            assert!(v == 0.0 || P::HESS_NO_SOFT_NZ.contains(&(r, c)), "unlisted no-soft entry {r},{c}");
+        }
+    }
+}
+
+#[test]
+fn fetch_seed_no_soft_kernels_equal_the_full_ones_without_soft_rows() {
+    check_no_soft::<FetchSeed>(31);
+}
+
+#[test]
+fn tiago_no_soft_kernels_equal_the_full_ones_without_soft_rows() {
+    check_no_soft::<Tiago>(32);
+}

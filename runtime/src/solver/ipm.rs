@@ -8,11 +8,17 @@ use super::{all_finite, soft_row_weight, Errors, Kkt, Report, Solver, Status};
 use crate::problem::Ocp;
 
 /// `x` limited to `[lo, hi]` without `f64::clamp`'s panic when `lo > hi` or a bound is NaN
-/// (possible after rounding with hostile inputs): `max` then `min`, which never panic; a NaN
-/// then surfaces in the next iteration's finiteness check as a `NumericalError` status.
-#[inline]
+/// (possible after rounding with hostile inputs): two comparisons (one `maxsd`, one `minsd`),
+/// which never panic; a NaN bound then surfaces in the next iteration's finiteness check as a
+/// `NumericalError` status.
+#[inline(always)]
 fn clamp_no_panic(x: f64, lo: f64, hi: f64) -> f64 {
-    x.max(lo).min(hi)
+    let y = if x > lo { x } else { lo };
+    if y < hi {
+        y
+    } else {
+        hi
+    }
 }
 
 /// `max(m, x)` as one comparison, for the residual maxima (a NaN `x` is not taken: the callers
@@ -219,8 +225,12 @@ impl<P: Ocp> Solver<P> {
         for k in 0..n {
             let w = &it.v[k * nw..(k + 1) * nw];
             let pk = &self.p[k * np..(k + 1) * np];
-            let g = if k < P::M { &mut self.g[k * ng..(k + 1) * ng] } else { &mut self.g_scratch[..] };
-            let c = P::stage_values(w, pk, &mut self.phi[k * nx..(k + 1) * nx], g);
+            let phi = &mut self.phi[k * nx..(k + 1) * nx];
+            let c = if k < P::M {
+                P::stage_values(w, pk, phi, &mut self.g[k * ng..(k + 1) * ng])
+            } else {
+                P::stage_values_no_soft(w, pk, phi)
+            };
             self.cost[k] = c;
             j += c;
         }
@@ -240,13 +250,12 @@ impl<P: Ocp> Solver<P> {
         for k in 0..n {
             let w = &self.it.v[k * nw..(k + 1) * nw];
             let pk = &self.p[k * np..(k + 1) * np];
-            P::stage_jacobians(
-                w,
-                pk,
-                &mut self.grad[k * nw..(k + 1) * nw],
-                &mut self.jphi_dense,
-                &mut self.jg_dense,
-            );
+            let grad = &mut self.grad[k * nw..(k + 1) * nw];
+            if k < P::M {
+                P::stage_jacobians(w, pk, grad, &mut self.jphi_dense, &mut self.jg_dense);
+            } else {
+                P::stage_jacobians_no_soft(w, pk, grad, &mut self.jphi_dense);
+            }
             let jc = &mut self.jc[k * jl..(k + 1) * jl];
             for &(dst, src) in &self.structure.jac_gather {
                 jc[dst] = self.jphi_dense[src];
@@ -273,14 +282,24 @@ impl<P: Ocp> Solver<P> {
         for k in 0..n {
             let w = &self.it.v[k * nw..(k + 1) * nw];
             let pk = &self.p[k * np..(k + 1) * np];
-            let lg = &mut self.trial_g;
-            for j in 0..ng {
-                lg[j] = if k < P::M { -self.it.y[k * ng + j] } else { 0.0 };
-            }
-            P::stage_hessian(w, pk, &self.it.lam[k * nx..(k + 1) * nx], lg, &mut self.hess_dense);
+            let lam = &self.it.lam[k * nx..(k + 1) * nx];
+            // Stages without soft rows use their own kernel and dense buffer: it writes fewer
+            // entries, and the entries it leaves alone stay zero.
+            // (The entries outside the smaller pattern are never written: they stay zero.)
+            let (dense, gather) = if k < P::M {
+                let lg = &mut self.trial_g;
+                for j in 0..ng {
+                    lg[j] = -self.it.y[k * ng + j];
+                }
+                P::stage_hessian(w, pk, lam, lg, &mut self.hess_dense);
+                (&self.hess_dense, &self.structure.hess_gather)
+            } else {
+                P::stage_hessian_no_soft(w, pk, lam, &mut self.hess_dense_no_soft);
+                (&self.hess_dense_no_soft, &self.structure.hess_gather_no_soft)
+            };
             let hc = &mut self.hc[k * hl..(k + 1) * hl];
-            for &(dst, src) in &self.structure.hess_gather {
-                hc[dst] = self.hess_dense[src];
+            for &(dst, src) in gather {
+                hc[dst] = dense[src];
             }
         }
         P::terminal_hessian(
@@ -686,10 +705,11 @@ impl<P: Ocp> Solver<P> {
     fn riccati_forward(&mut self, mu: f64, tau: f64) -> (f64, f64) {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
         let a2 = P::G_SOFT_WEIGHT;
-        self.dx.fill(0.0);
+        self.dx[..nx].fill(0.0);
         for k in 0..n {
-            self.dv[k * nw..k * nw + nx].copy_from_slice(&self.dx);
-            self.jdw.fill(0.0);
+            // Constant lengths: inlined moves, not library calls.
+            self.dv[k * nw..k * nw + nx].copy_from_slice(&self.dx[..nx]);
+            self.jdw[..ng].fill(0.0);
             for ri in 0..self.structure.runs.len() {
                 let run = self.structure.runs[ri];
                 with_shape!(run.m, run.nl, |shape| self.run_forward(k, run, shape));

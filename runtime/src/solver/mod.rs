@@ -149,7 +149,6 @@ pub struct Solver<P: Ocp> {
     cost: Vec<f64>,
     phi: Vec<f64>,
     g: Vec<f64>,
-    g_scratch: Vec<f64>,
     grad: Vec<f64>,
     /// One stage's dense kernel outputs (only their structural nonzeros are read, through the
     /// gather lists of `structure`): dynamics Jacobian, soft-row Jacobian, stage and terminal
@@ -157,6 +156,8 @@ pub struct Solver<P: Ocp> {
     jphi_dense: Vec<f64>,
     jg_dense: Vec<f64>,
     hess_dense: Vec<f64>,
+    /// The stage Hessian kernel's output for the stages without soft rows.
+    hess_dense_no_soft: Vec<f64>,
     hterm_dense: Vec<f64>,
     /// Packed per-component blocks of every stage: dynamics Jacobians (`N j_len`), soft-row
     /// Jacobians (`M g_len`), stage Hessians (`N h_len`) and the terminal Hessian (`p_len`).
@@ -295,11 +296,11 @@ impl<P: Ocp> Solver<P> {
             cost: vec![0.0; n + 1],
             phi: vec![0.0; n * nx],
             g: vec![0.0; Self::NSOFT],
-            g_scratch: vec![0.0; ng],
             grad: vec![0.0; nv],
             jphi_dense: vec![0.0; nx * nw],
             jg_dense: vec![0.0; ng * nw],
             hess_dense: vec![0.0; nw * nw],
+            hess_dense_no_soft: vec![0.0; nw * nw],
             hterm_dense: vec![0.0; nx * nx],
             jc: vec![0.0; n * structure.j_len],
             gc: vec![0.0; P::M.min(n) * structure.g_len],
@@ -379,11 +380,11 @@ impl<P: Ocp> Solver<P> {
             + self.cost.len()
             + self.phi.len()
             + self.g.len()
-            + self.g_scratch.len()
             + self.grad.len()
             + self.jphi_dense.len()
             + self.jg_dense.len()
             + self.hess_dense.len()
+            + self.hess_dense_no_soft.len()
             + self.hterm_dense.len()
             + self.jc.len()
             + self.gc.len()
@@ -718,6 +719,7 @@ mod tests {
         const G_JAC_NZ: &'static [(u16, u16)] = &[];
         const COST_GRAD_NZ: &'static [u16] = &[0, 1];
         const HESS_NZ: &'static [(u16, u16)] = &[(0, 0), (1, 1)];
+        const HESS_NO_SOFT_NZ: &'static [(u16, u16)] = &[(0, 0), (1, 1)];
         const TERMINAL_GRAD_NZ: &'static [u16] = &[0];
         const TERMINAL_HESS_NZ: &'static [(u16, u16)] = &[(0, 0)];
         fn stage_values(w: &[f64], p: &[f64], phi: &mut [f64], _g: &mut [f64]) -> f64 {
@@ -733,6 +735,15 @@ mod tests {
         fn stage_hessian(_w: &[f64], _p: &[f64], _l: &[f64], _lg: &[f64], h: &mut [f64]) {
             h[0] = 2.0;
             h[3] = 2.0;
+        }
+        fn stage_values_no_soft(w: &[f64], p: &[f64], phi: &mut [f64]) -> f64 {
+            Self::stage_values(w, p, phi, &mut [])
+        }
+        fn stage_jacobians_no_soft(w: &[f64], p: &[f64], grad: &mut [f64], jac: &mut [f64]) {
+            Self::stage_jacobians(w, p, grad, jac, &mut [])
+        }
+        fn stage_hessian_no_soft(w: &[f64], p: &[f64], l: &[f64], h: &mut [f64]) {
+            Self::stage_hessian(w, p, l, &[], h)
         }
         fn terminal_value(x: &[f64], p: &[f64]) -> f64 {
             (x[0] - p[0]).powi(2)

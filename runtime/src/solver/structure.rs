@@ -89,6 +89,8 @@ pub(crate) struct Structure {
     /// `(packed, dense)` index pairs of the structural nonzeros of the stage Hessian (both
     /// triangles): `packed` into the stage's packed blocks, `dense` into the `NW x NW` matrix.
     pub(crate) hess_gather: Vec<(usize, usize)>,
+    /// The entries of `hess_gather` in the pattern of the stages without soft rows.
+    pub(crate) hess_gather_no_soft: Vec<(usize, usize)>,
     /// Likewise for the terminal Hessian: into the packed `m x m` blocks (laid out as `P`'s) from
     /// the `NX x NX` matrix.
     pub(crate) term_gather: Vec<(usize, usize)>,
@@ -192,6 +194,7 @@ impl Structure {
             j_len,
             g_len,
             hess_gather: Vec::new(),
+            hess_gather_no_soft: Vec::new(),
             term_gather: Vec::new(),
             jac_gather: Vec::new(),
             g_gather: Vec::new(),
@@ -294,6 +297,13 @@ impl Structure {
             list.sort_unstable();
             list.dedup();
         }
+        let nw = P::NW;
+        let in_no_soft = |src: usize| {
+            let (r, c) = (src / nw.max(1), src % nw.max(1));
+            let (r, c) = (r.max(c), r.min(c));
+            P::HESS_NO_SOFT_NZ.iter().any(|&(a, b)| (a as usize, b as usize) == (r, c))
+        };
+        self.hess_gather_no_soft = hess.iter().copied().filter(|&(_, src)| in_no_soft(src)).collect();
         self.hess_gather = hess;
         self.term_gather = term;
         self.jac_gather = jac;
