@@ -89,6 +89,62 @@ trait Shape: Copy {
     fn m(self) -> usize;
     /// States plus inputs.
     fn nl(self) -> usize;
+    /// Runs `f` with the scratch blocks of one component step: local arrays for a shape known
+    /// at compile time (small enough to live in registers, so a step's intermediate blocks
+    /// never go through memory), the workspace's for a run-time shape.
+    fn with_blocks<R>(self, ws: &mut Scratch, f: impl FnOnce(Blocks<'_>) -> R) -> R;
+}
+
+/// The scratch blocks of one component step, in the component's local order: `z` (`nl x nl`),
+/// `gz` (`nl`), `t` (`m x nl`), `cv` and `tv` (`m`), `lq` and `rhs` (at least `r x r` and
+/// `r x (m + 1)`), `w` (`nl`).
+pub(super) struct Blocks<'a> {
+    z: &'a mut [f64],
+    gz: &'a mut [f64],
+    t: &'a mut [f64],
+    cv: &'a mut [f64],
+    tv: &'a mut [f64],
+    lq: &'a mut [f64],
+    rhs: &'a mut [f64],
+    w: &'a mut [f64],
+}
+
+/// The workspace's scratch blocks, sized for the largest component (used by run-time shapes).
+#[derive(Debug, Clone)]
+pub(super) struct Scratch {
+    z: Vec<f64>,
+    gz: Vec<f64>,
+    t: Vec<f64>,
+    cv: Vec<f64>,
+    tv: Vec<f64>,
+    lq: Vec<f64>,
+    rhs: Vec<f64>,
+    w: Vec<f64>,
+}
+
+impl Scratch {
+    /// Blocks for components of up to `ml` variables.
+    pub(super) fn new(ml: usize) -> Self {
+        let ml = ml.max(1);
+        Scratch {
+            z: vec![0.0; ml * ml],
+            gz: vec![0.0; ml],
+            t: vec![0.0; ml * ml],
+            cv: vec![0.0; ml],
+            tv: vec![0.0; ml],
+            lq: vec![0.0; ml * ml],
+            rhs: vec![0.0; ml * (ml + 1)],
+            w: vec![0.0; ml],
+        }
+    }
+
+    /// Floats held.
+    pub(super) fn len(&self) -> usize {
+        [&self.z, &self.gz, &self.t, &self.cv, &self.tv, &self.lq, &self.rhs, &self.w]
+            .iter()
+            .map(|v| v.len())
+            .sum()
+    }
 }
 
 /// A component shape known at compile time: `M` states, `L - M` inputs.
@@ -103,6 +159,27 @@ impl<const M: usize, const L: usize> Shape for Fixed<M, L> {
     #[inline(always)]
     fn nl(self) -> usize {
         L
+    }
+    #[inline(always)]
+    fn with_blocks<R>(self, _ws: &mut Scratch, f: impl FnOnce(Blocks<'_>) -> R) -> R {
+        // (r x r and r x (m + 1) fit in L x L: r <= L and (L - M)(M + 1) <= L L.)
+        let mut z = [[0.0f64; L]; L];
+        let mut gz = [0.0f64; L];
+        let mut t = [[0.0f64; L]; M];
+        let (mut cv, mut tv) = ([0.0f64; M], [0.0f64; M]);
+        let mut lq = [[0.0f64; L]; L];
+        let mut rhs = [[0.0f64; L]; L];
+        let mut w = [0.0f64; L];
+        f(Blocks {
+            z: z.as_flattened_mut(),
+            gz: &mut gz,
+            t: t.as_flattened_mut(),
+            cv: &mut cv,
+            tv: &mut tv,
+            lq: lq.as_flattened_mut(),
+            rhs: rhs.as_flattened_mut(),
+            w: &mut w,
+        })
     }
 }
 
@@ -121,6 +198,19 @@ impl Shape for Dyn {
     #[inline(always)]
     fn nl(self) -> usize {
         self.nl
+    }
+    #[inline(always)]
+    fn with_blocks<R>(self, ws: &mut Scratch, f: impl FnOnce(Blocks<'_>) -> R) -> R {
+        f(Blocks {
+            z: &mut ws.z,
+            gz: &mut ws.gz,
+            t: &mut ws.t,
+            cv: &mut ws.cv,
+            tv: &mut ws.tv,
+            lq: &mut ws.lq,
+            rhs: &mut ws.rhs,
+            w: &mut ws.w,
+        })
     }
 }
 
@@ -476,32 +566,35 @@ impl<P: Ocp> Solver<P> {
         let vars_all = &st.vars[run.v_off..][..cnt * nl];
         let lam = &self.it.lam[k * nx..(k + 1) * nx];
         let res = &mut self.res[..P::NW];
-        let acc = &mut self.col[..nl];
-        for s in 0..cnt {
-            let vars = &vars_all[s * nl..(s + 1) * nl];
-            let blk = &jc[s * m * nl..(s + 1) * m * nl];
-            acc.fill(0.0);
-            for e in 0..m {
-                let l = lam[vars[e]];
-                for b in 0..nl {
-                    acc[b] += blk[e * nl + b] * l;
-                }
-            }
-            if k < P::M {
-                let c = &st.components[run.first + s];
-                let g0 = k * st.g_len + c.g_off;
-                let gb = &self.gc[g0..g0 + c.rows.len() * nl];
-                for (row, &j) in gb.chunks_exact(nl).zip(&c.rows) {
-                    let y = self.it.y[k * ng + j];
-                    for (a, r) in acc.iter_mut().zip(row) {
-                        *a -= r * y;
+        let (gc, y_all) = (&self.gc, &self.it.y);
+        shape.with_blocks(&mut self.scratch, |b| {
+            let acc = &mut b.w[..nl];
+            for s in 0..cnt {
+                let vars = &vars_all[s * nl..(s + 1) * nl];
+                let blk = &jc[s * m * nl..(s + 1) * m * nl];
+                acc.fill(0.0);
+                for e in 0..m {
+                    let l = lam[vars[e]];
+                    for b in 0..nl {
+                        acc[b] += blk[e * nl + b] * l;
                     }
                 }
+                if k < P::M {
+                    let c = &st.components[run.first + s];
+                    let g0 = k * st.g_len + c.g_off;
+                    let gb = &gc[g0..g0 + c.rows.len() * nl];
+                    for (row, &j) in gb.chunks_exact(nl).zip(&c.rows) {
+                        let y = y_all[k * ng + j];
+                        for (a, r) in acc.iter_mut().zip(row) {
+                            *a -= r * y;
+                        }
+                    }
+                }
+                for b in 0..nl {
+                    res[vars[b]] += acc[b];
+                }
             }
-            for b in 0..nl {
-                res[vars[b]] += acc[b];
-            }
-        }
+        });
     }
 
     /// Backward Riccati pass with regularization `delta`, component by component (see
@@ -563,141 +656,144 @@ impl<P: Ocp> Solver<P> {
         let bgrad = &self.bgrad[k * nw..(k + 1) * nw];
         let phi = &self.phi[k * nx..(k + 1) * nx];
         let xnext = &self.it.v[(k + 1) * nw..(k + 1) * nw + nx];
-        let z = &mut self.z[..nl * nl];
-        let gz = &mut self.gz[..nl];
-        let t = &mut self.tmp[..m * nl];
-        let cv = &mut self.cv[..m];
-        let tv = &mut self.tmpv[..m];
-        let lq = &mut self.qq[..r * r];
-        let rhs = &mut self.rhs[..r * (m + 1)];
-        for s in 0..cnt {
-            let vars = &vars_all[s * nl..(s + 1) * nl];
-            // Z = H + barrier diagonal + delta, gz = gradient + barrier gradient.
-            z.copy_from_slice(&hz[s * nl * nl..(s + 1) * nl * nl]);
-            for a in 0..nl {
-                let i = vars[a];
-                z[a * nl + a] += bsig[i] + delta;
-                gz[a] = grad[i] + bgrad[i];
-            }
-            // Soft rows, condensed: Z += D J' J, gz += J' e.
-            if k < P::M {
-                let c = &st.components[run.first + s];
-                let g0 = k * st.g_len + c.g_off;
-                let blk = &self.gc[g0..g0 + c.rows.len() * nl];
-                for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
-                    let row = &row[..nl];
-                    let rr = k * ng + j;
-                    let (tt, zt) = (self.it.t[rr], self.it.zt[rr]);
-                    let d = soft_row_weight(zt / tt, a2);
-                    let e = -d * (tt - self.g[rr] + mu / zt);
-                    // Lower triangle only (the upper one is never read).
-                    for a in 0..nl {
-                        let ra = row[a];
-                        if ra == 0.0 {
-                            continue;
-                        }
-                        gz[a] += ra * e;
-                        let da = d * ra;
-                        let za = &mut z[a * nl..a * nl + a + 1];
-                        for (zb, rb) in za.iter_mut().zip(row) {
-                            *zb += da * rb;
+        let (gc, tvec, ztvec, gvals) = (&self.gc, &self.it.t, &self.it.zt, &self.g);
+        shape.with_blocks(&mut self.scratch, |b| {
+            let z = &mut b.z[..nl * nl];
+            let gz = &mut b.gz[..nl];
+            let t = &mut b.t[..m * nl];
+            let cv = &mut b.cv[..m];
+            let tv = &mut b.tv[..m];
+            let lq = &mut b.lq[..r * r];
+            let rhs = &mut b.rhs[..r * (m + 1)];
+            for s in 0..cnt {
+                let vars = &vars_all[s * nl..(s + 1) * nl];
+                // Z = H + barrier diagonal + delta, gz = gradient + barrier gradient.
+                z.copy_from_slice(&hz[s * nl * nl..(s + 1) * nl * nl]);
+                for a in 0..nl {
+                    let i = vars[a];
+                    z[a * nl + a] += bsig[i] + delta;
+                    gz[a] = grad[i] + bgrad[i];
+                }
+                // Soft rows, condensed: Z += D J' J, gz += J' e.
+                if k < P::M {
+                    let c = &st.components[run.first + s];
+                    let g0 = k * st.g_len + c.g_off;
+                    let blk = &gc[g0..g0 + c.rows.len() * nl];
+                    for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
+                        let row = &row[..nl];
+                        let rr = k * ng + j;
+                        let (tt, zt) = (tvec[rr], ztvec[rr]);
+                        let d = soft_row_weight(zt / tt, a2);
+                        let e = -d * (tt - gvals[rr] + mu / zt);
+                        // Lower triangle only (the upper one is never read).
+                        for a in 0..nl {
+                            let ra = row[a];
+                            if ra == 0.0 {
+                                continue;
+                            }
+                            gz[a] += ra * e;
+                            let da = d * ra;
+                            let za = &mut z[a * nl..a * nl + a + 1];
+                            for (zb, rb) in za.iter_mut().zip(row) {
+                                *zb += da * rb;
+                            }
                         }
                     }
                 }
-            }
-            // Dynamics: with J the component's rows of d phi / d w (m x nl) and P its value
-            // Hessian at k + 1: Z += J' P J, gz += J' (P c + p).
-            let jl = &jc[s * m * nl..(s + 1) * m * nl];
-            let pm = &pnext[s * m * m..(s + 1) * m * m];
-            for a in 0..m {
+                // Dynamics: with J the component's rows of d phi / d w (m x nl) and P its value
+                // Hessian at k + 1: Z += J' P J, gz += J' (P c + p).
+                let jl = &jc[s * m * nl..(s + 1) * m * nl];
+                let pm = &pnext[s * m * m..(s + 1) * m * m];
+                for a in 0..m {
+                    for b in 0..nl {
+                        let mut acc = 0.0;
+                        for e in 0..m {
+                            acc += pm[a * m + e] * jl[e * nl + b];
+                        }
+                        t[a * nl + b] = acc;
+                    }
+                }
+                // Lower triangle only: the factorization, the gains and P read nothing else.
+                for a in 0..nl {
+                    for b in 0..=a {
+                        let mut acc = 0.0;
+                        for e in 0..m {
+                            acc += jl[e * nl + a] * t[e * nl + b];
+                        }
+                        z[a * nl + b] += acc;
+                    }
+                }
+                for a in 0..m {
+                    let i = vars[a];
+                    cv[a] = phi[i] - xnext[i];
+                }
+                for a in 0..m {
+                    let mut acc = pv_next[vars[a]];
+                    for e in 0..m {
+                        acc += pm[a * m + e] * cv[e];
+                    }
+                    tv[a] = acc;
+                }
                 for b in 0..nl {
                     let mut acc = 0.0;
                     for e in 0..m {
-                        acc += pm[a * m + e] * jl[e * nl + b];
+                        acc += jl[e * nl + b] * tv[e];
                     }
-                    t[a * nl + b] = acc;
+                    gz[b] += acc;
                 }
-            }
-            // Lower triangle only: the factorization, the gains and P read nothing else.
-            for a in 0..nl {
-                for b in 0..=a {
-                    let mut acc = 0.0;
+                // Factor Z_qq; K = -Z_qq^-1 Z_qx (r x m), kv = -Z_qq^-1 z_q.
+                for a in 0..r {
+                    for b in 0..=a {
+                        lq[a * r + b] = z[(m + a) * nl + m + b];
+                    }
+                }
+                if !cholesky(lq, r) {
+                    return false;
+                }
+                // One sweep for all m + 1 right-hand sides [-Z_qx | -z_q] (r x (m + 1)).
+                for a in 0..r {
                     for e in 0..m {
-                        acc += jl[e * nl + a] * t[e * nl + b];
+                        rhs[a * (m + 1) + e] = -z[(m + a) * nl + e];
                     }
-                    z[a * nl + b] += acc;
+                    rhs[a * (m + 1) + m] = -gz[m + a];
                 }
-            }
-            for a in 0..m {
-                let i = vars[a];
-                cv[a] = phi[i] - xnext[i];
-            }
-            for a in 0..m {
-                let mut acc = pv_next[vars[a]];
-                for e in 0..m {
-                    acc += pm[a * m + e] * cv[e];
+                cholesky_solve_multi(lq, r, rhs, m + 1);
+                let km = &mut km_all[s * r * m..(s + 1) * r * m];
+                let kv = &mut kv_all[s * r..(s + 1) * r];
+                for a in 0..r {
+                    km[a * m..(a + 1) * m].copy_from_slice(&rhs[a * (m + 1)..a * (m + 1) + m]);
+                    kv[a] = rhs[a * (m + 1) + m];
                 }
-                tv[a] = acc;
-            }
-            for b in 0..nl {
-                let mut acc = 0.0;
-                for e in 0..m {
-                    acc += jl[e * nl + b] * tv[e];
-                }
-                gz[b] += acc;
-            }
-            // Factor Z_qq; K = -Z_qq^-1 Z_qx (r x m), kv = -Z_qq^-1 z_q.
-            for a in 0..r {
-                for b in 0..=a {
-                    lq[a * r + b] = z[(m + a) * nl + m + b];
-                }
-            }
-            if !cholesky(lq, r) {
-                return false;
-            }
-            // One sweep for all m + 1 right-hand sides [-Z_qx | -z_q] (r x (m + 1)).
-            for a in 0..r {
-                for e in 0..m {
-                    rhs[a * (m + 1) + e] = -z[(m + a) * nl + e];
-                }
-                rhs[a * (m + 1) + m] = -gz[m + a];
-            }
-            cholesky_solve_multi(lq, r, rhs, m + 1);
-            let km = &mut km_all[s * r * m..(s + 1) * r * m];
-            let kv = &mut kv_all[s * r..(s + 1) * r];
-            for a in 0..r {
-                km[a * m..(a + 1) * m].copy_from_slice(&rhs[a * (m + 1)..a * (m + 1) + m]);
-                kv[a] = rhs[a * (m + 1) + m];
-            }
-            if k > 0 {
-                // P_k = Z_xx + Z_qx' K, p_k = z_x + Z_qx' kv.
-                let pk = &mut pcur[s * m * m..(s + 1) * m * m];
-                for a in 0..m {
-                    for b in 0..m {
-                        let mut acc = z[a.max(b) * nl + a.min(b)];
-                        for e in 0..r {
-                            acc += z[(m + e) * nl + a] * km[e * m + b];
+                if k > 0 {
+                    // P_k = Z_xx + Z_qx' K, p_k = z_x + Z_qx' kv.
+                    let pk = &mut pcur[s * m * m..(s + 1) * m * m];
+                    for a in 0..m {
+                        for b in 0..m {
+                            let mut acc = z[a.max(b) * nl + a.min(b)];
+                            for e in 0..r {
+                                acc += z[(m + e) * nl + a] * km[e * m + b];
+                            }
+                            pk[a * m + b] = acc;
                         }
-                        pk[a * m + b] = acc;
                     }
-                }
-                for a in 0..m {
-                    for b in 0..a {
-                        let v = 0.5 * (pk[a * m + b] + pk[b * m + a]);
-                        pk[a * m + b] = v;
-                        pk[b * m + a] = v;
+                    for a in 0..m {
+                        for b in 0..a {
+                            let v = 0.5 * (pk[a * m + b] + pk[b * m + a]);
+                            pk[a * m + b] = v;
+                            pk[b * m + a] = v;
+                        }
                     }
-                }
-                for a in 0..m {
-                    let mut acc = gz[a];
-                    for e in 0..r {
-                        acc += z[(m + e) * nl + a] * kv[e];
+                    for a in 0..m {
+                        let mut acc = gz[a];
+                        for e in 0..r {
+                            acc += z[(m + e) * nl + a] * kv[e];
+                        }
+                        pv_cur[vars[a]] = acc;
                     }
-                    pv_cur[vars[a]] = acc;
                 }
             }
-        }
-        true
+            true
+        })
     }
 
     /// Forward pass: the primal step, new dynamics multipliers, and the eliminated quantities;
@@ -778,55 +874,58 @@ impl<P: Ocp> Solver<P> {
         let dxn = &mut self.dxn[..nx];
         let dw = &mut self.dv[k * nw..(k + 1) * nw];
         let lam = &mut self.lam_new[k * nx..(k + 1) * nx];
-        let dwl = &mut self.col[..nl];
-        let dxl = &mut self.tmpv[..m];
-        for s in 0..cnt {
-            let vars = &vars_all[s * nl..(s + 1) * nl];
-            for a in 0..m {
-                dwl[a] = dx[vars[a]];
-            }
-            let km = &km_all[s * r * m..(s + 1) * r * m];
-            let kv = &kv_all[s * r..(s + 1) * r];
-            for a in 0..r {
-                let mut acc = kv[a];
-                for e in 0..m {
-                    acc += km[a * m + e] * dwl[e];
+        let (gc, jdw) = (&self.gc, &mut self.jdw);
+        shape.with_blocks(&mut self.scratch, |b| {
+            let dwl = &mut b.w[..nl];
+            let dxl = &mut b.cv[..m];
+            for s in 0..cnt {
+                let vars = &vars_all[s * nl..(s + 1) * nl];
+                for a in 0..m {
+                    dwl[a] = dx[vars[a]];
                 }
-                dwl[m + a] = acc;
-                dw[vars[m + a]] = acc;
-            }
-            let jl = &jc[s * m * nl..(s + 1) * m * nl];
-            for a in 0..m {
-                let i = vars[a];
-                let mut acc = phi[i] - xnext[i];
-                for b in 0..nl {
-                    acc += jl[a * nl + b] * dwl[b];
-                }
-                dxl[a] = acc;
-                dxn[i] = acc;
-            }
-            let pm = &pnext[s * m * m..(s + 1) * m * m];
-            for a in 0..m {
-                let i = vars[a];
-                let mut acc = pv_next[i];
-                for e in 0..m {
-                    acc += pm[a * m + e] * dxl[e];
-                }
-                lam[i] = acc;
-            }
-            if k < P::M {
-                let c = &st.components[run.first + s];
-                let g0 = k * st.g_len + c.g_off;
-                let blk = &self.gc[g0..g0 + c.rows.len() * nl];
-                for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
-                    let mut acc = 0.0;
-                    for (a, b) in row.iter().zip(dwl.iter()) {
-                        acc += a * b;
+                let km = &km_all[s * r * m..(s + 1) * r * m];
+                let kv = &kv_all[s * r..(s + 1) * r];
+                for a in 0..r {
+                    let mut acc = kv[a];
+                    for e in 0..m {
+                        acc += km[a * m + e] * dwl[e];
                     }
-                    self.jdw[j] = acc;
+                    dwl[m + a] = acc;
+                    dw[vars[m + a]] = acc;
+                }
+                let jl = &jc[s * m * nl..(s + 1) * m * nl];
+                for a in 0..m {
+                    let i = vars[a];
+                    let mut acc = phi[i] - xnext[i];
+                    for b in 0..nl {
+                        acc += jl[a * nl + b] * dwl[b];
+                    }
+                    dxl[a] = acc;
+                    dxn[i] = acc;
+                }
+                let pm = &pnext[s * m * m..(s + 1) * m * m];
+                for a in 0..m {
+                    let i = vars[a];
+                    let mut acc = pv_next[i];
+                    for e in 0..m {
+                        acc += pm[a * m + e] * dxl[e];
+                    }
+                    lam[i] = acc;
+                }
+                if k < P::M {
+                    let c = &st.components[run.first + s];
+                    let g0 = k * st.g_len + c.g_off;
+                    let blk = &gc[g0..g0 + c.rows.len() * nl];
+                    for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
+                        let mut acc = 0.0;
+                        for (a, b) in row.iter().zip(dwl.iter()) {
+                            acc += a * b;
+                        }
+                        jdw[j] = acc;
+                    }
                 }
             }
-        }
+        });
     }
 
     /// The merit parts of `self.trial` (its values evaluated into cost/phi/g).

@@ -175,21 +175,14 @@ pub struct Solver<P: Ocp> {
     inv_current: bool,
     // Riccati, per decoupled component (packed blocks, see `structure`).
     structure: Structure,
+    /// Scratch blocks of one component step (used by the shapes known only at run time).
+    scratch: ipm::Scratch,
     /// Stationarity residual of one stage.
     res: Vec<f64>,
-    jl: Vec<f64>,
-    cv: Vec<f64>,
-    z: Vec<f64>,
-    gz: Vec<f64>,
-    tmp: Vec<f64>,
-    tmpv: Vec<f64>,
     pmat: Vec<f64>,
     pvec: Vec<f64>,
     kmat: Vec<f64>,
     kvec: Vec<f64>,
-    col: Vec<f64>,
-    qq: Vec<f64>,
-    rhs: Vec<f64>,
     dx: Vec<f64>,
     dxn: Vec<f64>,
     /// `J_g dw` of one stage's soft rows.
@@ -312,19 +305,11 @@ impl<P: Ocp> Solver<P> {
             inv_su: vec![0.0; nv],
             inv_current: false,
             res: vec![0.0; nw],
-            jl: vec![0.0; ml * ml],
-            cv: vec![0.0; ml],
-            z: vec![0.0; ml * ml],
-            gz: vec![0.0; ml],
-            tmp: vec![0.0; ml * ml],
-            tmpv: vec![0.0; nx.max(nw)],
             pmat: vec![0.0; (n + 1) * structure.p_len],
             pvec: vec![0.0; (n + 1) * nx],
             kmat: vec![0.0; n * structure.k_len],
             kvec: vec![0.0; n * nq],
-            col: vec![0.0; ml],
-            qq: vec![0.0; ml * ml],
-            rhs: vec![0.0; ml * (ml + 1)],
+            scratch: ipm::Scratch::new(ml),
             structure,
             dx: vec![0.0; nx],
             dxn: vec![0.0; nx],
@@ -393,19 +378,11 @@ impl<P: Ocp> Solver<P> {
             + self.bsig.len()
             + self.bgrad.len()
             + self.res.len()
-            + self.jl.len()
-            + self.cv.len()
-            + self.z.len()
-            + self.gz.len()
-            + self.tmp.len()
-            + self.tmpv.len()
             + self.pmat.len()
             + self.pvec.len()
             + self.kmat.len()
             + self.kvec.len()
-            + self.col.len()
-            + self.qq.len()
-            + self.rhs.len()
+            + self.scratch.len()
             + self.dx.len()
             + self.dxn.len()
             + self.jdw.len()
