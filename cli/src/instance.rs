@@ -110,6 +110,7 @@ pub fn status_name(s: Status) -> &'static str {
         Status::LocallyInfeasible => "locally infeasible",
         Status::InvalidInput => "invalid input",
         Status::NumericalError => "numerical error",
+        Status::RealTimeIteration => "real-time iteration",
     }
 }
 

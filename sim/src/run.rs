@@ -53,6 +53,10 @@ pub struct SimConfig {
     pub away_distance: f64,
     /// Initial state; `None` starts on the plan at t = 0.
     pub x0: Option<Vec<f64>>,
+    /// Real-time iterations instead of converged solves after the first step: every cycle
+    /// [`Solver::rti_prepare`] at the predicted state (the shifted warm start's `x_0`), then
+    /// [`Solver::rti_feedback`] with the measured one.
+    pub rti: bool,
 }
 
 impl Default for SimConfig {
@@ -72,6 +76,7 @@ impl Default for SimConfig {
             goal_joint_tolerance: 0.05,
             away_distance: 1.0,
             x0: None,
+            rti: false,
         }
     }
 }
@@ -87,8 +92,11 @@ pub struct StepLog {
     pub xref: Vec<f64>,
     /// Applied control (the solver's `u_0`, before the actuators' clamping).
     pub u: Vec<f64>,
-    /// Measured solve time (s, wall clock).
+    /// Measured solve time (s, wall clock); in RTI mode, preparation plus feedback.
     pub solve_time: f64,
+    /// Time from the measured state to the command (s): the solve time, or in RTI mode the
+    /// feedback phase alone.
+    pub feedback_time: f64,
     /// Solver iterations.
     pub iterations: usize,
     /// Solver status.
@@ -183,6 +191,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
     let mut xref = vec![0.0; (n + 1) * nx];
 
     let mut x = vec![0.0; nx];
+    let mut predicted = vec![0.0; nx];
     match &config.x0 {
         Some(x0) if x0.len() == nx => x.copy_from_slice(x0),
         Some(x0) => return Err(SimError(format!("x0 has {} values, expected {nx}", x0.len()))),
@@ -206,7 +215,25 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
         config.plan.reference(t, P::DT, nx, &mut xref);
         let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
         let params = Params { x0: &x, xref: &xref, obstacles: &obstacles };
-        let report = solver.solve(&params, warm);
+        let (report, feedback_time) = match solver.warm_start_stage(0) {
+            Some(w) if config.rti && step > 0 => {
+                predicted.copy_from_slice(&w[..nx]);
+                let predicted_params = Params { x0: &predicted, ..params };
+                let prep = solver.rti_prepare(&predicted_params, WarmStart::Previous);
+                let fb = solver.rti_feedback(&x);
+                if fb.status == Status::RealTimeIteration {
+                    (Report { solve_time: prep.solve_time + fb.solve_time, ..fb }, fb.solve_time)
+                } else {
+                    // A failed real-time iteration falls back to a full solve.
+                    let r = solver.solve(&params, WarmStart::Cold);
+                    (r, r.solve_time)
+                }
+            }
+            _ => {
+                let r = solver.solve(&params, warm);
+                (r, r.solve_time)
+            }
+        };
         observe(step, &params, &report);
         let u = solver.u0().to_vec();
         let centroids = (0..stamp.tag as usize)
@@ -218,6 +245,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
             xref: xref[..nx].to_vec(),
             u: u.clone(),
             solve_time: report.solve_time,
+            feedback_time,
             iterations: report.iterations,
             status: report.status,
             clearance: world.clearance(x[0], x[1]),

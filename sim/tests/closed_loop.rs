@@ -93,6 +93,25 @@ fn the_safe_candidate_keeps_d_safe_and_completes_the_task() {
     assert!(s.mean_base_error_away_m < 0.15, "{s}");
 }
 
+/// Real-time iterations (one Newton step per cycle after a converged first step) complete the
+/// task too, with less clearance than converged solves: the soft CBFs are held only as far as
+/// one step per cycle gets (0.370 m here against 0.436 m; the bound below is a regression guard).
+#[test]
+fn real_time_iterations_complete_the_task() {
+    let world = World::default_world();
+    let config = SimConfig { duration: 13.5, rti: true, ..SimConfig::default() };
+    let run = simulate::<FetchSeed>(&world, &config).unwrap();
+    let s = Summary::of(&run);
+    println!("{s}");
+    let rti =
+        run.steps.iter().skip(1).filter(|st| st.status == mpc_runtime::solver::Status::RealTimeIteration);
+    assert_eq!(rti.count(), run.steps.len() - 1, "every cycle after the first is a real-time iteration");
+    assert!(s.clearance_min_m >= 0.35, "clearance {}", s.clearance_min_m);
+    assert!(s.goal_time_s.expect("goal reached") <= s.plan_end_s + 2.0, "{s}");
+    assert!(s.mean_base_error_away_m < 0.15, "{s}");
+    assert!(run.steps.iter().all(|st| st.feedback_time <= st.solve_time));
+}
+
 #[test]
 fn runs_are_deterministic_for_a_seed() {
     let world = World::default_world();

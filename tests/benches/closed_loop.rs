@@ -25,6 +25,29 @@ struct Run {
 
 fn run<P: Ocp>() -> Run {
     let config = SimConfig { duration: STEPS as f64 * P::DT, ..SimConfig::default() };
+    run_with::<P>(&config)
+}
+
+/// The same closed loop in real-time-iteration mode (after a converged first step).
+fn run_rti<P: Ocp>() -> (Run, Vec<f64>) {
+    let config = SimConfig { duration: STEPS as f64 * P::DT, rti: true, ..SimConfig::default() };
+    let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
+    let feedback = run.steps.iter().skip(1).map(|s| s.feedback_time).collect();
+    let times = run.steps.iter().skip(1).map(|s| s.solve_time).collect();
+    let statuses = run.steps.iter().skip(1).map(|s| s.status).collect();
+    let r = Run {
+        name: P::NAME,
+        n: P::N,
+        times,
+        iterations: vec![1.0; STEPS - 1],
+        statuses,
+        min_clearance: run.steps.iter().map(|s| s.clearance).fold(f64::INFINITY, f64::min),
+    };
+    (r, feedback)
+}
+
+fn run_with<P: Ocp>(config: &SimConfig) -> Run {
+    let config = config.clone();
     let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
     Run {
         name: P::NAME,
@@ -105,5 +128,46 @@ fn main() {
                 ratios.join(", ")
             );
         }
+    }
+    // Real-time iterations: one Newton step per cycle, prepared before the state arrives.
+    let rti = if quick {
+        vec![run_rti::<FetchSeed>()]
+    } else {
+        vec![run_rti::<FetchSeed>(), run_rti::<FetchSeedN40>(), run_rti::<FetchSeedN80>()]
+    };
+    println!(
+        "real-time iterations (rti_prepare + rti_feedback per cycle, steps 1..{STEPS}; step 0 is a converged solve)"
+    );
+    println!(
+        "{:<16} {:>3} {:>10} {:>10} {:>10} {:>10} {:>13} {:>13} {:>10}  statuses",
+        "problem",
+        "N",
+        "median us",
+        "p90 us",
+        "p99 us",
+        "max us",
+        "feedback med",
+        "feedback max",
+        "clear min"
+    );
+    for (r, fb) in &rti {
+        let mut t = r.times.clone();
+        t.sort_by(f64::total_cmp);
+        let mut f = fb.clone();
+        f.sort_by(f64::total_cmp);
+        let ok = r.statuses.iter().filter(|s| **s == Status::RealTimeIteration).count();
+        println!(
+            "{:<16} {:>3} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>13.1} {:>13.1} {:>10.3}  RealTimeIteration {ok}/{}",
+            r.name,
+            r.n,
+            percentile(&t, 50.0) * 1e6,
+            percentile(&t, 90.0) * 1e6,
+            percentile(&t, 99.0) * 1e6,
+            t.last().copied().unwrap_or(f64::NAN) * 1e6,
+            percentile(&f, 50.0) * 1e6,
+            f.last().copied().unwrap_or(f64::NAN) * 1e6,
+            r.min_clearance,
+            r.statuses.len()
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! 10,000 random, mostly hostile parameter sets: NaN, +-inf, 1e300, obstacles on the robot, x0
-//! far from the reference, garbage warm starts. No call panics, every call returns a status, and
-//! a following valid call still converges to the solution of a fresh solver.
+//! far from the reference, garbage warm starts; one call in ten is a real-time iteration
+//! (`rti_prepare` then `rti_feedback`) on the same input. No call panics, every call returns a
+//! status, and a following valid call still converges to the solution of a fresh solver.
 
 #[path = "solver_common.rs"]
 mod common;
@@ -90,7 +91,7 @@ fn hostile_inputs_never_break_the_solver() {
     settings.max_iterations = 15; // keeps 10,000 solves quick; statuses still cover every path
     let mut solver = Solver::<FetchSeed>::new(settings).unwrap();
     let mut rng = Rng::new(7);
-    let mut counts = [0usize; 7];
+    let mut counts = [0usize; 8];
     let garbage_x: Vec<f64> =
         (0..(FetchSeed::N + 1) * FetchSeed::NX).map(|i| (i as f64).sin() * 1e3).collect();
     let garbage_u: Vec<f64> = (0..FetchSeed::N * FetchSeed::NU).map(|i| (i as f64).cos() * 1e2).collect();
@@ -104,7 +105,18 @@ fn hostile_inputs_never_break_the_solver() {
             2 => WarmStart::Guess(Guess { x: &garbage_x, u: &garbage_u, slack: &[], sigma: &[], lam: &[] }),
             _ => WarmStart::Guess(Guess { x: &garbage_x, u: &bad_u, slack: &[], sigma: &[], lam: &[] }),
         };
-        let r = solver.solve(&inst.params(), warm);
+        // Every tenth call is a real-time iteration (preparation, then the feedback with the
+        // same hostile measurement).
+        let r = if call % 10 == 5 {
+            let p = solver.rti_prepare(&inst.params(), warm);
+            if p.status == Status::RealTimeIteration {
+                solver.rti_feedback(&inst.x0)
+            } else {
+                p
+            }
+        } else {
+            solver.solve(&inst.params(), warm)
+        };
         let idx = match r.status {
             Status::Converged => 0,
             Status::Acceptable => 1,
@@ -113,6 +125,7 @@ fn hostile_inputs_never_break_the_solver() {
             Status::LocallyInfeasible => 4,
             Status::InvalidInput => 5,
             Status::NumericalError => 6,
+            Status::RealTimeIteration => 7,
         };
         counts[idx] += 1;
         if r.status != Status::InvalidInput && r.status != Status::NumericalError {
@@ -133,7 +146,7 @@ fn hostile_inputs_never_break_the_solver() {
             assert!(d <= 1e-6 && dx <= 1e-6, "call {call}: |dU| {d:e}, |dX| {dx:e}");
         }
     }
-    eprintln!("statuses [conv, acc, iter, time, infeas, invalid, numerical]: {counts:?}");
+    eprintln!("statuses [conv, acc, iter, time, infeas, invalid, numerical, real-time]: {counts:?}");
     assert!(counts[5] > 1000, "many calls are invalid input");
     assert_eq!(counts.iter().sum::<usize>(), 10_000);
 }

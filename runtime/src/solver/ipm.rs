@@ -798,10 +798,16 @@ impl<P: Ocp> Solver<P> {
 
     /// Forward pass: the primal step, new dynamics multipliers, and the eliminated quantities;
     /// returns the fraction-to-the-boundary step sizes `(primal, dual)` over the bounds (`tau`).
-    fn riccati_forward(&mut self, mu: f64, tau: f64) -> (f64, f64) {
+    fn riccati_forward(&mut self, mu: f64, tau: f64, x0_step: bool) -> (f64, f64) {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
         let a2 = P::G_SOFT_WEIGHT;
-        self.dx[..nx].fill(0.0);
+        // The step of x_0: zero (x_0 is fixed at x0), or `x0 - x_0` in a real-time iteration's
+        // feedback, where the linearization point's x_0 was the prediction.
+        if x0_step {
+            self.dx[..nx].copy_from_slice(&self.dx0[..nx]);
+        } else {
+            self.dx[..nx].fill(0.0);
+        }
         for k in 0..n {
             // Constant lengths: inlined moves, not library calls.
             self.dv[k * nw..k * nw + nx].copy_from_slice(&self.dx[..nx]);
@@ -1073,28 +1079,13 @@ impl<P: Ocp> Solver<P> {
             // Newton step with inertia correction.
             self.eval_hessians();
             self.barrier_terms(mu);
-            let mut ok = self.riccati_backward(mu, 0.0);
-            if !ok {
-                let mut delta =
-                    if self.reg_last > 0.0 { s.reg_min.max(self.reg_last / 3.0) } else { s.reg_first };
-                loop {
-                    ok = self.riccati_backward(mu, delta);
-                    if ok || delta > s.reg_max {
-                        break;
-                    }
-                    delta *= if self.reg_last > 0.0 { s.reg_growth } else { 100.0 };
-                }
-                if ok {
-                    self.reg_last = delta;
-                }
-            }
-            if !ok {
+            if !self.factorize(mu) {
                 status = Status::NumericalError;
                 break;
             }
             // Fraction to the boundary, on the bounds within the forward pass.
             let tau = s.tau_min.max(1.0 - mu);
-            let (mut ap, mut ad) = self.riccati_forward(mu, tau);
+            let (mut ap, mut ad) = self.riccati_forward(mu, tau, false);
             if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
                 status = Status::NumericalError;
                 break;
@@ -1186,44 +1177,7 @@ impl<P: Ocp> Solver<P> {
             // only when that trial was the accepted one.
             values_current = accepted;
             current_merit = Some(last_merit);
-            // The trial's buffer becomes the new iterate (its v, sigma and t are the step's), the
-            // old iterate's the trial's (or the best's, when it was the best so far).
-            let nsoft = Self::NSOFT;
-            core::mem::swap(&mut self.it, &mut self.trial);
-            let old = &self.trial;
-            for r in 0..nsoft {
-                self.it.y[r] = old.y[r] + alpha * self.dy[r];
-            }
-            for ((l, lo), ln) in self.it.lam.iter_mut().zip(&old.lam).zip(&self.lam_new) {
-                *l = lo + alpha * (ln - lo);
-            }
-            let kappa = 1e10;
-            {
-                // IPOPT's safeguard z in [mu / (kappa s), kappa mu / s]; an unbounded side has
-                // s = inf and stays at zero. The inverse slacks of the new iterate are kept
-                // for its barrier terms.
-                for &(a, b) in &self.spans {
-                    let (v, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);
-                    let (zl, zu) = (&mut self.it.zl[a..b], &mut self.it.zu[a..b]);
-                    let (zl0, zu0) = (&old.zl[a..b], &old.zu[a..b]);
-                    let (dzl, dzu) = (&self.dzl[a..b], &self.dzu[a..b]);
-                    let (il, iu) = (&mut self.inv_sl[a..b], &mut self.inv_su[a..b]);
-                    for i in 0..b - a {
-                        let (ia, ib) = (1.0 / (v[i] - lo[i]), 1.0 / (hi[i] - v[i]));
-                        il[i] = ia;
-                        iu[i] = ib;
-                        let (x, y) = (mu * ia, mu * ib);
-                        zl[i] = clamp_no_panic(zl0[i] + ad * dzl[i], x / kappa, kappa * x);
-                        zu[i] = clamp_no_panic(zu0[i] + ad * dzu[i], y / kappa, kappa * y);
-                    }
-                }
-                self.inv_current = true;
-            }
-            for r in 0..nsoft {
-                let t = self.it.t[r];
-                let z = old.zt[r] + ad * self.dzt[r];
-                self.it.zt[r] = clamp_no_panic(z, mu / (kappa * t), kappa * mu / t);
-            }
+            self.take_step(alpha, ad, mu);
             if best_is_it {
                 core::mem::swap(&mut self.best, &mut self.trial);
                 best_is_it = false;
@@ -1268,6 +1222,133 @@ impl<P: Ocp> Solver<P> {
         report
     }
 
+    /// Backward Riccati pass with IPOPT's inertia correction: `delta I` grows from `reg_first`
+    /// (or a third of the last one within the solve) until every pivot is positive; `false`
+    /// when even `reg_max` fails.
+    fn factorize(&mut self, mu: f64) -> bool {
+        let s = self.settings;
+        let mut ok = self.riccati_backward(mu, 0.0);
+        if !ok {
+            let mut delta =
+                if self.reg_last > 0.0 { s.reg_min.max(self.reg_last / 3.0) } else { s.reg_first };
+            loop {
+                ok = self.riccati_backward(mu, delta);
+                if ok || delta > s.reg_max {
+                    break;
+                }
+                delta *= if self.reg_last > 0.0 { s.reg_growth } else { 100.0 };
+            }
+            if ok {
+                self.reg_last = delta;
+            }
+        }
+        ok
+    }
+
+    /// A real-time iteration's preparation at `self.it` (initialized, its `x_0` the predicted
+    /// state): the values and derivatives, the KKT residuals of this linearization point, and
+    /// the factorization at the barrier parameter `rti_mu`. Status `RealTimeIteration`, or
+    /// `NumericalError`.
+    pub(super) fn rti_prepare_here(&mut self) -> Report {
+        let mu = self.settings.rti_mu;
+        let objective = self.eval_values(false);
+        self.eval_jacobians();
+        let err = self.errors(mu);
+        let mut report = Report {
+            status: Status::RealTimeIteration,
+            iterations: 0,
+            kkt: err.kkt,
+            objective,
+            solve_time: 0.0,
+            mu,
+        };
+        let finite = objective.is_finite()
+            && err.kkt.primal.is_finite()
+            && err.kkt.dual.is_finite()
+            && err.kkt.complementarity.is_finite()
+            && all_finite(&self.phi)
+            && all_finite(&self.g)
+            && self.it.is_finite();
+        if !finite {
+            report.status = Status::NumericalError;
+            return report;
+        }
+        self.eval_hessians();
+        self.barrier_terms(mu);
+        if !self.factorize(mu) {
+            report.status = Status::NumericalError;
+        }
+        report
+    }
+
+    /// A real-time iteration's feedback: the Newton step for the measured `x0` (the forward
+    /// pass from `dx_0 = x0 - x_0`), cut by the fraction to the boundary, no line search; `x_0`
+    /// is then `x0` exactly. `false` when the step is not finite.
+    pub(super) fn rti_feedback_here(&mut self, x0: &[f64]) -> bool {
+        let nx = P::NX;
+        let mu = self.settings.rti_mu;
+        for i in 0..nx {
+            self.dx0[i] = x0[i] - self.it.v[i];
+        }
+        let tau = self.settings.tau_min.max(1.0 - mu);
+        let (mut ap, mut ad) = self.riccati_forward(mu, tau, true);
+        if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
+            return false;
+        }
+        for r in 0..Self::NSOFT {
+            ap = ftb(ap, self.it.t[r], self.dt[r], tau);
+            ad = ftb(ad, self.it.zt[r], self.dzt[r], tau);
+        }
+        self.set_trial(ap);
+        self.take_step(ap, ad, mu);
+        self.it.v[..nx].copy_from_slice(x0);
+        self.inv_current = false;
+        self.it.is_finite()
+    }
+
+    /// Moves to the trial point (`self.trial`'s `v`, `sigma` and `t`, from `set_trial(alpha)`):
+    /// the multipliers of the equality rows take step `alpha`, the bound multipliers step `ad`
+    /// with IPOPT's safeguard. The trial's buffer becomes the new iterate, the old iterate's
+    /// buffer the trial's (buffers are swapped, not copied).
+    fn take_step(&mut self, alpha: f64, ad: f64, mu: f64) {
+        let nsoft = Self::NSOFT;
+        core::mem::swap(&mut self.it, &mut self.trial);
+        let old = &self.trial;
+        for r in 0..nsoft {
+            self.it.y[r] = old.y[r] + alpha * self.dy[r];
+        }
+        for ((l, lo), ln) in self.it.lam.iter_mut().zip(&old.lam).zip(&self.lam_new) {
+            *l = lo + alpha * (ln - lo);
+        }
+        let kappa = 1e10;
+        {
+            // IPOPT's safeguard z in [mu / (kappa s), kappa mu / s]; an unbounded side has
+            // s = inf and stays at zero. The inverse slacks of the new iterate are kept
+            // for its barrier terms.
+            for &(a, b) in &self.spans {
+                let (v, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);
+                let (zl, zu) = (&mut self.it.zl[a..b], &mut self.it.zu[a..b]);
+                let (zl0, zu0) = (&old.zl[a..b], &old.zu[a..b]);
+                let (dzl, dzu) = (&self.dzl[a..b], &self.dzu[a..b]);
+                let (il, iu) = (&mut self.inv_sl[a..b], &mut self.inv_su[a..b]);
+                for i in 0..b - a {
+                    let (ia, ib) = (1.0 / (v[i] - lo[i]), 1.0 / (hi[i] - v[i]));
+                    il[i] = ia;
+                    iu[i] = ib;
+                    let (x, y) = (mu * ia, mu * ib);
+                    zl[i] = clamp_no_panic(zl0[i] + ad * dzl[i], x / kappa, kappa * x);
+                    zu[i] = clamp_no_panic(zu0[i] + ad * dzu[i], y / kappa, kappa * y);
+                }
+            }
+            self.inv_current = true;
+        }
+        for r in 0..nsoft {
+            let t = self.it.t[r];
+            let z = old.zt[r] + ad * self.dzt[r];
+            self.it.zt[r] = clamp_no_panic(z, mu / (kappa * t), kappa * mu / t);
+        }
+    }
+
     fn set_trial(&mut self, alpha: f64) {
         for i in 0..Self::NV {
             self.trial.v[i] = self.it.v[i] + alpha * self.dv[i];
@@ -1278,7 +1359,7 @@ impl<P: Ocp> Solver<P> {
         }
     }
 
-    fn export_best(&mut self) {
+    pub(super) fn export_best(&mut self) {
         let (n, nx, nu, ns, nw) = (P::N, P::NX, P::NU, P::NS, P::NW);
         let b = &self.best;
         let sol = &mut self.solution;

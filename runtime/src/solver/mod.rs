@@ -32,6 +32,10 @@
 //!   and barrier objective, switching condition and Armijo on f-type steps) with backtracking;
 //!   no restoration phase (after `max_backtracks` the shortest trial step is taken).
 //! - Convergence: every scaled KKT residual of [`Kkt`] `<= tolerance` (never a step-size test).
+//! - Real-time iterations ([`Solver::rti_prepare`], [`Solver::rti_feedback`]), the second mode:
+//!   one Newton step per cycle at a fixed barrier parameter, split as acados' SQP-RTI: the
+//!   preparation linearizes at the predicted initial state and runs the backward Riccati pass,
+//!   the feedback runs the forward pass from the measured state's offset to the prediction.
 //!
 //! # Memory
 //! [`Solver::new`] allocates every buffer: about 30 floats per variable (four iterates, the step,
@@ -185,6 +189,11 @@ pub struct Solver<P: Ocp> {
     kvec: Vec<f64>,
     dx: Vec<f64>,
     dxn: Vec<f64>,
+    /// A real-time iteration's `x0 - x_0` (the measured minus the predicted initial state).
+    dx0: Vec<f64>,
+    /// Whether `rti_prepare` left a factorization for `rti_feedback`, and its report.
+    rti_ready: bool,
+    rti_report: Report,
     /// `J_g dw` of one stage's soft rows.
     jdw: Vec<f64>,
     // Step.
@@ -313,6 +322,9 @@ impl<P: Ocp> Solver<P> {
             structure,
             dx: vec![0.0; nx],
             dxn: vec![0.0; nx],
+            dx0: vec![0.0; nx],
+            rti_ready: false,
+            rti_report: Report::invalid(),
             jdw: vec![0.0; ng],
             dv: vec![0.0; nv],
             dsigma: vec![0.0; Self::NSOFT],
@@ -385,6 +397,7 @@ impl<P: Ocp> Solver<P> {
             + self.scratch.len()
             + self.dx.len()
             + self.dxn.len()
+            + self.dx0.len()
             + self.jdw.len()
             + self.dv.len()
             + 4 * self.dsigma.len()
@@ -494,6 +507,67 @@ impl<P: Ocp> Solver<P> {
         // regularization history of earlier ones (a cold start is a cold start).
         self.reg_last = 0.0;
         let mut report = self.iterate(start, warm_started);
+        report.solve_time = start.elapsed().as_secs_f64();
+        self.solution.report = report;
+        report
+    }
+
+    /// Real-time iteration, preparation phase (acados' SQP-RTI, with one interior-point Newton
+    /// step per cycle): everything of the step that does not need the measured state, done
+    /// before it arrives. Linearizes at the warm start (normally [`WarmStart::Previous`] after
+    /// [`Solver::shift`]) with `params.x0` as the *predicted* initial state, evaluates the
+    /// derivatives and factorizes (the backward Riccati pass) at the fixed barrier parameter
+    /// [`Settings::rti_mu`]. Status `RealTimeIteration` (ready for [`Solver::rti_feedback`]),
+    /// `InvalidInput` or `NumericalError`; the KKT residuals are those of the linearization
+    /// point. A real-time iteration is one Newton step, not a solve: start from a converged
+    /// [`Solver::solve`]. Allocates nothing, never panics.
+    pub fn rti_prepare(&mut self, params: &Params<'_>, warm: WarmStart<'_>) -> Report {
+        let start = Instant::now();
+        self.rti_ready = false;
+        if !Self::check_inputs(params, &warm) {
+            let mut r = Report::invalid();
+            r.solve_time = start.elapsed().as_secs_f64();
+            return r;
+        }
+        self.assemble_params(params);
+        self.initialize(&warm);
+        self.reg_last = 0.0;
+        let mut report = self.rti_prepare_here();
+        if report.status == Status::RealTimeIteration {
+            self.rti_ready = true;
+        } else {
+            self.has_warm = false;
+        }
+        report.solve_time = start.elapsed().as_secs_f64();
+        self.rti_report = report;
+        report
+    }
+
+    /// Real-time iteration, feedback phase: the step for the measured initial state `x0` (the
+    /// forward Riccati pass from `x0` minus the prediction, the fraction to the boundary, no
+    /// line search), stored as the solution ([`Solver::u0`] is the command) and as the warm
+    /// start of the next cycle. Its `solve_time` is the feedback latency alone. `InvalidInput`
+    /// without a successful [`Solver::rti_prepare`] first, or for a wrongly sized or
+    /// non-finite `x0`; `NumericalError` if the step is not finite (the warm start is reset).
+    pub fn rti_feedback(&mut self, x0: &[f64]) -> Report {
+        let start = Instant::now();
+        if !self.rti_ready || x0.len() != P::NX || !x0.iter().all(|v| v.is_finite()) {
+            let mut r = Report::invalid();
+            r.solve_time = start.elapsed().as_secs_f64();
+            return r;
+        }
+        self.rti_ready = false;
+        let mut report = self.rti_report;
+        report.iterations = 1;
+        if self.rti_feedback_here(x0) {
+            core::mem::swap(&mut self.best, &mut self.it);
+            self.export_best();
+            core::mem::swap(&mut self.warm, &mut self.best);
+            self.has_warm = true;
+        } else {
+            report.status = Status::NumericalError;
+            self.has_warm = false;
+        }
         report.solve_time = start.elapsed().as_secs_f64();
         self.solution.report = report;
         report

@@ -34,6 +34,10 @@ pub struct Settings {
     pub tau_min: f64,
     /// Relative push of the initial point into the interior of its bounds (cold start).
     pub bound_push: f64,
+    /// Barrier parameter of the real-time-iteration mode, fixed (one Newton step per cycle keeps
+    /// no time to drive it down). 1e-3: in the demo's closed loop it kept the largest clearance
+    /// of 1e-7, 1e-5 and 1e-3 and tracked best with the safe spec (whose steps it cuts least).
+    pub rti_mu: f64,
     /// Relative push of the initial point into the interior of its bounds (warm start); small, as
     /// IPOPT recommends for warm starts (its `warm_start_bound_push`), so that a previous
     /// solution's variables at their bounds stay where they were.
@@ -73,6 +77,7 @@ impl Settings {
             tau_min: 0.99,
             bound_push: 1e-2,
             warm_bound_push: 1e-9,
+            rti_mu: 1e-3,
             armijo: 1e-4,
             backtrack: 0.5,
             max_backtracks: 30,
@@ -88,7 +93,7 @@ impl Settings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         let pos = |v: f64| v > 0.0 && v.is_finite();
         let unit = |v: f64| v > 0.0 && v < 1.0;
-        let checks: [(bool, &'static str); 19] = [
+        let checks: [(bool, &'static str); 20] = [
             (pos(self.tolerance), "tolerance must be positive and finite"),
             (
                 pos(self.acceptable_tolerance) && self.acceptable_tolerance >= self.tolerance,
@@ -107,6 +112,7 @@ impl Settings {
             (unit(self.tau_min), "tau_min must be in (0, 1)"),
             (unit(self.bound_push), "bound_push must be in (0, 1)"),
             (unit(self.warm_bound_push), "warm_bound_push must be in (0, 1)"),
+            (pos(self.rti_mu), "rti_mu must be positive and finite"),
             (self.armijo > 0.0 && self.armijo < 0.5, "armijo must be in (0, 0.5)"),
             (unit(self.backtrack), "backtrack must be in (0, 1)"),
             (self.max_backtracks > 0, "max_backtracks must be positive"),
@@ -193,6 +199,10 @@ pub enum Status {
     InvalidInput,
     /// A non-finite value appeared or regularization failed; the warm start is reset.
     NumericalError,
+    /// Real-time-iteration mode ([`Solver::rti_prepare`](super::Solver::rti_prepare) and
+    /// [`Solver::rti_feedback`](super::Solver::rti_feedback)): one Newton step was taken, not
+    /// solved to convergence; the KKT residuals are those of the point it linearized at.
+    RealTimeIteration,
 }
 
 /// Final KKT residuals (infinity norms).
