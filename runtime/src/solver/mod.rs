@@ -637,28 +637,34 @@ impl<P: Ocp> Solver<P> {
         let warm_started = from_previous || matches!(warm, WarmStart::Guess(g) if !g.lam.is_empty());
         let mu0 = if warm_started { s.warm_mu_init } else { s.mu_init };
         let push = if warm_started { s.warm_bound_push } else { s.bound_push };
-        // Push into the bounds; centre or keep the bound multipliers.
-        for i in 0..Self::NV {
-            let (l, h) = (self.lo[i], self.hi[i]);
-            let v = &mut self.it.v[i];
-            if l.is_finite() && h.is_finite() {
-                let pl = (push * l.abs().max(1.0)).min(push * (h - l));
-                let pu = (push * h.abs().max(1.0)).min(push * (h - l));
-                *v = v.max(l + pl).min(h - pu);
-            } else if l.is_finite() {
-                *v = v.max(l + push * l.abs().max(1.0));
-            } else if h.is_finite() {
-                *v = v.min(h - push * h.abs().max(1.0));
-            }
-            let (zl, zu) = (&mut self.it.zl[i], &mut self.it.zu[i]);
-            let cl = if l.is_finite() { mu0 / (*v - l) } else { 0.0 };
-            let cu = if h.is_finite() { mu0 / (h - *v) } else { 0.0 };
-            if from_previous {
-                *zl = if l.is_finite() { zl.max(1e-2 * cl) } else { 0.0 };
-                *zu = if h.is_finite() { zu.max(1e-2 * cu) } else { 0.0 };
-            } else {
-                *zl = cl;
-                *zu = cu;
+        // Push into the bounds; centre or keep the bound multipliers. Only the bounded variables:
+        // the others have zero multipliers in every buffer, always.
+        let mx = |a: f64, b: f64| if a > b { a } else { b };
+        let mn = |a: f64, b: f64| if a < b { a } else { b };
+        for &(a, b) in &self.spans {
+            for i in a..b {
+                let (l, h) = (self.lo[i], self.hi[i]);
+                let (lf, hf) = (self.has_lo[i], self.has_hi[i]);
+                let v = &mut self.it.v[i];
+                if lf && hf {
+                    let pl = mn(push * mx(l.abs(), 1.0), push * (h - l));
+                    let pu = mn(push * mx(h.abs(), 1.0), push * (h - l));
+                    *v = mn(mx(*v, l + pl), h - pu);
+                } else if lf {
+                    *v = mx(*v, l + push * mx(l.abs(), 1.0));
+                } else {
+                    *v = mn(*v, h - push * mx(h.abs(), 1.0));
+                }
+                let (zl, zu) = (&mut self.it.zl[i], &mut self.it.zu[i]);
+                let cl = if lf { mu0 / (*v - l) } else { 0.0 };
+                let cu = if hf { mu0 / (h - *v) } else { 0.0 };
+                if from_previous {
+                    *zl = if lf { mx(*zl, 1e-2 * cl) } else { 0.0 };
+                    *zu = if hf { mx(*zu, 1e-2 * cu) } else { 0.0 };
+                } else {
+                    *zl = cl;
+                    *zu = cu;
+                }
             }
         }
         // Soft rows: t = max(g + sigma, push), sigma = t - g (feasible).
