@@ -42,7 +42,7 @@
 //! the barrier terms), the stages' Jacobians and Hessians packed per component (only the
 //! components' blocks, not dense `NW x NW` matrices: 136 instead of 1,024 Hessian entries per
 //! stage for the seed's robot), and one stage's dense kernel outputs; [`Solver::workspace_bytes`]
-//! gives the exact figure, 215 kB for the seed's problem at N = 20. [`Solver::solve`] and
+//! gives the exact figure, 226 kB for the seed's problem at N = 20. [`Solver::solve`] and
 //! [`Solver::shift`] allocate nothing and do not panic.
 
 mod linalg;
