@@ -47,8 +47,7 @@ fn run_rti<P: Ocp>() -> (Run, Vec<f64>) {
 }
 
 fn run_with<P: Ocp>(config: &SimConfig) -> Run {
-    let config = config.clone();
-    let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
+    let run = simulate::<P>(&World::default_world(), config).expect("the demo runs");
     Run {
         name: P::NAME,
         n: P::N,

@@ -124,6 +124,14 @@ fn misuse_and_hostile_inputs_get_statuses() {
     nan[0] = f64::NAN;
     assert_eq!(solver.rti_feedback(&nan).status, Status::InvalidInput);
     assert_eq!(solver.rti_feedback(&inst.x0).status, Status::RealTimeIteration);
+    // A solve or new settings between the phases drop the preparation (it was factorized for
+    // another iterate or barrier parameter).
+    assert_eq!(solver.rti_prepare(&inst.params(), WarmStart::Previous).status, Status::RealTimeIteration);
+    assert_eq!(solver.solve(&inst.params(), WarmStart::Previous).status, Status::Converged);
+    assert_eq!(solver.rti_feedback(&inst.x0).status, Status::InvalidInput);
+    assert_eq!(solver.rti_prepare(&inst.params(), WarmStart::Previous).status, Status::RealTimeIteration);
+    solver.set_settings(*solver.settings()).unwrap();
+    assert_eq!(solver.rti_feedback(&inst.x0).status, Status::InvalidInput);
     // A measurement far from the prediction: a status, never a panic; the solver stays usable.
     assert_eq!(solver.rti_prepare(&inst.params(), WarmStart::Previous).status, Status::RealTimeIteration);
     let far: Vec<f64> = inst.x0.iter().map(|v| v + 1e6).collect();

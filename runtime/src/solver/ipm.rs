@@ -374,8 +374,7 @@ impl<P: Ocp> Solver<P> {
             let pk = &self.p[k * np..(k + 1) * np];
             let lam = &self.it.lam[k * nx..(k + 1) * nx];
             // Stages without soft rows use their own kernel and dense buffer: it writes fewer
-            // entries, and the entries it leaves alone stay zero.
-            // (The entries outside the smaller pattern are never written: they stay zero.)
+            // entries, and the entries outside its smaller pattern are never written (zero).
             let (dense, gather) = if k < P::M {
                 let lg = &mut self.trial_g;
                 for j in 0..ng {
@@ -403,9 +402,9 @@ impl<P: Ocp> Solver<P> {
     }
 
     /// Barrier weight and gradient of every variable at `self.it` for `mu` into `bsig`/`bgrad`,
-    /// and the inverse slacks to the bounds into `inv_sl`/`inv_su`. One pass over all variables
-    /// without a branch: where a bound is infinite its slack is infinite, its inverse zero and
-    /// its multiplier zero, so it adds nothing.
+    /// and the inverse slacks to the bounds into `inv_sl`/`inv_su`. One pass without a branch
+    /// over the bounded variables: where one side's bound is infinite its slack is infinite, its
+    /// inverse zero and its multiplier zero, so it adds nothing.
     fn barrier_terms(&mut self, mu: f64) {
         for &(a, b) in &self.spans {
             let (v, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);
@@ -429,25 +428,44 @@ impl<P: Ocp> Solver<P> {
         self.inv_current = true;
     }
 
-    /// `max |z s - mu|` over every complementarity pair at `self.it` (the part of the barrier
-    /// error that depends on `mu`, recomputed alone when `mu` decreases).
-    fn complementarity_mu(&self, mu: f64) -> f64 {
+    /// The complementarity of `self.it` over the soft-row slacks and the bounds:
+    /// `(max |z s|, max |z s - mu|, sum |z|)`.
+    fn complementarity(&self, mu: f64) -> (f64, f64, f64) {
         let it = &self.it;
-        let mut c = 0.0f64;
-        for r in 0..Self::NSOFT {
-            c = c.max((it.zt[r] * it.t[r] - mu).abs());
+        let (mut c0, mut cmu, mut z1) = (0.0f64, 0.0f64, 0.0);
+        for (t, zt) in it.t.iter().zip(&it.zt) {
+            let c = zt * t;
+            c0 = fmax(c0, c.abs());
+            cmu = fmax(cmu, (c - mu).abs());
+            z1 += zt.abs();
         }
         for &(a, b) in &self.spans {
             let (v, lo, hi, zl, zu) =
                 (&it.v[a..b], &self.lo[a..b], &self.hi[a..b], &it.zl[a..b], &it.zu[a..b]);
             let (hl, hh) = (&self.has_lo[a..b], &self.has_hi[a..b]);
             for i in 0..b - a {
-                let cl = if hl[i] { (zl[i] * (v[i] - lo[i]) - mu).abs() } else { 0.0 };
-                let cu = if hh[i] { (zu[i] * (hi[i] - v[i]) - mu).abs() } else { 0.0 };
-                c = fmax(c, fmax(cl, cu));
+                // Selects, not branches: an unbounded side (zero multiplier) contributes nothing.
+                let cl = if hl[i] { zl[i] * (v[i] - lo[i]) } else { 0.0 };
+                let cu = if hh[i] { zu[i] * (hi[i] - v[i]) } else { 0.0 };
+                c0 = fmax(c0, fmax(cl.abs(), cu.abs()));
+                let ml = if hl[i] { (cl - mu).abs() } else { 0.0 };
+                let mh = if hh[i] { (cu - mu).abs() } else { 0.0 };
+                cmu = fmax(cmu, fmax(ml, mh));
+                z1 += zl[i].abs() + zu[i].abs();
             }
         }
-        c
+        (c0, cmu, z1)
+    }
+
+    /// Whether `self.it`, its values and its residuals are all finite.
+    fn evaluation_finite(&self, objective: f64, err: &Errors) -> bool {
+        objective.is_finite()
+            && err.kkt.primal.is_finite()
+            && err.kkt.dual.is_finite()
+            && err.kkt.complementarity.is_finite()
+            && all_finite(&self.phi)
+            && all_finite(&self.g)
+            && self.it.is_finite()
     }
 
     /// KKT residuals at `self.it` (values and Jacobians evaluated) for barrier parameter `mu`.
@@ -455,8 +473,6 @@ impl<P: Ocp> Solver<P> {
         let (n, nw, nx) = (P::N, P::NW, P::NX);
         let mut primal = 0.0f64;
         let mut dual = 0.0f64;
-        let mut compl0 = 0.0f64;
-        let mut complmu = 0.0f64;
         // `0 r` summed over the residuals: zero unless one is NaN or infinite (the maxima below
         // take one comparison each and would skip a NaN).
         let mut guard = 0.0f64;
@@ -480,9 +496,6 @@ impl<P: Ocp> Solver<P> {
             primal = fmax(primal, rp);
             dual = fmax(dual, rd);
             guard += 0.0 * (rp + rd);
-            let c = zt * t;
-            compl0 = fmax(compl0, c.abs());
-            complmu = fmax(complmu, (c - mu).abs());
         }
         // Stationarity in w_k and x_N, over the packed Jacobian blocks.
         for k in 0..=n {
@@ -517,24 +530,8 @@ impl<P: Ocp> Solver<P> {
         if guard != 0.0 {
             primal = f64::NAN;
         }
+        let (compl0, complmu, z1) = self.complementarity(mu);
         let it = &self.it;
-        let mut z1 = 0.0;
-        for &(a, b) in &self.spans {
-            let (v, lo, hi, zl, zu) =
-                (&it.v[a..b], &self.lo[a..b], &self.hi[a..b], &it.zl[a..b], &it.zu[a..b]);
-            let (hl, hh) = (&self.has_lo[a..b], &self.has_hi[a..b]);
-            for i in 0..b - a {
-                // Selects, not branches: an unbounded side (zero multiplier) contributes nothing.
-                let cl = if hl[i] { zl[i] * (v[i] - lo[i]) } else { 0.0 };
-                let cu = if hh[i] { zu[i] * (hi[i] - v[i]) } else { 0.0 };
-                compl0 = fmax(compl0, fmax(cl.abs(), cu.abs()));
-                let ml = if hl[i] { (cl - mu).abs() } else { 0.0 };
-                let mh = if hh[i] { (cu - mu).abs() } else { 0.0 };
-                complmu = fmax(complmu, fmax(ml, mh));
-                z1 += zl[i].abs() + zu[i].abs();
-            }
-        }
-        z1 += it.zt.iter().map(|v| v.abs()).sum::<f64>();
         let lam1: f64 =
             it.lam.iter().map(|v| v.abs()).sum::<f64>() + it.y.iter().map(|v| v.abs()).sum::<f64>();
         let nvar = (Self::NV - nx + 2 * Self::NSOFT) as f64;
@@ -797,7 +794,8 @@ impl<P: Ocp> Solver<P> {
     }
 
     /// Forward pass: the primal step, new dynamics multipliers, and the eliminated quantities;
-    /// returns the fraction-to-the-boundary step sizes `(primal, dual)` over the bounds (`tau`).
+    /// returns the fraction-to-the-boundary step sizes `(primal, dual)` (`tau`) over the bounds
+    /// and the soft-row slacks.
     fn riccati_forward(&mut self, mu: f64, tau: f64, x0_step: bool) -> (f64, f64) {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
         let a2 = P::G_SOFT_WEIGHT;
@@ -853,6 +851,10 @@ impl<P: Ocp> Solver<P> {
                 ad = ftb(ad, zl[i], l, tau);
                 ad = ftb(ad, zu[i], u, tau);
             }
+        }
+        for r in 0..Self::NSOFT {
+            ap = ftb(ap, self.it.t[r], self.dt[r], tau);
+            ad = ftb(ad, self.it.zt[r], self.dzt[r], tau);
         }
         (ap, ad)
     }
@@ -1030,14 +1032,7 @@ impl<P: Ocp> Solver<P> {
             };
             self.eval_jacobians();
             let mut err = self.errors(mu);
-            let finite = objective.is_finite()
-                && err.kkt.primal.is_finite()
-                && err.kkt.dual.is_finite()
-                && err.kkt.complementarity.is_finite()
-                && all_finite(&self.phi)
-                && all_finite(&self.g)
-                && self.it.is_finite();
-            if !finite {
+            if !self.evaluation_finite(objective, &err) {
                 status = Status::NumericalError;
                 break;
             }
@@ -1066,7 +1061,7 @@ impl<P: Ocp> Solver<P> {
             }
             while mu > mu_min && err.barrier <= s.barrier_tol_factor * mu {
                 mu = mu_min.max((s.mu_linear_decrease * mu).min(mu.powf(s.mu_superlinear_power)));
-                err.barrier = err.kkt.primal.max(err.kkt.dual).max(self.complementarity_mu(mu) / err.kkt.s_c);
+                err.barrier = err.kkt.primal.max(err.kkt.dual).max(self.complementarity(mu).1 / err.kkt.s_c);
             }
             if iterations >= s.max_iterations {
                 status = Status::IterationLimit;
@@ -1085,16 +1080,12 @@ impl<P: Ocp> Solver<P> {
             }
             // Fraction to the boundary, on the bounds within the forward pass.
             let tau = s.tau_min.max(1.0 - mu);
-            let (mut ap, mut ad) = self.riccati_forward(mu, tau, false);
+            let (ap, ad) = self.riccati_forward(mu, tau, false);
             if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
                 status = Status::NumericalError;
                 break;
             }
             iterations += 1;
-            for r in 0..Self::NSOFT {
-                ap = ftb(ap, self.it.t[r], self.dt[r], tau);
-                ad = ftb(ad, self.it.zt[r], self.dzt[r], tau);
-            }
             // Filter line search (IPOPT's, without the restoration phase).
             if mu != filter_mu {
                 self.filter.clear();
@@ -1262,14 +1253,7 @@ impl<P: Ocp> Solver<P> {
             solve_time: 0.0,
             mu,
         };
-        let finite = objective.is_finite()
-            && err.kkt.primal.is_finite()
-            && err.kkt.dual.is_finite()
-            && err.kkt.complementarity.is_finite()
-            && all_finite(&self.phi)
-            && all_finite(&self.g)
-            && self.it.is_finite();
-        if !finite {
+        if !self.evaluation_finite(objective, &err) {
             report.status = Status::NumericalError;
             return report;
         }
@@ -1291,18 +1275,13 @@ impl<P: Ocp> Solver<P> {
             self.dx0[i] = x0[i] - self.it.v[i];
         }
         let tau = self.settings.tau_min.max(1.0 - mu);
-        let (mut ap, mut ad) = self.riccati_forward(mu, tau, true);
+        let (ap, ad) = self.riccati_forward(mu, tau, true);
         if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
             return false;
-        }
-        for r in 0..Self::NSOFT {
-            ap = ftb(ap, self.it.t[r], self.dt[r], tau);
-            ad = ftb(ad, self.it.zt[r], self.dzt[r], tau);
         }
         self.set_trial(ap);
         self.take_step(ap, ad, mu);
         self.it.v[..nx].copy_from_slice(x0);
-        self.inv_current = false;
         self.it.is_finite()
     }
 

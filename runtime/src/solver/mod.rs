@@ -360,6 +360,8 @@ impl<P: Ocp> Solver<P> {
     pub fn set_settings(&mut self, settings: Settings) -> Result<(), SettingsError> {
         settings.validate()?;
         self.settings = settings;
+        // A prepared real-time iteration was factorized with the old settings.
+        self.rti_ready = false;
         Ok(())
     }
 
@@ -496,16 +498,11 @@ impl<P: Ocp> Solver<P> {
     /// [`Solver::solution`] holds the returned iterate (the best one on a limit).
     pub fn solve(&mut self, params: &Params<'_>, warm: WarmStart<'_>) -> Report {
         let start = Instant::now();
-        if !Self::check_inputs(params, &warm) {
+        let Some(warm_started) = self.begin(params, &warm) else {
             let mut r = Report::invalid();
             r.solve_time = start.elapsed().as_secs_f64();
             return r;
-        }
-        self.assemble_params(params);
-        let warm_started = self.initialize(&warm);
-        // Every solve starts its inertia correction afresh, so a solve does not depend on the
-        // regularization history of earlier ones (a cold start is a cold start).
-        self.reg_last = 0.0;
+        };
         let mut report = self.iterate(start, warm_started);
         report.solve_time = start.elapsed().as_secs_f64();
         self.solution.report = report;
@@ -523,15 +520,13 @@ impl<P: Ocp> Solver<P> {
     /// [`Solver::solve`]. Allocates nothing, never panics.
     pub fn rti_prepare(&mut self, params: &Params<'_>, warm: WarmStart<'_>) -> Report {
         let start = Instant::now();
+        // Even an invalid preparation leaves none: the caller asked to replace the last one.
         self.rti_ready = false;
-        if !Self::check_inputs(params, &warm) {
+        if self.begin(params, &warm).is_none() {
             let mut r = Report::invalid();
             r.solve_time = start.elapsed().as_secs_f64();
             return r;
         }
-        self.assemble_params(params);
-        self.initialize(&warm);
-        self.reg_last = 0.0;
         let mut report = self.rti_prepare_here();
         if report.status == Status::RealTimeIteration {
             self.rti_ready = true;
@@ -571,6 +566,23 @@ impl<P: Ocp> Solver<P> {
         report.solve_time = start.elapsed().as_secs_f64();
         self.solution.report = report;
         report
+    }
+
+    /// The start of a solve or a real-time preparation: `None` (nothing changed) for invalid
+    /// inputs; otherwise the parameters are in place, `self.it` starts from `warm`, and the
+    /// result says whether that start was warm. Any preparation left for `rti_feedback` is
+    /// dropped: its factorization belongs to an iterate about to be replaced.
+    fn begin(&mut self, params: &Params<'_>, warm: &WarmStart<'_>) -> Option<bool> {
+        if !Self::check_inputs(params, warm) {
+            return None;
+        }
+        self.rti_ready = false;
+        self.assemble_params(params);
+        let warm_started = self.initialize(warm);
+        // Every solve starts its inertia correction afresh, so a solve does not depend on the
+        // regularization history of earlier ones (a cold start is a cold start).
+        self.reg_last = 0.0;
+        Some(warm_started)
     }
 
     fn assemble_params(&mut self, params: &Params<'_>) {
