@@ -17,7 +17,7 @@ fn main() {
         for (i, r) in xref.chunks_mut(nx).enumerate() {
             r[state::X] = 0.05 * (cycle + i) as f64; // drive along x at 0.5 m/s
         }
-        let params = Params { x0: &x, xref: &xref, obstacles: &obstacles };
+        let params = Params { x0: &x, xref: &xref, obstacles: &obstacles, targets: &[] };
         let warm = if cycle == 0 { WarmStart::Cold } else { WarmStart::Previous };
         let report = solver.solve(&params, warm);
         let u0 = solver.u0(); // the command: [v, omega, joint velocities]

@@ -6,6 +6,9 @@ fn main() {
     mpc_codegen::compile("specs/fetch_seed.yaml");
     mpc_codegen::compile("specs/tiago.yaml");
     mpc_codegen::compile("specs/fetch_safe.yaml");
+    // Whole-body references: forward kinematics, an end-effector task and arm collision spheres.
+    mpc_codegen::compile("specs/tiago_wb.yaml");
+    mpc_codegen::compile("specs/panda.yaml");
     // The seed's problem at longer horizons, for the benchmarks' sweep over N.
     for n in [40, 80] {
         let built = Builder::new()

@@ -2,8 +2,9 @@
 //! of an instance with a compiled problem.
 //!
 //! Layouts: arrays follow the spec's order of states and controls; `obstacles` is
-//! `[n_obs][N+1][2]`; `cbf_slack` is `[n_obs][M]` (obstacle-major) in files and `[M][NG]`
-//! (stage-major) inside the solver, so it is transposed on the way in and out.
+//! `[n_obs][N+1][D]` (D = 2 or 3, the spec's `obstacles.dimension`); `targets` is `[N+1][7]`;
+//! `cbf_slack` is `[NG][M]` (NG = n_obs x bodies, obstacle-major, `[n_obs][M]` for one body) in
+//! files and `[M][NG]` (stage-major) inside the solver, so it is transposed on the way in and out.
 
 use serde::{Deserialize, Serialize};
 
@@ -17,8 +18,12 @@ pub struct InstanceFile {
     pub x0: Vec<f64>,
     /// Reference states for stages 0..=N.
     pub xref: Vec<Vec<f64>>,
-    /// Obstacle points per obstacle and stage.
+    /// Obstacle points per obstacle and stage (`[x, y]`, or `[x, y, z]` for a 3-D spec).
     pub obstacles: Vec<Vec<Vec<f64>>>,
+    /// End-effector target poses `[x, y, z, qw, qx, qy, qz]` for stages 0..=N (specs with an
+    /// `end_effector` task only).
+    #[serde(default)]
+    pub targets: Option<Vec<Vec<f64>>>,
     /// Optional initial guess.
     #[serde(default)]
     pub warm_start: Option<WarmStartFile>,
@@ -153,17 +158,41 @@ pub struct Dims {
     pub ng: usize,
     /// CBF stages.
     pub m: usize,
+    /// Coordinates per obstacle point.
+    pub obs_dim: usize,
+    /// End-effector target parameters per stage (7 or 0).
+    pub nt: usize,
 }
 
 impl Dims {
     /// The sizes of a compiled problem.
     pub fn of<P: Ocp>() -> Dims {
-        Dims { n: P::N, nx: P::NX, nu: P::NU, ns: P::NS, nobs: P::NOBS, ng: P::NG, m: P::M }
+        Dims {
+            n: P::N,
+            nx: P::NX,
+            nu: P::NU,
+            ns: P::NS,
+            nobs: P::NOBS,
+            ng: P::NG,
+            m: P::M,
+            obs_dim: P::OBS_DIM,
+            nt: P::NT,
+        }
     }
 
     /// The sizes of a problem known at run time.
     pub fn of_sizes(s: &mpc_codegen::ocp::Sizes) -> Dims {
-        Dims { n: s.n, nx: s.nx, nu: s.nu, ns: s.ns, nobs: s.nobs, ng: s.ng, m: s.m }
+        Dims {
+            n: s.n,
+            nx: s.nx,
+            nu: s.nu,
+            ns: s.ns,
+            nobs: s.nobs,
+            ng: s.ng,
+            m: s.m,
+            obs_dim: s.obs_dim,
+            nt: s.nt,
+        }
     }
 }
 
@@ -177,8 +206,10 @@ pub struct FlatInstance {
     pub x0: Vec<f64>,
     /// xref, stage-major.
     pub xref: Vec<f64>,
-    /// Obstacles `[NOBS][N+1][2]`.
+    /// Obstacles `[NOBS][N+1][OBS_DIM]`.
     pub obstacles: Vec<f64>,
+    /// End-effector targets `[N+1][7]` (empty without a task).
+    pub targets: Vec<f64>,
     /// Warm start, if the file has one.
     pub warm: Option<FlatWarm>,
 }
@@ -206,10 +237,21 @@ impl InstanceFile {
                 d.nobs
             ));
         }
-        let mut obstacles = Vec::with_capacity(d.nobs * (d.n + 1) * 2);
+        let mut obstacles = Vec::with_capacity(d.nobs * (d.n + 1) * d.obs_dim);
         for (j, o) in self.obstacles.iter().enumerate() {
-            obstacles.extend(rows(&mut e, &format!("obstacles[{j}]"), o, d.n + 1, 2));
+            obstacles.extend(rows(&mut e, &format!("obstacles[{j}]"), o, d.n + 1, d.obs_dim));
         }
+        let targets = match (&self.targets, d.nt) {
+            (Some(t), nt) if nt > 0 => rows(&mut e, "targets", t, d.n + 1, nt),
+            (None, nt) if nt > 0 => {
+                e.push(format!(
+                    "the spec has an end-effector task: the instance needs `targets` [{}][{nt}]",
+                    d.n + 1
+                ));
+                Vec::new()
+            }
+            _ => Vec::new(),
+        };
         let warm = self.warm_start.as_ref().map(|w| {
             let x = match &w.x {
                 Some(x) => rows(&mut e, "warm_start.X", x, d.n + 1, d.nx),
@@ -237,7 +279,7 @@ impl InstanceFile {
             (x, u, s, sigma)
         });
         if e.is_empty() {
-            Ok(FlatInstance { x0: self.x0.clone(), xref, obstacles, warm })
+            Ok(FlatInstance { x0: self.x0.clone(), xref, obstacles, targets, warm })
         } else {
             Err(e)
         }
@@ -324,7 +366,8 @@ pub fn solve<P: Ocp>(inst: &InstanceFile, repeat: usize) -> Result<SolutionFile,
     let flat = inst.flatten(d)?;
     let settings = Settings::for_problem::<P>();
     let mut solver = Solver::<P>::new(settings).map_err(|e| vec![e.to_string()])?;
-    let params = Params { x0: &flat.x0, xref: &flat.xref, obstacles: &flat.obstacles };
+    let params =
+        Params { x0: &flat.x0, xref: &flat.xref, obstacles: &flat.obstacles, targets: &flat.targets };
     let warm = || match &flat.warm {
         Some((x, u, s, sigma)) => WarmStart::Guess(Guess { x, u, slack: s, sigma, lam: &[] }),
         None => WarmStart::Cold,
@@ -372,6 +415,9 @@ pub fn solve_generic(
     let mut solver = GenericSolver::new(problem);
     let d = Dims::of_sizes(&solver.sizes());
     let flat = inst.flatten(d)?;
+    if !solver.set_targets(&flat.targets) {
+        return Err(vec!["`targets`: every quaternion must be finite and of unit norm".into()]);
+    }
     let warm = || {
         flat.warm.as_ref().map(|(x, u, s, sigma)| GWarm::Guess(GGuess { x, u, slacks: s, sigma, duals: &[] }))
     };

@@ -6,6 +6,7 @@
 
 mod bench;
 mod check;
+mod fk;
 mod instance;
 
 use std::path::{Path, PathBuf};
@@ -32,7 +33,10 @@ const USAGE: &str = "usage:
                [--duration SECONDS]         the closed-loop demo (default: the safe Fetch spec,
                                             reported next to the seed's; plots in docs/demo)
   mpc bench [--spec SPEC] [--steps K] [--horizons 20,40,80]
-                                            generated vs generic solver on the same closed loop";
+                                            generated vs generic solver on the same closed loop
+  mpc fk --spec SPEC --state v1,v2,... [--json] [--urdf URDF]
+                                            map-frame poses of the spec's end-effector and
+                                            sphere links at one state (NX values)";
 
 /// The reference specs, for the defaults of `simulate` and `bench`.
 const SPECS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/specs");
@@ -61,11 +65,13 @@ struct Args {
     duration: Option<f64>,
     steps: Option<usize>,
     horizons: Option<Vec<usize>>,
+    state: Option<String>,
+    json: bool,
 }
 
 fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
     let command = it.next().ok_or("no command given")?;
-    if !["check", "generate", "solve", "simulate", "bench"].contains(&command.as_str()) {
+    if !["check", "generate", "solve", "simulate", "bench", "fk"].contains(&command.as_str()) {
         return Err(format!("unknown command `{command}`"));
     }
     let mut a = Args { command, ..Args::default() };
@@ -87,6 +93,8 @@ fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
             "--noise" => a.noise = Some(value(it.next(), "--noise", "a number (m)")?),
             "--duration" => a.duration = Some(value(it.next(), "--duration", "a number (s)")?),
             "--steps" => a.steps = Some(value(it.next(), "--steps", "a whole number")?),
+            "--state" => a.state = Some(value(it.next(), "--state", "a list like 0,0,0.5")?),
+            "--json" => a.json = true,
             "--horizons" => {
                 let v: String = value(it.next(), "--horizons", "a list like 20,40,80")?;
                 let list: Result<Vec<usize>, _> = v.split(',').map(str::parse).collect();
@@ -101,7 +109,7 @@ fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
         }
     }
     match a.command.as_str() {
-        "check" | "generate" | "solve" if a.spec.is_none() => return Err("no SPEC given".into()),
+        "check" | "generate" | "solve" | "fk" if a.spec.is_none() => return Err("no SPEC given".into()),
         "generate" if a.out.is_none() => return Err("`generate` needs `-o FILE`".into()),
         "solve" if a.instance.is_none() => return Err("`solve` needs `--instance FILE.json`".into()),
         _ => {}
@@ -127,6 +135,9 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if args.command == "fk" {
+        return fk::main(&args);
+    }
     let result = match args.command.as_str() {
         "generate" => load(&args, args.spec.as_deref()).and_then(|g| generate(&args, &g)),
         "solve" => load(&args, args.spec.as_deref()).and_then(|g| solve(&args, &g)),
@@ -375,6 +386,8 @@ mod tests {
         assert!(a.spec.is_none());
         let a = args("bench --horizons 20,40 --steps 30").unwrap();
         assert_eq!((a.horizons.unwrap(), a.steps), (vec![20, 40], Some(30)));
+        let a = args("fk --spec s.yaml --state 0,-1.5,2 --json").unwrap();
+        assert_eq!((a.state.as_deref(), a.json), (Some("0,-1.5,2"), true));
     }
 
     #[test]
@@ -390,6 +403,8 @@ mod tests {
         assert!(args("frobnicate s.yaml").unwrap_err().contains("unknown command"));
         assert!(args("check a.yaml b.yaml").unwrap_err().contains("unexpected"));
         assert!(args("bench --horizons 20,x").unwrap_err().contains("list"));
+        assert!(args("fk --state 0,0").unwrap_err().contains("SPEC"));
+        assert!(args("fk --spec s.yaml --state").unwrap_err().contains("--state"));
     }
 
     #[test]

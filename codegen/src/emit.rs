@@ -6,6 +6,7 @@
 //! nonzeros are written. Items are built as tokens with `quote`, parsed into a `syn::File` (a
 //! malformed emit fails here, not in the user's crate) and printed with `prettyplease`.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -116,6 +117,8 @@ pub fn emit(
         (usize_lit(sz.n), usize_lit(sz.nx), usize_lit(sz.nu), usize_lit(sz.ns), usize_lit(sz.nw));
     let (nobs, ng, m, np) = (usize_lit(sz.nobs), usize_lit(sz.ng), usize_lit(sz.m), usize_lit(sz.np));
     let (p_xref, p_obs, p_obs_next) = (usize_lit(sz.p_xref), usize_lit(sz.p_obs), usize_lit(sz.p_obs_next));
+    let (obs_dim, nbody, nt, p_target) =
+        (usize_lit(sz.obs_dim), usize_lit(sz.nbody), usize_lit(sz.nt), usize_lit(sz.p_target));
     let dt = float(problem.dt, "horizon.dt")?;
 
     // Names.
@@ -237,8 +240,8 @@ pub fn emit(
     };
     let kernels = [
         KernelDef {
-            name: "stage_values",
-            doc: "Stage values: writes `phi(w)` and the soft rows `g(w, p)`, returns the stage cost.",
+            name: "stage_values".into(),
+            doc: "Stage values: writes `phi(w)` and the soft rows `g(w, p)`, returns the stage cost.".into(),
             params: vec![
                 Param::input("w", Arg::W, "NW"),
                 Param::input("p", Arg::P, "NP"),
@@ -249,8 +252,8 @@ pub fn emit(
             writes: [flat("phi", &funcs.phi), flat("g", &funcs.g)].concat(),
         },
         KernelDef {
-            name: "stage_jacobians",
-            doc: "Stage first derivatives: cost gradient, `d phi / d w` and `d g / d w` (row-major).",
+            name: "stage_jacobians".into(),
+            doc: "Stage first derivatives: cost gradient, `d phi / d w` and `d g / d w` (row-major).".into(),
             params: vec![
                 Param::input("w", Arg::W, "NW"),
                 Param::input("p", Arg::P, "NP"),
@@ -267,8 +270,8 @@ pub fn emit(
             .concat(),
         },
         KernelDef {
-            name: "stage_hessian",
-            doc: "Hessian of `l + lam_phi' phi + lam_g' g` with respect to `w` (row-major, both triangles).",
+            name: "stage_hessian".into(),
+            doc: "Hessian of `l + lam_phi' phi + lam_g' g` with respect to `w` (row-major, both triangles).".into(),
             params: vec![
                 Param::input("w", Arg::W, "NW"),
                 Param::input("p", Arg::P, "NP"),
@@ -280,15 +283,15 @@ pub fn emit(
             writes: block("hess", &funcs.hess, sz.nw, "w_at"),
         },
         KernelDef {
-            name: "stage_values_no_soft",
-            doc: "`stage_values` of a stage without soft rows (`k >= M`): writes `phi(w)`, returns the stage cost.",
+            name: "stage_values_no_soft".into(),
+            doc: "`stage_values` of a stage without soft rows (`k >= M`): writes `phi(w)`, returns the stage cost.".into(),
             params: vec![Param::input("w", Arg::W, "NW"), Param::input("p", Arg::P, "NP"), Param::output("phi", "NX")],
             ret: Some(funcs.cost),
             writes: flat("phi", &funcs.phi),
         },
         KernelDef {
-            name: "stage_jacobians_no_soft",
-            doc: "`stage_jacobians` of a stage without soft rows: cost gradient and `d phi / d w`.",
+            name: "stage_jacobians_no_soft".into(),
+            doc: "`stage_jacobians` of a stage without soft rows: cost gradient and `d phi / d w`.".into(),
             params: vec![
                 Param::input("w", Arg::W, "NW"),
                 Param::input("p", Arg::P, "NP"),
@@ -299,8 +302,8 @@ pub fn emit(
             writes: [flat("grad", &funcs.cost_grad), block("phi_jac", &funcs.phi_jac, sz.nw, "w_at")].concat(),
         },
         KernelDef {
-            name: "stage_hessian_no_soft",
-            doc: "Hessian of `l + lam_phi' phi` (a stage without soft rows; row-major, both triangles).",
+            name: "stage_hessian_no_soft".into(),
+            doc: "Hessian of `l + lam_phi' phi` (a stage without soft rows; row-major, both triangles).".into(),
             params: vec![
                 Param::input("w", Arg::W, "NW"),
                 Param::input("p", Arg::P, "NP"),
@@ -311,15 +314,15 @@ pub fn emit(
             writes: block("hess", &funcs.hess_no_soft, sz.nw, "w_at"),
         },
         KernelDef {
-            name: "terminal_value",
-            doc: "Terminal cost `l_N(x, p)`.",
+            name: "terminal_value".into(),
+            doc: "Terminal cost `l_N(x, p)`.".into(),
             params: vec![Param::input("x", Arg::W, "NX"), Param::input("p", Arg::P, "NP")],
             ret: Some(funcs.terminal),
             writes: vec![],
         },
         KernelDef {
-            name: "terminal_gradient",
-            doc: "Gradient of the terminal cost.",
+            name: "terminal_gradient".into(),
+            doc: "Gradient of the terminal cost.".into(),
             params: vec![
                 Param::input("x", Arg::W, "NX"),
                 Param::input("p", Arg::P, "NP"),
@@ -329,8 +332,8 @@ pub fn emit(
             writes: flat("grad", &funcs.terminal_grad),
         },
         KernelDef {
-            name: "terminal_hessian",
-            doc: "Hessian of the terminal cost (row-major, both triangles).",
+            name: "terminal_hessian".into(),
+            doc: "Hessian of the terminal cost (row-major, both triangles).".into(),
             params: vec![
                 Param::input("x", Arg::W, "NX"),
                 Param::input("p", Arg::P, "NP"),
@@ -348,6 +351,7 @@ pub fn emit(
         kernel_fns.push(tokens);
         trait_fns.push(trait_forward(k));
     }
+    let fk_module = fk_module(problem, funcs, &names, &mut stats)?;
 
     let uses_helper = |h: &str| {
         kernels.iter().any(|k| {
@@ -401,7 +405,7 @@ pub fn emit(
             pub const NG: usize = #ng;
             /// Stages `0..M` that carry the CBF rows.
             pub const M: usize = #m;
-            /// Parameters per stage: `[xref (NX), o_k (2 NOBS), o_{k+1} (2 NOBS)]`.
+            /// Parameters per stage: `[xref (NX), o_k (OBS_DIM NOBS), o_{k+1} (OBS_DIM NOBS), target (NT)]`.
             pub const NP: usize = #np;
             /// Offset of `xref` in the stage parameters.
             pub const P_XREF: usize = #p_xref;
@@ -409,6 +413,14 @@ pub fn emit(
             pub const P_OBS: usize = #p_obs;
             /// Offset of the next stage's obstacle points in the stage parameters.
             pub const P_OBS_NEXT: usize = #p_obs_next;
+            /// Coordinates per obstacle point: 2 (`x, y`) or 3 (`x, y, z`).
+            pub const OBS_DIM: usize = #obs_dim;
+            /// Clearance bodies per obstacle point (base points, then collision spheres).
+            pub const NBODY: usize = #nbody;
+            /// End-effector target parameters per stage (`[x, y, z, qw, qx, qy, qz]`, or none).
+            pub const NT: usize = #nt;
+            /// Offset of the end-effector target in the stage parameters.
+            pub const P_TARGET: usize = #p_target;
             /// Offset of the state in `w`.
             pub const W_STATE: usize = 0;
             /// Offset of the control in `w`.
@@ -420,7 +432,8 @@ pub fn emit(
 
             const _: () = {
                 assert!(NW == NX + NU + NS);
-                assert!(NP == NX + 4 * NOBS);
+                assert!(NP == NX + 2 * OBS_DIM * NOBS + NT);
+                assert!(NG == NOBS * NBODY);
                 #horizon_guard
                 assert!(STATE_NAMES.len() == NX && CONTROL_NAMES.len() == NU);
             };
@@ -485,6 +498,10 @@ pub fn emit(
                 const P_XREF: usize = P_XREF;
                 const P_OBS: usize = P_OBS;
                 const P_OBS_NEXT: usize = P_OBS_NEXT;
+                const OBS_DIM: usize = OBS_DIM;
+                const NBODY: usize = NBODY;
+                const NT: usize = NT;
+                const P_TARGET: usize = P_TARGET;
                 const DT: f64 = DT;
                 const STATE_NAMES: &'static [&'static str] = &STATE_NAMES;
                 const CONTROL_NAMES: &'static [&'static str] = &CONTROL_NAMES;
@@ -518,6 +535,8 @@ pub fn emit(
 
                 #(#kernel_fns)*
             }
+
+            #fk_module
     };
     let fingerprint = fingerprint(&inner.to_string());
     stats.fingerprint = fingerprint;
@@ -564,6 +583,163 @@ pub fn emit(
     Ok((out, stats))
 }
 
+/// The `fk` module: map-frame poses of the links the problem uses, the end-effector point and
+/// the sphere centres, as straight-line functions of the state (empty without kinematics).
+fn fk_module(
+    problem: &Problem,
+    funcs: &StageFunctions,
+    names: &InputNames,
+    stats: &mut EmitStats,
+) -> Result<TokenStream, EmitError> {
+    let Some(kin) = &problem.kinematics else { return Ok(quote!()) };
+    let g = &funcs.graph;
+    let pose_writes = |r: &[[Id; 3]; 3], p: &[Id; 3]| -> Vec<Write> {
+        let ids: Vec<Id> = r.iter().flatten().chain(p.iter()).copied().collect();
+        ids.into_iter().enumerate().map(|(k, id)| Write { target: "m", index: Index::Flat(k), id }).collect()
+    };
+    let x_param = || Param::input("x", Arg::W, "NX");
+    let mut items = Vec::new();
+    let mut seen = BTreeMap::new();
+    let mut link_names = Vec::new();
+    for (link, pose) in &funcs.link_poses {
+        let fname = fn_ident(link, &mut seen)?;
+        let matrix_name = format!("{fname}_matrix");
+        let doc = format!("Pose of link `{link}` in the map frame: `[x, y, z, qw, qx, qy, qz]`.");
+        let mdoc = format!(
+            "Pose of link `{link}` in the map frame as a rotation (row-major, 9) and a translation (3)."
+        );
+        let def = KernelDef {
+            name: matrix_name.clone().into(),
+            doc: mdoc.into(),
+            params: vec![x_param(), Param::output("m", "12")],
+            ret: None,
+            writes: pose_writes(&pose.r, &pose.p),
+        };
+        let (tokens, ops) = kernel(g, &def, names)?;
+        stats.kernel_ops.push((format!("fk::{matrix_name}"), ops));
+        let f = format_ident!("{}", fname);
+        let fm = format_ident!("{}", matrix_name);
+        items.push(tokens);
+        items.push(quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn #f(x: &[f64; NX]) -> [f64; 7] {
+                let mut m = [0.0; 12];
+                #fm(x, &mut m);
+                ::mpc_runtime::math::pose_from_matrix(&m)
+            }
+        });
+        link_names.push(link.as_str());
+    }
+    let nlinks = Literal::usize_unsuffixed(link_names.len());
+    let mut consts = vec![quote! {
+        /// The links the problem uses (end effector, spheres), each with a pose function here.
+        pub const LINKS: [&str; #nlinks] = [#(#link_names),*];
+    }];
+    if let (Some(e), Some((pos, rot))) = (&kin.end_effector, &funcs.end_effector) {
+        let link = kin.links[e.link].link.as_str();
+        let def = KernelDef {
+            name: "end_effector_matrix".into(),
+            doc: "The end-effector point in the map frame and its link's rotation: rotation (row-major, 9), point (3).".into(),
+            params: vec![x_param(), Param::output("m", "12")],
+            ret: None,
+            writes: pose_writes(rot, pos),
+        };
+        let (tokens, ops) = kernel(g, &def, names)?;
+        stats.kernel_ops.push(("fk::end_effector_matrix".into(), ops));
+        items.push(tokens);
+        let doc = format!(
+            "The end-effector pose in the map frame, `[x, y, z, qw, qx, qy, qz]`: the point `EE_OFFSET` of link `{link}` with the link's orientation; the target the stage cost tracks has this layout."
+        );
+        let off: Vec<TokenStream> =
+            e.offset.iter().map(|&v| float(v, "end_effector.offset")).collect::<Result<_, _>>()?;
+        consts.push(quote! {
+            /// The end-effector link.
+            pub const EE_LINK: &str = #link;
+            /// The tracked point in the end-effector link's frame (m).
+            pub const EE_OFFSET: [f64; 3] = [#(#off),*];
+            #[doc = #doc]
+            #[inline]
+            pub fn end_effector(x: &[f64; NX]) -> [f64; 7] {
+                let mut m = [0.0; 12];
+                end_effector_matrix(x, &mut m);
+                ::mpc_runtime::math::pose_from_matrix(&m)
+            }
+        });
+    }
+    if !funcs.sphere_centers.is_empty() {
+        let ns = funcs.sphere_centers.len();
+        let writes: Vec<Write> = funcs
+            .sphere_centers
+            .iter()
+            .flatten()
+            .enumerate()
+            .map(|(k, &id)| Write { target: "c", index: Index::Flat(k), id })
+            .collect();
+        let def = KernelDef {
+            name: "sphere_centers".into(),
+            doc: "Map-frame centres of the collision spheres, `(x, y, z)` each, in spec order.".into(),
+            params: vec![x_param(), Param::output("c", "3 * NSPHERE")],
+            ret: None,
+            writes,
+        };
+        let (tokens, ops) = kernel(g, &def, names)?;
+        stats.kernel_ops.push(("fk::sphere_centers".into(), ops));
+        items.push(tokens);
+        let nsl = Literal::usize_unsuffixed(ns);
+        let margin = problem.obstacles.as_ref().map_or(0.0, |o| o.sphere_margin);
+        let radii: Vec<TokenStream> = kin
+            .spheres
+            .iter()
+            .map(|s| float(s.radius, "collision sphere radius"))
+            .collect::<Result<_, _>>()?;
+        let links: Vec<&str> = kin.spheres.iter().map(|s| kin.links[s.link].link.as_str()).collect();
+        let margin = float(margin, "obstacles.sphere_margin")?;
+        consts.push(quote! {
+            /// Collision spheres.
+            pub const NSPHERE: usize = #nsl;
+            /// Radius of each sphere (m); its barrier uses `radius + SPHERE_MARGIN`.
+            pub const SPHERE_RADII: [f64; NSPHERE] = [#(#radii),*];
+            /// The link carrying each sphere.
+            pub const SPHERE_LINKS: [&str; NSPHERE] = [#(#links),*];
+            /// Margin added to every sphere's radius in its CBF (m).
+            pub const SPHERE_MARGIN: f64 = #margin;
+        });
+    }
+    let doc = format!(
+        "Forward kinematics of `{}` from its URDF: map-frame poses as functions of the state `x` (the root link `{}` at the base pose).",
+        problem.name, kin.root
+    );
+    Ok(quote! {
+        #[doc = #doc]
+        pub mod fk {
+            #[allow(unused_imports)]
+            use super::NX;
+            #(#consts)*
+            #(#items)*
+        }
+    })
+}
+
+/// A snake-case function name for a link (`arm_tool_link`), unique within the module.
+fn fn_ident(name: &str, seen: &mut BTreeMap<String, String>) -> Result<String, EmitError> {
+    let mut s: String =
+        name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        s.insert_str(0, "link_");
+    }
+    if syn::parse_str::<Ident>(&s).is_err() {
+        s.insert_str(0, "link_");
+    }
+    if ["end_effector", "end_effector_matrix", "sphere_centers"].contains(&s.as_str()) {
+        s.insert_str(0, "link_");
+    }
+    if let Some(prev) = seen.insert(s.clone(), name.to_string()) {
+        return Err(EmitError::NameCollision(format!("links `{prev}` and `{name}` both become `fk::{s}`")));
+    }
+    Ok(s)
+}
+
 /// 64-bit FNV-1a: small, stable across platforms and versions (unlike `DefaultHasher`).
 pub fn fingerprint(text: &str) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -604,8 +780,8 @@ struct Write {
 }
 
 struct KernelDef {
-    name: &'static str,
-    doc: &'static str,
+    name: Cow<'static, str>,
+    doc: Cow<'static, str>,
     params: Vec<Param>,
     ret: Option<Id>,
     writes: Vec<Write>,
@@ -624,17 +800,28 @@ impl InputNames {
         w.extend(problem.controls.iter().map(|c| format!("u_{}", lower(&c.name))));
         w.extend(problem.states.iter().take(sz.ns).map(|s| format!("s_{}", lower(&s.name))));
         let mut p: Vec<String> = problem.states.iter().map(|s| format!("xref_{}", lower(&s.name))).collect();
+        let axes = ["x", "y", "z"];
         for j in 0..sz.nobs {
-            p.push(format!("o{j}_x"));
-            p.push(format!("o{j}_y"));
+            for a in &axes[..sz.obs_dim] {
+                p.push(format!("o{j}_{a}"));
+            }
         }
         for j in 0..sz.nobs {
-            p.push(format!("o{j}_next_x"));
-            p.push(format!("o{j}_next_y"));
+            for a in &axes[..sz.obs_dim] {
+                p.push(format!("o{j}_next_{a}"));
+            }
+        }
+        if sz.nt == 7 {
+            for a in ["x", "y", "z", "qw", "qx", "qy", "qz"] {
+                p.push(format!("target_{a}"));
+            }
         }
         InputNames { w, p }
     }
 }
+
+/// Shared temporaries per kernel above which they go into one local array instead of `let`s.
+const MAX_LETS: usize = 400;
 
 /// Precedence levels used to parenthesise only where evaluation order requires it.
 const PREC_SUM: u8 = 1;
@@ -644,7 +831,7 @@ const PREC_ATOM: u8 = 4;
 
 struct Body<'a> {
     g: &'a Graph,
-    bound: BTreeMap<Id, Ident>,
+    bound: BTreeMap<Id, TokenStream>,
     input_param: BTreeMap<Arg, &'static str>,
     names: &'a InputNames,
 }
@@ -653,7 +840,7 @@ impl Body<'_> {
     /// Tokens of node `id` with their precedence.
     fn expr(&self, id: Id) -> (TokenStream, u8) {
         if let Some(name) = self.bound.get(&id) {
-            return (quote!(#name), PREC_ATOM);
+            return (name.clone(), PREC_ATOM);
         }
         match self.g.node(id) {
             Node::Const(bits) => {
@@ -790,6 +977,24 @@ fn kernel(g: &Graph, k: &KernelDef, names: &InputNames) -> Result<(TokenStream, 
             _ => {}
         }
     }
+    // Shared temporaries are `let`s, unless there are so many that rustc's debug info, which
+    // nests one lexical scope per `let`, would recurse too deep (it overflows its stack at some
+    // thousands): then they are the entries of one local array, `t[i]`.
+    let shared = needed
+        .iter()
+        .filter(|&&id| {
+            is_op(id)
+                && uses.get(&id).copied().unwrap_or(0) > 1
+                && !matches!(g.node(id), Node::Sin(a) | Node::Cos(a)
+                    if matches!(trig_pairs.get(&a), Some((Some(_), Some(_)))))
+        })
+        .count();
+    let as_array = shared > MAX_LETS;
+    if as_array {
+        let len = Literal::usize_unsuffixed(shared);
+        stmts.push(quote!(let mut t = [0.0f64; #len];));
+    }
+    let mut slot = 0usize;
     for &id in &needed {
         if !is_op(id) {
             continue;
@@ -809,8 +1014,8 @@ fn kernel(g: &Graph, k: &KernelDef, names: &InputNames) -> Result<(TokenStream, 
                     temp += 1;
                     let arg = body.operand(a, PREC_ATOM);
                     stmts.push(quote!(let (#sn, #cs) = #arg.sin_cos();));
-                    body.bound.insert(s, sn);
-                    body.bound.insert(c, cs);
+                    body.bound.insert(s, quote!(#sn));
+                    body.bound.insert(c, quote!(#cs));
                     ops.trig += 1;
                     continue;
                 }
@@ -820,10 +1025,17 @@ fn kernel(g: &Graph, k: &KernelDef, names: &InputNames) -> Result<(TokenStream, 
         }
         if uses.get(&id).copied().unwrap_or(0) > 1 {
             let (e, _) = body.expr(id);
-            let t = format_ident!("t{}", temp);
-            temp += 1;
-            stmts.push(quote!(let #t = #e;));
-            body.bound.insert(id, t);
+            if as_array {
+                let i = Literal::usize_unsuffixed(slot);
+                slot += 1;
+                stmts.push(quote!(t[#i] = #e;));
+                body.bound.insert(id, quote!(t[#i]));
+            } else {
+                let t = format_ident!("t{}", temp);
+                temp += 1;
+                stmts.push(quote!(let #t = #e;));
+                body.bound.insert(id, quote!(#t));
+            }
         }
     }
     for w in &writes {
@@ -868,7 +1080,7 @@ fn kernel(g: &Graph, k: &KernelDef, names: &InputNames) -> Result<(TokenStream, 
         None => (quote!(), quote!()),
     };
     let name = format_ident!("{}", k.name);
-    let doc = k.doc;
+    let doc = k.doc.as_ref();
     let ops_doc = format!("Operations: {ops}.");
     Ok((
         quote! {

@@ -17,6 +17,7 @@
 //! (no panic, no backtrace). It prints `cargo:rerun-if-changed` for every file it read.
 
 pub mod emit;
+pub mod fk;
 pub mod ocp;
 pub mod sym;
 

@@ -7,8 +7,9 @@
 
 use std::collections::HashMap;
 
-use mpc_spec::{BaseKind, ControlKind, PointLocation, Problem, StateKind};
+use mpc_spec::{BaseKind, ControlKind, Kinematics, PointLocation, Problem, StateKind};
 
+use crate::fk::{self, Pose};
 use crate::sym::{Arg, Graph, Id, Input};
 
 /// Sizes of the generated problem (the consts of the emitted module).
@@ -38,6 +39,16 @@ pub struct Sizes {
     pub p_obs: usize,
     /// Offset of the next stage's obstacle points.
     pub p_obs_next: usize,
+    /// Coordinates per obstacle point (2 or 3).
+    pub obs_dim: usize,
+    /// Clearance bodies: base points, then collision spheres (`ng = nobs * nbody`).
+    pub nbody: usize,
+    /// Collision spheres.
+    pub nsphere: usize,
+    /// End-effector target parameters per stage (7: position, unit quaternion `w, x, y, z`; or 0).
+    pub nt: usize,
+    /// Offset of the end-effector target in the parameters.
+    pub p_target: usize,
 }
 
 impl Sizes {
@@ -46,10 +57,13 @@ impl Sizes {
         let nx = problem.nx();
         let nu = problem.nu();
         let ns = if problem.dynamics_slack.is_some() { nx } else { 0 };
-        let (nobs, npts, m) = match &problem.obstacles {
-            Some(o) => (o.count, o.points.len(), o.stages),
-            None => (0, 0, 0),
+        let (nobs, npts, m, dim) = match &problem.obstacles {
+            Some(o) => (o.count, o.points.len(), o.stages, o.dimension),
+            None => (0, 0, 0, 2),
         };
+        let nsphere = if nobs > 0 { problem.kinematics.as_ref().map_or(0, |k| k.spheres.len()) } else { 0 };
+        let nt = if problem.kinematics.as_ref().is_some_and(|k| k.end_effector.is_some()) { 7 } else { 0 };
+        let nbody = npts + nsphere;
         Sizes {
             n: problem.horizon,
             nx,
@@ -57,12 +71,17 @@ impl Sizes {
             ns,
             nw: nx + nu + ns,
             nobs,
-            ng: nobs * npts,
+            ng: nobs * nbody,
             m,
-            np: nx + 4 * nobs,
+            np: nx + 2 * dim * nobs + nt,
             p_xref: 0,
             p_obs: nx,
-            p_obs_next: nx + 2 * nobs,
+            p_obs_next: nx + dim * nobs,
+            obs_dim: dim,
+            nbody,
+            nsphere,
+            nt,
+            p_target: nx + 2 * dim * nobs,
         }
     }
 }
@@ -96,6 +115,13 @@ pub struct StageFunctions {
     pub terminal_grad: Vec<Id>,
     /// Hessian of the terminal cost, nx * nx entries, row-major, symmetric.
     pub terminal_hess: Vec<Id>,
+    /// Map-frame pose of every link of the problem's kinematics at the state `x` (inputs `W`
+    /// 0..nx), by link name.
+    pub link_poses: Vec<(String, Pose)>,
+    /// Map-frame centre of every collision sphere at `x`.
+    pub sphere_centers: Vec<[Id; 3]>,
+    /// Map-frame end-effector point and rotation at `x`, if the problem has a task.
+    pub end_effector: Option<([Id; 3], [[Id; 3]; 3])>,
 }
 
 /// Builds the stage functions of a problem and differentiates them.
@@ -175,27 +201,47 @@ pub fn build(problem: &Problem) -> StageFunctions {
             terms.push(g.mul(a1, s2));
         }
     }
+    // Whole-body geometry: link poses at x (stage cost, CBF now) and at phi(w) (CBF next).
+    let geometry = problem.kinematics.as_ref().map(|k| Geometry::new(&mut g, problem, k, x));
+    if let Some(geo) = &geometry {
+        terms.extend(geo.end_effector_cost(&mut g, problem, &p[sz.p_target..sz.p_target + sz.nt], false));
+    }
     let cost = g.sum(terms);
 
-    // Soft CBF rows through the dynamics: h(P(phi(w)), o_next) - (1 - gamma) h(P(x), o).
+    // Soft CBF rows through the dynamics: h(P(phi(w)), o_next) - (1 - gamma) h(P(x), o), for each
+    // obstacle point (outer) and clearance body (inner: base points, then spheres).
     let mut rows = Vec::new();
-    if let (Some(obs), Some(ix), Some(iy), Some(ith)) = (
-        &problem.obstacles,
-        problem.state_index(StateKind::BaseX),
-        problem.state_index(StateKind::BaseY),
-        heading,
-    ) {
-        let d2 = g.constant(obs.d_safe * obs.d_safe);
+    // Each body: position now and next, radius, and whether its distance is taken in the plane.
+    let mut bodies: Vec<([Id; 3], [Id; 3], f64, bool)> = Vec::new();
+    if let Some(obs) = &problem.obstacles {
+        let base_now = base_pose(&mut g, problem, x);
+        let base_next = base_pose(&mut g, problem, &phi);
         let decay = g.constant(1.0 - obs.gamma);
-        for j in 0..obs.count {
-            let o = (p[sz.p_obs + 2 * j], p[sz.p_obs + 2 * j + 1]);
-            let on = (p[sz.p_obs_next + 2 * j], p[sz.p_obs_next + 2 * j + 1]);
+        let dim = sz.obs_dim;
+        if let (Some(now), Some(next)) = (base_now, base_next) {
+            let zero = g.constant(0.0);
             for pt in &obs.points {
                 let PointLocation::BaseFrame { x: ox, y: oy } = pt.location;
-                let now = point(&mut g, (x[ix], x[iy], x[ith]), (ox, oy));
-                let next = point(&mut g, (phi[ix], phi[iy], phi[ith]), (ox, oy));
-                let h_now = barrier(&mut g, now, o, d2);
-                let h_next = barrier(&mut g, next, on, d2);
+                let a = point(&mut g, (now.0, now.1, now.2), (ox, oy));
+                let b = point(&mut g, (next.0, next.1, next.2), (ox, oy));
+                bodies.push(([a.0, a.1, zero], [b.0, b.1, zero], obs.d_safe, true));
+            }
+        }
+        if let (Some(geo), Some(k)) = (&geometry, &problem.kinematics) {
+            let next = Geometry::new(&mut g, problem, k, &phi);
+            for (si, sphere) in k.spheres.iter().enumerate().take(sz.nsphere) {
+                let a = geo.sphere_center(&mut g, k, si);
+                let b = next.sphere_center(&mut g, k, si);
+                bodies.push((a, b, sphere.radius + obs.sphere_margin, dim == 2));
+            }
+        }
+        for j in 0..obs.count {
+            let o: Vec<Id> = (0..dim).map(|c| p[sz.p_obs + dim * j + c]).collect();
+            let on: Vec<Id> = (0..dim).map(|c| p[sz.p_obs_next + dim * j + c]).collect();
+            for (now, next, radius, planar) in &bodies {
+                let r2 = g.constant(radius * radius);
+                let h_now = barrier(&mut g, now, &o, r2, *planar);
+                let h_next = barrier(&mut g, next, &on, r2, *planar);
                 let scaled = g.mul(decay, h_now);
                 rows.push(g.sub(h_next, scaled));
             }
@@ -211,6 +257,9 @@ pub fn build(problem: &Problem) -> StageFunctions {
             let q = g.constant(st.terminal_weight);
             terms.push(g.mul(q, e2));
         }
+    }
+    if let Some(geo) = &geometry {
+        terms.extend(geo.end_effector_cost(&mut g, problem, &p[sz.p_target..sz.p_target + sz.nt], true));
     }
     let terminal = g.sum(terms);
 
@@ -236,22 +285,39 @@ pub fn build(problem: &Problem) -> StageFunctions {
     let lam_g: Vec<Id> = (0..sz.ng).map(|i| g.input(Arg::LamG, i)).collect();
     let mut grad_l = Vec::with_capacity(sz.nw);
     let mut grad_l_no_soft = Vec::with_capacity(sz.nw);
+    let npts = sz.nbody - sz.nsphere;
+    let soft = soft_gradient(&mut g, problem, &sz, &bodies, npts, &p, &lam_g, &vars, &mut memos);
     for j in 0..sz.nw {
         let mut t = vec![cost_grad[j]];
         for i in 0..sz.nx {
             t.push(g.mul(lam_phi[i], phi_jac[i * sz.nw + j]));
         }
-        grad_l_no_soft.push(g.sum(t.clone()));
+        let no_soft = g.sum(t.clone());
+        grad_l_no_soft.push(no_soft);
+        // Base points row by row (the seed's form, unchanged); spheres factored by body.
         for r in 0..sz.ng {
-            t.push(g.mul(lam_g[r], g_jac[r * sz.nw + j]));
+            if r % sz.nbody.max(1) < npts {
+                t.push(g.mul(lam_g[r], g_jac[r * sz.nw + j]));
+            }
         }
+        t.push(soft[j]);
         grad_l.push(g.sum(t));
     }
     let hess = symmetric_hessian(&mut g, &grad_l, &vars, &mut memos, sz.nw);
     let hess_no_soft = symmetric_hessian(&mut g, &grad_l_no_soft, &vars, &mut memos, sz.nw);
     let terminal_hess = symmetric_hessian(&mut g, &terminal_grad, &vars, &mut memos, sz.nx);
 
+    let (mut link_poses, mut sphere_centers, mut end_effector) = (Vec::new(), Vec::new(), None);
+    if let (Some(geo), Some(k)) = (&geometry, &problem.kinematics) {
+        link_poses = k.links.iter().zip(&geo.links).map(|(l, p)| (l.link.clone(), *p)).collect();
+        sphere_centers = (0..k.spheres.len()).map(|i| geo.sphere_center(&mut g, k, i)).collect();
+        end_effector = geo.end_effector(&mut g, k);
+    }
+
     StageFunctions {
+        link_poses,
+        sphere_centers,
+        end_effector,
         graph: g,
         sizes: sz,
         phi,
@@ -266,6 +332,60 @@ pub fn build(problem: &Problem) -> StageFunctions {
         terminal_grad,
         terminal_hess,
     }
+}
+
+/// The soft rows' part of the Lagrangian gradient, `sum_r lam_r grad g_r`, factored by body.
+///
+/// With `h = |c - o|^2 - r^2`, `grad g_{jb} = 2 J_next' (c_next - o'_j) - 2 (1 - gamma) J_now'
+/// (c_now - o_j)`, so summed over the obstacle points with their multipliers it is
+/// `2 J_next' B_next - 2 (1 - gamma) J_now' B_now` with `B = A c - sum_j lam_j o_j` and `A =
+/// sum_j lam_j`. Written this way, its derivative (the soft rows' Hessian) is
+/// `2 sum_i (A J_i' J_i + B_i Hess c_i)` per body: the second derivatives of each body's
+/// position once, however many obstacle points there are, instead of once per row. Used for the
+/// collision spheres (whose second derivatives are those of the forward kinematics); the first
+/// `skip` bodies (the base points, whose rows are cheap) keep the row-by-row form.
+#[allow(clippy::too_many_arguments)]
+fn soft_gradient(
+    g: &mut Graph,
+    problem: &Problem,
+    sz: &Sizes,
+    bodies: &[([Id; 3], [Id; 3], f64, bool)],
+    skip: usize,
+    p: &[Id],
+    lam_g: &[Id],
+    vars: &[Input],
+    memos: &mut [HashMap<Id, Id>],
+) -> Vec<Id> {
+    let zero = g.constant(0.0);
+    let mut out = vec![zero; sz.nw];
+    let Some(obs) = &problem.obstacles else { return out };
+    let (dim, nb) = (sz.obs_dim, bodies.len());
+    let two = g.constant(2.0);
+    let minus_two_decay = g.constant(-2.0 * (1.0 - obs.gamma));
+    for (b, (now, next, _, planar)) in bodies.iter().enumerate().skip(skip) {
+        let dims = if *planar { 2 } else { dim.min(3) };
+        let lams: Vec<Id> = (0..obs.count).map(|j| lam_g[j * nb + b]).collect();
+        let a = g.sum(lams.iter().copied());
+        for (pos, off, scale) in [(next, sz.p_obs_next, two), (now, sz.p_obs, minus_two_decay)] {
+            for i in 0..dims {
+                // B_i = A c_i - sum_j lam_j o_ji
+                let ac = g.mul(a, pos[i]);
+                let lo: Vec<Id> = (0..obs.count).map(|j| g.mul(lams[j], p[off + dim * j + i])).collect();
+                let lo = g.sum(lo);
+                let bi = g.sub(ac, lo);
+                let coeff = g.mul(scale, bi);
+                for (k, memo) in memos.iter_mut().enumerate().take(sz.nw) {
+                    let d = g.diff(pos[i], vars[k], memo);
+                    if g.is_zero(d) {
+                        continue;
+                    }
+                    let t = g.mul(coeff, d);
+                    out[k] = g.add(out[k], t);
+                }
+            }
+        }
+    }
+    out
 }
 
 fn symmetric_hessian(
@@ -315,12 +435,127 @@ fn point(g: &mut Graph, pose: (Id, Id, Id), offset: (f64, f64)) -> (Id, Id) {
     (g.add(x, dx), g.add(y, dy))
 }
 
-/// `h(p, o) = ||p - o||^2 - d_safe^2`.
-fn barrier(g: &mut Graph, p: (Id, Id), o: (Id, Id), d2: Id) -> Id {
-    let dx = g.sub(p.0, o.0);
-    let dy = g.sub(p.1, o.1);
-    let dx2 = g.square(dx);
-    let dy2 = g.square(dy);
-    let r2 = g.add(dx2, dy2);
-    g.sub(r2, d2)
+/// `h(p, o) = ||p - o||^2 - r^2` (`r2 = r^2`), in the plane or in space.
+fn barrier(g: &mut Graph, p: &[Id; 3], o: &[Id], r2: Id, planar: bool) -> Id {
+    let dims = if planar { 2 } else { o.len().min(3) };
+    let squares: Vec<Id> = (0..dims)
+        .map(|c| {
+            let d = g.sub(p[c], o[c]);
+            g.square(d)
+        })
+        .collect();
+    let d2 = g.sum(squares);
+    g.sub(d2, r2)
+}
+
+/// The base pose `(x, y, theta)` read from `x` (a state vector's nodes), if the base moves.
+fn base_pose(g: &mut Graph, problem: &Problem, x: &[Id]) -> Option<(Id, Id, Id)> {
+    let _ = g;
+    match (
+        problem.state_index(StateKind::BaseX),
+        problem.state_index(StateKind::BaseY),
+        problem.state_index(StateKind::BaseHeading),
+    ) {
+        (Some(ix), Some(iy), Some(ith)) if problem.base != BaseKind::Fixed => Some((x[ix], x[iy], x[ith])),
+        _ => None,
+    }
+}
+
+/// The link poses of a problem's kinematics in the map frame, for one state vector's nodes.
+pub struct Geometry {
+    /// Pose of each link of [`mpc_spec::Kinematics::links`].
+    pub links: Vec<Pose>,
+}
+
+impl Geometry {
+    /// The map-frame poses of every link the problem uses, at the state `x` (nodes).
+    pub fn new(g: &mut Graph, problem: &Problem, k: &Kinematics, x: &[Id]) -> Geometry {
+        let base = match base_pose(g, problem, x) {
+            Some((bx, by, th)) => Pose::planar(g, bx, by, th),
+            None => Pose::identity(g),
+        };
+        let links = k.links.iter().map(|path| fk::link_pose(g, &base, path, x)).collect();
+        Geometry { links }
+    }
+
+    /// Map-frame centre of sphere `i`.
+    pub fn sphere_center(&self, g: &mut Graph, k: &Kinematics, i: usize) -> [Id; 3] {
+        let s = &k.spheres[i];
+        self.links[s.link].apply_const(g, s.center)
+    }
+
+    /// Map-frame position of the end-effector point and the link's rotation, if there is a task.
+    pub fn end_effector(&self, g: &mut Graph, k: &Kinematics) -> Option<([Id; 3], [[Id; 3]; 3])> {
+        let e = k.end_effector.as_ref()?;
+        let pose = &self.links[e.link];
+        Some((pose.apply_const(g, e.offset), pose.r))
+    }
+
+    /// The end-effector cost terms against the target `t = [p (3), q (4: w, x, y, z)]`:
+    /// `w_p |p - p_t|^2 + w_o |R - R(q_t)|_F^2`, the Frobenius distance written as
+    /// `2 (3 - sum_ij R(q_t)_ij R_ij)` (equal for rotations; `R(q_t)` assumes a unit quaternion).
+    fn end_effector_cost(&self, g: &mut Graph, problem: &Problem, t: &[Id], terminal: bool) -> Vec<Id> {
+        let Some(k) = &problem.kinematics else { return Vec::new() };
+        let (Some(e), Some((pos, rot))) = (&k.end_effector, self.end_effector(g, k)) else {
+            return Vec::new();
+        };
+        if t.len() < 7 {
+            return Vec::new();
+        }
+        let (wp, wo) = if terminal {
+            (e.terminal_position_weight, e.terminal_orientation_weight)
+        } else {
+            (e.position_weight, e.orientation_weight)
+        };
+        let mut terms = Vec::new();
+        if wp > 0.0 {
+            let w = g.constant(wp);
+            for c in 0..3 {
+                let d = g.sub(pos[c], t[c]);
+                let d2 = g.square(d);
+                terms.push(g.mul(w, d2));
+            }
+        }
+        if wo > 0.0 {
+            let target = quaternion_matrix(g, [t[3], t[4], t[5], t[6]]);
+            let mut dots = Vec::new();
+            for i in 0..3 {
+                for j in 0..3 {
+                    dots.push(g.mul(target[i][j], rot[i][j]));
+                }
+            }
+            let dot = g.sum(dots);
+            let three = g.constant(3.0);
+            let gap = g.sub(three, dot);
+            let w = g.constant(2.0 * wo);
+            terms.push(g.mul(w, gap));
+        }
+        terms
+    }
+}
+
+/// The rotation matrix of a unit quaternion `(w, x, y, z)`, as nodes.
+fn quaternion_matrix(g: &mut Graph, q: [Id; 4]) -> [[Id; 3]; 3] {
+    let [w, x, y, z] = q;
+    let two = g.constant(2.0);
+    let one = g.constant(1.0);
+    let mut pr = |a: Id, b: Id| {
+        let m = g.mul(a, b);
+        g.mul(two, m)
+    };
+    let (xx, yy, zz) = (pr(x, x), pr(y, y), pr(z, z));
+    let (xy, xz, yz) = (pr(x, y), pr(x, z), pr(y, z));
+    let (wx, wy, wz) = (pr(w, x), pr(w, y), pr(w, z));
+    let diag = |g: &mut Graph, a: Id, b: Id| {
+        let s = g.add(a, b);
+        g.sub(one, s)
+    };
+    let d0 = diag(g, yy, zz);
+    let d1 = diag(g, xx, zz);
+    let d2 = diag(g, xx, yy);
+    [
+        [d0, g.sub(xy, wz), g.add(xz, wy)],
+        [g.add(xy, wz), d1, g.sub(yz, wx)],
+        [g.sub(xz, wy), g.add(yz, wx), d2],
+    ]
 }

@@ -4,6 +4,10 @@
 //! - [`tiago`]: PAL TIAGo from its URDF, joint position limits as state bounds;
 //! - [`fetch_safe`]: the safe demo: the seed's problem with the CBF on 10 stages and a stiffer
 //!   CBF slack penalty (alpha2 = 1e5);
+//! - [`tiago_wb`]: TIAGo whole body: the URDF's forward kinematics, the grasp frame tracking a
+//!   map-frame target, five arm and gripper spheres and the base centre against 3-D obstacle
+//!   points;
+//! - [`panda`]: a fixed-base Franka Panda with the same machinery (end-effector task, spheres);
 //! - [`fetch_seed_n40`], [`fetch_seed_n80`]: the seed's problem with N = 40 and N = 80, built with
 //!   `Builder::horizon` for the benchmarks' sweep over the horizon.
 //!
@@ -13,6 +17,8 @@
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/tiago.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_safe.rs"));
+include!(concat!(env!("OUT_DIR"), "/mpc/tiago_wb.rs"));
+include!(concat!(env!("OUT_DIR"), "/mpc/panda.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_n40.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_n80.rs"));
 
@@ -20,4 +26,6 @@ pub use fetch_safe::FetchSafe;
 pub use fetch_seed::FetchSeed;
 pub use fetch_seed_n40::FetchSeedN40;
 pub use fetch_seed_n80::FetchSeedN80;
+pub use panda::Panda;
 pub use tiago::Tiago;
+pub use tiago_wb::TiagoWb;

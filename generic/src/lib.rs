@@ -39,7 +39,8 @@
 //!   `s_c = max(s_max, ||y_ineq||_1 / n_ineq) / s_max`.
 //!
 //! # Layouts
-//! `x0` `[NX]`; `xref` `[(N+1) x NX]` stage-major; `obstacles` `[NOBS][N+1][2]` obstacle-major.
+//! `x0` `[NX]`; `xref` `[(N+1) x NX]` stage-major; `obstacles` `[NOBS][N+1][D]` obstacle-major (D = 2 or 3); end-effector targets through
+//! [`GenericSolver::set_targets`].
 //! The solution: `X` `[(N+1) x NX]`, `U` `[N x NU]`, dynamics slacks `[N x NS]`, soft-row slacks
 //! `sigma` `[M x NG]`, all stage-major.
 
@@ -332,6 +333,8 @@ pub struct GenericSolver {
     n_rows: usize,
     a: Csc,
     p: Csc,
+    /// End-effector targets `(N + 1) x NT` ([`GenericSolver::set_targets`]).
+    targets: Vec<f64>,
     // Per-solve buffers.
     params: Vec<f64>,
     z: Vec<f64>,
@@ -442,6 +445,7 @@ impl GenericSolver {
             n_rows,
             a: Csc::new(0, 0, &[], &[]),
             p: Csc::new(0, 0, &[], &[]),
+            targets: (0..(sz.n + 1) * sz.nt).map(|i| if i % 7 == 3 { 1.0 } else { 0.0 }).collect(),
             params: vec![0.0; (sz.n + 1) * sz.np],
             z: vec![0.0; nvar],
             y: vec![0.0; n_rows],
@@ -608,14 +612,35 @@ impl GenericSolver {
             let p = &mut self.params[k * sz.np..(k + 1) * sz.np];
             p[sz.p_xref..sz.p_xref + sz.nx].copy_from_slice(&xref[k * sz.nx..(k + 1) * sz.nx]);
             let kn = (k + 1).min(sz.n);
+            let d = sz.obs_dim;
             for j in 0..sz.nobs {
-                let o = j * (sz.n + 1) * 2;
-                p[sz.p_obs + 2 * j] = obstacles[o + 2 * k];
-                p[sz.p_obs + 2 * j + 1] = obstacles[o + 2 * k + 1];
-                p[sz.p_obs_next + 2 * j] = obstacles[o + 2 * kn];
-                p[sz.p_obs_next + 2 * j + 1] = obstacles[o + 2 * kn + 1];
+                let o = j * (sz.n + 1) * d;
+                for c in 0..d {
+                    p[sz.p_obs + d * j + c] = obstacles[o + d * k + c];
+                    p[sz.p_obs_next + d * j + c] = obstacles[o + d * kn + c];
+                }
+            }
+            if sz.nt > 0 {
+                let t = &self.targets[k * sz.nt..(k + 1) * sz.nt];
+                p[sz.p_target..sz.p_target + sz.nt].copy_from_slice(t);
             }
         }
+    }
+
+    /// Sets the end-effector target poses `(N + 1) x 7` (`[x, y, z, qw, qx, qy, qz]`, unit
+    /// quaternions) used by the following solves; `false` (and nothing changed) when the size
+    /// is wrong, a value is not finite or a quaternion is not unit to 1e-6. Until set, every
+    /// target is the origin with the identity orientation.
+    pub fn set_targets(&mut self, targets: &[f64]) -> bool {
+        let sz = self.sz;
+        let unit = |t: &[f64]| (t[3] * t[3] + t[4] * t[4] + t[5] * t[5] + t[6] * t[6] - 1.0).abs() <= 1e-6;
+        let ok = targets.len() == (sz.n + 1) * sz.nt
+            && targets.iter().all(|v| v.is_finite())
+            && (sz.nt == 0 || targets.chunks_exact(sz.nt).all(unit));
+        if ok {
+            self.targets.copy_from_slice(targets);
+        }
+        ok
     }
 
     /// Objective and constraint values `c` (all rows) at `z`, with `x0`.
@@ -781,7 +806,10 @@ impl GenericSolver {
         let sz = self.sz;
         let ok = |v: &[f64], n: usize| v.len() == n && v.iter().all(|x| x.is_finite());
         let opt = |v: &[f64], n: usize| v.is_empty() || ok(v, n);
-        if !ok(x0, sz.nx) || !ok(xref, (sz.n + 1) * sz.nx) || !ok(obstacles, sz.nobs * (sz.n + 1) * 2) {
+        if !ok(x0, sz.nx)
+            || !ok(xref, (sz.n + 1) * sz.nx)
+            || !ok(obstacles, sz.nobs * (sz.n + 1) * sz.obs_dim)
+        {
             return false;
         }
         if let Some(WarmStart::Guess(g)) = warm {

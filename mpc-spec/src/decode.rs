@@ -12,8 +12,30 @@ use crate::urdf::{self, Urdf};
 use crate::yaml::{Node, Scalar, Span};
 use crate::LoadOptions;
 
-const TOP_KEYS: &[&str] =
-    &["robot", "urdf", "base", "joints", "horizon", "cost", "dynamics_slack", "obstacles", "solver"];
+const TOP_KEYS: &[&str] = &[
+    "robot",
+    "urdf",
+    "base",
+    "joints",
+    "horizon",
+    "cost",
+    "dynamics_slack",
+    "obstacles",
+    "end_effector",
+    "collision_spheres",
+    "solver",
+];
+const EE_KEYS: &[&str] = &[
+    "link",
+    "offset",
+    "position_weight",
+    "orientation_weight",
+    "terminal_position_weight",
+    "terminal_orientation_weight",
+];
+const SPHERE_KEYS: &[&str] = &["link", "center", "radius"];
+/// At most this many collision spheres (each adds `count` soft rows per CBF stage).
+const MAX_SPHERES: usize = 32;
 const BASE_KEYS: &[&str] = &["type", "max_linear_velocity", "max_angular_velocity"];
 const BASE_TYPES: &[&str] = &["differential", "omnidirectional", "fixed"];
 const JOINTS_KEYS: &[&str] = &["chain", "list", "overrides", "position_bounds", "skip"];
@@ -24,8 +46,17 @@ const OVERRIDE_KEYS: &[&str] = &["lower", "upper", "max_velocity"];
 const HORIZON_KEYS: &[&str] = &["steps", "dt"];
 const COST_KEYS: &[&str] = &["Q", "R", "terminal"];
 const SLACK_KEYS: &[&str] = &["lower", "upper", "weight"];
-const OBSTACLE_KEYS: &[&str] =
-    &["count", "d_safe", "gamma", "cbf_stages", "slack_weight", "voxel_size", "points"];
+const OBSTACLE_KEYS: &[&str] = &[
+    "count",
+    "d_safe",
+    "gamma",
+    "cbf_stages",
+    "slack_weight",
+    "voxel_size",
+    "points",
+    "dimension",
+    "sphere_margin",
+];
 const POINT_KEYS: &[&str] = &["name", "x", "y"];
 const SOLVER_KEYS: &[&str] = &["tolerance", "acceptable_tolerance", "max_iterations", "time_limit"];
 /// Names of base states and controls: joints may not use them.
@@ -400,6 +431,10 @@ struct Joints<'n> {
     position_bounds: bool,
     /// The URDF the joints came from (chain form).
     urdf: Option<Urdf>,
+    /// The chain's root link (chain form).
+    root: Option<String>,
+    /// Joints of the chain held fixed (`joints.skip`).
+    skip: Vec<String>,
 }
 
 /// An override of one joint.
@@ -525,9 +560,31 @@ impl<'a, 'n> Decoder<'a, 'n> {
             Some(n) => self.slack(n).map(Some),
             None => Some(None),
         };
+        let kinematics = match &joints {
+            Some(j) => self.kinematics(&top, j, base_states),
+            None => {
+                // Check the sections' shapes even without the joints.
+                Some(None)
+            }
+        };
+        let spheres = kinematics.as_ref().and_then(|k| k.as_ref()).map_or(0, |k| k.spheres.len());
         let obstacles = match top.get("obstacles") {
-            Some(n) => self.obstacles(n, base, horizon.0).map(Some),
-            None => Some(None),
+            Some(n) => self.obstacles(n, base, horizon.0, spheres).map(Some),
+            None => {
+                if let Some(key) = top.key("collision_spheres").filter(|_| spheres > 0) {
+                    self.ctx.err(
+                        key,
+                        K::MissingKey,
+                        "`collision_spheres` keep clear of obstacle points, but the spec has no `obstacles`"
+                            .into(),
+                        "an `obstacles` section (count, d_safe, gamma, cbf_stages, slack_weight)".into(),
+                        Some("add `obstacles`, or remove `collision_spheres`".into()),
+                    );
+                    None
+                } else {
+                    Some(None)
+                }
+            }
         };
         let solver = match top.get("solver") {
             Some(n) => self.solver(n),
@@ -542,8 +599,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
             Some((q, r, terminal)),
             Some(slack),
             Some(obstacles),
+            Some(kinematics),
             Some(solver),
-        ) = (name?, base?, joints?, horizon, cost, slack, obstacles, solver)
+        ) = (name?, base?, joints?, horizon, cost, slack, obstacles, kinematics, solver)
         else {
             return None;
         };
@@ -598,6 +656,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             has_terminal_cost: terminal.is_some(),
             dynamics_slack: slack,
             obstacles,
+            kinematics,
             solver,
             inputs,
         })
@@ -1113,7 +1172,16 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 );
             }
         }
-        Some(Joints { joints, mimics, complete: true, position_bounds: false, urdf: Some(urdf) })
+        let skip = skip.iter().map(|s| s.to_string()).collect();
+        Some(Joints {
+            joints,
+            mimics,
+            complete: true,
+            position_bounds: false,
+            urdf: Some(urdf),
+            root: Some(root.to_string()),
+            skip,
+        })
     }
 
     fn list(&mut self, node: &'n Node, f: &Fields<'n>) -> Option<Joints<'n>> {
@@ -1237,7 +1305,15 @@ impl<'a, 'n> Decoder<'a, 'n> {
         }
         let overrides = self.overrides(f, &joints, "`joints.list`", &|_| None);
         self.apply_overrides(&mut joints, &overrides, None);
-        Some(Joints { joints, mimics: Vec::new(), complete, position_bounds: false, urdf: None })
+        Some(Joints {
+            joints,
+            mimics: Vec::new(),
+            complete,
+            position_bounds: false,
+            urdf: None,
+            root: None,
+            skip: Vec::new(),
+        })
     }
 
     /// Joint names are Rust identifiers downstream: check them, and that they are unique and do
@@ -1446,14 +1522,16 @@ impl<'a, 'n> Decoder<'a, 'n> {
         node: &'n Node,
         base: Option<BaseSpec>,
         steps: Option<usize>,
+        spheres: usize,
     ) -> Option<Obstacles> {
-        if base.is_some_and(|b| b.kind == BaseKind::Fixed) {
+        let fixed = base.is_some_and(|b| b.kind == BaseKind::Fixed);
+        if fixed && spheres == 0 {
             self.ctx.err_key(
                 node,
                 K::FixedBaseObstacles,
-                "obstacle constraints need a moving base, but `base.type` is `fixed`".into(),
-                "no `obstacles` section with a fixed base".into(),
-                Some("remove `obstacles`, or make the base `differential` or `omnidirectional`".into()),
+                "obstacle constraints need a moving base or collision spheres, but `base.type` is `fixed` and the spec has no `collision_spheres`".into(),
+                "no `obstacles` section with a fixed base, unless `collision_spheres` keep the arm clear".into(),
+                Some("remove `obstacles`, add `collision_spheres`, or make the base `differential` or `omnidirectional`".into()),
             );
         }
         let f = self.ctx.fields(node, Some(OBSTACLE_KEYS), "`obstacles`")?;
@@ -1486,12 +1564,33 @@ impl<'a, 'n> Decoder<'a, 'n> {
         let slack_weight = self.ctx.req_num(&f, "slack_weight", POSITIVE);
         let voxel_size = self.ctx.opt_num(&f, "voxel_size", POSITIVE).map(|v| v.unwrap_or(0.2));
         let points = match f.get("points") {
+            None if fixed => Some(Vec::new()),
             None => Some(vec![ClearancePoint {
                 name: "base_center".into(),
                 location: PointLocation::BaseFrame { x: 0.0, y: 0.0 },
             }]),
+            Some(n) if fixed => {
+                self.ctx.err_key(
+                    n,
+                    K::FixedBaseObstacles,
+                    "base clearance points need a moving base, but `base.type` is `fixed`".into(),
+                    "no `obstacles.points` with a fixed base".into(),
+                    Some("remove `points`: the collision spheres keep a fixed arm clear".into()),
+                );
+                None
+            }
             Some(n) => self.points(n),
         };
+        let dimension = match f.get("dimension") {
+            Some(n) => self.ctx.integer(
+                n,
+                2,
+                3,
+                Some("2: (x, y) points of a 2-D LIDAR; 3: (x, y, z) points of a 3-D sensor".into()),
+            ),
+            None => Some(2),
+        };
+        let sphere_margin = self.ctx.opt_num(&f, "sphere_margin", NON_NEGATIVE).map(|v| v.unwrap_or(0.0));
         Some(Obstacles {
             count: count? as usize,
             d_safe: d_safe?,
@@ -1500,6 +1599,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
             slack_weight: slack_weight?,
             voxel_size: voxel_size?,
             points: points?,
+            dimension: dimension? as usize,
+            sphere_margin: sphere_margin?,
         })
     }
 
@@ -1547,6 +1648,218 @@ impl<'a, 'n> Decoder<'a, 'n> {
             ));
         }
         ok.then(|| out.into_iter().map(|(p, _)| p).collect())
+    }
+
+    /// Three finite numbers `[x, y, z]` (m).
+    fn vec3(&mut self, node: &'n Node, what: &str) -> Option<[f64; 3]> {
+        let items = self.ctx.seq(node, what)?;
+        if items.len() != 3 {
+            self.ctx.err(
+                node,
+                K::InvalidValue,
+                format!("{what} has {} numbers", items.len()),
+                "three numbers `[x, y, z]` (m)".into(),
+                None,
+            );
+            return None;
+        }
+        let v: Vec<Option<f64>> = items.iter().map(|i| self.ctx.number(i, ANY)).collect();
+        Some([v[0]?, v[1]?, v[2]?])
+    }
+
+    /// `end_effector` and `collision_spheres`: the links' paths from the chain's root, driven by
+    /// the problem's states. `Some(None)` when the spec has neither, `None` on errors.
+    fn kinematics(
+        &mut self,
+        top: &Fields<'n>,
+        joints: &Joints<'n>,
+        base_states: usize,
+    ) -> Option<Option<Kinematics>> {
+        let (ee_node, spheres_node) = (top.get("end_effector"), top.get("collision_spheres"));
+        if ee_node.is_none() && spheres_node.is_none() {
+            return Some(None);
+        }
+        // Shapes first, so every mistake is reported even when the URDF is missing.
+        let ee = match ee_node {
+            None => Some(None),
+            Some(n) => self.end_effector_fields(n).map(Some),
+        };
+        let spheres = match spheres_node {
+            None => Some(Vec::new()),
+            Some(n) => self.sphere_fields(n),
+        };
+        let (Some(urdf), Some(root)) = (&joints.urdf, &joints.root) else {
+            if joints.complete {
+                let n = ee_node.or(spheres_node)?;
+                self.ctx.err_key(
+                    n,
+                    K::NoKinematics,
+                    "end-effector tasks and collision spheres need the robot's kinematics, but the joints are given as `joints.list`".into(),
+                    "`urdf:` and `joints.chain: { root, tip }`, whose joint origins and axes give the forward kinematics".into(),
+                    Some("name the robot's URDF and take the joints from a chain".into()),
+                );
+            }
+            return None;
+        };
+        let mut ok = ee.is_some() && spheres.is_some();
+        let (ee, spheres) = (ee.flatten(), spheres.unwrap_or_default());
+        let state_of: std::collections::HashMap<&str, usize> =
+            joints.joints.iter().enumerate().map(|(i, j)| (j.name.as_str(), base_states + i)).collect();
+        let motion = |j: &urdf::Joint| -> Option<JointMotion> {
+            if joints.skip.contains(&j.name) {
+                return Some(JointMotion::Fixed);
+            }
+            if let Some(&v) = state_of.get(j.name.as_str()) {
+                return Some(crate::kinematics::motion_of(j, v, 1.0, 0.0));
+            }
+            let m = joints.mimics.iter().find(|m| m.name == j.name)?;
+            let &v = state_of.get(m.leader.as_str())?;
+            Some(crate::kinematics::motion_of(j, v, m.multiplier, m.offset))
+        };
+        let link_names = urdf.link_names();
+        let mut links: Vec<LinkPath> = Vec::new();
+        let mut resolve = |ctx: &mut Ctx<'_>, node: &'n Node, name: &str| -> Option<usize> {
+            if let Some(i) = links.iter().position(|l| l.link == name) {
+                return Some(i);
+            }
+            if !link_names.contains(&name) {
+                ctx.err(
+                    node,
+                    K::UnknownLink,
+                    format!("link `{name}` is not in the URDF `{}`", urdf.path.display()),
+                    format!("a link below the chain root `{root}`"),
+                    suggest::hint(name, link_names.iter().copied()),
+                );
+                return None;
+            }
+            match crate::kinematics::link_path(urdf, root, name, &motion) {
+                Ok(p) => {
+                    links.push(p);
+                    Some(links.len() - 1)
+                }
+                Err(crate::kinematics::PathError::NotBelow { top }) => {
+                    ctx.err(
+                        node,
+                        K::LinkOffChain,
+                        format!("link `{name}` is not below the chain root `{root}`"),
+                        format!("a link in the subtree of `{root}` (the link the base pose places)"),
+                        Some(format!("walking up from `{name}` ends at `{top}`; pick a link of the robot's body below `{root}`")),
+                    );
+                    None
+                }
+                Err(crate::kinematics::PathError::Unmodelled { joint, kind }) => {
+                    ctx.err(
+                        node,
+                        K::LinkOffChain,
+                        format!("link `{name}` moves with joint `{joint}` ({kind}), which is not a state of the problem"),
+                        format!("a link whose path from `{root}` has only fixed joints, states of the problem (the chain's joints) or their mimics"),
+                        Some(format!("attach it to a link above `{joint}`, extend `joints.chain` to a tip below it, or list `{joint}` in `joints.skip` if it is on the chain")),
+                    );
+                    None
+                }
+            }
+        };
+        let end_effector = match ee {
+            Some((node, mut e)) => match resolve(&mut self.ctx, node, &e.1) {
+                Some(i) => {
+                    e.0.link = i;
+                    Some(e.0)
+                }
+                None => {
+                    ok = false;
+                    None
+                }
+            },
+            None => None,
+        };
+        let mut out = Vec::new();
+        for (node, link, mut sphere) in spheres {
+            match resolve(&mut self.ctx, node, &link) {
+                Some(i) => {
+                    sphere.link = i;
+                    out.push(sphere);
+                }
+                None => ok = false,
+            }
+        }
+        ok.then(|| Some(Kinematics { root: root.clone(), links, end_effector, spheres: out }))
+    }
+
+    /// The `end_effector` map, with its link node and name (the link index is set later).
+    #[allow(clippy::type_complexity)]
+    fn end_effector_fields(&mut self, node: &'n Node) -> Option<(&'n Node, (EndEffector, String))> {
+        let f = self.ctx.fields(node, Some(EE_KEYS), "`end_effector`")?;
+        let link = self.ctx.req_str(&f, "link", "a link name");
+        let offset = match f.get("offset") {
+            Some(n) => self.vec3(n, "`end_effector.offset`"),
+            None => Some([0.0; 3]),
+        };
+        let wp = self.ctx.req_num(&f, "position_weight", NON_NEGATIVE);
+        let wo = self.ctx.opt_num(&f, "orientation_weight", NON_NEGATIVE);
+        let tp = self.ctx.opt_num(&f, "terminal_position_weight", NON_NEGATIVE);
+        let to = self.ctx.opt_num(&f, "terminal_orientation_weight", NON_NEGATIVE);
+        let (link, offset, wp, wo, tp, to) = (link?, offset?, wp?, wo?, tp?, to?);
+        let e = EndEffector {
+            link: 0,
+            offset,
+            position_weight: wp,
+            orientation_weight: wo.unwrap_or(0.0),
+            terminal_position_weight: tp.unwrap_or(0.0),
+            terminal_orientation_weight: to.unwrap_or(0.0),
+        };
+        if e.position_weight == 0.0
+            && e.orientation_weight == 0.0
+            && e.terminal_position_weight == 0.0
+            && e.terminal_orientation_weight == 0.0
+        {
+            let at = f.get("position_weight")?;
+            self.ctx.err(
+                at,
+                K::OutOfRange,
+                "every weight of `end_effector` is 0: the task would track nothing".into(),
+                "a position or orientation weight > 0".into(),
+                Some("give `position_weight` a positive value, or remove `end_effector`".into()),
+            );
+            return None;
+        }
+        Some((f.get("link")?, (e, link.to_string())))
+    }
+
+    /// The `collision_spheres` list: `(link node, link name, sphere)` per entry.
+    #[allow(clippy::type_complexity)]
+    fn sphere_fields(&mut self, node: &'n Node) -> Option<Vec<(&'n Node, String, CollisionSphere)>> {
+        let items = self.ctx.seq(node, "`collision_spheres`")?;
+        if items.is_empty() || items.len() > MAX_SPHERES {
+            self.ctx.err(
+                node,
+                K::InvalidValue,
+                format!("`collision_spheres` has {} entries", items.len()),
+                format!("1 to {MAX_SPHERES} `{{ link, center, radius }}` entries"),
+                Some("remove `collision_spheres` to keep only the base clear, or cover each link with a few spheres".into()),
+            );
+            return None;
+        }
+        let mut ok = true;
+        let mut out = Vec::new();
+        for item in items {
+            let Some(f) = self.ctx.fields(item, Some(SPHERE_KEYS), "a collision sphere") else {
+                ok = false;
+                continue;
+            };
+            let link = self.ctx.req_str(&f, "link", "a link name");
+            let center = match f.get("center") {
+                Some(n) => self.vec3(n, "a sphere's `center`"),
+                None => Some([0.0; 3]),
+            };
+            let radius = self.ctx.req_num(&f, "radius", POSITIVE);
+            match (link, center, radius, f.get("link")) {
+                (Some(link), Some(center), Some(radius), Some(n)) => {
+                    out.push((n, link.to_string(), CollisionSphere { link: 0, center, radius }))
+                }
+                _ => ok = false,
+            }
+        }
+        ok.then_some(out)
     }
 
     fn solver(&mut self, node: &'n Node) -> Option<SolverSettings> {

@@ -84,8 +84,15 @@ error_kinds! {
     MissingWeight => "missing-weight",
     /// A zero control weight in `cost.R` (the Newton system needs R positive definite).
     ZeroControlWeight => "zero-control-weight",
-    /// Obstacles on a fixed base (there is no base position to keep clear).
+    /// Obstacles on a fixed base without collision spheres (nothing to keep clear), or base
+    /// clearance points on a fixed base.
     FixedBaseObstacles => "fixed-base-obstacles",
+    /// An end-effector task or collision spheres in a spec without URDF kinematics
+    /// (`joints.list`).
+    NoKinematics => "no-kinematics",
+    /// An end-effector or sphere link that is not below the chain root, or that moves with a
+    /// joint that is not a state of the problem.
+    LinkOffChain => "link-off-chain",
 }
 
 impl fmt::Display for ErrorKind {

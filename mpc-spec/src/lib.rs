@@ -15,6 +15,23 @@
 //!    = hint: did you mean `arm_7_joint`?
 //! ```
 //!
+//! # Whole-body keys
+//! With `urdf:` and `joints.chain`, a spec may add (see [`Kinematics`]):
+//!
+//! - `end_effector: { link, offset: [x, y, z], position_weight, orientation_weight,
+//!   terminal_position_weight, terminal_orientation_weight }`: a point of a link (below the
+//!   chain root) that tracks a per-stage target pose in the map frame ([`EndEffector`]);
+//!   `position_weight` is required, the rest default to 0 (`offset` to the link origin);
+//! - `collision_spheres: [{ link, center: [x, y, z], radius }, ...]`: spheres (1 to 32) that get
+//!   the base's soft CBF against every obstacle point ([`CollisionSphere`]); they need
+//!   `obstacles`;
+//! - `obstacles.dimension` (2 or 3, default 2: see [`Obstacles::dimension`]) and
+//!   `obstacles.sphere_margin` (>= 0, default 0, added to every sphere radius).
+//!
+//! A link's path from the chain root may hold fixed joints, the problem's joints, their mimics
+//! and joints in `joints.skip` (held at 0); anything else is a `link-off-chain` error.
+//! [`kinematics::tree`] gives every link of a URDF with every movable joint as a variable.
+//!
 //! ```no_run
 //! let problem = mpc_spec::load("generated/specs/tiago.yaml")?;
 //! assert_eq!(problem.nx(), 11);
@@ -26,6 +43,7 @@
 use std::path::{Path, PathBuf};
 
 pub mod diagnostics;
+pub mod kinematics;
 pub mod model;
 
 mod decode;

@@ -147,6 +147,10 @@ pub enum PointLocation {
 }
 
 /// Discrete-time CBF constraints against obstacle points.
+///
+/// Every clearance body (the base points of [`Obstacles::points`], then the collision spheres of
+/// [`Problem::kinematics`]) gets one soft row per obstacle point and CBF stage, obstacle-major:
+/// row `j * bodies + b` is body `b` against point `j`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Obstacles {
     /// Number of obstacle points per stage (the seed: the 10 nearest voxel centroids).
@@ -161,8 +165,110 @@ pub struct Obstacles {
     pub slack_weight: f64,
     /// Voxel edge (m) of the LIDAR pipeline that produces the points.
     pub voxel_size: f64,
-    /// Points of the robot that keep clear (at least one; the seed: the base centre).
+    /// Base-frame points of the robot that keep clear, at d_safe (the seed: the base centre;
+    /// none for a fixed base). The collision spheres of [`Problem::kinematics`] come after them.
     pub points: Vec<ClearancePoint>,
+    /// Coordinates per obstacle point: 2 (`(x, y)`, vertical columns seen by a 2-D LIDAR; every
+    /// distance is taken in the plane) or 3 (`(x, y, z)` from a 3-D sensor; sphere distances are
+    /// Euclidean, base points still use the plane).
+    pub dimension: usize,
+    /// Added to every collision sphere's radius in its barrier `|c - o|^2 - (radius + margin)^2`.
+    pub sphere_margin: f64,
+}
+
+/// How a joint on a kinematic path moves, as a function of the problem's variables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointMotion {
+    /// Never moves (a URDF `fixed` joint, or a joint in `joints.skip`, held at 0).
+    Fixed,
+    /// Rotation about the joint axis by `multiplier * q[var] + offset` (rad).
+    Revolute {
+        /// Index of the driving variable (a state of the problem, or a tree variable).
+        var: usize,
+        /// 1 for the joint itself, the URDF `<mimic>` multiplier for a mimic joint.
+        multiplier: f64,
+        /// 0 for the joint itself, the `<mimic>` offset for a mimic joint.
+        offset: f64,
+    },
+    /// Translation along the joint axis by `multiplier * q[var] + offset` (m).
+    Prismatic {
+        /// Index of the driving variable.
+        var: usize,
+        /// Mimic multiplier (1 for the joint itself).
+        multiplier: f64,
+        /// Mimic offset (0 for the joint itself).
+        offset: f64,
+    },
+}
+
+/// One URDF joint on the path from the kinematic root to a link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KinJoint {
+    /// The joint's name in the URDF.
+    pub name: String,
+    /// `<origin xyz>`: the child frame's position in the parent frame at zero motion (m).
+    pub xyz: [f64; 3],
+    /// `<origin rpy>`: roll, pitch, yaw (rad), applied as `Rz(yaw) Ry(pitch) Rx(roll)`.
+    pub rpy: [f64; 3],
+    /// `<axis xyz>` as written (normalized by the generator); `(1, 0, 0)` when absent.
+    pub axis: [f64; 3],
+    /// How it moves.
+    pub motion: JointMotion,
+}
+
+/// The joints from the kinematic root down to one link, root first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkPath {
+    /// The link's name in the URDF.
+    pub link: String,
+    /// The joints from the root to the link, in root-to-tip order (empty for the root itself).
+    pub joints: Vec<KinJoint>,
+}
+
+/// A sphere rigidly attached to a link that keeps clear of the obstacle points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CollisionSphere {
+    /// Index into [`Kinematics::links`] of the link carrying it.
+    pub link: usize,
+    /// Centre in the link frame (m).
+    pub center: [f64; 3],
+    /// Radius (m, > 0).
+    pub radius: f64,
+}
+
+/// A point of a link that tracks a target pose given per stage in the map frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EndEffector {
+    /// Index into [`Kinematics::links`].
+    pub link: usize,
+    /// The tracked point in the link frame (m); its orientation is the link's.
+    pub offset: [f64; 3],
+    /// Weight of `|p - p_target|^2` in every stage cost.
+    pub position_weight: f64,
+    /// Weight of `|R - R_target|_F^2` (the squared Frobenius distance of the rotation matrices,
+    /// `2 (3 - trace(R_target' R))`) in every stage cost; 0 leaves the orientation free.
+    pub orientation_weight: f64,
+    /// Weight of the position error in the terminal cost.
+    pub terminal_position_weight: f64,
+    /// Weight of the orientation error in the terminal cost.
+    pub terminal_orientation_weight: f64,
+}
+
+/// Whole-body geometry from the URDF: the links the problem uses, each with its path from the
+/// kinematic root, the end-effector task and the collision spheres.
+///
+/// The root link (the chain's `root`) sits at the base pose: `(x, y, 0)` with yaw `theta` in the
+/// map frame for a moving base, the map frame itself for a fixed base.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Kinematics {
+    /// The root link (`joints.chain.root`).
+    pub root: String,
+    /// The links used by the end effector and the spheres, in first-use order.
+    pub links: Vec<LinkPath>,
+    /// The end-effector task, if any.
+    pub end_effector: Option<EndEffector>,
+    /// Collision spheres, in spec order.
+    pub spheres: Vec<CollisionSphere>,
 }
 
 /// Solver settings carried by the spec; the runtime takes them as its defaults.
@@ -209,6 +315,8 @@ pub struct Problem {
     pub dynamics_slack: Option<DynamicsSlack>,
     /// Obstacle CBF constraints, if any.
     pub obstacles: Option<Obstacles>,
+    /// Whole-body geometry (end-effector task, collision spheres), if the spec has any.
+    pub kinematics: Option<Kinematics>,
     /// Solver settings.
     pub solver: SolverSettings,
     /// Every file read to build this problem (spec, URDF), for `cargo:rerun-if-changed`.

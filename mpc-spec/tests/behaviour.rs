@@ -349,3 +349,80 @@ fn a_broken_section_does_not_hide_the_others() {
     assert!(r.diagnostics[1].hint.as_deref().is_some_and(|h| h.contains("`true`")), "{r}");
     assert!(r.diagnostics[4].message.contains("`omega`, `shoulder`, `elbow`, `wrist`"), "{r}");
 }
+
+/// The TIAGo chain with extra top-level sections, as if the spec sat in tests/ui/.
+fn tiago_spec(extra: &str) -> String {
+    format!(
+        "robot: tiago\nurdf: ../../../generated/robots/tiago/tiago.urdf\nbase: {{ type: differential, max_linear_velocity: 1.0, max_angular_velocity: 1.0 }}\njoints:\n  chain: {{ root: base_footprint, tip: arm_tool_link }}\n{TAIL}{extra}"
+    )
+}
+
+const OBSTACLES_3D: &str =
+    "obstacles: { count: 2, d_safe: 0.4, gamma: 0.3, cbf_stages: 3, slack_weight: 100.0, dimension: 3, sphere_margin: 0.01 }\n";
+
+#[test]
+fn end_effector_and_spheres_resolve_link_paths() {
+    let p = ok(&tiago_spec(&format!(
+        "end_effector: {{ link: gripper_grasping_frame, offset: [0.0, 0.0, 0.01], position_weight: 10.0, orientation_weight: 1.0 }}\ncollision_spheres:\n  - {{ link: arm_4_link, radius: 0.07 }}\n  - {{ link: gripper_link, center: [0.0, 0.0, -0.06], radius: 0.07 }}\n{OBSTACLES_3D}"
+    )));
+    let k = p.kinematics.as_ref().expect("kinematics");
+    assert_eq!(k.root, "base_footprint");
+    let links: Vec<&str> = k.links.iter().map(|l| l.link.as_str()).collect();
+    assert_eq!(links, ["gripper_grasping_frame", "arm_4_link", "gripper_link"]);
+    let e = k.end_effector.as_ref().expect("end effector");
+    assert_eq!((e.link, e.offset, e.position_weight, e.orientation_weight), (0, [0.0, 0.0, 0.01], 10.0, 1.0));
+    assert_eq!((e.terminal_position_weight, e.terminal_orientation_weight), (0.0, 0.0));
+    assert_eq!(k.spheres.len(), 2);
+    assert_eq!((k.spheres[0].link, k.spheres[0].center, k.spheres[0].radius), (1, [0.0; 3], 0.07));
+    // The arm_4_link path: torso and arm_1..arm_4 move (states 3..=7), the rest are fixed joints.
+    let moving: Vec<usize> = k.links[1]
+        .joints
+        .iter()
+        .filter_map(|j| match j.motion {
+            mpc_spec::JointMotion::Revolute { var, .. } | mpc_spec::JointMotion::Prismatic { var, .. } => {
+                Some(var)
+            }
+            mpc_spec::JointMotion::Fixed => None,
+        })
+        .collect();
+    assert_eq!(moving, [3, 4, 5, 6, 7]);
+    let o = p.obstacles.as_ref().expect("obstacles");
+    assert_eq!((o.dimension, o.sphere_margin, o.points.len()), (3, 0.01, 1));
+}
+
+#[test]
+fn kinematics_mistakes_are_located() {
+    let r = err(&tiago_spec(&format!(
+        "end_effector: {{ link: gripper_grasp_frame, position_weight: 10.0 }}\ncollision_spheres:\n  - {{ link: arm_4_link, radius: 0.0 }}\n  - {{ link: arm_4_link, center: [0.0, 0.0], radius: 0.1 }}\n  - {{ link: base_footprint, radius: -1 }}\n{OBSTACLES_3D}"
+    )));
+    let text = r.to_string();
+    assert!(text.contains("link `gripper_grasp_frame` is not in the URDF"), "{text}");
+    assert!(text.contains("did you mean `gripper_grasping_frame`?"), "{text}");
+    assert_eq!(r.kinds().iter().filter(|k| **k == ErrorKind::OutOfRange).count(), 2, "{text}");
+    assert!(text.contains("(collision_spheres[0].radius)"), "{text}");
+    assert!(text.contains("a sphere's `center` has 2 numbers"), "{text}");
+    // Spheres need obstacles; an end effector alone does not.
+    let r = err(&tiago_spec("collision_spheres:\n  - { link: arm_4_link, radius: 0.07 }\n"));
+    assert_eq!(r.kinds(), [ErrorKind::MissingKey], "{r}");
+    ok(&tiago_spec("end_effector: { link: arm_tool_link, position_weight: 1.0 }\n"));
+    // A link that is not below the chain's root.
+    let text = format!(
+        "robot: tiago\nurdf: ../../../generated/robots/tiago/tiago.urdf\nbase: {{ type: differential, max_linear_velocity: 1.0, max_angular_velocity: 1.0 }}\njoints:\n  chain: {{ root: torso_lift_link, tip: arm_tool_link }}\n{TAIL}end_effector: {{ link: base_link, position_weight: 1.0 }}\n"
+    );
+    let r = err(&text);
+    assert_eq!(r.kinds(), [ErrorKind::LinkOffChain], "{r}");
+    assert!(r.to_string().contains("link `base_link` is not below the chain root `torso_lift_link`"), "{r}");
+    // Every weight zero tracks nothing.
+    let r = err(&tiago_spec("end_effector: { link: arm_tool_link, position_weight: 0.0 }\n"));
+    assert_eq!(r.kinds(), [ErrorKind::OutOfRange], "{r}");
+}
+
+#[test]
+fn a_fixed_arm_may_carry_spheres_against_obstacles() {
+    let p = ok("robot: panda\nurdf: ../../../generated/robots/panda/panda.urdf\nbase: { type: fixed }\njoints:\n  chain: { root: root, tip: panda_hand }\nhorizon: { steps: 10, dt: 0.1 }\ncost:\n  Q: { \"*\": 1.0 }\n  R: { \"*\": 0.1 }\ncollision_spheres:\n  - { link: panda_link4, radius: 0.08 }\nobstacles: { count: 3, d_safe: 0.1, gamma: 0.3, cbf_stages: 3, slack_weight: 100.0, dimension: 3 }\n");
+    assert!(
+        p.obstacles.as_ref().is_some_and(|o| o.points.is_empty()),
+        "a fixed base has no base clearance point"
+    );
+    assert_eq!(p.nx(), 7);
+}

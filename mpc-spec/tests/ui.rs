@@ -128,6 +128,8 @@ ui_tests! {
     missing_weight: MissingWeight, Some((10, 3)), true;
     zero_control_weight: ZeroControlWeight, Some((11, 15)), true;
     fixed_base_obstacles: FixedBaseObstacles, Some((12, 1)), true;
+    no_kinematics: NoKinematics, Some((11, 1)), true;
+    link_off_chain: LinkOffChain, Some((12, 13)), true;
 }
 
 #[test]

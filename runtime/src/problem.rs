@@ -20,9 +20,18 @@
 //! Wherever the dynamics hold this is exactly the seed's constraint on `(x_k, x_{k+1})`.
 //!
 //! # Parameters
-//! Each stage reads `p_k` of length [`Ocp::NP`]: `[xref_k (NX), o_k (2 NOBS), o_{k+1} (2 NOBS)]`,
-//! obstacle points as `(x, y)` pairs in obstacle order ([`Ocp::P_XREF`], [`Ocp::P_OBS`],
-//! [`Ocp::P_OBS_NEXT`] are the offsets). The terminal stage uses only `xref_N`.
+//! Each stage reads `p_k` of length [`Ocp::NP`]:
+//! `[xref_k (NX), o_k (D NOBS), o_{k+1} (D NOBS), target_k (NT)]`, obstacle points as `(x, y)`
+//! pairs (`D = OBS_DIM = 2`) or `(x, y, z)` triples (`D = 3`) in obstacle order, and the
+//! end-effector target pose `[x, y, z, qw, qx, qy, qz]` in the map frame (`NT = 7`; `NT = 0`
+//! without an end-effector task). [`Ocp::P_XREF`], [`Ocp::P_OBS`], [`Ocp::P_OBS_NEXT`] and
+//! [`Ocp::P_TARGET`] are the offsets. The terminal stage uses `xref_N` and `target_N`.
+//!
+//! # Clearance bodies
+//! The soft rows are obstacle-major: row `j * NBODY + b` keeps body `b` clear of point `j`. The
+//! bodies are the base clearance points (at `d_safe`, distance in the plane), then the
+//! collision spheres (at radius plus margin; distance in the plane for `OBS_DIM = 2`, in space
+//! for 3), each with `h = |c - o|^2 - r^2`.
 //!
 //! # Kernel conventions
 //! - Outputs are dense row-major blocks; a kernel writes only the structural nonzeros, listed in
@@ -76,6 +85,14 @@ pub trait Ocp {
     const P_OBS: usize;
     /// Offset of the obstacle points of stage k + 1 in the stage parameters.
     const P_OBS_NEXT: usize;
+    /// Coordinates per obstacle point: 2 (`x, y`) or 3 (`x, y, z`).
+    const OBS_DIM: usize;
+    /// Clearance bodies (base points, then collision spheres): `NG = NOBS * NBODY`.
+    const NBODY: usize;
+    /// End-effector target parameters per stage: 7 (`[x, y, z, qw, qx, qy, qz]`) or 0.
+    const NT: usize;
+    /// Offset of the end-effector target in the stage parameters.
+    const P_TARGET: usize;
     /// Sampling time (s).
     const DT: f64;
     /// State names, in order.

@@ -214,7 +214,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
         }
         config.plan.reference(t, P::DT, nx, &mut xref);
         let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
-        let params = Params { x0: &x, xref: &xref, obstacles: &obstacles };
+        let params = Params { x0: &x, xref: &xref, obstacles: &obstacles, targets: &[] };
         let (report, feedback_time) = match solver.warm_start_stage(0) {
             Some(w) if config.rti && step > 0 => {
                 predicted.copy_from_slice(&w[..nx]);

@@ -11,7 +11,7 @@
 pub mod fetch_seed {
     /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
     /// generated code, so a tool can tell whether a spec matches a compiled problem.
-    pub const FINGERPRINT: u64 = 14699528392738774646;
+    pub const FINGERPRINT: u64 = 1999210147512674920;
     /// Horizon length (control intervals).
     pub const N: usize = 20;
     /// States per stage.
@@ -28,7 +28,7 @@ pub mod fetch_seed {
     pub const NG: usize = 10;
     /// Stages `0..M` that carry the CBF rows.
     pub const M: usize = 5;
-    /// Parameters per stage: `[xref (NX), o_k (2 NOBS), o_{k+1} (2 NOBS)]`.
+    /// Parameters per stage: `[xref (NX), o_k (OBS_DIM NOBS), o_{k+1} (OBS_DIM NOBS), target (NT)]`.
     pub const NP: usize = 51;
     /// Offset of `xref` in the stage parameters.
     pub const P_XREF: usize = 0;
@@ -36,6 +36,14 @@ pub mod fetch_seed {
     pub const P_OBS: usize = 11;
     /// Offset of the next stage's obstacle points in the stage parameters.
     pub const P_OBS_NEXT: usize = 31;
+    /// Coordinates per obstacle point: 2 (`x, y`) or 3 (`x, y, z`).
+    pub const OBS_DIM: usize = 2;
+    /// Clearance bodies per obstacle point (base points, then collision spheres).
+    pub const NBODY: usize = 1;
+    /// End-effector target parameters per stage (`[x, y, z, qw, qx, qy, qz]`, or none).
+    pub const NT: usize = 0;
+    /// Offset of the end-effector target in the stage parameters.
+    pub const P_TARGET: usize = 51;
     /// Offset of the state in `w`.
     pub const W_STATE: usize = 0;
     /// Offset of the control in `w`.
@@ -46,7 +54,8 @@ pub mod fetch_seed {
     pub const DT: f64 = 0.1;
     const _: () = {
         assert!(NW == NX + NU + NS);
-        assert!(NP == NX + 4 * NOBS);
+        assert!(NP == NX + 2 * OBS_DIM * NOBS + NT);
+        assert!(NG == NOBS * NBODY);
         assert!(M <= N);
         assert!(STATE_NAMES.len() == NX && CONTROL_NAMES.len() == NU);
     };
@@ -439,6 +448,10 @@ pub mod fetch_seed {
         const P_XREF: usize = P_XREF;
         const P_OBS: usize = P_OBS;
         const P_OBS_NEXT: usize = P_OBS_NEXT;
+        const OBS_DIM: usize = OBS_DIM;
+        const NBODY: usize = NBODY;
+        const NT: usize = NT;
+        const P_TARGET: usize = P_TARGET;
         const DT: f64 = DT;
         const STATE_NAMES: &'static [&'static str] = &STATE_NAMES;
         const CONTROL_NAMES: &'static [&'static str] = &CONTROL_NAMES;

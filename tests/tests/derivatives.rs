@@ -7,7 +7,7 @@
 //! Structural zeros are checked too: an entry outside the emitted pattern must have a zero
 //! difference quotient.
 
-use mpc_generated::{FetchSeed, Tiago};
+use mpc_generated::{FetchSeed, Panda, Tiago, TiagoWb};
 use mpc_runtime::Ocp;
 use mpc_tests::rng::Rng;
 
@@ -33,10 +33,25 @@ fn point<P: Ocp>(rng: &mut Rng) -> Point {
     for i in 0..P::NX {
         p[P::P_XREF + i] = w[i] + rng.uniform(-1.0, 1.0);
     }
+    let d = P::OBS_DIM;
     for j in 0..P::NOBS {
         for (off, spread) in [(P::P_OBS, 1.5), (P::P_OBS_NEXT, 1.5)] {
-            p[off + 2 * j] = w[0] + rng.uniform(-spread, spread);
-            p[off + 2 * j + 1] = w[1] + rng.uniform(-spread, spread);
+            p[off + d * j] = w[0] + rng.uniform(-spread, spread);
+            p[off + d * j + 1] = w[1] + rng.uniform(-spread, spread);
+            if d == 3 {
+                p[off + d * j + 2] = rng.uniform(0.0, 1.5);
+            }
+        }
+    }
+    if P::NT == 7 {
+        // A target near the robot, with a random unit quaternion.
+        for c in 0..3 {
+            p[P::P_TARGET + c] = rng.uniform(-1.5, 1.5);
+        }
+        let q: Vec<f64> = (0..4).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+        for c in 0..4 {
+            p[P::P_TARGET + 3 + c] = q[c] / n;
         }
     }
     let lam_phi = (0..P::NX).map(|_| rng.uniform(-50.0, 50.0)).collect();
@@ -218,6 +233,31 @@ fn tiago_terminal_derivatives_match_finite_differences() {
 }
 
 #[test]
+fn tiago_wb_stage_derivatives_match_finite_differences() {
+    check_stage::<TiagoWb>(5);
+}
+
+#[test]
+fn tiago_wb_terminal_derivatives_match_finite_differences() {
+    check_terminal::<TiagoWb>(6);
+}
+
+#[test]
+fn panda_stage_derivatives_match_finite_differences() {
+    check_stage::<Panda>(7);
+}
+
+#[test]
+fn panda_terminal_derivatives_match_finite_differences() {
+    check_terminal::<Panda>(8);
+}
+
+#[test]
+fn tiago_wb_no_soft_kernels_equal_the_full_ones_without_soft_rows() {
+    check_no_soft::<TiagoWb>(33);
+}
+
+#[test]
 fn patterns_are_sorted_unique_and_in_range() {
     fn check<P: Ocp>() {
         let ok = |nz: &[(u16, u16)], rows: usize, cols: usize, lower: bool| {
@@ -233,6 +273,8 @@ fn patterns_are_sorted_unique_and_in_range() {
     }
     check::<FetchSeed>();
     check::<Tiago>();
+    check::<TiagoWb>();
+    check::<Panda>();
 }
 
 /// The kernels of the stages without soft rows (`k >= M`) are the full kernels with the soft

@@ -19,14 +19,16 @@ pub struct Instance {
     pub x0: Vec<f64>,
     /// Reference, `(N + 1) x NX`.
     pub xref: Vec<f64>,
-    /// Obstacle points `[NOBS][N + 1][2]`.
+    /// Obstacle points `[NOBS][N + 1][OBS_DIM]`.
     pub obstacles: Vec<f64>,
+    /// End-effector targets `(N + 1) x NT` (empty without a task).
+    pub targets: Vec<f64>,
 }
 
 impl Instance {
     /// Borrowed as solver parameters.
     pub fn params(&self) -> Params<'_> {
-        Params { x0: &self.x0, xref: &self.xref, obstacles: &self.obstacles }
+        Params { x0: &self.x0, xref: &self.xref, obstacles: &self.obstacles, targets: &self.targets }
     }
 }
 
@@ -50,7 +52,7 @@ pub fn straight<P: Ocp>(x0: &[f64], speed: f64, arm: f64) -> Instance {
             obstacles[(j * (n + 1) + k) * 2 + 1] = 100.0;
         }
     }
-    Instance { x0: x0.to_vec(), xref, obstacles }
+    Instance { x0: x0.to_vec(), xref, obstacles, targets: Vec::new() }
 }
 
 /// Places obstacle `j` statically at `(x, y)`.
@@ -189,7 +191,12 @@ pub fn check_first_order<P: Ocp>(inst: &Instance, sol: &Solution) -> f64 {
 
 /// The fixtures' names and instance files, sorted by name.
 pub fn fixture_paths() -> Vec<(String, std::path::PathBuf)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/crosscheck");
+    fixture_paths_in("crosscheck")
+}
+
+/// The `(name, instance path)` pairs of `tests/fixtures/<folder>/`, sorted.
+pub fn fixture_paths_in(folder: &str) -> Vec<(String, std::path::PathBuf)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(folder);
     let mut out: Vec<(String, std::path::PathBuf)> = std::fs::read_dir(&dir)
         .expect("fixture directory")
         .filter_map(|e| {
@@ -265,6 +272,7 @@ impl Fixture {
                 x0: flatten(&inst["x0"]),
                 xref: flatten(&inst["xref"]),
                 obstacles: flatten(&inst["obstacles"]),
+                targets: if inst["targets"].is_array() { flatten(&inst["targets"]) } else { Vec::new() },
             },
             x: get("X"),
             u: get("U"),

@@ -168,7 +168,8 @@ fn preparation_and_feedback_do_not_allocate() {
         }
         solver.shift();
         predicted.copy_from_slice(&solver.warm_start_stage(0).unwrap()[..NX]);
-        let params = Params { x0: &predicted, xref: &inst.xref, obstacles: &inst.obstacles };
+        let params =
+            Params { x0: &predicted, xref: &inst.xref, obstacles: &inst.obstacles, targets: &inst.targets };
         let prep = solver.rti_prepare(&params, WarmStart::Previous);
         let fb = solver.rti_feedback(&x);
         real_time +=

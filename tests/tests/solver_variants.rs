@@ -80,8 +80,10 @@ fn crosscheck<P: Ocp>(spec: &str) {
     generic.settings.tolerance = 1e-9;
     generic.settings.max_iterations = 300;
     for inst in instances::<P>() {
-        let r = generated
-            .solve(&Params { x0: &inst.x0, xref: &inst.xref, obstacles: &inst.obstacles }, WarmStart::Cold);
+        let r = generated.solve(
+            &Params { x0: &inst.x0, xref: &inst.xref, obstacles: &inst.obstacles, targets: &[] },
+            WarmStart::Cold,
+        );
         assert_eq!(
             r.status,
             Status::Converged,

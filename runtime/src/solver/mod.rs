@@ -469,15 +469,29 @@ impl<P: Ocp> Solver<P> {
         }
     }
 
+    /// Whether every target's quaternion (entries 3..7 of each 7) has unit norm to 1e-6.
+    fn unit_quaternions(targets: &[f64]) -> bool {
+        if P::NT != 7 {
+            return true;
+        }
+        targets.chunks_exact(7).all(|t| {
+            let n2 = t[3] * t[3] + t[4] * t[4] + t[5] * t[5] + t[6] * t[6];
+            (n2 - 1.0).abs() <= 1e-6
+        })
+    }
+
     fn check_inputs(params: &Params<'_>, warm: &WarmStart<'_>) -> bool {
         let (n, nx) = (P::N, P::NX);
         let fin = |a: &[f64]| a.iter().all(|v| v.is_finite());
         let ok = params.x0.len() == nx
             && params.xref.len() == (n + 1) * nx
-            && params.obstacles.len() == P::NOBS * (n + 1) * 2
+            && params.obstacles.len() == P::NOBS * (n + 1) * P::OBS_DIM
+            && params.targets.len() == (n + 1) * P::NT
             && fin(params.x0)
             && fin(params.xref)
-            && fin(params.obstacles);
+            && fin(params.obstacles)
+            && fin(params.targets)
+            && Self::unit_quaternions(params.targets);
         if !ok {
             return false;
         }
@@ -591,13 +605,16 @@ impl<P: Ocp> Solver<P> {
         for k in 0..=n {
             let pk = &mut self.p[k * np..(k + 1) * np];
             pk[P::P_XREF..P::P_XREF + nx].copy_from_slice(&params.xref[k * nx..(k + 1) * nx]);
+            let d = P::OBS_DIM;
             for j in 0..P::NOBS {
-                let cur = (j * (n + 1) + k) * 2;
-                let next = (j * (n + 1) + (k + 1).min(n)) * 2;
-                pk[P::P_OBS + 2 * j..P::P_OBS + 2 * j + 2].copy_from_slice(&params.obstacles[cur..cur + 2]);
-                pk[P::P_OBS_NEXT + 2 * j..P::P_OBS_NEXT + 2 * j + 2]
-                    .copy_from_slice(&params.obstacles[next..next + 2]);
+                let cur = (j * (n + 1) + k) * d;
+                let next = (j * (n + 1) + (k + 1).min(n)) * d;
+                pk[P::P_OBS + d * j..P::P_OBS + d * (j + 1)].copy_from_slice(&params.obstacles[cur..cur + d]);
+                pk[P::P_OBS_NEXT + d * j..P::P_OBS_NEXT + d * (j + 1)]
+                    .copy_from_slice(&params.obstacles[next..next + d]);
             }
+            let nt = P::NT;
+            pk[P::P_TARGET..P::P_TARGET + nt].copy_from_slice(&params.targets[k * nt..(k + 1) * nt]);
         }
     }
 
@@ -769,6 +786,10 @@ mod tests {
         const P_XREF: usize = 0;
         const P_OBS: usize = 1;
         const P_OBS_NEXT: usize = 1;
+        const OBS_DIM: usize = 2;
+        const NBODY: usize = 0;
+        const NT: usize = 0;
+        const P_TARGET: usize = 1;
         const DT: f64 = 0.1;
         const STATE_NAMES: &'static [&'static str] = &["x"];
         const CONTROL_NAMES: &'static [&'static str] = &["u"];
@@ -830,12 +851,12 @@ mod tests {
     #[test]
     fn solves_a_scalar_problem_with_an_active_bound() {
         let mut s = super::Solver::<Dummy>::new(Settings::for_problem::<Dummy>()).unwrap();
-        let params = super::Params { x0: &[0.0], xref: &[0.0, 5.0], obstacles: &[] };
+        let params = super::Params { x0: &[0.0], xref: &[0.0, 5.0], obstacles: &[], targets: &[] };
         let r = s.solve(&params, super::WarmStart::Cold);
         assert_eq!(r.status, super::Status::Converged, "{r:?}");
         assert!((s.u0()[0] - 1.0).abs() < 1e-6);
         assert!((r.objective - 17.0).abs() < 1e-6, "J = (1 - 5)^2 + 1 = 17: {}", r.objective);
-        let bad = super::Params { x0: &[f64::NAN], xref: &[0.0, 5.0], obstacles: &[] };
+        let bad = super::Params { x0: &[f64::NAN], xref: &[0.0, 5.0], obstacles: &[], targets: &[] };
         assert_eq!(s.solve(&bad, super::WarmStart::Previous).status, super::Status::InvalidInput);
         assert!((s.u0()[0] - 1.0).abs() < 1e-6, "an invalid call changes nothing");
     }

@@ -149,8 +149,13 @@ pub struct Params<'a> {
     pub x0: &'a [f64],
     /// Reference states for stages `0..=N` (`(N + 1) x NX`, stage-major).
     pub xref: &'a [f64],
-    /// Obstacle points `(x, y)`, obstacle-major: `[NOBS][N + 1][2]`, as in the instance files.
+    /// Obstacle points, obstacle-major: `[NOBS][N + 1][OBS_DIM]` (`(x, y)` or `(x, y, z)`), as
+    /// in the instance files.
     pub obstacles: &'a [f64],
+    /// End-effector target poses for stages `0..=N`, `(N + 1) x 7` (`[x, y, z, qw, qx, qy, qz]`,
+    /// map frame, unit quaternion), stage-major; empty when the problem has no end-effector task
+    /// (`NT = 0`).
+    pub targets: &'a [f64],
 }
 
 /// A user-supplied initial guess.

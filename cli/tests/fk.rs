@@ -1,0 +1,266 @@
+//! `mpc fk`: the link poses it prints, checked against an independent forward kinematics written
+//! here from `urdf_rs` and nalgebra, and its errors.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use serde_json::Value;
+use urdf_rs::JointType;
+
+const TIAGO_STATE: &str = "0,0,0,0.2,0.2,-1.0,-0.2,1.9,-1.57,1.2,0";
+const TIAGO_LINKS: [&str; 5] =
+    ["gripper_grasping_frame", "arm_3_link", "arm_4_link", "arm_6_link", "gripper_link"];
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn spec(name: &str) -> PathBuf {
+    root().join("generated/specs").join(name)
+}
+
+fn mpc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mpc")).args(args).current_dir(root()).output().expect("run mpc")
+}
+
+fn fk(spec_file: &str, state: &str, json: bool) -> Output {
+    let s = spec(spec_file);
+    let mut args = vec!["fk", "--spec", s.to_str().unwrap(), "--state", state];
+    if json {
+        args.push("--json");
+    }
+    mpc(&args)
+}
+
+/// `mpc fk --json`, parsed; panics with its stderr if it failed.
+fn fk_json(spec_file: &str, state: &str) -> Value {
+    let out = fk(spec_file, state, true);
+    assert!(out.status.success(), "mpc fk failed: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("mpc fk --json prints JSON")
+}
+
+fn array<const N: usize>(v: &Value) -> [f64; N] {
+    let a = v.as_array().unwrap_or_else(|| panic!("not an array: {v}"));
+    assert_eq!(a.len(), N, "{v}");
+    std::array::from_fn(|i| a[i].as_f64().expect("a number"))
+}
+
+fn state_of(s: &str) -> Vec<f64> {
+    s.split(',').map(|v| v.parse().unwrap()).collect()
+}
+
+/// An independent forward kinematics: the pose of `link` in the frame of `root_link`, with the
+/// joints at `q` (by name; mimic joints follow their leaders, absent joints are at 0).
+fn reference(urdf: &Path, root_link: &str, link: &str, q: &HashMap<String, f64>) -> Isometry3<f64> {
+    let robot = urdf_rs::read_file(urdf).expect("the URDF parses");
+    let value = |name: &str| -> f64 {
+        let (mut mult, mut off, mut at) = (1.0, 0.0, name.to_string());
+        loop {
+            let j = robot.joints.iter().find(|j| j.name == at).expect("a joint");
+            match &j.mimic {
+                None => return mult * q.get(&at).copied().unwrap_or(0.0) + off,
+                Some(m) => {
+                    off += mult * m.offset.unwrap_or(0.0);
+                    mult *= m.multiplier.unwrap_or(1.0);
+                    at = m.joint.clone();
+                }
+            }
+        }
+    };
+    let mut pose = Isometry3::identity();
+    let mut at = link.to_string();
+    while at != root_link {
+        let j = robot
+            .joints
+            .iter()
+            .find(|j| j.child.link == at)
+            .unwrap_or_else(|| panic!("`{at}` has no parent"));
+        let [x, y, z] = *j.origin.xyz;
+        let [r, p, yaw] = *j.origin.rpy;
+        let origin =
+            Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(r, p, yaw));
+        let [ax, ay, az] = *j.axis.xyz;
+        let axis = Unit::new_normalize(Vector3::new(ax, ay, az));
+        let motion = match j.joint_type {
+            JointType::Revolute | JointType::Continuous => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&axis, value(&j.name)),
+            ),
+            JointType::Prismatic => Isometry3::from_parts(
+                Translation3::from(axis.into_inner() * value(&j.name)),
+                UnitQuaternion::identity(),
+            ),
+            _ => Isometry3::identity(),
+        };
+        pose = origin * motion * pose;
+        at = j.parent.link.clone();
+    }
+    pose
+}
+
+/// The reference pose of `link` in the map frame for a spec's state: a planar base pose from the
+/// states `x, y, theta` (if present) times the URDF's chain.
+fn expected(urdf: &str, root_link: &str, link: &str, names: &[String], state: &[f64]) -> Isometry3<f64> {
+    let q: HashMap<String, f64> = names.iter().cloned().zip(state.iter().copied()).collect();
+    let base = match (q.get("x"), q.get("y"), q.get("theta")) {
+        (Some(&x), Some(&y), Some(&th)) => {
+            Isometry3::new(Vector3::new(x, y, 0.0), Vector3::new(0.0, 0.0, th))
+        }
+        _ => Isometry3::identity(),
+    };
+    base * reference(&root().join(urdf), root_link, link, &q)
+}
+
+fn state_names(json: &Value) -> Vec<String> {
+    json["state_names"]
+        .as_array()
+        .expect("state_names")
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect()
+}
+
+/// Every link's position and orientation in `json` matches the reference to 1e-9.
+fn check_links(json: &Value, urdf: &str, root_link: &str, state: &[f64]) -> usize {
+    let names = state_names(json);
+    let links = json["links"].as_object().expect("links");
+    for (link, pose) in links {
+        let p = array::<3>(&pose["position"]);
+        let q = array::<4>(&pose["quaternion"]);
+        let norm = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-12, "`{link}`: |q| = {norm}");
+        let want = expected(urdf, root_link, link, &names, state);
+        let t = want.translation.vector;
+        let dp = (Vector3::from(p) - t).amax();
+        assert!(dp <= 1e-9, "`{link}`: position {p:?}, expected {t}");
+        // The same rotation: q and the reference quaternion agree up to sign.
+        let w = want.rotation;
+        let dot = q[0] * w.w + q[1] * w.i + q[2] * w.j + q[3] * w.k;
+        assert!((dot.abs() - 1.0).abs() <= 1e-9, "`{link}`: quaternion {q:?}, expected {w:?}");
+    }
+    links.len()
+}
+
+#[test]
+fn tiago_wb_link_poses_match_an_independent_fk() {
+    for state in [TIAGO_STATE, "0.4,-0.3,0.7,0.31,1.1,0.4,-2.0,1.2,0.5,-1.0,1.7"] {
+        let json = fk_json("tiago_wb.yaml", state);
+        let names = state_names(&json);
+        assert_eq!(names.len(), 11);
+        assert_eq!(&names[..4], ["x", "y", "theta", "torso_lift_joint"]);
+        assert_eq!(names[10], "arm_7_joint");
+        for l in TIAGO_LINKS {
+            assert!(json["links"].get(l).is_some(), "no link `{l}` in {}", json["links"]);
+        }
+        let x = state_of(state);
+        assert_eq!(
+            check_links(&json, "generated/robots/tiago/tiago.urdf", "base_footprint", &x),
+            TIAGO_LINKS.len()
+        );
+
+        // arm_4_link on its own, as the acceptance asks.
+        let p = array::<3>(&json["links"]["arm_4_link"]["position"]);
+        let want = expected("generated/robots/tiago/tiago.urdf", "base_footprint", "arm_4_link", &names, &x);
+        assert!((Vector3::from(p) - want.translation.vector).amax() <= 1e-9);
+
+        // The end effector has no offset: it is the grasp frame; the elbow sphere is arm_4_link's origin.
+        let ee = &json["end_effector"];
+        assert_eq!(ee["link"], "gripper_grasping_frame");
+        assert_eq!(
+            array::<3>(&ee["position"]),
+            array::<3>(&json["links"]["gripper_grasping_frame"]["position"])
+        );
+        let spheres = json["spheres"].as_array().expect("spheres");
+        assert_eq!(spheres.len(), 5);
+        assert_eq!(spheres[1]["link"], "arm_4_link");
+        assert_eq!(array::<3>(&spheres[1]["center"]), p);
+        assert_eq!(spheres[1]["radius"].as_f64(), Some(0.07));
+    }
+}
+
+#[test]
+fn moving_the_base_by_one_metre_in_x_shifts_every_link_by_one_metre() {
+    let zero = fk_json("tiago_wb.yaml", "0,0,0,0,0,0,0,0,0,0,0");
+    let moved = fk_json("tiago_wb.yaml", "1.0,0,0,0,0,0,0,0,0,0,0");
+    let (a, b) = (zero["links"].as_object().unwrap(), moved["links"].as_object().unwrap());
+    assert_eq!(a.len(), TIAGO_LINKS.len());
+    for (link, pa) in a {
+        let (p0, p1) = (array::<3>(&pa["position"]), array::<3>(&b[link]["position"]));
+        assert!((p1[0] - p0[0] - 1.0).abs() <= 1e-12, "`{link}`: {p0:?} -> {p1:?}");
+        assert_eq!((p1[1], p1[2]), (p0[1], p0[2]), "`{link}`");
+        assert_eq!(pa["quaternion"], b[link]["quaternion"], "`{link}`");
+    }
+    let (s0, s1) = (zero["spheres"].as_array().unwrap(), moved["spheres"].as_array().unwrap());
+    for (a, b) in s0.iter().zip(s1) {
+        let (c0, c1) = (array::<3>(&a["center"]), array::<3>(&b["center"]));
+        assert!((c1[0] - c0[0] - 1.0).abs() <= 1e-12 && c1[1] == c0[1] && c1[2] == c0[2]);
+    }
+}
+
+#[test]
+fn panda_fixed_base_link_poses_match_an_independent_fk() {
+    let state = "0.3,-0.4,0.2,-1.9,0.5,1.6,0.78";
+    let json = fk_json("panda.yaml", state);
+    assert_eq!(state_names(&json), (1..=7).map(|i| format!("panda_joint{i}")).collect::<Vec<_>>());
+    let n = check_links(&json, "generated/robots/panda/panda.urdf", "root", &state_of(state));
+    assert_eq!(n, 6, "panda_hand_tcp and the five sphere links");
+    assert!(json["links"].get("panda_hand_tcp").is_some());
+}
+
+#[test]
+fn the_table_names_every_link_the_end_effector_and_the_spheres() {
+    let out = fk("tiago_wb.yaml", TIAGO_STATE, false);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    for l in TIAGO_LINKS {
+        assert!(text.contains(l), "`{l}` missing:\n{text}");
+    }
+    assert!(text.contains("end effector: `gripper_grasping_frame`"), "{text}");
+    assert!(text.contains("collision spheres"), "{text}");
+    assert!(text.contains("arm_4_joint = 1.9"), "{text}");
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn a_state_of_the_wrong_length_is_a_usage_error_naming_the_states() {
+    let out = fk("tiago_wb.yaml", "0,0,0", true);
+    assert_eq!(out.status.code(), Some(2));
+    let e = stderr(&out);
+    assert!(e.contains("has 3 values") && e.contains("11"), "{e}");
+    assert!(e.contains("x, y, theta, torso_lift_joint") && e.contains("arm_7_joint"), "{e}");
+    assert!(out.stdout.is_empty());
+
+    let out = fk("panda.yaml", TIAGO_STATE, true);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("has 11 values, the spec has 7 states"), "{}", stderr(&out));
+}
+
+#[test]
+fn a_state_that_is_not_numbers_is_a_usage_error() {
+    for (state, what) in [
+        ("0,0,0,0.2,0.2,-1.0,-0.2,1.9,-1.57,1.2,abc", "`abc`, not a number"),
+        ("0,0,0,0,0,0,0,0,0,0,inf", "not a finite number"),
+        ("0,0,,0,0,0,0,0,0,0,0", "entry 3"),
+    ] {
+        let out = fk("tiago_wb.yaml", state, false);
+        assert_eq!(out.status.code(), Some(2), "{state}");
+        assert!(stderr(&out).contains(what), "{state}: {}", stderr(&out));
+    }
+    let s = spec("tiago_wb.yaml");
+    let out = mpc(&["fk", "--spec", s.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("needs `--state"), "{}", stderr(&out));
+}
+
+#[test]
+fn a_spec_without_kinematics_is_an_error() {
+    let out = fk("tiago.yaml", "0,0,0", true);
+    assert_eq!(out.status.code(), Some(1));
+    let e = stderr(&out);
+    assert!(e.contains("the spec has no kinematics: add end_effector or collision_spheres"), "{e}");
+}

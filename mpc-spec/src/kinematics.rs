@@ -1,0 +1,161 @@
+//! Kinematic paths from a URDF: for a link, the joints from a root link down to it, with their
+//! origins, axes and how each one moves.
+//!
+//! The spec decoder uses `link_path` for the end-effector and collision-sphere links (the
+//! problem's states drive the joints), and [`tree`] gives every link of a URDF with every
+//! movable joint as a variable, for tools and tests that check the forward kinematics of a whole
+//! robot.
+
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
+
+use crate::model::{JointMotion, KinJoint, LinkPath};
+use crate::urdf::{self, Joint, JointType, Urdf};
+
+/// Why a path to a link could not be built.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) enum PathError {
+    /// Walking up from the link never reaches the root; `top` is where the walk ended.
+    NotBelow { top: String },
+    /// A joint on the path moves but drives no variable (`joint`, its type).
+    Unmodelled { joint: String, kind: String },
+}
+
+/// The joint above each link (the first one naming it as child).
+fn parents(urdf: &Urdf) -> HashMap<&str, &Joint> {
+    let mut parent: HashMap<&str, &Joint> = HashMap::new();
+    for j in &urdf.robot.joints {
+        parent.entry(j.child.link.as_str()).or_insert(j);
+    }
+    parent
+}
+
+/// The path from `root` down to `link`. `motion` says how each non-fixed joint on it moves
+/// (`None`: it drives no variable of the problem).
+pub(crate) fn link_path(
+    urdf: &Urdf,
+    root: &str,
+    link: &str,
+    motion: &dyn Fn(&Joint) -> Option<JointMotion>,
+) -> Result<LinkPath, PathError> {
+    let parent = parents(urdf);
+    let mut joints = Vec::new();
+    let mut at = link;
+    while at != root {
+        let Some(j) = parent.get(at) else {
+            return Err(PathError::NotBelow { top: at.to_string() });
+        };
+        if joints.len() > urdf.robot.joints.len() {
+            return Err(PathError::NotBelow { top: at.to_string() });
+        }
+        let m = match j.joint_type {
+            JointType::Fixed => JointMotion::Fixed,
+            JointType::Revolute | JointType::Continuous | JointType::Prismatic => match motion(j) {
+                Some(m) => m,
+                None => {
+                    let kind = format!("{:?}", j.joint_type).to_lowercase();
+                    return Err(PathError::Unmodelled { joint: j.name.clone(), kind });
+                }
+            },
+            ref other => {
+                return Err(PathError::Unmodelled {
+                    joint: j.name.clone(),
+                    kind: format!("{other:?}").to_lowercase(),
+                })
+            }
+        };
+        joints.push(kin_joint(j, m));
+        at = j.parent.link.as_str();
+    }
+    joints.reverse();
+    Ok(LinkPath { link: link.to_string(), joints })
+}
+
+fn kin_joint(j: &Joint, motion: JointMotion) -> KinJoint {
+    KinJoint { name: j.name.clone(), xyz: *j.origin.xyz, rpy: *j.origin.rpy, axis: *j.axis.xyz, motion }
+}
+
+/// Whether a joint type moves along or about its axis.
+fn prismatic(j: &Joint) -> bool {
+    j.joint_type == JointType::Prismatic
+}
+
+/// The motion of joint `j` when `var` drives its leader: itself, or through a `<mimic>`.
+pub(crate) fn motion_of(j: &Joint, var: usize, multiplier: f64, offset: f64) -> JointMotion {
+    if prismatic(j) {
+        JointMotion::Prismatic { var, multiplier, offset }
+    } else {
+        JointMotion::Revolute { var, multiplier, offset }
+    }
+}
+
+/// Every link of a URDF below its root, with every movable joint that mimics no other one as a
+/// variable ([`Tree::variables`], in file order) and mimic joints following their leaders
+/// (chains of mimics composed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tree {
+    /// The root link (the one link that is no joint's child).
+    pub root: String,
+    /// The variables: names of the movable, non-mimic joints, in file order.
+    pub variables: Vec<String>,
+    /// Whether each variable is prismatic (m) rather than rotary (rad).
+    pub prismatic: Vec<bool>,
+    /// Every link reachable from the root (the root first, with an empty path), in file order.
+    pub links: Vec<LinkPath>,
+}
+
+/// Reads a URDF and builds its [`Tree`]. Floating and planar joints are errors.
+pub fn tree(path: impl AsRef<Path>) -> Result<Tree, String> {
+    let path = path.as_ref();
+    let urdf = urdf::read(path).map_err(|e| match e {
+        urdf::ReadError::Io(e) => format!("cannot read `{}`: {e}", path.display()),
+        urdf::ReadError::Parse(e) => format!("`{}` is not a valid URDF: {e}", path.display()),
+    })?;
+    let children: HashSet<&str> = urdf.robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let names = urdf.link_names();
+    let roots: Vec<&str> = names.iter().copied().filter(|l| !children.contains(l)).collect();
+    let [root] = roots.as_slice() else {
+        return Err(format!("`{}` has {} root links ({:?}), not one", path.display(), roots.len(), roots));
+    };
+    let mut variables = Vec::new();
+    let mut is_prismatic = Vec::new();
+    let mut index: HashMap<&str, usize> = HashMap::new();
+    for j in &urdf.robot.joints {
+        let movable =
+            matches!(j.joint_type, JointType::Revolute | JointType::Continuous | JointType::Prismatic);
+        if movable && j.mimic.is_none() {
+            index.insert(j.name.as_str(), variables.len());
+            variables.push(j.name.clone());
+            is_prismatic.push(prismatic(j));
+        }
+    }
+    let by_name: HashMap<&str, &Joint> = urdf.robot.joints.iter().map(|j| (j.name.as_str(), j)).collect();
+    let motion = |j: &Joint| -> Option<JointMotion> {
+        // Follow mimic links up to a variable: q = m q_leader + o, composed.
+        let (mut mult, mut off, mut at) = (1.0, 0.0, j);
+        for _ in 0..=urdf.robot.joints.len() {
+            match &at.mimic {
+                None => return index.get(at.name.as_str()).map(|&v| motion_of(j, v, mult, off)),
+                Some(m) => {
+                    let (mm, mo) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+                    (mult, off) = (mult * mm, mult * mo + off);
+                    at = by_name.get(m.joint.as_str())?;
+                }
+            }
+        }
+        None
+    };
+    let mut links = Vec::new();
+    for &l in &names {
+        match link_path(&urdf, root, l, &motion) {
+            Ok(p) => links.push(p),
+            Err(PathError::NotBelow { top }) => {
+                return Err(format!("link `{l}` is not below the root `{root}` (its path ends at `{top}`)"))
+            }
+            Err(PathError::Unmodelled { joint, kind }) => {
+                return Err(format!("joint `{joint}` above link `{l}` is {kind}: no variable drives it"))
+            }
+        }
+    }
+    Ok(Tree { root: root.to_string(), variables, prismatic: is_prismatic, links })
+}

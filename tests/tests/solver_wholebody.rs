@@ -1,0 +1,208 @@
+//! The solver on the coupled whole-body problems (TIAGo with its URDF's forward kinematics, an
+//! end-effector target and arm spheres; a fixed-base Panda): the stage is one coupled component
+//! (base and arm share the end-effector cost and the sphere CBFs), cross-checked against the
+//! generic solver (Clarabel SQP over the interpreted graphs) and run as a closed loop with zero
+//! allocations.
+
+use mpc_generated::{Panda, TiagoWb};
+use mpc_generic::{GenericSolver, GenericStatus};
+use mpc_runtime::alloc_count::{allocations, CountingAllocator};
+use mpc_runtime::solver::{Params, Settings, Solver, Status, WarmStart};
+use mpc_runtime::Ocp;
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+/// One owned instance of a whole-body problem.
+struct Instance {
+    name: String,
+    x0: Vec<f64>,
+    xref: Vec<f64>,
+    obstacles: Vec<f64>,
+    targets: Vec<f64>,
+}
+
+impl Instance {
+    fn params(&self) -> Params<'_> {
+        Params { x0: &self.x0, xref: &self.xref, obstacles: &self.obstacles, targets: &self.targets }
+    }
+}
+
+/// TIAGo's neutral arm pose (inside the URDF's limits): torso, then arm_1..arm_7.
+const TIAGO_ARM: [f64; 8] = [0.15, 0.2, -1.0, -0.2, 1.9, -1.57, 1.2, 0.0];
+
+/// TIAGo driving along +x at `speed` while its grasp frame goes for a point `side` m to the left
+/// of the path at table height, with a row of table-edge points under it and a box near the path.
+fn tiago_instance(case: usize, speed: f64, side: f64, t0: f64) -> Instance {
+    let (n, nx, d) = (TiagoWb::N, TiagoWb::NX, TiagoWb::OBS_DIM);
+    let mut x0 = vec![0.0; nx];
+    x0[3..].copy_from_slice(&TIAGO_ARM);
+    x0[0] = speed * t0;
+    let mut xref = vec![0.0; (n + 1) * nx];
+    for k in 0..=n {
+        let r = &mut xref[k * nx..(k + 1) * nx];
+        r.copy_from_slice(&x0);
+        r[0] = x0[0] + speed * TiagoWb::DT * k as f64;
+    }
+    // The target: ahead and to the side, gripper pointing down (180 deg about x).
+    let goal = [x0[0] + 1.2, side, 0.85];
+    let mut targets = Vec::with_capacity((n + 1) * 7);
+    for _ in 0..=n {
+        targets.extend_from_slice(&[goal[0], goal[1], goal[2], 0.0, 1.0, 0.0, 0.0]);
+    }
+    // Table edge below the target (z = 0.75), a box near the path, the rest far away.
+    let mut obstacles = vec![0.0; TiagoWb::NOBS * (n + 1) * d];
+    for j in 0..TiagoWb::NOBS {
+        let p = match j {
+            0..=5 => [goal[0] - 0.5 + 0.2 * j as f64, side - 0.25, 0.75],
+            6 => [x0[0] + 1.0, -0.45, 0.3],
+            _ => [100.0 + j as f64, 100.0, 0.0],
+        };
+        for k in 0..=n {
+            obstacles[(j * (n + 1) + k) * d..][..d].copy_from_slice(&p);
+        }
+    }
+    Instance { name: format!("tiago_wb case {case}"), x0, xref, obstacles, targets }
+}
+
+/// Panda reaching for a point above a table edge.
+fn panda_instance(case: usize, goal: [f64; 3]) -> Instance {
+    let (n, nx, d) = (Panda::N, Panda::NX, Panda::OBS_DIM);
+    let x0 = vec![0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8];
+    let xref: Vec<f64> = x0.iter().copied().cycle().take((n + 1) * nx).collect();
+    let mut targets = Vec::new();
+    for _ in 0..=n {
+        targets.extend_from_slice(&[goal[0], goal[1], goal[2], 0.0, 1.0, 0.0, 0.0]);
+    }
+    let mut obstacles = vec![0.0; Panda::NOBS * (n + 1) * d];
+    for j in 0..Panda::NOBS {
+        let p = if j < 4 {
+            [goal[0] - 0.15 + 0.1 * j as f64, goal[1], goal[2] - 0.12]
+        } else {
+            [100.0, 100.0, 0.0]
+        };
+        for k in 0..=n {
+            obstacles[(j * (n + 1) + k) * d..][..d].copy_from_slice(&p);
+        }
+    }
+    Instance { name: format!("panda case {case}"), x0, xref, obstacles, targets }
+}
+
+fn crosscheck<P: Ocp>(spec: &str, instances: &[Instance]) {
+    let mut settings = Settings::for_problem::<P>();
+    settings.tolerance = 1e-9;
+    settings.acceptable_tolerance = 1e-7;
+    settings.max_iterations = 300;
+    settings.time_limit = 1e6;
+    let mut generated = Solver::<P>::new(settings).expect("settings");
+    let mut generic = GenericSolver::from_spec(spec).unwrap_or_else(|r| panic!("{r}"));
+    generic.settings.tolerance = 1e-9;
+    generic.settings.max_iterations = 300;
+    for inst in instances {
+        let r = generated.solve(&inst.params(), WarmStart::Cold);
+        assert_eq!(
+            r.status,
+            Status::Converged,
+            "{}: generated {:?} after {} iterations",
+            inst.name,
+            r.status,
+            r.iterations
+        );
+        assert!(generic.set_targets(&inst.targets), "{}: targets", inst.name);
+        // Whole-body problems have several local optima: the generic solver starts from the
+        // generated solver's solution and must stay there (a KKT point of the same NLP for an
+        // independent implementation of its derivatives and its optimality test).
+        let sol = generated.solution().clone();
+        let guess =
+            mpc_generic::Guess { x: &sol.x, u: &sol.u, slacks: &sol.slack, sigma: &sol.sigma, duals: &[] };
+        let g =
+            generic.solve(&inst.x0, &inst.xref, &inst.obstacles, Some(mpc_generic::WarmStart::Guess(guess)));
+        assert_eq!(g.status, GenericStatus::Converged, "{}: generic {:?}", inst.name, g.status);
+        let dj = (r.objective - g.objective).abs() / g.objective.abs().max(1e-9);
+        let du =
+            generated.solution().u.iter().zip(generic.u()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let dx =
+            generated.solution().x.iter().zip(generic.x()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let active = generated.solution().sigma.iter().filter(|&&s| s > 1e-6).count();
+        println!(
+            "{}: J {:.10} vs {:.10} (rel {dj:.1e}), |dX| {dx:.1e}, |dU| {du:.1e}, {} / {} iterations, {active} CBF slacks > 1e-6",
+            inst.name, r.objective, g.objective, r.iterations, g.iterations
+        );
+        assert!(dj <= 1e-6, "{}: objectives differ by {dj:e}", inst.name);
+        assert!(du <= 1e-5 && dx <= 1e-5, "{}: U differs by {du:e}, X by {dx:e}", inst.name);
+        let cold = generic.solve(&inst.x0, &inst.xref, &inst.obstacles, None);
+        println!(
+            "{}: generic from a cold start: {:?}, J {:.6} ({} iterations)",
+            inst.name, cold.status, cold.objective, cold.iterations
+        );
+    }
+}
+
+#[test]
+fn tiago_whole_body_matches_the_generic_solver() {
+    let instances: Vec<Instance> = [(0.0, 0.6, 0.0), (0.3, 0.8, 0.0), (0.3, -0.7, 1.0), (0.0, 1.0, 2.0)]
+        .iter()
+        .enumerate()
+        .map(|(i, &(speed, side, t0))| tiago_instance(i, speed, side, t0))
+        .collect();
+    crosscheck::<TiagoWb>("../generated/specs/tiago_wb.yaml", &instances);
+}
+
+#[test]
+fn panda_matches_the_generic_solver() {
+    let instances: Vec<Instance> = [[0.5, 0.2, 0.4], [0.4, -0.3, 0.3], [0.6, 0.0, 0.5]]
+        .iter()
+        .enumerate()
+        .map(|(i, &g)| panda_instance(i, g))
+        .collect();
+    crosscheck::<Panda>("../generated/specs/panda.yaml", &instances);
+}
+
+/// 100 warm-started steps of TIAGo driving and reaching: the end effector gets to the target,
+/// every solve converges, and `solve` + `shift` allocate nothing.
+#[test]
+fn tiago_closed_loop_reaches_without_allocating() {
+    let mut inst = tiago_instance(0, 0.3, 0.8, 0.0);
+    let (n, nx, nu) = (TiagoWb::N, TiagoWb::NX, TiagoWb::NU);
+    let mut settings = Settings::for_problem::<TiagoWb>();
+    settings.time_limit = 60.0;
+    let mut solver = Solver::<TiagoWb>::new(settings).expect("settings");
+    let mut x = inst.x0.clone();
+    let mut xn = [0.0; 11];
+    let (mut w, mut phi, mut g) = (vec![0.0; TiagoWb::NW], vec![0.0; nx], vec![0.0; TiagoWb::NG]);
+    let p0: Vec<f64> = vec![0.0; TiagoWb::NP];
+    let goal = [inst.targets[0], inst.targets[1], inst.targets[2]];
+    let mut not_converged = 0;
+    let mut iterations = Vec::with_capacity(100);
+    let before = allocations();
+    for step in 0..100 {
+        inst.x0.copy_from_slice(&x);
+        for k in 0..=n {
+            inst.xref[k * nx] = (0.3 * TiagoWb::DT * (step + k) as f64).min(1.2);
+        }
+        let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
+        let r = solver.solve(&inst.params(), warm);
+        not_converged += (r.status != Status::Converged) as usize;
+        iterations.push(r.iterations);
+        w[..nx].copy_from_slice(&x);
+        w[nx..nx + nu].copy_from_slice(solver.u0());
+        TiagoWb::stage_values_no_soft(&w, &p0, &mut phi);
+        x.copy_from_slice(&phi);
+        solver.shift();
+    }
+    let after = allocations();
+    g.fill(0.0);
+    xn.copy_from_slice(&x);
+    let ee = mpc_generated::tiago_wb::fk::end_effector(&xn);
+    let err = ((ee[0] - goal[0]).powi(2) + (ee[1] - goal[1]).powi(2) + (ee[2] - goal[2]).powi(2)).sqrt();
+    iterations.sort_unstable();
+    println!(
+        "closed loop: end-effector error {err:.4} m, base x {:.3}, Newton steps median {} max {}, {not_converged} not converged",
+        x[0],
+        iterations[50],
+        iterations[99]
+    );
+    assert_eq!(after - before, 0, "solve/shift allocated {} times", after - before);
+    assert_eq!(not_converged, 0, "every closed-loop solve converges");
+    assert!(err < 0.03, "the gripper reaches the target: {err} m");
+}
