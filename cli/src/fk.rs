@@ -4,10 +4,10 @@
 
 use std::process::ExitCode;
 
-use mpc_codegen::ocp;
-use mpc_codegen::sym::{Arg, Id};
+use mpc_codegen::ocp::Geometry;
+use mpc_codegen::sym::{Arg, Graph, Id};
 use mpc_runtime::math::pose_from_matrix;
-use mpc_spec::{BaseKind, LoadOptions, Problem};
+use mpc_spec::{BaseKind, Kinematics, LoadOptions, Problem};
 use serde_json::{json, Map, Value};
 
 use crate::Args;
@@ -50,19 +50,19 @@ fn run(args: &Args) -> Result<(), Failure> {
     let spec = args.spec.as_ref().ok_or_else(|| Failure::Usage("error: `fk` needs `--spec SPEC`".into()))?;
     let opts = LoadOptions { urdf_override: args.urdf.clone() };
     let problem = mpc_spec::load_with(spec, &opts).map_err(|r| Failure::Error(r.to_string()))?;
-    let has_kinematics =
-        problem.kinematics.as_ref().is_some_and(|k| k.end_effector.is_some() || !k.spheres.is_empty());
-    if !has_kinematics {
+    let Some(kinematics) =
+        problem.kinematics.as_ref().filter(|k| k.end_effector.is_some() || !k.spheres.is_empty())
+    else {
         return Err(Failure::Error(format!(
             "error: the spec has no kinematics: add end_effector or collision_spheres\n  --> {}",
             crate::shown(spec)
         )));
-    }
+    };
     let raw = args.state.as_deref().ok_or_else(|| {
         Failure::Usage(format!("error: `fk` needs `--state v1,v2,...`{}", expected(&problem)))
     })?;
     let state = parse_state(raw, &problem).map_err(Failure::Usage)?;
-    let poses = evaluate(&problem, &state);
+    let poses = evaluate(&problem, kinematics, &state);
     if args.json {
         let text = serde_json::to_string_pretty(&to_json(&problem, &state, &poses))
             .map_err(|e| Failure::Error(format!("error: cannot encode the poses: {e}")))?;
@@ -114,27 +114,31 @@ fn parse_state(raw: &str, problem: &Problem) -> Result<Vec<f64>, String> {
 }
 
 /// Evaluates the problem's link poses, end-effector point and sphere centres at `state`.
-fn evaluate(problem: &Problem, state: &[f64]) -> Poses {
-    let funcs = ocp::build(problem);
-    let k = problem.kinematics.as_ref().expect("checked by the caller");
+fn evaluate(problem: &Problem, k: &Kinematics, state: &[f64]) -> Poses {
+    // Only the kinematics: the link poses as graph nodes of the state (inputs `W` 0..nx), without
+    // the rest of the NLP and its derivatives.
+    let mut g = Graph::new();
+    let x: Vec<Id> = (0..problem.nx()).map(|i| g.input(Arg::W, i)).collect();
+    let geo = Geometry::new(&mut g, problem, k, &x);
+    let end_effector_nodes = geo.end_effector(&mut g, k);
+    let sphere_nodes: Vec<[Id; 3]> = (0..k.spheres.len()).map(|i| geo.sphere_center(&mut g, k, i)).collect();
     let mut outputs: Vec<Id> = Vec::new();
-    for (_, pose) in &funcs.link_poses {
+    for pose in &geo.links {
         outputs.extend(pose.r.iter().flatten());
         outputs.extend(pose.p);
     }
-    if let Some((p, r)) = &funcs.end_effector {
+    if let Some((p, r)) = &end_effector_nodes {
         outputs.extend(r.iter().flatten());
         outputs.extend(p);
     }
-    for c in &funcs.sphere_centers {
+    for c in &sphere_nodes {
         outputs.extend(c);
     }
-    // Every output here depends on the state (inputs `W` 0..nx) only.
     let input = |i: mpc_codegen::sym::Input| match (i.arg, state.get(i.index as usize)) {
         (Arg::W, Some(&v)) => v,
         _ => 0.0,
     };
-    let values = funcs.graph.eval(&outputs, &input);
+    let values = g.eval(&outputs, &input);
     let mut at = 0;
     let mut next12 = || {
         let m: [f64; 12] = values[at..at + 12].try_into().expect("12 values");
@@ -143,12 +147,12 @@ fn evaluate(problem: &Problem, state: &[f64]) -> Poses {
     };
     let mut links = Vec::new();
     let mut rotations = Vec::new();
-    for (name, _) in &funcs.link_poses {
+    for path in &k.links {
         let m = next12();
-        links.push((name.clone(), pose_from_matrix(&m)));
+        links.push((path.link.clone(), pose_from_matrix(&m)));
         rotations.push(m[..9].try_into().expect("9 values"));
     }
-    let end_effector = match (&funcs.end_effector, &k.end_effector) {
+    let end_effector = match (&end_effector_nodes, &k.end_effector) {
         (Some(_), Some(e)) => Some((k.links[e.link].link.clone(), e.offset, pose_from_matrix(&next12()))),
         _ => None,
     };

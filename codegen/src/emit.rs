@@ -593,42 +593,45 @@ fn fk_module(
 ) -> Result<TokenStream, EmitError> {
     let Some(kin) = &problem.kinematics else { return Ok(quote!()) };
     let g = &funcs.graph;
-    let pose_writes = |r: &[[Id; 3]; 3], p: &[Id; 3]| -> Vec<Write> {
-        let ids: Vec<Id> = r.iter().flatten().chain(p.iter()).copied().collect();
-        ids.into_iter().enumerate().map(|(k, id)| Write { target: "m", index: Index::Flat(k), id }).collect()
-    };
-    let x_param = || Param::input("x", Arg::W, "NX");
+    // A pose function `name(x) -> [f64; 7]` over its kernel `name_matrix(x, m)`, which writes the
+    // rotation (row-major, 9) and the translation (3).
+    let mut pose_fn =
+        |name: &str, what: &str, r: &[[Id; 3]; 3], p: &[Id; 3]| -> Result<TokenStream, EmitError> {
+            let matrix = format!("{name}_matrix");
+            let ids: Vec<Id> = r.iter().flatten().chain(p).copied().collect();
+            let def = KernelDef {
+                name: matrix.clone().into(),
+                doc: format!("{what} in the map frame as a rotation (row-major, 9) and a translation (3).")
+                    .into(),
+                params: vec![Param::input("x", Arg::W, "NX"), Param::output("m", "12")],
+                ret: None,
+                writes: ids
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, id)| Write { target: "m", index: Index::Flat(k), id })
+                    .collect(),
+            };
+            let (tokens, ops) = kernel(g, &def, names)?;
+            stats.kernel_ops.push((format!("fk::{matrix}"), ops));
+            let doc = format!("{what} in the map frame: `[x, y, z, qw, qx, qy, qz]`.");
+            let (f, fm) = (format_ident!("{}", name), format_ident!("{}", matrix));
+            Ok(quote! {
+                #tokens
+                #[doc = #doc]
+                #[inline]
+                pub fn #f(x: &[f64; NX]) -> [f64; 7] {
+                    let mut m = [0.0; 12];
+                    #fm(x, &mut m);
+                    ::mpc_runtime::math::pose_from_matrix(&m)
+                }
+            })
+        };
     let mut items = Vec::new();
     let mut seen = BTreeMap::new();
     let mut link_names = Vec::new();
     for (link, pose) in &funcs.link_poses {
         let fname = fn_ident(link, &mut seen)?;
-        let matrix_name = format!("{fname}_matrix");
-        let doc = format!("Pose of link `{link}` in the map frame: `[x, y, z, qw, qx, qy, qz]`.");
-        let mdoc = format!(
-            "Pose of link `{link}` in the map frame as a rotation (row-major, 9) and a translation (3)."
-        );
-        let def = KernelDef {
-            name: matrix_name.clone().into(),
-            doc: mdoc.into(),
-            params: vec![x_param(), Param::output("m", "12")],
-            ret: None,
-            writes: pose_writes(&pose.r, &pose.p),
-        };
-        let (tokens, ops) = kernel(g, &def, names)?;
-        stats.kernel_ops.push((format!("fk::{matrix_name}"), ops));
-        let f = format_ident!("{}", fname);
-        let fm = format_ident!("{}", matrix_name);
-        items.push(tokens);
-        items.push(quote! {
-            #[doc = #doc]
-            #[inline]
-            pub fn #f(x: &[f64; NX]) -> [f64; 7] {
-                let mut m = [0.0; 12];
-                #fm(x, &mut m);
-                ::mpc_runtime::math::pose_from_matrix(&m)
-            }
-        });
+        items.push(pose_fn(&fname, &format!("Pose of link `{link}`"), &pose.r, &pose.p)?);
         link_names.push(link.as_str());
     }
     let nlinks = Literal::usize_unsuffixed(link_names.len());
@@ -638,19 +641,10 @@ fn fk_module(
     }];
     if let (Some(e), Some((pos, rot))) = (&kin.end_effector, &funcs.end_effector) {
         let link = kin.links[e.link].link.as_str();
-        let def = KernelDef {
-            name: "end_effector_matrix".into(),
-            doc: "The end-effector point in the map frame and its link's rotation: rotation (row-major, 9), point (3).".into(),
-            params: vec![x_param(), Param::output("m", "12")],
-            ret: None,
-            writes: pose_writes(rot, pos),
-        };
-        let (tokens, ops) = kernel(g, &def, names)?;
-        stats.kernel_ops.push(("fk::end_effector_matrix".into(), ops));
-        items.push(tokens);
-        let doc = format!(
-            "The end-effector pose in the map frame, `[x, y, z, qw, qx, qy, qz]`: the point `EE_OFFSET` of link `{link}` with the link's orientation; the target the stage cost tracks has this layout."
+        let what = format!(
+            "The end-effector pose (the point `EE_OFFSET` of link `{link}` with the link's orientation; the target the stage cost tracks has the same layout)"
         );
+        items.push(pose_fn("end_effector", &what, rot, pos)?);
         let off: Vec<TokenStream> =
             e.offset.iter().map(|&v| float(v, "end_effector.offset")).collect::<Result<_, _>>()?;
         consts.push(quote! {
@@ -658,13 +652,6 @@ fn fk_module(
             pub const EE_LINK: &str = #link;
             /// The tracked point in the end-effector link's frame (m).
             pub const EE_OFFSET: [f64; 3] = [#(#off),*];
-            #[doc = #doc]
-            #[inline]
-            pub fn end_effector(x: &[f64; NX]) -> [f64; 7] {
-                let mut m = [0.0; 12];
-                end_effector_matrix(x, &mut m);
-                ::mpc_runtime::math::pose_from_matrix(&m)
-            }
         });
     }
     if !funcs.sphere_centers.is_empty() {
@@ -679,7 +666,7 @@ fn fk_module(
         let def = KernelDef {
             name: "sphere_centers".into(),
             doc: "Map-frame centres of the collision spheres, `(x, y, z)` each, in spec order.".into(),
-            params: vec![x_param(), Param::output("c", "3 * NSPHERE")],
+            params: vec![Param::input("x", Arg::W, "NX"), Param::output("c", "3 * NSPHERE")],
             ret: None,
             writes,
         };
@@ -734,8 +721,13 @@ fn fn_ident(name: &str, seen: &mut BTreeMap<String, String>) -> Result<String, E
     if ["end_effector", "end_effector_matrix", "sphere_centers"].contains(&s.as_str()) {
         s.insert_str(0, "link_");
     }
-    if let Some(prev) = seen.insert(s.clone(), name.to_string()) {
-        return Err(EmitError::NameCollision(format!("links `{prev}` and `{name}` both become `fk::{s}`")));
+    // Each link takes two names: its pose function and the `_matrix` kernel under it.
+    for taken in [s.clone(), format!("{s}_matrix")] {
+        if let Some(prev) = seen.insert(taken.clone(), name.to_string()) {
+            return Err(EmitError::NameCollision(format!(
+                "links `{prev}` and `{name}` both need `fk::{taken}`"
+            )));
+        }
     }
     Ok(s)
 }

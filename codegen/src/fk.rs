@@ -21,6 +21,15 @@ use crate::sym::{Graph, Id};
 /// kinematics is checked to.
 const SNAP: f64 = 1e-15;
 
+/// `v`, or 0 when it is within [`SNAP`] of it.
+fn snap(v: f64) -> f64 {
+    if v.abs() < SNAP {
+        0.0
+    } else {
+        v
+    }
+}
+
 /// A rigid transform whose entries are graph nodes: `x_parent = r x_child + p`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Pose {
@@ -49,15 +58,9 @@ impl Pose {
     pub fn constant(g: &mut Graph, iso: &Isometry3<f64>) -> Pose {
         let m = iso.rotation.to_rotation_matrix().into_inner();
         let t = iso.translation.vector;
-        let mut c = |v: f64| g.constant(if v.abs() < SNAP { 0.0 } else { v });
-        Pose {
-            r: [
-                [c(m[(0, 0)]), c(m[(0, 1)]), c(m[(0, 2)])],
-                [c(m[(1, 0)]), c(m[(1, 1)]), c(m[(1, 2)])],
-                [c(m[(2, 0)]), c(m[(2, 1)]), c(m[(2, 2)])],
-            ],
-            p: [c(t.x), c(t.y), c(t.z)],
-        }
+        let r = [0, 1, 2].map(|i| [0, 1, 2].map(|j| g.constant(snap(m[(i, j)]))));
+        let p = [t.x, t.y, t.z].map(|v| g.constant(snap(v)));
+        Pose { r, p }
     }
 
     /// `self * other`.
@@ -76,15 +79,11 @@ impl Pose {
 
     /// The point `v` (child frame) in the parent frame: `r v + p`.
     pub fn apply(&self, g: &mut Graph, v: [Id; 3]) -> [Id; 3] {
-        let mut out = self.p;
-        for (i, o) in out.iter_mut().enumerate() {
-            let mut terms = vec![self.p[i]];
-            terms.extend((0..3).map(|k| g.mul(self.r[i][k], v[k])));
-            // Sum the rotated part first, then add the translation (reads as `r v + p`).
-            let rot = g.sum(terms[1..].iter().copied());
-            *o = g.add(rot, terms[0]);
-        }
-        out
+        [0, 1, 2].map(|i| {
+            let products: Vec<Id> = (0..3).map(|k| g.mul(self.r[i][k], v[k])).collect();
+            let rotated = g.sum(products);
+            g.add(rotated, self.p[i])
+        })
     }
 
     /// A constant point `v` in the parent frame.
@@ -112,42 +111,41 @@ fn axis(j: &KinJoint) -> Unit<Vector3<f64>> {
 /// rotation about a coordinate axis costs only its nonzero entries.
 fn moving(g: &mut Graph, pre: &Isometry3<f64>, j: &KinJoint, q: Id) -> Pose {
     let a = axis(j);
-    let c = Pose::constant(g, pre);
+    let m = pre.rotation.to_rotation_matrix().into_inner();
+    let t = pre.translation.vector;
+    let p = [t.x, t.y, t.z].map(|v| g.constant(snap(v)));
     match j.motion {
-        JointMotion::Fixed => c,
+        JointMotion::Fixed => Pose::constant(g, pre),
         JointMotion::Revolute { .. } => {
             // R(q) = cos q I + sin q [a]x + (1 - cos q) a a'  =  a a' + cos q (I - a a') + sin q [a]x
             let aa: Matrix3<f64> = a.into_inner() * a.transpose();
             let k = Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0);
-            let m = pre.rotation.to_rotation_matrix().into_inner();
             // pre.R * R(q) = (pre.R a a') + cos q (pre.R (I - a a')) + sin q (pre.R [a]x)
             let (m0, mc, ms) = (m * aa, m * (Matrix3::identity() - aa), m * k);
             let (cq, sq) = (g.cos(q), g.sin(q));
-            let snap = |v: f64| if v.abs() < SNAP { 0.0 } else { v };
-            let mut r = c.r;
-            for i in 0..3 {
-                for jj in 0..3 {
-                    let k0 = g.constant(snap(m0[(i, jj)]));
-                    let kc = g.constant(snap(mc[(i, jj)]));
-                    let ks = g.constant(snap(ms[(i, jj)]));
-                    let tc = g.mul(kc, cq);
-                    let ts = g.mul(ks, sq);
-                    let t = g.add(tc, ts);
-                    r[i][jj] = g.add(t, k0);
-                }
-            }
-            Pose { r, p: c.p }
+            let mut entry = |i: usize, jj: usize| {
+                let k0 = g.constant(snap(m0[(i, jj)]));
+                let kc = g.constant(snap(mc[(i, jj)]));
+                let ks = g.constant(snap(ms[(i, jj)]));
+                let tc = g.mul(kc, cq);
+                let ts = g.mul(ks, sq);
+                let t = g.add(tc, ts);
+                g.add(t, k0)
+            };
+            let r = [0, 1, 2].map(|i| [0, 1, 2].map(|jj| entry(i, jj)));
+            Pose { r, p }
         }
         JointMotion::Prismatic { .. } => {
-            // pre * Trans(q a): translation pre.p + q (pre.R a).
-            let d = pre.rotation * a.into_inner();
-            let mut p = c.p;
+            // pre * Trans(q a): rotation pre.R, translation pre.p + q (pre.R a).
+            let d = m * a.into_inner();
+            let r = [0, 1, 2].map(|i| [0, 1, 2].map(|jj| g.constant(snap(m[(i, jj)]))));
+            let mut p = p;
             for (i, pi) in p.iter_mut().enumerate() {
-                let k = g.constant(if d[i].abs() < SNAP { 0.0 } else { d[i] });
+                let k = g.constant(snap(d[i]));
                 let t = g.mul(k, q);
                 *pi = g.add(t, *pi);
             }
-            Pose { r: c.r, p }
+            Pose { r, p }
         }
     }
 }

@@ -214,20 +214,20 @@ pub fn build(problem: &Problem) -> StageFunctions {
     // Each body: position now and next, radius, and whether its distance is taken in the plane.
     let mut bodies: Vec<([Id; 3], [Id; 3], f64, bool)> = Vec::new();
     if let Some(obs) = &problem.obstacles {
-        let base_now = base_pose(&mut g, problem, x);
-        let base_next = base_pose(&mut g, problem, &phi);
+        let base_now = base_pose(problem, x);
+        let base_next = base_pose(problem, &phi);
         let decay = g.constant(1.0 - obs.gamma);
         let dim = sz.obs_dim;
         if let (Some(now), Some(next)) = (base_now, base_next) {
             let zero = g.constant(0.0);
             for pt in &obs.points {
                 let PointLocation::BaseFrame { x: ox, y: oy } = pt.location;
-                let a = point(&mut g, (now.0, now.1, now.2), (ox, oy));
-                let b = point(&mut g, (next.0, next.1, next.2), (ox, oy));
+                let a = point(&mut g, now, (ox, oy));
+                let b = point(&mut g, next, (ox, oy));
                 bodies.push(([a.0, a.1, zero], [b.0, b.1, zero], obs.d_safe, true));
             }
         }
-        if let (Some(geo), Some(k)) = (&geometry, &problem.kinematics) {
+        if let (Some(geo), Some(k), true) = (&geometry, &problem.kinematics, sz.nsphere > 0) {
             let next = Geometry::new(&mut g, problem, k, &phi);
             for (si, sphere) in k.spheres.iter().enumerate().take(sz.nsphere) {
                 let a = geo.sphere_center(&mut g, k, si);
@@ -296,7 +296,7 @@ pub fn build(problem: &Problem) -> StageFunctions {
         grad_l_no_soft.push(no_soft);
         // Base points row by row (the seed's form, unchanged); spheres factored by body.
         for r in 0..sz.ng {
-            if r % sz.nbody.max(1) < npts {
+            if r % sz.nbody < npts {
                 t.push(g.mul(lam_g[r], g_jac[r * sz.nw + j]));
             }
         }
@@ -449,8 +449,7 @@ fn barrier(g: &mut Graph, p: &[Id; 3], o: &[Id], r2: Id, planar: bool) -> Id {
 }
 
 /// The base pose `(x, y, theta)` read from `x` (a state vector's nodes), if the base moves.
-fn base_pose(g: &mut Graph, problem: &Problem, x: &[Id]) -> Option<(Id, Id, Id)> {
-    let _ = g;
+fn base_pose(problem: &Problem, x: &[Id]) -> Option<(Id, Id, Id)> {
     match (
         problem.state_index(StateKind::BaseX),
         problem.state_index(StateKind::BaseY),
@@ -470,7 +469,7 @@ pub struct Geometry {
 impl Geometry {
     /// The map-frame poses of every link the problem uses, at the state `x` (nodes).
     pub fn new(g: &mut Graph, problem: &Problem, k: &Kinematics, x: &[Id]) -> Geometry {
-        let base = match base_pose(g, problem, x) {
+        let base = match base_pose(problem, x) {
             Some((bx, by, th)) => Pose::planar(g, bx, by, th),
             None => Pose::identity(g),
         };

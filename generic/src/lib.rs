@@ -633,10 +633,9 @@ impl GenericSolver {
     /// target is the origin with the identity orientation.
     pub fn set_targets(&mut self, targets: &[f64]) -> bool {
         let sz = self.sz;
-        let unit = |t: &[f64]| (t[3] * t[3] + t[4] * t[4] + t[5] * t[5] + t[6] * t[6] - 1.0).abs() <= 1e-6;
         let ok = targets.len() == (sz.n + 1) * sz.nt
             && targets.iter().all(|v| v.is_finite())
-            && (sz.nt == 0 || targets.chunks_exact(sz.nt).all(unit));
+            && mpc_runtime::math::unit_quaternions(targets);
         if ok {
             self.targets.copy_from_slice(targets);
         }

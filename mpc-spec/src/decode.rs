@@ -560,12 +560,10 @@ impl<'a, 'n> Decoder<'a, 'n> {
             Some(n) => self.slack(n).map(Some),
             None => Some(None),
         };
+        // Without the joints there is no chain to resolve links on (their errors are reported).
         let kinematics = match &joints {
             Some(j) => self.kinematics(&top, j, base_states),
-            None => {
-                // Check the sections' shapes even without the joints.
-                Some(None)
-            }
+            None => Some(None),
         };
         let spheres = kinematics.as_ref().and_then(|k| k.as_ref()).map_or(0, |k| k.spheres.len());
         let obstacles = match top.get("obstacles") {
@@ -1760,10 +1758,10 @@ impl<'a, 'n> Decoder<'a, 'n> {
             }
         };
         let end_effector = match ee {
-            Some((node, mut e)) => match resolve(&mut self.ctx, node, &e.1) {
+            Some((node, link, mut e)) => match resolve(&mut self.ctx, node, &link) {
                 Some(i) => {
-                    e.0.link = i;
-                    Some(e.0)
+                    e.link = i;
+                    Some(e)
                 }
                 None => {
                     ok = false;
@@ -1785,9 +1783,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
         ok.then(|| Some(Kinematics { root: root.clone(), links, end_effector, spheres: out }))
     }
 
-    /// The `end_effector` map, with its link node and name (the link index is set later).
-    #[allow(clippy::type_complexity)]
-    fn end_effector_fields(&mut self, node: &'n Node) -> Option<(&'n Node, (EndEffector, String))> {
+    /// The `end_effector` map: `(link node, link name, task)`, the link index set later.
+    fn end_effector_fields(&mut self, node: &'n Node) -> Option<(&'n Node, String, EndEffector)> {
         let f = self.ctx.fields(node, Some(EE_KEYS), "`end_effector`")?;
         let link = self.ctx.req_str(&f, "link", "a link name");
         let offset = match f.get("offset") {
@@ -1822,7 +1819,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             );
             return None;
         }
-        Some((f.get("link")?, (e, link.to_string())))
+        Some((f.get("link")?, link.to_string(), e))
     }
 
     /// The `collision_spheres` list: `(link node, link name, sphere)` per entry.

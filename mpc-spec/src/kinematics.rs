@@ -10,7 +10,7 @@ use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use crate::model::{JointMotion, KinJoint, LinkPath};
-use crate::urdf::{self, Joint, JointType, Urdf};
+use crate::urdf::{self, ChainError, Joint, JointType, Urdf};
 
 /// Why a path to a link could not be built.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -21,42 +21,33 @@ pub(crate) enum PathError {
     Unmodelled { joint: String, kind: String },
 }
 
-/// The joint above each link (the first one naming it as child).
-fn parents(urdf: &Urdf) -> HashMap<&str, &Joint> {
-    let mut parent: HashMap<&str, &Joint> = HashMap::new();
-    for j in &urdf.robot.joints {
-        parent.entry(j.child.link.as_str()).or_insert(j);
-    }
-    parent
-}
-
-/// The path from `root` down to `link`. `motion` says how each non-fixed joint on it moves
-/// (`None`: it drives no variable of the problem).
+/// The path from `root` down to `link` (both links of the URDF). `motion` says how each
+/// non-fixed joint on it moves (`None`: it drives no variable of the problem).
 pub(crate) fn link_path(
     urdf: &Urdf,
     root: &str,
     link: &str,
     motion: &dyn Fn(&Joint) -> Option<JointMotion>,
 ) -> Result<LinkPath, PathError> {
-    let parent = parents(urdf);
-    let mut joints = Vec::new();
-    let mut at = link;
-    while at != root {
-        let Some(j) = parent.get(at) else {
-            return Err(PathError::NotBelow { top: at.to_string() });
+    let chain = urdf.chain(root, link).map_err(|errors| {
+        let top = match errors.into_iter().next() {
+            Some(ChainError::NotBelow { top }) => top,
+            Some(ChainError::UnknownLink { link, .. }) => link,
+            None => link.to_string(),
         };
-        if joints.len() > urdf.robot.joints.len() {
-            return Err(PathError::NotBelow { top: at.to_string() });
-        }
+        PathError::NotBelow { top }
+    })?;
+    // Tip first, so a joint that drives nothing is the one nearest the link, as walking up finds it.
+    let mut joints = Vec::with_capacity(chain.len());
+    for j in chain.into_iter().rev() {
         let m = match j.joint_type {
             JointType::Fixed => JointMotion::Fixed,
-            JointType::Revolute | JointType::Continuous | JointType::Prismatic => match motion(j) {
-                Some(m) => m,
-                None => {
-                    let kind = format!("{:?}", j.joint_type).to_lowercase();
-                    return Err(PathError::Unmodelled { joint: j.name.clone(), kind });
-                }
-            },
+            JointType::Revolute | JointType::Continuous | JointType::Prismatic => {
+                motion(j).ok_or_else(|| PathError::Unmodelled {
+                    joint: j.name.clone(),
+                    kind: format!("{:?}", j.joint_type).to_lowercase(),
+                })?
+            }
             ref other => {
                 return Err(PathError::Unmodelled {
                     joint: j.name.clone(),
@@ -65,7 +56,6 @@ pub(crate) fn link_path(
             }
         };
         joints.push(kin_joint(j, m));
-        at = j.parent.link.as_str();
     }
     joints.reverse();
     Ok(LinkPath { link: link.to_string(), joints })

@@ -23,6 +23,20 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
 }
 
+/// How far from 1 the squared norm of a target's quaternion may be.
+pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-6;
+
+/// Whether every pose of `poses` (`[x, y, z, qw, qx, qy, qz]` each, end to end) has a unit
+/// quaternion: `| |q|^2 - 1 | <= QUATERNION_NORM_TOLERANCE`. A length that is not a multiple of 7
+/// is not a list of poses.
+pub fn unit_quaternions(poses: &[f64]) -> bool {
+    poses.len() % 7 == 0
+        && poses.chunks_exact(7).all(|t| {
+            let n2 = t[3] * t[3] + t[4] * t[4] + t[5] * t[5] + t[6] * t[6];
+            (n2 - 1.0).abs() <= QUATERNION_NORM_TOLERANCE
+        })
+}
+
 /// A pose `[x, y, z, qw, qx, qy, qz]` from a rotation (row-major, entries 0..9) and a
 /// translation (entries 9..12): the quaternion of the rotation by Shepperd's method (the largest
 /// of `w, x, y, z` is found first, so no division is by a small number), with `qw >= 0`.

@@ -244,19 +244,8 @@ class Nlp:
         p = self.params(inst)
         if w0 is None:
             w0 = self.initial_guess(inst)
-        fd, logpath = tempfile.mkstemp(prefix="ipopt_", suffix=".log")
-        os.close(fd)
         ipopt_opts = dict(self.IPOPT_OPTS, **(opts or {}))
-        solver = ca.nlpsol("ipopt_ref", "ipopt", self.nlp,
-                           {"ipopt": dict(ipopt_opts, output_file=logpath, file_print_level=5),
-                            "print_time": False})
-        t0 = time.perf_counter()
-        res = solver(x0=w0, p=p, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
-        t1 = time.perf_counter()
-        st = solver.stats()
-        with open(logpath) as fh:
-            log = fh.read()
-        os.unlink(logpath)
+        res, st, log, t0, t1 = run_ipopt(self, "ipopt_ref", w0, p, ipopt_opts)
         w = np.asarray(res["x"]).ravel()
         lam_g = np.asarray(res["lam_g"]).ravel()
         lam_x = np.asarray(res["lam_x"]).ravel()
@@ -320,6 +309,25 @@ class Nlp:
 # Only for the accuracy estimate of the stored references (not the stored solve itself).
 TIGHT_OPTS = {"tol": 1e-13, "acceptable_tol": 1e-13, "constr_viol_tol": 1e-13, "compl_inf_tol": 1e-13,
               "dual_inf_tol": 1e-11, "mu_min": 1e-16}
+
+
+def run_ipopt(model, name: str, w0, p, ipopt_opts: dict):
+    """Solves `model.nlp` (with its bounds) with the IPOPT options `ipopt_opts` from `w0` with
+    parameters `p`. IPOPT's final statistics go to a log file at file_print_level 5 (print_level
+    stays as set) and are returned as text. Returns `(result, stats, log, t_start, t_end)`."""
+    fd, logpath = tempfile.mkstemp(prefix="ipopt_", suffix=".log")
+    os.close(fd)
+    solver = ca.nlpsol(name, "ipopt", model.nlp,
+                       {"ipopt": dict(ipopt_opts, output_file=logpath, file_print_level=5),
+                        "print_time": False})
+    t0 = time.perf_counter()
+    res = solver(x0=w0, p=p, lbx=model.lbw, ubx=model.ubw, lbg=model.lbg, ubg=model.ubg)
+    t1 = time.perf_counter()
+    st = solver.stats()
+    with open(logpath) as fh:
+        log = fh.read()
+    os.unlink(logpath)
+    return res, st, log, t0, t1
 
 
 def parse_ipopt_final(log: str) -> dict:
@@ -788,6 +796,43 @@ def other_guesses(nlp: Nlp, inst: dict, sol: dict, rng) -> list:
     return guesses
 
 
+def number_instance(inst: dict, idx: int, full: dict) -> str:
+    """Gives `inst` its fixture name `NN_name`, records it in `full` (short -> numbered) and
+    rewrites the names of earlier instances in its description and warm-start source."""
+    name = f"{idx:02d}_{inst['name']}"
+    full[inst["name"]] = name
+    inst["name"] = name
+    for short in sorted(full, key=len, reverse=True):
+        inst["description"] = re.sub(r"(?<![\w])" + re.escape(short) + r"(?![\w])", full[short],
+                                     inst["description"])
+    if "warm_start_source" in inst:
+        inst["warm_start_source"]["instance"] = full[inst["warm_start_source"]["instance"]]
+    return name
+
+
+def tight_check(nlp, inst: dict, sol: dict) -> dict:
+    """Accuracy of a stored reference: its distance to a much tighter IPOPT solve from the same
+    guess."""
+    t = nlp.solve(inst, opts=TIGHT_OPTS)
+    return {
+        "options": TIGHT_OPTS, "status": t["status"], "iterations": t["iterations"],
+        "dX": float(np.max(np.abs(np.asarray(t["X"]) - np.asarray(sol["X"])))),
+        "dU": float(np.max(np.abs(np.asarray(t["U"]) - np.asarray(sol["U"])))),
+        "dJ_rel": abs(t["objective"] - sol["objective"]) / max(1e-300, abs(t["objective"])),
+    }
+
+
+def write_index(out: Path, spec, rows: list, failures: list) -> int:
+    """Writes `index.json`; returns the exit code (1 if a fixture failed a check)."""
+    with open(out / "index.json", "w") as fh:
+        json.dump({"spec": spec.summary(), "instances": rows}, fh, indent=1)
+        fh.write("\n")
+    if failures:
+        print("FAILURES:", failures, file=sys.stderr)
+        return 1
+    return 0
+
+
 def make_fixtures(args):
     spec = Spec(Path(args.spec))
     nlp = Nlp(spec)
@@ -806,14 +851,7 @@ def make_fixtures(args):
             inst = gen.send(sol) if idx else next(gen)
         except StopIteration:
             break
-        name = f"{idx:02d}_{inst['name']}"
-        full[inst["name"]] = name
-        inst["name"] = name
-        for short in sorted(full, key=len, reverse=True):
-            inst["description"] = re.sub(r"(?<![\w])" + re.escape(short) + r"(?![\w])", full[short],
-                                         inst["description"])
-        if "warm_start_source" in inst:
-            inst["warm_start_source"]["instance"] = full[inst["warm_start_source"]["instance"]]
+        name = number_instance(inst, idx, full)
         sol = nlp.solve(inst)
         sol = {"name": name, **sol}
         a = analyse(spec, inst, sol)
@@ -835,14 +873,7 @@ def make_fixtures(args):
                     problems.append(f"other local solution from the {gname} guess (dX {dX:.2e}, dU {dU:.2e}, "
                                     f"dJ {dJ:.2e})")
             sol["uniqueness_check"] = uniq
-        # Accuracy of the stored reference: distance to a much tighter IPOPT solve from the same guess.
-        t = nlp.solve(inst, opts=TIGHT_OPTS)
-        sol["tight_check"] = {
-            "options": TIGHT_OPTS, "status": t["status"], "iterations": t["iterations"],
-            "dX": float(np.max(np.abs(np.asarray(t["X"]) - np.asarray(sol["X"])))),
-            "dU": float(np.max(np.abs(np.asarray(t["U"]) - np.asarray(sol["U"])))),
-            "dJ_rel": abs(t["objective"] - sol["objective"]) / max(1e-300, abs(t["objective"])),
-        }
+        sol["tight_check"] = tight_check(nlp, inst, sol)
         a["ref_err_XU"] = max(sol["tight_check"]["dX"], sol["tight_check"]["dU"])
         dump_json(inst, out / f"{name}.instance.json")
         dump_json(sol, out / f"{name}.ipopt.json")
@@ -856,13 +887,7 @@ def make_fixtures(args):
         if problems:
             failures.append((name, problems))
         idx += 1
-    with open(out / "index.json", "w") as fh:
-        json.dump({"spec": spec.summary(), "instances": rows}, fh, indent=1)
-        fh.write("\n")
-    if failures:
-        print("FAILURES:", failures, file=sys.stderr)
-        return 1
-    return 0
+    return write_index(out, spec, rows, failures)
 
 
 def markdown_table(out: Path) -> str:
@@ -1400,19 +1425,8 @@ class WbNlp:
         p = self.params(inst)
         if w0 is None:
             w0 = self.initial_guess(inst)
-        fd, logpath = tempfile.mkstemp(prefix="ipopt_", suffix=".log")
-        os.close(fd)
         ipopt_opts = dict(self.IPOPT_OPTS, **(opts or {}))
-        solver = ca.nlpsol("ipopt_ref_wb", "ipopt", self.nlp,
-                           {"ipopt": dict(ipopt_opts, output_file=logpath, file_print_level=5),
-                            "print_time": False})
-        t0 = time.perf_counter()
-        res = solver(x0=w0, p=p, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
-        t1 = time.perf_counter()
-        st = solver.stats()
-        with open(logpath) as fh:
-            log = fh.read()
-        os.unlink(logpath)
+        res, st, log, t0, t1 = run_ipopt(self, "ipopt_ref_wb", w0, p, ipopt_opts)
         w = np.asarray(res["x"]).ravel()
         lam_g = np.asarray(res["lam_g"]).ravel()
         lam_x = np.asarray(res["lam_x"]).ravel()
@@ -1956,14 +1970,7 @@ def make_fixtures_wb(args, spec: WbSpec):
             inst = gen.send(sol) if idx else next(gen)
         except StopIteration:
             break
-        name = f"{idx:02d}_{inst['name']}"
-        full[inst["name"]] = name
-        inst["name"] = name
-        for short in sorted(full, key=len, reverse=True):
-            inst["description"] = re.sub(r"(?<![\w])" + re.escape(short) + r"(?![\w])", full[short],
-                                         inst["description"])
-        if "warm_start_source" in inst:
-            inst["warm_start_source"]["instance"] = full[inst["warm_start_source"]["instance"]]
+        name = number_instance(inst, idx, full)
         sol = nlp.solve(inst)
         sol = {"name": name, **sol}
         a = wb_analyse(nlp, inst, sol)
@@ -2008,13 +2015,7 @@ def make_fixtures_wb(args, spec: WbSpec):
         a["other_optima"] = [{k: o[k] for k in ("objective", "dX", "dU", "found_from")} for o in optima[1:]]
         a["reference_is_best"] = all(o["objective"] >= sol["objective"] - 1e-9 * max(1.0, abs(sol["objective"]))
                                      for o in optima[1:])
-        t = nlp.solve(inst, opts=TIGHT_OPTS)
-        sol["tight_check"] = {
-            "options": TIGHT_OPTS, "status": t["status"], "iterations": t["iterations"],
-            "dX": float(np.max(np.abs(np.asarray(t["X"]) - np.asarray(sol["X"])))),
-            "dU": float(np.max(np.abs(np.asarray(t["U"]) - np.asarray(sol["U"])))),
-            "dJ_rel": abs(t["objective"] - sol["objective"]) / max(1e-300, abs(t["objective"])),
-        }
+        sol["tight_check"] = tight_check(nlp, inst, sol)
         a["ref_err_XU"] = max(sol["tight_check"]["dX"], sol["tight_check"]["dU"])
         dump_json(inst, out / f"{name}.instance.json")
         dump_json(sol, out / f"{name}.ipopt.json")
@@ -2031,13 +2032,7 @@ def make_fixtures_wb(args, spec: WbSpec):
         if problems:
             failures.append((name, problems))
         idx += 1
-    with open(out / "index.json", "w") as fh:
-        json.dump({"spec": spec.summary(), "instances": rows}, fh, indent=1)
-        fh.write("\n")
-    if failures:
-        print("FAILURES:", failures, file=sys.stderr)
-        return 1
-    return 0
+    return write_index(out, spec, rows, failures)
 
 
 def markdown_table_wb(rows) -> str:

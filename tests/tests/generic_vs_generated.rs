@@ -21,7 +21,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{check_first_order, fixture_paths, Fixture};
+use common::{check_first_order, fixture_paths, max_abs_diff, rel_diff, Fixture};
 use mpc_generated::FetchSeed;
 use mpc_generic::{GenericSolver, GenericStatus};
 use mpc_runtime::solver::{Guess, Solver, Status, WarmStart};
@@ -38,15 +38,6 @@ const U_ABS: f64 = 1e-4;
 /// excused only if its point is first-order optimal and worse, the generic point is IPOPT's, and
 /// the generated solver started from the generic solution reaches the generic solver's point.
 const OTHER_LOCAL: &[&str] = &[];
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
-}
-
-fn rel_diff(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-12)
-}
 
 #[test]
 fn generic_and_generated_agree_on_every_crosscheck_instance() {

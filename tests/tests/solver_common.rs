@@ -32,6 +32,17 @@ impl Instance {
     }
 }
 
+/// The largest absolute difference between two equally long vectors.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+/// `|a - b| / |b|` (with `|b|` at least 1e-12).
+pub fn rel_diff(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-12)
+}
+
 /// Robot at `x0`, reference moving along +x at `speed` m/s from `x0`, arm reference `arm`, every
 /// obstacle far away (100 m).
 pub fn straight<P: Ocp>(x0: &[f64], speed: f64, arm: f64) -> Instance {
@@ -69,12 +80,14 @@ pub fn stage_params<P: Ocp>(inst: &Instance, k: usize) -> Vec<f64> {
     let (n, nx) = (P::N, P::NX);
     let mut p = vec![0.0; P::NP];
     p[P::P_XREF..P::P_XREF + nx].copy_from_slice(&inst.xref[k * nx..(k + 1) * nx]);
+    let d = P::OBS_DIM;
     for j in 0..P::NOBS {
-        let c = (j * (n + 1) + k) * 2;
-        let nn = (j * (n + 1) + (k + 1).min(n)) * 2;
-        p[P::P_OBS + 2 * j..][..2].copy_from_slice(&inst.obstacles[c..c + 2]);
-        p[P::P_OBS_NEXT + 2 * j..][..2].copy_from_slice(&inst.obstacles[nn..nn + 2]);
+        let c = (j * (n + 1) + k) * d;
+        let nn = (j * (n + 1) + (k + 1).min(n)) * d;
+        p[P::P_OBS + d * j..][..d].copy_from_slice(&inst.obstacles[c..c + d]);
+        p[P::P_OBS_NEXT + d * j..][..d].copy_from_slice(&inst.obstacles[nn..nn + d]);
     }
+    p[P::P_TARGET..][..P::NT].copy_from_slice(&inst.targets[k * P::NT..][..P::NT]);
     p
 }
 
@@ -302,4 +315,72 @@ impl Fixture {
             })
         }
     }
+}
+
+/// The generated solver against IPOPT's reference solutions in `tests/fixtures/<folder>/`: from
+/// each fixture's own start (cold, or its warm start), the objective within 1e-6 relative and X
+/// and U within 1e-5, at tol 1e-10 with at most `max_iterations`, on at least `min_fixtures`.
+/// A fixture that reaches another KKT point of the nonconvex problem must be first-order optimal,
+/// not better than IPOPT's, and lead to IPOPT's point when started from it; the test then fails
+/// naming it.
+pub fn match_ipopt_fixtures<P: Ocp>(folder: &str, min_fixtures: usize, max_iterations: usize) {
+    use mpc_runtime::solver::{Guess, Solver, Status, WarmStart};
+    let list = fixture_paths_in(folder);
+    assert!(list.len() >= min_fixtures, "expected at least {min_fixtures} fixtures, found {}", list.len());
+    // Tol 1e-10: a reference solved that tightly is matched to 1e-6 only by a solve as tight
+    // (a bound active with a zero multiplier leaves an interior point O(sqrt(mu)) away).
+    let mut settings = settings::<P>();
+    settings.tolerance = 1e-10;
+    settings.acceptable_tolerance = 1e-8;
+    settings.max_iterations = max_iterations;
+    let mut solver = Solver::<P>::new(settings).unwrap();
+    let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    let mut matched = 0usize;
+    let mut other_local: Vec<String> = Vec::new();
+    for (name, path) in &list {
+        let fixture = Fixture::load::<P>(name, path);
+        let reference = fixture.reference();
+        let instance = &fixture.instance;
+        let warm = fixture.generated_start();
+        let r = solver.solve(&instance.params(), warm);
+        let sol = solver.solution();
+        let xr = flatten(&reference["X"]);
+        let ur = flatten(&reference["U"]);
+        let jr = reference["objective"].as_f64().unwrap();
+        let (dx, du, dj) = (max_abs_diff(&sol.x, &xr), max_abs_diff(&sol.u, &ur), rel_diff(r.objective, jr));
+        eprintln!(
+            "{name}: {:?} {} it, {:.2} ms, J {:.10} (ipopt {:.10}, rel {dj:.1e}), |dX| {dx:.1e}, |dU| {du:.1e}",
+            r.status,
+            r.iterations,
+            r.solve_time * 1e3,
+            r.objective,
+            jr
+        );
+        assert_eq!(r.status, Status::Converged, "{name}");
+        assert!(check_first_order::<P>(instance, sol) <= 1e-5, "{name}");
+        if dj <= 1e-6 && dx <= 1e-5 && du <= 1e-5 {
+            worst = (worst.0.max(dj), worst.1.max(dx), worst.2.max(du));
+            matched += 1;
+            continue;
+        }
+        // A different KKT point of this nonconvex problem (obstacle at the robot): it must not be
+        // better than IPOPT's, and started from IPOPT's primal solution the solver must find it.
+        assert!(r.objective >= jr * (1.0 - 1e-6), "{name}: lower objective than IPOPT");
+        let su = flatten(&reference["slack_dyn"]);
+        let ss = cbf_to_stage_major::<P>(&flatten(&reference["cbf_slack"]));
+        let guess = Guess { x: &xr, u: &ur, slack: &su, sigma: &ss, lam: &[] };
+        let r2 = solver.solve(&instance.params(), WarmStart::Guess(guess));
+        let sol = solver.solution();
+        let (dx, du, dj) = (max_abs_diff(&sol.x, &xr), max_abs_diff(&sol.u, &ur), rel_diff(r2.objective, jr));
+        eprintln!(
+            "  {name} from IPOPT's solution: {:?} {} it, rel J {dj:.1e}, |dX| {dx:.1e}, |dU| {du:.1e}",
+            r2.status, r2.iterations
+        );
+        assert_eq!(r2.status, Status::Converged, "{name}");
+        assert!(dj <= 1e-6 && dx <= 1e-5 && du <= 1e-5, "{name} from IPOPT's solution");
+        other_local.push(name.clone());
+    }
+    eprintln!("{matched} of {} fixtures match IPOPT from the fixture's start; other local solutions: {other_local:?}", list.len());
+    assert!(other_local.is_empty(), "fixtures that reach another local solution: {other_local:?}");
+    eprintln!("worst: rel J {:.1e}, X {:.1e}, U {:.1e}", worst.0, worst.1, worst.2);
 }

@@ -7,33 +7,23 @@
 use mpc_generated::{Panda, TiagoWb};
 use mpc_generic::{GenericSolver, GenericStatus};
 use mpc_runtime::alloc_count::{allocations, CountingAllocator};
-use mpc_runtime::solver::{Params, Settings, Solver, Status, WarmStart};
+use mpc_runtime::solver::{Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
+
+#[path = "solver_common.rs"]
+mod common;
+
+use common::{max_abs_diff, rel_diff, Instance};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
-
-/// One owned instance of a whole-body problem.
-struct Instance {
-    name: String,
-    x0: Vec<f64>,
-    xref: Vec<f64>,
-    obstacles: Vec<f64>,
-    targets: Vec<f64>,
-}
-
-impl Instance {
-    fn params(&self) -> Params<'_> {
-        Params { x0: &self.x0, xref: &self.xref, obstacles: &self.obstacles, targets: &self.targets }
-    }
-}
 
 /// TIAGo's neutral arm pose (inside the URDF's limits): torso, then arm_1..arm_7.
 const TIAGO_ARM: [f64; 8] = [0.15, 0.2, -1.0, -0.2, 1.9, -1.57, 1.2, 0.0];
 
 /// TIAGo driving along +x at `speed` while its grasp frame goes for a point `side` m to the left
 /// of the path at table height, with a row of table-edge points under it and a box near the path.
-fn tiago_instance(case: usize, speed: f64, side: f64, t0: f64) -> Instance {
+fn tiago_instance(case: usize, speed: f64, side: f64, t0: f64) -> (String, Instance) {
     let (n, nx, d) = (TiagoWb::N, TiagoWb::NX, TiagoWb::OBS_DIM);
     let mut x0 = vec![0.0; nx];
     x0[3..].copy_from_slice(&TIAGO_ARM);
@@ -62,11 +52,11 @@ fn tiago_instance(case: usize, speed: f64, side: f64, t0: f64) -> Instance {
             obstacles[(j * (n + 1) + k) * d..][..d].copy_from_slice(&p);
         }
     }
-    Instance { name: format!("tiago_wb case {case}"), x0, xref, obstacles, targets }
+    (format!("tiago_wb case {case}"), Instance { x0, xref, obstacles, targets })
 }
 
 /// Panda reaching for a point above a table edge.
-fn panda_instance(case: usize, goal: [f64; 3]) -> Instance {
+fn panda_instance(case: usize, goal: [f64; 3]) -> (String, Instance) {
     let (n, nx, d) = (Panda::N, Panda::NX, Panda::OBS_DIM);
     let x0 = vec![0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8];
     let xref: Vec<f64> = x0.iter().copied().cycle().take((n + 1) * nx).collect();
@@ -85,10 +75,10 @@ fn panda_instance(case: usize, goal: [f64; 3]) -> Instance {
             obstacles[(j * (n + 1) + k) * d..][..d].copy_from_slice(&p);
         }
     }
-    Instance { name: format!("panda case {case}"), x0, xref, obstacles, targets }
+    (format!("panda case {case}"), Instance { x0, xref, obstacles, targets })
 }
 
-fn crosscheck<P: Ocp>(spec: &str, instances: &[Instance]) {
+fn crosscheck<P: Ocp>(spec: &str, instances: &[(String, Instance)]) {
     let mut settings = Settings::for_problem::<P>();
     settings.tolerance = 1e-9;
     settings.acceptable_tolerance = 1e-7;
@@ -98,17 +88,17 @@ fn crosscheck<P: Ocp>(spec: &str, instances: &[Instance]) {
     let mut generic = GenericSolver::from_spec(spec).unwrap_or_else(|r| panic!("{r}"));
     generic.settings.tolerance = 1e-9;
     generic.settings.max_iterations = 300;
-    for inst in instances {
+    for (name, inst) in instances {
         let r = generated.solve(&inst.params(), WarmStart::Cold);
         assert_eq!(
             r.status,
             Status::Converged,
             "{}: generated {:?} after {} iterations",
-            inst.name,
+            name,
             r.status,
             r.iterations
         );
-        assert!(generic.set_targets(&inst.targets), "{}: targets", inst.name);
+        assert!(generic.set_targets(&inst.targets), "{}: targets", name);
         // Whole-body problems have several local optima: the generic solver starts from the
         // generated solver's solution and must stay there (a KKT point of the same NLP for an
         // independent implementation of its derivatives and its optimality test).
@@ -117,40 +107,38 @@ fn crosscheck<P: Ocp>(spec: &str, instances: &[Instance]) {
             mpc_generic::Guess { x: &sol.x, u: &sol.u, slacks: &sol.slack, sigma: &sol.sigma, duals: &[] };
         let g =
             generic.solve(&inst.x0, &inst.xref, &inst.obstacles, Some(mpc_generic::WarmStart::Guess(guess)));
-        assert_eq!(g.status, GenericStatus::Converged, "{}: generic {:?}", inst.name, g.status);
-        let dj = (r.objective - g.objective).abs() / g.objective.abs().max(1e-9);
-        let du =
-            generated.solution().u.iter().zip(generic.u()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        let dx =
-            generated.solution().x.iter().zip(generic.x()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert_eq!(g.status, GenericStatus::Converged, "{}: generic {:?}", name, g.status);
+        let dj = rel_diff(r.objective, g.objective);
+        let (du, dx) = (max_abs_diff(&sol.u, generic.u()), max_abs_diff(&sol.x, generic.x()));
         let active = generated.solution().sigma.iter().filter(|&&s| s > 1e-6).count();
         println!(
             "{}: J {:.10} vs {:.10} (rel {dj:.1e}), |dX| {dx:.1e}, |dU| {du:.1e}, {} / {} iterations, {active} CBF slacks > 1e-6",
-            inst.name, r.objective, g.objective, r.iterations, g.iterations
+            name, r.objective, g.objective, r.iterations, g.iterations
         );
-        assert!(dj <= 1e-6, "{}: objectives differ by {dj:e}", inst.name);
-        assert!(du <= 1e-5 && dx <= 1e-5, "{}: U differs by {du:e}, X by {dx:e}", inst.name);
+        assert!(dj <= 1e-6, "{}: objectives differ by {dj:e}", name);
+        assert!(du <= 1e-5 && dx <= 1e-5, "{}: U differs by {du:e}, X by {dx:e}", name);
         let cold = generic.solve(&inst.x0, &inst.xref, &inst.obstacles, None);
         println!(
             "{}: generic from a cold start: {:?}, J {:.6} ({} iterations)",
-            inst.name, cold.status, cold.objective, cold.iterations
+            name, cold.status, cold.objective, cold.iterations
         );
     }
 }
 
 #[test]
 fn tiago_whole_body_matches_the_generic_solver() {
-    let instances: Vec<Instance> = [(0.0, 0.6, 0.0), (0.3, 0.8, 0.0), (0.3, -0.7, 1.0), (0.0, 1.0, 2.0)]
-        .iter()
-        .enumerate()
-        .map(|(i, &(speed, side, t0))| tiago_instance(i, speed, side, t0))
-        .collect();
+    let instances: Vec<(String, Instance)> =
+        [(0.0, 0.6, 0.0), (0.3, 0.8, 0.0), (0.3, -0.7, 1.0), (0.0, 1.0, 2.0)]
+            .iter()
+            .enumerate()
+            .map(|(i, &(speed, side, t0))| tiago_instance(i, speed, side, t0))
+            .collect();
     crosscheck::<TiagoWb>("../generated/specs/tiago_wb.yaml", &instances);
 }
 
 #[test]
 fn panda_matches_the_generic_solver() {
-    let instances: Vec<Instance> = [[0.5, 0.2, 0.4], [0.4, -0.3, 0.3], [0.6, 0.0, 0.5]]
+    let instances: Vec<(String, Instance)> = [[0.5, 0.2, 0.4], [0.4, -0.3, 0.3], [0.6, 0.0, 0.5]]
         .iter()
         .enumerate()
         .map(|(i, &g)| panda_instance(i, g))
@@ -162,14 +150,13 @@ fn panda_matches_the_generic_solver() {
 /// every solve converges, and `solve` + `shift` allocate nothing.
 #[test]
 fn tiago_closed_loop_reaches_without_allocating() {
-    let mut inst = tiago_instance(0, 0.3, 0.8, 0.0);
+    let (_, mut inst) = tiago_instance(0, 0.3, 0.8, 0.0);
     let (n, nx, nu) = (TiagoWb::N, TiagoWb::NX, TiagoWb::NU);
     let mut settings = Settings::for_problem::<TiagoWb>();
     settings.time_limit = 60.0;
     let mut solver = Solver::<TiagoWb>::new(settings).expect("settings");
     let mut x = inst.x0.clone();
-    let mut xn = [0.0; 11];
-    let (mut w, mut phi, mut g) = (vec![0.0; TiagoWb::NW], vec![0.0; nx], vec![0.0; TiagoWb::NG]);
+    let (mut w, mut phi) = (vec![0.0; TiagoWb::NW], vec![0.0; nx]);
     let p0: Vec<f64> = vec![0.0; TiagoWb::NP];
     let goal = [inst.targets[0], inst.targets[1], inst.targets[2]];
     let mut not_converged = 0;
@@ -191,8 +178,7 @@ fn tiago_closed_loop_reaches_without_allocating() {
         solver.shift();
     }
     let after = allocations();
-    g.fill(0.0);
-    xn.copy_from_slice(&x);
+    let xn: [f64; TiagoWb::NX] = x.as_slice().try_into().expect("NX states");
     let ee = mpc_generated::tiago_wb::fk::end_effector(&xn);
     let err = ((ee[0] - goal[0]).powi(2) + (ee[1] - goal[1]).powi(2) + (ee[2] - goal[2]).powi(2)).sqrt();
     iterations.sort_unstable();

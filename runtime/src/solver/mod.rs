@@ -469,17 +469,6 @@ impl<P: Ocp> Solver<P> {
         }
     }
 
-    /// Whether every target's quaternion (entries 3..7 of each 7) has unit norm to 1e-6.
-    fn unit_quaternions(targets: &[f64]) -> bool {
-        if P::NT != 7 {
-            return true;
-        }
-        targets.chunks_exact(7).all(|t| {
-            let n2 = t[3] * t[3] + t[4] * t[4] + t[5] * t[5] + t[6] * t[6];
-            (n2 - 1.0).abs() <= 1e-6
-        })
-    }
-
     fn check_inputs(params: &Params<'_>, warm: &WarmStart<'_>) -> bool {
         let (n, nx) = (P::N, P::NX);
         let fin = |a: &[f64]| a.iter().all(|v| v.is_finite());
@@ -491,7 +480,7 @@ impl<P: Ocp> Solver<P> {
             && fin(params.xref)
             && fin(params.obstacles)
             && fin(params.targets)
-            && Self::unit_quaternions(params.targets);
+            && crate::math::unit_quaternions(params.targets);
         if !ok {
             return false;
         }
