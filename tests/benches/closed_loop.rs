@@ -3,14 +3,22 @@
 //! warm starts (shift + previous solution), for N = 20, 40, 80.
 //! Reports median, p90, p99 and max solve time, iterations, and time per iteration.
 //!
+//! Then the whole-body loop (`mpc_tests::wholebody`: TIAGo with forward kinematics, an
+//! end-effector target, five arm spheres and 3-D points, one coupled component per stage), for
+//! N = 20, 40, 80, repeated so that each figure comes with its range over the runs, and its time
+//! per Newton step as a ratio to fetch_seed's from the same run.
+//!
 //! `cargo bench -p mpc-tests --bench closed_loop` (release profile). The machine is shared and
 //! noisy: read medians and spreads, and compare horizons as the ratios printed from the same run.
 
-use mpc_generated::{FetchSeed, FetchSeedN40, FetchSeedN80};
+use mpc_generated::{FetchSeed, FetchSeedN40, FetchSeedN80, TiagoWb};
+use mpc_runtime::solver::Settings;
 use mpc_runtime::solver::Status;
 use mpc_runtime::Ocp;
 use mpc_sim::metrics::percentile;
 use mpc_sim::{simulate, SimConfig, World};
+use mpc_tests::horizons::{TiagoWbN40, TiagoWbN80};
+use mpc_tests::wholebody::{reach_loop, TiagoFk};
 
 const STEPS: usize = 150;
 
@@ -81,6 +89,7 @@ fn main() {
         "clear min"
     );
     let mut per_iter_20 = None;
+    let mut fetch_per_iter = f64::NAN;
     for r in &runs {
         let mut t = r.times.clone();
         t.sort_by(f64::total_cmp);
@@ -90,6 +99,9 @@ fn main() {
         per_iter.sort_by(f64::total_cmp);
         let pi = percentile(&per_iter, 50.0);
         per_iter_20.get_or_insert(pi);
+        if r.n == 20 {
+            fetch_per_iter = pi;
+        }
         let mut counts: Vec<(String, usize)> = Vec::new();
         for s in &r.statuses {
             let name = format!("{s:?}");
@@ -167,6 +179,150 @@ fn main() {
             f.last().copied().unwrap_or(f64::NAN) * 1e6,
             r.min_clearance,
             r.statuses.len()
+        );
+    }
+    whole_body(quick, fetch_per_iter);
+}
+
+/// Runs of the whole-body loop per horizon: each figure is printed as the median over the runs
+/// with the range `[min, max]`.
+const WB_RUNS: usize = 5;
+/// Steps of the whole-body loop (as many as the demo's).
+const WB_STEPS: usize = 150;
+
+/// The figures of one run of the whole-body loop.
+struct WbFigures {
+    median: f64,
+    p90: f64,
+    p99: f64,
+    max: f64,
+    newton_median: f64,
+    newton_max: f64,
+    per_newton: f64,
+    ee_final: f64,
+    clearance_min: f64,
+    converged: usize,
+}
+
+fn wb_run<P: Ocp>(fk: &TiagoFk) -> WbFigures {
+    let rec = reach_loop::<P>(fk, WB_STEPS, Settings::for_problem::<P>());
+    let mut t = rec.times.clone();
+    t.sort_by(f64::total_cmp);
+    let mut it: Vec<f64> = rec.iterations.iter().map(|&i| i as f64).collect();
+    it.sort_by(f64::total_cmp);
+    let mut per: Vec<f64> =
+        rec.times.iter().zip(&rec.iterations).map(|(t, &i)| t / (i.max(1) as f64)).collect();
+    per.sort_by(f64::total_cmp);
+    WbFigures {
+        median: percentile(&t, 50.0),
+        p90: percentile(&t, 90.0),
+        p99: percentile(&t, 99.0),
+        max: t[t.len() - 1],
+        newton_median: percentile(&it, 50.0),
+        newton_max: it[it.len() - 1],
+        per_newton: percentile(&per, 50.0),
+        ee_final: rec.ee_error[rec.ee_error.len() - 1],
+        clearance_min: rec.clearance.iter().copied().fold(f64::INFINITY, f64::min),
+        converged: rec.statuses.iter().filter(|s| **s == Status::Converged).count(),
+    }
+}
+
+/// `median [min, max]` over runs of one figure, scaled.
+fn spread(runs: &[WbFigures], f: impl Fn(&WbFigures) -> f64, scale: f64, digits: usize) -> String {
+    let mut v: Vec<f64> = runs.iter().map(|r| f(r) * scale).collect();
+    v.sort_by(f64::total_cmp);
+    format!("{:.d$} [{:.d$}, {:.d$}]", percentile(&v, 50.0), v[0], v[v.len() - 1], d = digits)
+}
+
+fn whole_body(quick: bool, fetch_per_iter: f64) {
+    macro_rules! fk {
+        ($m:path) => {{
+            use $m as m;
+            TiagoFk {
+                end_effector: m::fk::end_effector,
+                sphere_centers: m::fk::sphere_centers,
+                radii: m::fk::SPHERE_RADII,
+                margin: m::fk::SPHERE_MARGIN,
+            }
+        }};
+    }
+    let runs = if quick { 1 } else { WB_RUNS };
+    let mut rows: Vec<(&str, usize, Vec<WbFigures>)> = Vec::new();
+    rows.push((
+        "tiago_wb",
+        TiagoWb::N,
+        (0..runs).map(|_| wb_run::<TiagoWb>(&fk!(mpc_generated::tiago_wb))).collect(),
+    ));
+    if !quick {
+        rows.push((
+            "tiago_wb",
+            TiagoWbN40::N,
+            (0..runs).map(|_| wb_run::<TiagoWbN40>(&fk!(mpc_tests::horizons::tiago_wb_n40))).collect(),
+        ));
+        rows.push((
+            "tiago_wb",
+            TiagoWbN80::N,
+            (0..runs).map(|_| wb_run::<TiagoWbN80>(&fk!(mpc_tests::horizons::tiago_wb_n80))).collect(),
+        ));
+    }
+    println!(
+        "whole-body closed loop (TIAGo, FK + end-effector task + 5 spheres, 3-D points; mpc_tests::wholebody): {WB_STEPS} steps, warm-started; median [min, max] over {runs} run(s)"
+    );
+    println!(
+        "{:<9} {:>3} {:>24} {:>24} {:>24} {:>26} {:>9} {:>13} {:>20} {:>9} {:>9} {:>9}",
+        "problem",
+        "N",
+        "median us",
+        "p90 us",
+        "p99 us",
+        "max us",
+        "Newton med",
+        "Newton max",
+        "us/Newton med",
+        "EE err m",
+        "clear m",
+        "converged"
+    );
+    let mut base = None;
+    for (name, n, r) in &rows {
+        let per = {
+            let mut v: Vec<f64> = r.iter().map(|f| f.per_newton).collect();
+            v.sort_by(f64::total_cmp);
+            percentile(&v, 50.0)
+        };
+        base.get_or_insert(per);
+        println!(
+            "{:<9} {:>3} {:>24} {:>24} {:>24} {:>26} {:>9} {:>13} {:>20} {:>9} {:>9} {:>9}",
+            name,
+            n,
+            spread(r, |f| f.median, 1e6, 1),
+            spread(r, |f| f.p90, 1e6, 1),
+            spread(r, |f| f.p99, 1e6, 1),
+            spread(r, |f| f.max, 1e6, 1),
+            spread(r, |f| f.newton_median, 1.0, 0),
+            spread(r, |f| f.newton_max, 1.0, 0),
+            spread(r, |f| f.per_newton, 1e6, 2),
+            format!("{:.4}", r.iter().map(|f| f.ee_final).fold(0.0, f64::max)),
+            format!("{:.3}", r.iter().map(|f| f.clearance_min).fold(f64::INFINITY, f64::min)),
+            format!("{}/{}", r.iter().map(|f| f.converged).min().unwrap_or(0), WB_STEPS),
+        );
+    }
+    if let Some(b) = base {
+        let mut ratios = Vec::new();
+        for (_, n, r) in &rows {
+            let mut v: Vec<f64> = r.iter().map(|f| f.per_newton).collect();
+            v.sort_by(f64::total_cmp);
+            ratios.push(format!("N={n}: {:.2}x", percentile(&v, 50.0) / b));
+        }
+        println!(
+            "whole-body time per Newton step relative to N = 20 (linear in N: 1, 2, 4): {}",
+            ratios.join(", ")
+        );
+        println!(
+            "whole-body (coupled) time per Newton step / fetch_seed's (decoupled) at N = 20, same run: {:.2}x ({:.2} us vs {:.2} us)",
+            b / fetch_per_iter,
+            b * 1e6,
+            fetch_per_iter * 1e6
         );
     }
 }

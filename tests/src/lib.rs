@@ -1,6 +1,7 @@
 //! Shared helpers for the cross-crate tests.
 
 pub mod rng;
+pub mod wholebody;
 
 /// Test-only problems compiled by this crate's `build.rs` from `specs/`: an omnidirectional base
 /// with dynamics slacks and obstacles, the seed's robot with exact dynamics, and a fixed arm with
@@ -9,4 +10,14 @@ pub mod variants {
     include!(concat!(env!("OUT_DIR"), "/mpc/omni_arm.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/fetch_no_slack.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/fixed_arm.rs"));
+}
+
+/// The TIAGo whole-body spec (`generated/specs/tiago_wb.yaml`) at longer horizons, for the
+/// closed-loop benchmark's sweep over N (N = 20 is `mpc_generated::TiagoWb`).
+pub mod horizons {
+    include!(concat!(env!("OUT_DIR"), "/mpc/tiago_wb_n40.rs"));
+    include!(concat!(env!("OUT_DIR"), "/mpc/tiago_wb_n80.rs"));
+
+    pub use tiago_wb_n40::TiagoWbN40;
+    pub use tiago_wb_n80::TiagoWbN80;
 }

@@ -6,7 +6,7 @@
 
 use mpc_generated::{Panda, TiagoWb};
 use mpc_generic::{GenericSolver, GenericStatus};
-use mpc_runtime::alloc_count::{allocations, CountingAllocator};
+use mpc_runtime::alloc_count::CountingAllocator;
 use mpc_runtime::solver::{Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
@@ -14,12 +14,10 @@ use mpc_runtime::Ocp;
 mod common;
 
 use common::{max_abs_diff, rel_diff, Instance};
+use mpc_tests::wholebody::{reach_loop, TiagoFk, SECOND_TARGET_STEP, TIAGO_ARM};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
-
-/// TIAGo's neutral arm pose (inside the URDF's limits): torso, then arm_1..arm_7.
-const TIAGO_ARM: [f64; 8] = [0.15, 0.2, -1.0, -0.2, 1.9, -1.57, 1.2, 0.0];
 
 /// TIAGo driving along +x at `speed` while its grasp frame goes for a point `side` m to the left
 /// of the path at table height, with a row of table-edge points under it and a box near the path.
@@ -146,49 +144,40 @@ fn panda_matches_the_generic_solver() {
     crosscheck::<Panda>("../generated/specs/panda.yaml", &instances);
 }
 
-/// 100 warm-started steps of TIAGo driving and reaching: the end effector gets to the target,
-/// every solve converges, and `solve` + `shift` allocate nothing.
+/// The whole-body closed loop of the benchmark (`mpc_tests::wholebody`: 150 warm-started steps
+/// past a box and a shelf board to a target above a table, then a second target): every solve
+/// converges, `solve` + `shift` allocate nothing, no body touches a point, and the grasp frame
+/// ends on the target.
 #[test]
 fn tiago_closed_loop_reaches_without_allocating() {
-    let (_, mut inst) = tiago_instance(0, 0.3, 0.8, 0.0);
-    let (n, nx, nu) = (TiagoWb::N, TiagoWb::NX, TiagoWb::NU);
+    use mpc_generated::tiago_wb::fk;
+    let geometry = TiagoFk {
+        end_effector: fk::end_effector,
+        sphere_centers: fk::sphere_centers,
+        radii: fk::SPHERE_RADII,
+        margin: fk::SPHERE_MARGIN,
+    };
     let mut settings = Settings::for_problem::<TiagoWb>();
     settings.time_limit = 60.0;
-    let mut solver = Solver::<TiagoWb>::new(settings).expect("settings");
-    let mut x = inst.x0.clone();
-    let (mut w, mut phi) = (vec![0.0; TiagoWb::NW], vec![0.0; nx]);
-    let p0: Vec<f64> = vec![0.0; TiagoWb::NP];
-    let goal = [inst.targets[0], inst.targets[1], inst.targets[2]];
-    let mut not_converged = 0;
-    let mut iterations = Vec::with_capacity(100);
-    let before = allocations();
-    for step in 0..100 {
-        inst.x0.copy_from_slice(&x);
-        for k in 0..=n {
-            inst.xref[k * nx] = (0.3 * TiagoWb::DT * (step + k) as f64).min(1.2);
-        }
-        let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
-        let r = solver.solve(&inst.params(), warm);
-        not_converged += (r.status != Status::Converged) as usize;
-        iterations.push(r.iterations);
-        w[..nx].copy_from_slice(&x);
-        w[nx..nx + nu].copy_from_slice(solver.u0());
-        TiagoWb::stage_values_no_soft(&w, &p0, &mut phi);
-        x.copy_from_slice(&phi);
-        solver.shift();
-    }
-    let after = allocations();
-    let xn: [f64; TiagoWb::NX] = x.as_slice().try_into().expect("NX states");
-    let ee = mpc_generated::tiago_wb::fk::end_effector(&xn);
-    let err = ((ee[0] - goal[0]).powi(2) + (ee[1] - goal[1]).powi(2) + (ee[2] - goal[2]).powi(2)).sqrt();
-    iterations.sort_unstable();
+    let rec = reach_loop::<TiagoWb>(&geometry, 150, settings);
+    let not_converged = rec.statuses.iter().filter(|s| **s != Status::Converged).count();
+    let mut it = rec.iterations.clone();
+    it.sort_unstable();
+    let err = rec.ee_error[rec.ee_error.len() - 1];
+    let before_switch = rec.ee_error[SECOND_TARGET_STEP - 1];
+    let clearance = rec.clearance.iter().copied().fold(f64::INFINITY, f64::min);
     println!(
-        "closed loop: end-effector error {err:.4} m, base x {:.3}, Newton steps median {} max {}, {not_converged} not converged",
-        x[0],
-        iterations[50],
-        iterations[99]
+        "closed loop: end-effector error {before_switch:.4} m at step {} and {err:.4} m at the end, smallest clearance {clearance:.3} m, Newton steps median {} max {}, {not_converged} not converged, {} allocations",
+        SECOND_TARGET_STEP - 1,
+        it[it.len() / 2],
+        it[it.len() - 1],
+        rec.allocations
     );
-    assert_eq!(after - before, 0, "solve/shift allocated {} times", after - before);
+    assert_eq!(rec.allocations, 0, "solve/shift allocated {} times", rec.allocations);
     assert_eq!(not_converged, 0, "every closed-loop solve converges");
-    assert!(err < 0.03, "the gripper reaches the target: {err} m");
+    assert!(clearance > 0.0, "no sphere or base point touches an obstacle point: {clearance} m");
+    assert!(
+        before_switch < 0.03 && err < 0.03,
+        "the gripper reaches both targets: {before_switch} m, {err} m"
+    );
 }

@@ -2,7 +2,7 @@
 
 use std::time::Instant;
 
-use super::linalg::{cholesky, cholesky_solve_multi};
+use super::linalg::{backward_multi, cholesky, cholesky_solve_multi, dot, forward_multi};
 use super::structure::Run;
 use super::{all_finite, soft_row_weight, Errors, Kkt, Report, Solver, Status};
 use crate::problem::Ocp;
@@ -89,6 +89,10 @@ trait Shape: Copy {
     fn m(self) -> usize;
     /// States plus inputs.
     fn nl(self) -> usize;
+    /// Whether the step walks the structural nonzero lists of the dynamics and soft-row
+    /// Jacobians (a large run-time shape, whose blocks are mostly zero) instead of the dense
+    /// blocks (a small compile-time shape, whose unrolled dense loops are faster).
+    fn sparse(self) -> bool;
     /// Runs `f` with the scratch blocks of one component step: local arrays for a shape known
     /// at compile time (small enough to live in registers, so a step's intermediate blocks
     /// never go through memory), the workspace's for a run-time shape.
@@ -97,7 +101,8 @@ trait Shape: Copy {
 
 /// The scratch blocks of one component step, in the component's local order: `z` (`nl x nl`),
 /// `gz` (`nl`), `t` (`m x nl`), `cv` and `tv` (`m`), `lq` and `rhs` (at least `r x r` and
-/// `r x (m + 1)`), `w` (`nl`).
+/// `r x (m + 1)`), `w` (`nl`); for the sparse path (run-time shapes only) `gu`, `gv` (a soft-row
+/// group's `cols x rows`) and `ge` (its rows).
 pub(super) struct Blocks<'a> {
     z: &'a mut [f64],
     gz: &'a mut [f64],
@@ -107,6 +112,9 @@ pub(super) struct Blocks<'a> {
     lq: &'a mut [f64],
     rhs: &'a mut [f64],
     w: &'a mut [f64],
+    gu: &'a mut [f64],
+    gv: &'a mut [f64],
+    ge: &'a mut [f64],
 }
 
 /// The workspace's scratch blocks, sized for the largest component (used by run-time shapes).
@@ -120,11 +128,15 @@ pub(super) struct Scratch {
     lq: Vec<f64>,
     rhs: Vec<f64>,
     w: Vec<f64>,
+    gu: Vec<f64>,
+    gv: Vec<f64>,
+    ge: Vec<f64>,
 }
 
 impl Scratch {
-    /// Blocks for components of up to `ml` variables.
-    pub(super) fn new(ml: usize) -> Self {
+    /// Blocks for components of up to `ml` variables and soft-row groups of up to `group`
+    /// entries (`cols x rows`) and `group_rows` rows.
+    pub(super) fn new(ml: usize, group: usize, group_rows: usize) -> Self {
         let ml = ml.max(1);
         Scratch {
             z: vec![0.0; ml * ml],
@@ -135,15 +147,21 @@ impl Scratch {
             lq: vec![0.0; ml * ml],
             rhs: vec![0.0; ml * (ml + 1)],
             w: vec![0.0; ml],
+            gu: vec![0.0; group],
+            gv: vec![0.0; group],
+            ge: vec![0.0; group_rows],
         }
     }
 
     /// Floats held.
     pub(super) fn len(&self) -> usize {
-        [&self.z, &self.gz, &self.t, &self.cv, &self.tv, &self.lq, &self.rhs, &self.w]
-            .iter()
-            .map(|v| v.len())
-            .sum()
+        [
+            &self.z, &self.gz, &self.t, &self.cv, &self.tv, &self.lq, &self.rhs, &self.w, &self.gu, &self.gv,
+            &self.ge,
+        ]
+        .iter()
+        .map(|v| v.len())
+        .sum()
     }
 }
 
@@ -159,6 +177,10 @@ impl<const M: usize, const L: usize> Shape for Fixed<M, L> {
     #[inline(always)]
     fn nl(self) -> usize {
         L
+    }
+    #[inline(always)]
+    fn sparse(self) -> bool {
+        false
     }
     #[inline(always)]
     fn with_blocks<R>(self, _ws: &mut Scratch, f: impl FnOnce(Blocks<'_>) -> R) -> R {
@@ -179,6 +201,9 @@ impl<const M: usize, const L: usize> Shape for Fixed<M, L> {
             lq: lq.as_flattened_mut(),
             rhs: rhs.as_flattened_mut(),
             w: &mut w,
+            gu: &mut [],
+            gv: &mut [],
+            ge: &mut [],
         })
     }
 }
@@ -200,6 +225,10 @@ impl Shape for Dyn {
         self.nl
     }
     #[inline(always)]
+    fn sparse(self) -> bool {
+        true
+    }
+    #[inline(always)]
     fn with_blocks<R>(self, ws: &mut Scratch, f: impl FnOnce(Blocks<'_>) -> R) -> R {
         f(Blocks {
             z: &mut ws.z,
@@ -210,6 +239,9 @@ impl Shape for Dyn {
             lq: &mut ws.lq,
             rhs: &mut ws.rhs,
             w: &mut ws.w,
+            gu: &mut ws.gu,
+            gv: &mut ws.gv,
+            ge: &mut ws.ge,
         })
     }
 }
@@ -672,8 +704,40 @@ impl<P: Ocp> Solver<P> {
                     gz[a] = grad[i] + bgrad[i];
                 }
                 // Soft rows, condensed: Z += D J' J, gz += J' e.
-                if k < P::M {
-                    let c = &st.components[run.first + s];
+                let c = &st.components[run.first + s];
+                if k < P::M && shape.sparse() {
+                    // Z += J' D J, gz += J' e, one group of rows with one pattern at a time:
+                    // gather the group's columns (u = D J, v = J, transposed), then each entry
+                    // of Z is one dot product over the group's rows.
+                    let g0 = k * st.g_len + c.g_off;
+                    let blk = &gc[g0..g0 + c.rows.len() * nl];
+                    for grp in &c.g_groups {
+                        let cols = &c.g_group_cols[grp.cols.clone()];
+                        let rows = &c.g_group_rows[grp.rows.clone()];
+                        let nr = rows.len();
+                        let (u, v) = (&mut b.gu[..cols.len() * nr], &mut b.gv[..cols.len() * nr]);
+                        let ev = &mut b.ge[..nr];
+                        for (ir, &ri) in rows.iter().enumerate() {
+                            let row = &blk[ri * nl..(ri + 1) * nl];
+                            let rr = k * ng + c.rows[ri];
+                            let (tt, zt) = (tvec[rr], ztvec[rr]);
+                            let d = soft_row_weight(zt / tt, a2);
+                            ev[ir] = -d * (tt - gvals[rr] + mu / zt);
+                            for (ia, &a) in cols.iter().enumerate() {
+                                v[ia * nr + ir] = row[a];
+                                u[ia * nr + ir] = d * row[a];
+                            }
+                        }
+                        for (ia, &a) in cols.iter().enumerate() {
+                            let ua = &u[ia * nr..(ia + 1) * nr];
+                            gz[a] += dot(&v[ia * nr..(ia + 1) * nr], ev);
+                            let za = &mut z[a * nl..(a + 1) * nl];
+                            for (ib, &bc) in cols[..=ia].iter().enumerate() {
+                                za[bc] += dot(ua, &v[ib * nr..(ib + 1) * nr]);
+                            }
+                        }
+                    }
+                } else if k < P::M {
                     let g0 = k * st.g_len + c.g_off;
                     let blk = &gc[g0..g0 + c.rows.len() * nl];
                     for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
@@ -701,23 +765,42 @@ impl<P: Ocp> Solver<P> {
                 // Hessian at k + 1: Z += J' P J, gz += J' (P c + p).
                 let jl = &jc[s * m * nl..(s + 1) * m * nl];
                 let pm = &pnext[s * m * m..(s + 1) * m * m];
-                for a in 0..m {
-                    for b in 0..nl {
-                        let mut acc = 0.0;
-                        for e in 0..m {
-                            acc += pm[a * m + e] * jl[e * nl + b];
+                if shape.sparse() {
+                    // The same products over J's structural nonzeros: T = P J column by column
+                    // (P is symmetric: row e of P is its column e), then Z += J' T row by row.
+                    t.fill(0.0);
+                    for &(e, b) in &c.jac_nz {
+                        let jeb = jl[e * nl + b];
+                        for (a, pe) in pm[e * m..(e + 1) * m].iter().enumerate() {
+                            t[a * nl + b] += pe * jeb;
                         }
-                        t[a * nl + b] = acc;
                     }
-                }
-                // Lower triangle only: the factorization, the gains and P read nothing else.
-                for a in 0..nl {
-                    for b in 0..=a {
-                        let mut acc = 0.0;
-                        for e in 0..m {
-                            acc += jl[e * nl + a] * t[e * nl + b];
+                    for &(e, a) in &c.jac_nz {
+                        let jea = jl[e * nl + a];
+                        let (za, te) = (&mut z[a * nl..a * nl + a + 1], &t[e * nl..e * nl + a + 1]);
+                        for (zb, tb) in za.iter_mut().zip(te) {
+                            *zb += jea * tb;
                         }
-                        z[a * nl + b] += acc;
+                    }
+                } else {
+                    for a in 0..m {
+                        for b in 0..nl {
+                            let mut acc = 0.0;
+                            for e in 0..m {
+                                acc += pm[a * m + e] * jl[e * nl + b];
+                            }
+                            t[a * nl + b] = acc;
+                        }
+                    }
+                    // Lower triangle only: the factorization, the gains and P read nothing else.
+                    for a in 0..nl {
+                        for b in 0..=a {
+                            let mut acc = 0.0;
+                            for e in 0..m {
+                                acc += jl[e * nl + a] * t[e * nl + b];
+                            }
+                            z[a * nl + b] += acc;
+                        }
                     }
                 }
                 for a in 0..m {
@@ -731,12 +814,18 @@ impl<P: Ocp> Solver<P> {
                     }
                     tv[a] = acc;
                 }
-                for b in 0..nl {
-                    let mut acc = 0.0;
-                    for e in 0..m {
-                        acc += jl[e * nl + b] * tv[e];
+                if shape.sparse() {
+                    for &(e, b) in &c.jac_nz {
+                        gz[b] += jl[e * nl + b] * tv[e];
                     }
-                    gz[b] += acc;
+                } else {
+                    for b in 0..nl {
+                        let mut acc = 0.0;
+                        for e in 0..m {
+                            acc += jl[e * nl + b] * tv[e];
+                        }
+                        gz[b] += acc;
+                    }
                 }
                 // Factor Z_qq; K = -Z_qq^-1 Z_qx (r x m), kv = -Z_qq^-1 z_q.
                 for a in 0..r {
@@ -754,14 +843,45 @@ impl<P: Ocp> Solver<P> {
                     }
                     rhs[a * (m + 1) + m] = -gz[m + a];
                 }
-                cholesky_solve_multi(lq, r, rhs, m + 1);
+                if shape.sparse() {
+                    // In halves: Y = L^-1 [-Z_qx | -z_q] first, then P_k = Z_xx - Y_x' Y_x and
+                    // p_k = z_x - Y_x' y_q (the same as below, by Z_qq = L L'), as contiguous
+                    // rank-one updates of P's lower triangle, then K and kv from L' X = Y.
+                    forward_multi(lq, r, rhs, m + 1);
+                    if k > 0 {
+                        let pk = &mut pcur[s * m * m..(s + 1) * m * m];
+                        for a in 0..m {
+                            pk[a * m..a * m + a + 1].copy_from_slice(&z[a * nl..a * nl + a + 1]);
+                        }
+                        cv.copy_from_slice(&gz[..m]);
+                        for ye in rhs.chunks_exact(m + 1) {
+                            let yq = ye[m];
+                            for a in 0..m {
+                                let ya = ye[a];
+                                cv[a] -= ya * yq;
+                                for (p, yb) in pk[a * m..a * m + a + 1].iter_mut().zip(&ye[..a + 1]) {
+                                    *p -= ya * yb;
+                                }
+                            }
+                        }
+                        for a in 0..m {
+                            for b in 0..a {
+                                pk[b * m + a] = pk[a * m + b];
+                            }
+                            pv_cur[vars[a]] = cv[a];
+                        }
+                    }
+                    backward_multi(lq, r, rhs, m + 1);
+                } else {
+                    cholesky_solve_multi(lq, r, rhs, m + 1);
+                }
                 let km = &mut km_all[s * r * m..(s + 1) * r * m];
                 let kv = &mut kv_all[s * r..(s + 1) * r];
                 for a in 0..r {
                     km[a * m..(a + 1) * m].copy_from_slice(&rhs[a * (m + 1)..a * (m + 1) + m]);
                     kv[a] = rhs[a * (m + 1) + m];
                 }
-                if k > 0 {
+                if k > 0 && !shape.sparse() {
                     // P_k = Z_xx + Z_qx' K, p_k = z_x + Z_qx' kv.
                     let pk = &mut pcur[s * m * m..(s + 1) * m * m];
                     for a in 0..m {
@@ -902,14 +1022,28 @@ impl<P: Ocp> Solver<P> {
                     dw[vars[m + a]] = acc;
                 }
                 let jl = &jc[s * m * nl..(s + 1) * m * nl];
-                for a in 0..m {
-                    let i = vars[a];
-                    let mut acc = phi[i] - xnext[i];
-                    for b in 0..nl {
-                        acc += jl[a * nl + b] * dwl[b];
+                let c = &st.components[run.first + s];
+                if shape.sparse() {
+                    for a in 0..m {
+                        let i = vars[a];
+                        dxl[a] = phi[i] - xnext[i];
                     }
-                    dxl[a] = acc;
-                    dxn[i] = acc;
+                    for &(a, b) in &c.jac_nz {
+                        dxl[a] += jl[a * nl + b] * dwl[b];
+                    }
+                    for a in 0..m {
+                        dxn[vars[a]] = dxl[a];
+                    }
+                } else {
+                    for a in 0..m {
+                        let i = vars[a];
+                        let mut acc = phi[i] - xnext[i];
+                        for b in 0..nl {
+                            acc += jl[a * nl + b] * dwl[b];
+                        }
+                        dxl[a] = acc;
+                        dxn[i] = acc;
+                    }
                 }
                 let pm = &pnext[s * m * m..(s + 1) * m * m];
                 for a in 0..m {
@@ -920,8 +1054,21 @@ impl<P: Ocp> Solver<P> {
                     }
                     lam[i] = acc;
                 }
-                if k < P::M {
-                    let c = &st.components[run.first + s];
+                if k < P::M && shape.sparse() {
+                    let g0 = k * st.g_len + c.g_off;
+                    let blk = &gc[g0..g0 + c.rows.len() * nl];
+                    for grp in &c.g_groups {
+                        let cols = &c.g_group_cols[grp.cols.clone()];
+                        for &ri in &c.g_group_rows[grp.rows.clone()] {
+                            let row = &blk[ri * nl..(ri + 1) * nl];
+                            let mut acc = 0.0;
+                            for &a in cols {
+                                acc += row[a] * dwl[a];
+                            }
+                            jdw[c.rows[ri]] = acc;
+                        }
+                    }
+                } else if k < P::M {
                     let g0 = k * st.g_len + c.g_off;
                     let blk = &gc[g0..g0 + c.rows.len() * nl];
                     for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {

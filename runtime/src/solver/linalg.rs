@@ -54,6 +54,13 @@ pub(crate) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
 /// one sweep) with the factor from [`cholesky`].
 #[inline(always)]
 pub(crate) fn cholesky_solve_multi(l: &[f64], n: usize, b: &mut [f64], c: usize) {
+    forward_multi(l, n, b, c);
+    backward_multi(l, n, b, c);
+}
+
+/// `B <- L^-1 B` for the `n x c` row-major block `b`: the first half of [`cholesky_solve_multi`].
+#[inline(always)]
+pub(crate) fn forward_multi(l: &[f64], n: usize, b: &mut [f64], c: usize) {
     if l.len() < n * n || b.len() < n * c {
         return;
     }
@@ -70,6 +77,16 @@ pub(crate) fn cholesky_solve_multi(l: &[f64], n: usize, b: &mut [f64], c: usize)
         let inv = 1.0 / l[i * n + i];
         row.iter_mut().for_each(|x| *x *= inv);
     }
+}
+
+/// `B <- L'^-1 B` for the `n x c` row-major block `b`: the second half of
+/// [`cholesky_solve_multi`].
+#[inline(always)]
+pub(crate) fn backward_multi(l: &[f64], n: usize, b: &mut [f64], c: usize) {
+    if l.len() < n * n || b.len() < n * c {
+        return;
+    }
+    let b = &mut b[..n * c];
     for i in (0..n).rev() {
         let (head, tail) = b.split_at_mut((i + 1) * c);
         let row = &mut head[i * c..];
@@ -82,6 +99,27 @@ pub(crate) fn cholesky_solve_multi(l: &[f64], n: usize, b: &mut [f64], c: usize)
         let inv = 1.0 / l[i * n + i];
         row.iter_mut().for_each(|x| *x *= inv);
     }
+}
+
+/// `a . b` over the shorter of the two, with four partial sums (the compiler may not reorder a
+/// floating-point sum, so a single accumulator would be one long dependency chain); the order
+/// of the additions is fixed, so the result is deterministic.
+#[inline(always)]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let (ac, bc) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ar, br) = (ac.remainder(), bc.remainder());
+    for (x, y) in ac.zip(bc) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    for (i, (x, y)) in ar.iter().zip(br).enumerate() {
+        acc[i] += x * y;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 #[cfg(test)]
@@ -117,6 +155,17 @@ mod tests {
                 assert!((x[i * 2 + c] - col[i]).abs() < 1e-14);
             }
         }
+    }
+
+    #[test]
+    fn dot_matches_the_plain_sum() {
+        for n in 0..11 {
+            let a: Vec<f64> = (0..n).map(|i| 0.5 + i as f64).collect();
+            let b: Vec<f64> = (0..n).map(|i| 1.0 - 0.25 * i as f64).collect();
+            let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            assert!((dot(&a, &b) - plain).abs() <= 1e-12 * (1.0 + plain.abs()), "n = {n}");
+        }
+        assert_eq!(dot(&[1.0, 2.0, 3.0], &[1.0]), 1.0, "the shorter length");
     }
 
     #[test]

@@ -318,7 +318,7 @@ impl<P: Ocp> Solver<P> {
             pvec: vec![0.0; (n + 1) * nx],
             kmat: vec![0.0; n * structure.k_len],
             kvec: vec![0.0; n * nq],
-            scratch: ipm::Scratch::new(ml),
+            scratch: ipm::Scratch::new(ml, structure.max_group, structure.max_group_rows),
             structure,
             dx: vec![0.0; nx],
             dxn: vec![0.0; nx],

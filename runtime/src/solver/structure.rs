@@ -36,6 +36,26 @@ pub(crate) struct Component {
     pub(crate) j_off: usize,
     /// Offset of its `rows.len() x nl` soft-row Jacobian block in a stage's packed storage.
     pub(crate) g_off: usize,
+    /// The structural nonzeros `(row, col)` of its dynamics Jacobian block in local indices
+    /// (row-major order): the sparse path of a large component's Riccati step reads only these
+    /// (a coupled 11-state TIAGo stage has 24 of 231).
+    pub(crate) jac_nz: Vec<(usize, usize)>,
+    /// Its soft rows grouped by their pattern of structural nonzeros (the rows of one body
+    /// against every obstacle point share one), for the sparse path's condensation
+    /// `Z += J' D J`, one small dense product per group.
+    pub(crate) g_groups: Vec<RowGroup>,
+    /// The groups' local column indices (ascending), concatenated.
+    pub(crate) g_group_cols: Vec<usize>,
+    /// The groups' rows as positions in `rows` (ascending), concatenated.
+    pub(crate) g_group_rows: Vec<usize>,
+}
+
+/// Soft rows with one pattern of nonzeros: `cols` and `rows` are ranges of
+/// [`Component::g_group_cols`] and [`Component::g_group_rows`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct RowGroup {
+    pub(crate) cols: core::ops::Range<usize>,
+    pub(crate) rows: core::ops::Range<usize>,
 }
 
 impl Component {
@@ -86,6 +106,10 @@ pub(crate) struct Structure {
     pub(crate) j_len: usize,
     /// Sum of `rows nl`: one stage's packed soft-row Jacobian blocks.
     pub(crate) g_len: usize,
+    /// Largest `cols x rows` of a soft-row group (the sparse path's scratch).
+    pub(crate) max_group: usize,
+    /// Most rows in a soft-row group.
+    pub(crate) max_group_rows: usize,
     /// `(packed, dense)` index pairs of the structural nonzeros of the stage Hessian (both
     /// triangles): `packed` into the stage's packed blocks, `dense` into the `NW x NW` matrix.
     pub(crate) hess_gather: Vec<(usize, usize)>,
@@ -175,6 +199,10 @@ impl Structure {
                 h_off: h_len,
                 j_off: j_len,
                 g_off: g_len,
+                jac_nz: Vec::new(),
+                g_groups: Vec::new(),
+                g_group_cols: Vec::new(),
+                g_group_rows: Vec::new(),
             });
             p_len += m * m;
             k_len += r * m;
@@ -193,6 +221,8 @@ impl Structure {
             h_len,
             j_len,
             g_len,
+            max_group: 0,
+            max_group_rows: 0,
             hess_gather: Vec::new(),
             hess_gather_no_soft: Vec::new(),
             term_gather: Vec::new(),
@@ -297,6 +327,49 @@ impl Structure {
             list.sort_unstable();
             list.dedup();
         }
+        // The local nonzero lists of each component, from the packed indices just found.
+        for comp in &mut self.components {
+            let nl = comp.len();
+            let jb = comp.j_off..comp.j_off + comp.m * nl;
+            comp.jac_nz = jac
+                .iter()
+                .filter(|e| jb.contains(&e.0))
+                .map(|e| ((e.0 - jb.start) / nl, (e.0 - jb.start) % nl))
+                .collect();
+            let gb = comp.g_off..comp.g_off + comp.rows.len() * nl;
+            let mut per_row: Vec<Vec<usize>> = vec![Vec::new(); comp.rows.len()];
+            for e in g.iter().filter(|e| gb.contains(&e.0)) {
+                let local = e.0 - gb.start;
+                per_row[local / nl].push(local % nl);
+            }
+            for row in &mut per_row {
+                row.sort_unstable();
+                row.dedup();
+            }
+            // Group by pattern, in the order of each pattern's first row.
+            let mut patterns: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+            for (ri, row) in per_row.into_iter().enumerate() {
+                match patterns.iter_mut().find(|(cols, _)| *cols == row) {
+                    Some((_, rows)) => rows.push(ri),
+                    None => patterns.push((row, vec![ri])),
+                }
+            }
+            for (cols, rows) in patterns {
+                let (c0, r0) = (comp.g_group_cols.len(), comp.g_group_rows.len());
+                comp.g_group_cols.extend_from_slice(&cols);
+                comp.g_group_rows.extend_from_slice(&rows);
+                comp.g_groups
+                    .push(RowGroup { cols: c0..comp.g_group_cols.len(), rows: r0..comp.g_group_rows.len() });
+            }
+        }
+        self.max_group = self
+            .components
+            .iter()
+            .flat_map(|c| c.g_groups.iter().map(|g| g.cols.len() * g.rows.len()))
+            .max()
+            .unwrap_or(0);
+        self.max_group_rows =
+            self.components.iter().flat_map(|c| c.g_groups.iter().map(|g| g.rows.len())).max().unwrap_or(0);
         let nw = P::NW;
         let in_no_soft = |src: usize| {
             let (r, c) = (src / nw.max(1), src % nw.max(1));
