@@ -1,4 +1,9 @@
-//! Measures (does not assert) the heap allocations of one solve, with a counting allocator.
+//! The heap allocations of one generic solve, counted by a counting allocator, against the model
+//! the README's "allocations per solve" column reflects: the generic path allocates on every
+//! solve (a Clarabel solver and its KKT factorization per SQP iteration, the QP data), unlike the
+//! generated one (zero, `tests/tests/solver_no_alloc.rs`). Measured on the first eight fixtures:
+//! 120 + 4 per SQP iteration (plus 20 on the solver's first solve), 7 for a warm start that is
+//! already converged; the bounds below add a margin of 10 and 2 per iteration.
 #![allow(unsafe_code)]
 
 mod common;
@@ -32,9 +37,10 @@ unsafe impl GlobalAlloc for Counting {
 static A: Counting = Counting;
 
 #[test]
-fn reports_allocations_per_solve() {
+fn allocations_per_solve_follow_the_sqp_iterations() {
     let problem = common::load("fetch_seed.yaml");
     let mut solver = GenericSolver::new(&problem);
+    let mut first = true;
     for f in common::fixtures().iter().take(8) {
         let x0 = common::flat(&f.instance["x0"]);
         let xref = common::flat(&f.instance["xref"]);
@@ -44,15 +50,24 @@ fn reports_allocations_per_solve() {
             let r = solver.solve(&x0, &xref, &obs, warm);
             let (c1, b1) = (COUNT.load(Ordering::Relaxed), BYTES.load(Ordering::Relaxed));
             assert_eq!(r.status, GenericStatus::Converged, "{}", f.name);
+            let count = c1 - c0;
             println!(
                 "{:32} warm {:5} it {:2}: {:6} allocations ({:.1} per SQP iteration), {:.2} MB",
                 f.name,
                 warm.is_some(),
                 r.iterations,
-                c1 - c0,
-                (c1 - c0) as f64 / r.iterations.max(1) as f64,
+                count,
+                count as f64 / r.iterations.max(1) as f64,
                 (b1 - b0) as f64 / 1e6
             );
+            let it = r.iterations;
+            let bound = if it == 0 { 10 } else { 130 + 6 * it + if first { 20 } else { 0 } };
+            assert!(count >= 1, "{}: the generic path allocates on every solve", f.name);
+            assert!(count <= bound, "{}: {count} allocations in {it} iterations (bound {bound})", f.name);
+            if it > 0 {
+                assert!(count >= 120, "{}: {count} allocations in {it} iterations", f.name);
+            }
+            first = false;
         }
     }
 }

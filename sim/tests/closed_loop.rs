@@ -40,9 +40,11 @@ fn shortened_demo_keeps_clearance_and_reaches_the_goal() {
     let plan_min =
         run.steps.iter().map(|st| world.box_clearance(st.xref[0], st.xref[1])).fold(f64::INFINITY, f64::min);
     assert!(plan_min < 0.40, "plan clearance {plan_min}");
-    // ... the controller does not, to within 3 cm (the issue asks d_safe - 0.02 of the safe spec;
-    // the seed's spec measures 0.436 m here).
-    assert!(s.clearance_min_m >= config.d_safe - 0.03, "clearance {}", s.clearance_min_m);
+    // ... the controller does not, but for the voxels' 14 mm (the seed's spec measures 0.436 m
+    // here, 7 steps inside d_safe; bounds with 6 mm and 3 steps of margin). The run is
+    // deterministic; the margins cover another machine's libm.
+    assert!(s.clearance_min_m >= 0.43, "clearance {}", s.clearance_min_m);
+    assert!(s.steps_inside_d_safe <= 10, "{} steps inside d_safe", s.steps_inside_d_safe);
     assert!(s.clearance_min_m > plan_min + 0.02, "clearance {} vs plan {plan_min}", s.clearance_min_m);
     // The obstacles came from the pipeline: centroids were used near the boxes.
     assert!(run.steps.iter().all(|st| st.obstacle_seq == (st.t / 0.2 + 1e-9).floor() as u64 + 1));
@@ -51,9 +53,10 @@ fn shortened_demo_keeps_clearance_and_reaches_the_goal() {
     // The goal within 2 s of the plan's end, and staying there.
     let goal = s.goal_time_s.expect("goal reached");
     assert!(goal <= s.plan_end_s + 2.0, "goal at {goal}");
-    // Tracking away from the boxes, and every solve converged.
-    assert!(s.mean_base_error_away_m < 0.15, "{}", s.mean_base_error_away_m);
-    assert!(s.rms_arm_rad < 0.05 && s.rms_torso_m < 0.02, "{s}");
+    // Tracking away from the boxes (measured: 9 mm mean base error, arm 0.001 rad and torso
+    // 0.4 mm RMS; bounds about twice and five times that), and every solve converged.
+    assert!(s.mean_base_error_away_m < 0.02, "{}", s.mean_base_error_away_m);
+    assert!(s.rms_arm_rad < 0.005 && s.rms_torso_m < 0.002, "{s}");
     let ok = s.statuses.get("Converged").copied().unwrap_or(0)
         + s.statuses.get("Acceptable").copied().unwrap_or(0);
     assert_eq!(ok, s.steps, "{:?}", s.statuses);
@@ -88,9 +91,12 @@ fn the_safe_candidate_keeps_d_safe_and_completes_the_task() {
     let run = simulate::<mpc_generated::FetchSafe>(&world, &config).unwrap();
     let s = Summary::of(&run);
     println!("{s}");
-    assert!(s.clearance_min_m >= config.d_safe - 0.02, "clearance {}", s.clearance_min_m);
+    // It keeps d_safe: measured 0.472 m, no step inside; mean base error away from the boxes
+    // 11 mm (bound 2 cm).
+    assert!(s.clearance_min_m >= config.d_safe + 0.015, "clearance {}", s.clearance_min_m);
+    assert_eq!(s.steps_inside_d_safe, 0, "{s}");
     assert!(s.goal_time_s.expect("goal reached") <= s.plan_end_s + 2.0, "{s}");
-    assert!(s.mean_base_error_away_m < 0.15, "{s}");
+    assert!(s.mean_base_error_away_m < 0.02, "{s}");
 }
 
 /// Real-time iterations (one Newton step per cycle after a converged first step) complete the
@@ -106,9 +112,10 @@ fn real_time_iterations_complete_the_task() {
     let rti =
         run.steps.iter().skip(1).filter(|st| st.status == mpc_runtime::solver::Status::RealTimeIteration);
     assert_eq!(rti.count(), run.steps.len() - 1, "every cycle after the first is a real-time iteration");
-    assert!(s.clearance_min_m >= 0.35, "clearance {}", s.clearance_min_m);
+    assert!(s.clearance_min_m >= 0.36, "clearance {}", s.clearance_min_m);
     assert!(s.goal_time_s.expect("goal reached") <= s.plan_end_s + 2.0, "{s}");
-    assert!(s.mean_base_error_away_m < 0.15, "{s}");
+    // Measured 4 mm (bound 2 cm).
+    assert!(s.mean_base_error_away_m < 0.02, "{s}");
     assert!(run.steps.iter().all(|st| st.feedback_time <= st.solve_time));
 }
 

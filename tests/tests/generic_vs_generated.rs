@@ -1,8 +1,9 @@
 //! Issue 4, acceptance 1: the generic solver (`mpc-generic`, SQP with Clarabel QPs, sizes known
 //! only at run time) and the generated one (`FetchSeed`, interior point) agree on every
 //! cross-check instance (`tests/fixtures/crosscheck/NN_*.instance.json`), from the instance's own
-//! start (cold, or its warm start as given): objective within 1e-5 relative, U within 1e-4
-//! (largest absolute difference).
+//! start (cold, or its warm start as given): objective within 2e-6 relative, U within 2e-5
+//! (largest absolute difference). Measured: worst 1.09e-6 and 8.72e-6 over the 30 fixtures (the
+//! figures the README quotes); the bounds leave about 2x for another machine's rounding.
 //!
 //! Both solve at a tolerance tighter than the spec's: 1e-9 for the generated solver (its dynamics
 //! slacks sit at a bound with a zero multiplier, where an interior point is `O(sqrt(mu))` from the
@@ -26,10 +27,10 @@ use mpc_generated::FetchSeed;
 use mpc_generic::{GenericSolver, GenericStatus};
 use mpc_runtime::solver::{Guess, Solver, Status, WarmStart};
 
-/// Objective agreement, relative.
-const OBJECTIVE_REL: f64 = 1e-5;
-/// U agreement, largest absolute difference.
-const U_ABS: f64 = 1e-4;
+/// Objective agreement, relative (measured worst 1.09e-6).
+const OBJECTIVE_REL: f64 = 2e-6;
+/// U agreement, largest absolute difference (measured worst 8.72e-6).
+const U_ABS: f64 = 2e-5;
 
 /// Instances on which the generated solver, from the instance's own start, may converge to another
 /// KKT point than the generic solver (and IPOPT), with their justification. Empty: since every

@@ -67,6 +67,26 @@ fn put_point<P: Ocp>(inst: &mut Instance, j: usize, x: f64, y: f64) {
     }
 }
 
+/// Whether `inst` is what `Solver::solve` must accept: every size right, every number finite,
+/// every target quaternion of unit norm (to 1e-6).
+fn well_formed<P: Ocp>(inst: &Instance) -> bool {
+    let (n, nx) = (P::N, P::NX);
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let unit = inst.targets.chunks_exact(7).all(|t| {
+        let q2: f64 = t[3..].iter().map(|q| q * q).sum();
+        (q2 - 1.0).abs() <= 1e-6
+    });
+    inst.x0.len() == nx
+        && inst.xref.len() == (n + 1) * nx
+        && inst.obstacles.len() == P::NOBS * (n + 1) * P::OBS_DIM
+        && inst.targets.len() == (n + 1) * P::NT
+        && finite(&inst.x0)
+        && finite(&inst.xref)
+        && finite(&inst.obstacles)
+        && finite(&inst.targets)
+        && unit
+}
+
 /// A random parameter set: the valid one with one or more kinds of damage.
 fn damaged<P: Ocp>(rng: &mut Rng, base: &Instance) -> Instance {
     let mut inst = base.clone();
@@ -152,7 +172,12 @@ fn fuzz<P: Ocp>(base: &Instance) {
     bad_u[3] = f64::NAN;
     for call in 0..10_000 {
         let inst = damaged::<P>(&mut rng, base);
-        let warm = match pick(&mut rng, 4) {
+        let kind = pick(&mut rng, 4);
+        // What the solver must call invalid input, decided here independently of it: a wrong
+        // size, a non-finite number, a target quaternion off the unit sphere, a warm start
+        // with a NaN.
+        let expect_invalid = !well_formed::<P>(&inst) || kind == 3;
+        let warm = match kind {
             0 => WarmStart::Cold,
             1 => WarmStart::Previous,
             2 => WarmStart::Guess(Guess { x: &garbage_x, u: &garbage_u, slack: &[], sigma: &[], lam: &[] }),
@@ -181,6 +206,12 @@ fn fuzz<P: Ocp>(base: &Instance) {
             Status::RealTimeIteration => 7,
         };
         counts[idx] += 1;
+        assert_eq!(
+            r.status == Status::InvalidInput,
+            expect_invalid,
+            "call {call}: status {:?}, invalid input expected: {expect_invalid}",
+            r.status
+        );
         if r.status != Status::InvalidInput && r.status != Status::NumericalError {
             assert!(solver.solution().u.iter().all(|u| u.is_finite()), "call {call}: non-finite command");
         }
@@ -203,8 +234,7 @@ fn fuzz<P: Ocp>(base: &Instance) {
         "{}: statuses [conv, acc, iter, time, infeas, invalid, numerical, real-time]: {counts:?}",
         P::NAME
     );
-    assert!(counts[5] > 1000, "many calls are invalid input");
-    assert_eq!(counts.iter().sum::<usize>(), 10_000);
+    assert!(counts[5] > 1000 && counts[5] < 9000, "both valid and invalid inputs are exercised");
 }
 
 #[test]

@@ -1,13 +1,14 @@
 //! Zero allocations in `solve` and `shift` after construction, over a 100-step closed loop past
-//! static obstacles, under a counting global allocator.
+//! static obstacles, under a counting global allocator; and `Solver::workspace_bytes` is exactly
+//! the heap that construction leaves allocated.
 
 #[path = "solver_common.rs"]
 mod common;
 
 use common::{put_obstacle, stage_params, straight};
-use mpc_generated::FetchSeed;
-use mpc_runtime::alloc_count::{allocations, CountingAllocator};
-use mpc_runtime::solver::{Solver, Status, WarmStart};
+use mpc_generated::{FetchSeed, Panda, TiagoWb};
+use mpc_runtime::alloc_count::{allocations, live_bytes, CountingAllocator};
+use mpc_runtime::solver::{Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
 #[global_allocator]
@@ -48,9 +49,35 @@ fn solve_and_shift_do_not_allocate() {
     assert_eq!(after - before, 0, "solve/shift allocated {} times", after - before);
     assert_eq!(statuses[0], 0, "every closed-loop solve converges");
     assert!(x[0] > 4.0, "the robot moved past the obstacles: x = {}", x[0]);
-    eprintln!("workspace: {} bytes", solver.workspace_bytes());
-    assert!(solver.workspace_bytes() > 0);
     // The counter itself works.
     let v = std::hint::black_box(vec![1u8; 16]);
     assert!(allocations() > after && v.len() == 16);
+}
+
+/// The heap bytes `Solver::new` leaves allocated (counted by the allocator), against what
+/// `workspace_bytes` reports.
+fn held_by_new<P: Ocp>() -> (i64, usize) {
+    let before = live_bytes();
+    let solver = Solver::<P>::new(Settings::for_problem::<P>()).expect("the spec's settings");
+    let held = live_bytes() - before;
+    let reported = solver.workspace_bytes();
+    drop(solver);
+    assert_eq!(live_bytes(), before, "{}: dropping the solver frees everything it held", P::NAME);
+    (held, reported)
+}
+
+#[test]
+fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
+    for (name, (held, reported)) in [
+        ("fetch_seed", held_by_new::<FetchSeed>()),
+        ("tiago_wb", held_by_new::<TiagoWb>()),
+        ("panda", held_by_new::<Panda>()),
+    ] {
+        println!("{name}: workspace {reported} bytes, construction left {held} bytes allocated");
+        assert_eq!(held, reported as i64, "{name}");
+    }
+    // The figures the runtime's docs state (runtime/src/solver/mod.rs, "Memory"): update them
+    // together.
+    assert_eq!(held_by_new::<FetchSeed>().1, 238_150);
+    assert_eq!(held_by_new::<TiagoWb>().1, 440_110);
 }

@@ -153,14 +153,14 @@ impl Scratch {
         }
     }
 
-    /// Floats held.
-    pub(super) fn len(&self) -> usize {
+    /// Heap bytes held.
+    pub(super) fn heap_bytes(&self) -> usize {
         [
             &self.z, &self.gz, &self.t, &self.cv, &self.tv, &self.lq, &self.rhs, &self.w, &self.gu, &self.gv,
             &self.ge,
         ]
         .iter()
-        .map(|v| v.len())
+        .map(|v| super::bytes(v))
         .sum()
     }
 }
@@ -1261,11 +1261,15 @@ impl<P: Ocp> Solver<P> {
             let tol_theta = 10.0 * f64::EPSILON * cmag0.max(1.0);
             let (gamma_theta, gamma_phi) = (1e-5, 1e-8);
             let mut alpha = ap;
+            // The step of the last trial point: the one taken when no trial is accepted (the
+            // primal trial and the multipliers must move by the same fraction).
+            let mut alpha_trial = alpha;
             let mut accepted = false;
             let mut ftype = false;
             let mut last_merit = merit0;
             for _ in 0..s.max_backtracks {
                 self.set_trial(alpha);
+                alpha_trial = alpha;
                 let merit_t = self.merit_trial();
                 last_merit = merit_t;
                 let (phi_t, th_t, _, _) = merit_t.at(mu);
@@ -1315,7 +1319,7 @@ impl<P: Ocp> Solver<P> {
             // only when that trial was the accepted one.
             values_current = accepted;
             current_merit = Some(last_merit);
-            self.take_step(alpha, ad, mu);
+            self.take_step(alpha_trial, ad, mu);
             if best_is_it {
                 core::mem::swap(&mut self.best, &mut self.trial);
                 best_is_it = false;

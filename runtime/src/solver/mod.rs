@@ -42,8 +42,9 @@
 //! the barrier terms), the stages' Jacobians and Hessians packed per component (only the
 //! components' blocks, not dense `NW x NW` matrices: 136 instead of 1,024 Hessian entries per
 //! stage for the seed's robot), and one stage's dense kernel outputs; [`Solver::workspace_bytes`]
-//! gives the exact figure, 226 kB for the seed's problem at N = 20. [`Solver::solve`] and
-//! [`Solver::shift`] allocate nothing and do not panic.
+//! gives the exact heap figure: 238,150 bytes for the seed's problem at N = 20, 440,110 for the
+//! TIAGo whole-body problem (`tests/tests/solver_no_alloc.rs` checks it against the allocator).
+//! [`Solver::solve`] and [`Solver::shift`] allocate nothing and do not panic.
 
 mod linalg;
 mod structure;
@@ -117,6 +118,11 @@ pub(crate) fn all_finite(a: &[f64]) -> bool {
         s += 0.0 * x;
     }
     s == 0.0
+}
+
+/// Heap bytes of a vector's buffer (its capacity, not its length).
+pub(crate) fn bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * core::mem::size_of::<T>()
 }
 
 /// Copies stage blocks of length `len` one stage forward (`a[k] = a[k + 1]`), the last of the
@@ -365,56 +371,82 @@ impl<P: Ocp> Solver<P> {
         Ok(())
     }
 
-    /// Bytes held by the workspace (all `f64` buffers).
+    /// Heap bytes held by the solver: the capacity of every buffer it owns (iterates, step,
+    /// packed blocks, the component structure, the solution), exactly what its construction left
+    /// allocated (a test compares the two through a byte-counting allocator). The `Solver` value
+    /// itself (`size_of::<Solver<P>>()`, a few hundred bytes of lengths and pointers) is not
+    /// included: it lives wherever the caller puts it.
     pub fn workspace_bytes(&self) -> usize {
-        let it = |i: &Iterate| i.v.len() + i.sigma.len() * 4 + i.zl.len() + i.zu.len() + i.lam.len();
         let s = &self.solution;
-        let floats = self.lo.len() * 2
-            + self.inv_sl.len()
-            + self.inv_su.len()
-            + self.spans.len() * 2
-            + self.p.len()
-            + self.x0.len()
-            + 4 * it(&self.it)
-            + self.cost.len()
-            + self.phi.len()
-            + self.g.len()
-            + self.grad.len()
-            + self.jphi_dense.len()
-            + self.jg_dense.len()
-            + self.hess_dense.len()
-            + self.hess_dense_no_soft.len()
-            + self.hterm_dense.len()
-            + self.jc.len()
-            + self.gc.len()
-            + self.hc.len()
-            + self.hterm.len()
-            + self.bsig.len()
-            + self.bgrad.len()
-            + self.res.len()
-            + self.pmat.len()
-            + self.pvec.len()
-            + self.kmat.len()
-            + self.kvec.len()
-            + self.scratch.len()
-            + self.dx.len()
-            + self.dxn.len()
-            + self.dx0.len()
-            + self.jdw.len()
-            + self.dv.len()
-            + 4 * self.dsigma.len()
-            + 2 * self.dzl.len()
-            + self.lam_new.len()
-            + self.trial_phi.len()
-            + self.trial_g.len()
-            + 2 * self.filter.capacity()
-            + s.x.len()
-            + s.u.len()
-            + s.slack.len()
-            + s.sigma.len()
-            + s.lam.len()
-            + s.y.len();
-        floats * core::mem::size_of::<f64>()
+        let it = |i: &Iterate| {
+            bytes(&i.v)
+                + bytes(&i.sigma)
+                + bytes(&i.t)
+                + bytes(&i.y)
+                + bytes(&i.zt)
+                + bytes(&i.zl)
+                + bytes(&i.zu)
+                + bytes(&i.lam)
+        };
+        let f64s = [
+            &self.lo,
+            &self.hi,
+            &self.p,
+            &self.x0,
+            &self.cost,
+            &self.phi,
+            &self.g,
+            &self.grad,
+            &self.jphi_dense,
+            &self.jg_dense,
+            &self.hess_dense,
+            &self.hess_dense_no_soft,
+            &self.hterm_dense,
+            &self.jc,
+            &self.gc,
+            &self.hc,
+            &self.hterm,
+            &self.bsig,
+            &self.bgrad,
+            &self.inv_sl,
+            &self.inv_su,
+            &self.res,
+            &self.pmat,
+            &self.pvec,
+            &self.kmat,
+            &self.kvec,
+            &self.dx,
+            &self.dxn,
+            &self.dx0,
+            &self.jdw,
+            &self.dv,
+            &self.dsigma,
+            &self.dt,
+            &self.dy,
+            &self.dzt,
+            &self.dzl,
+            &self.dzu,
+            &self.lam_new,
+            &self.trial_phi,
+            &self.trial_g,
+            &s.x,
+            &s.u,
+            &s.slack,
+            &s.sigma,
+            &s.lam,
+            &s.y,
+        ];
+        f64s.iter().map(|v| bytes(v)).sum::<usize>()
+            + bytes(&self.has_lo)
+            + bytes(&self.has_hi)
+            + bytes(&self.spans)
+            + bytes(&self.filter)
+            + it(&self.it)
+            + it(&self.trial)
+            + it(&self.best)
+            + it(&self.warm)
+            + self.scratch.heap_bytes()
+            + self.structure.heap_bytes()
     }
 
     /// The last solution (trajectories, multipliers and its report).

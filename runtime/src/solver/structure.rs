@@ -59,6 +59,17 @@ pub(crate) struct RowGroup {
 }
 
 impl Component {
+    /// Heap bytes held.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        use super::bytes;
+        bytes(&self.vars)
+            + bytes(&self.rows)
+            + bytes(&self.jac_nz)
+            + bytes(&self.g_groups)
+            + bytes(&self.g_group_cols)
+            + bytes(&self.g_group_rows)
+    }
+
     /// `m + r`.
     pub(crate) fn len(&self) -> usize {
         self.m + self.r
@@ -146,6 +157,20 @@ fn union(parent: &mut [usize], a: usize, b: usize) {
 }
 
 impl Structure {
+    /// Heap bytes held (the components' own lists included).
+    pub(crate) fn heap_bytes(&self) -> usize {
+        use super::bytes;
+        bytes(&self.components)
+            + self.components.iter().map(Component::heap_bytes).sum::<usize>()
+            + bytes(&self.hess_gather)
+            + bytes(&self.hess_gather_no_soft)
+            + bytes(&self.term_gather)
+            + bytes(&self.jac_gather)
+            + bytes(&self.g_gather)
+            + bytes(&self.vars)
+            + bytes(&self.runs)
+    }
+
     /// The components of `P`'s stage (allocates; called once, at construction).
     pub(crate) fn of<P: Ocp>() -> Structure {
         let (nx, nw, ng) = (P::NX, P::NW, P::NG);
