@@ -15,7 +15,7 @@
 
 use mpc_runtime::exchange::{channel, Stamp};
 use mpc_runtime::perception::{ObstaclePipeline, Pose};
-use mpc_runtime::solver::{Params, Report, Settings, Solver, Status, WarmStart};
+use mpc_runtime::solver::{MuStrategy, Params, Report, Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
 use crate::lidar::{Lidar, LidarConfig};
@@ -57,6 +57,8 @@ pub struct SimConfig {
     /// [`Solver::rti_prepare`] at the predicted state (the shifted warm start's `x_0`), then
     /// [`Solver::rti_feedback`] with the measured one.
     pub rti: bool,
+    /// The solver's barrier strategy (the runtime's default: `Monotone`).
+    pub mu_strategy: MuStrategy,
 }
 
 impl Default for SimConfig {
@@ -77,6 +79,7 @@ impl Default for SimConfig {
             away_distance: 1.0,
             x0: None,
             rti: false,
+            mu_strategy: MuStrategy::Monotone,
         }
     }
 }
@@ -174,6 +177,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
     }
     let mut settings = Settings::for_problem::<P>();
     settings.time_limit = config.time_limit.unwrap_or(f64::INFINITY);
+    settings.mu_strategy = config.mu_strategy;
     let mut solver = Solver::<P>::new(settings).map_err(|e| SimError(e.to_string()))?;
     let mut pipeline = ObstaclePipeline::new(config.voxel_size, k).map_err(|e| SimError(e.to_string()))?;
     let mut lidar = Lidar::new(config.lidar, config.seed);

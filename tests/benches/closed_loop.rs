@@ -11,14 +11,14 @@
 //! `cargo bench -p mpc-tests --bench closed_loop` (release profile). The machine is shared and
 //! noisy: read medians and spreads, and compare horizons as the ratios printed from the same run.
 
-use mpc_generated::{FetchSeed, FetchSeedN40, FetchSeedN80, TiagoWb};
-use mpc_runtime::solver::Settings;
+use mpc_generated::{FetchSafe, FetchSeed, FetchSeedN40, FetchSeedN80, TiagoWb};
 use mpc_runtime::solver::Status;
+use mpc_runtime::solver::{MuStrategy, Settings};
 use mpc_runtime::Ocp;
 use mpc_sim::metrics::percentile;
 use mpc_sim::{simulate, SimConfig, World};
 use mpc_tests::horizons::{TiagoWbN40, TiagoWbN80};
-use mpc_tests::wholebody::{reach_loop, TiagoFk};
+use mpc_tests::wholebody::{reach_loop, TiagoFk, TIAGO_WB};
 
 const STEPS: usize = 150;
 
@@ -182,6 +182,90 @@ fn main() {
         );
     }
     whole_body(quick, fetch_per_iter);
+    strategies(quick);
+}
+
+/// Times (s) and Newton steps of one closed loop.
+type Loop = (Vec<f64>, Vec<f64>);
+/// A closed loop run with a barrier strategy.
+type LoopFn = fn(MuStrategy) -> Loop;
+
+fn demo_loop<P: Ocp>(mu_strategy: MuStrategy) -> Loop {
+    let config = SimConfig { duration: STEPS as f64 * P::DT, mu_strategy, ..SimConfig::default() };
+    let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
+    (
+        run.steps.iter().map(|s| s.solve_time).collect(),
+        run.steps.iter().map(|s| s.iterations as f64).collect(),
+    )
+}
+
+fn reach(mu_strategy: MuStrategy) -> Loop {
+    let mut settings = Settings::for_problem::<TiagoWb>();
+    settings.mu_strategy = mu_strategy;
+    let rec = reach_loop::<TiagoWb>(&TIAGO_WB, WB_STEPS, settings);
+    (rec.times, rec.iterations.iter().map(|&i| i as f64).collect())
+}
+
+/// The barrier strategies side by side on the same loops, runs interleaved (monotone, adaptive,
+/// monotone, ...): median, p99 and max solve time and the Newton steps, each the median over the
+/// runs with its range, and the ratio of the medians.
+fn strategies(quick: bool) {
+    let runs = if quick { 1 } else { 5 };
+    println!(
+        "barrier strategies, same run ({runs} interleaved runs each; median [min, max] over runs): Monotone (default) vs Adaptive (Mehrotra)"
+    );
+    println!(
+        "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",
+        "loop", "strategy", "median us", "p99 us", "max us", "Newton med", "Newton max", "Newton sum"
+    );
+    let loops: [(&str, LoopFn); 3] = [
+        ("fetch_seed demo", demo_loop::<FetchSeed>),
+        ("fetch_safe demo", demo_loop::<FetchSafe>),
+        ("tiago_wb reach", reach),
+    ];
+    for (name, f) in loops {
+        let mut per: [Vec<[f64; 6]>; 2] = [Vec::new(), Vec::new()];
+        for _ in 0..runs {
+            for (si, strategy) in [MuStrategy::Monotone, MuStrategy::Adaptive].into_iter().enumerate() {
+                let (mut t, mut it) = f(strategy);
+                let sum: f64 = it.iter().sum();
+                t.sort_by(f64::total_cmp);
+                it.sort_by(f64::total_cmp);
+                per[si].push([
+                    percentile(&t, 50.0),
+                    percentile(&t, 99.0),
+                    t[t.len() - 1],
+                    percentile(&it, 50.0),
+                    it[it.len() - 1],
+                    sum,
+                ]);
+            }
+        }
+        let fig = |v: &[[f64; 6]], c: usize, scale: f64, d: usize| {
+            let mut x: Vec<f64> = v.iter().map(|r| r[c] * scale).collect();
+            x.sort_by(f64::total_cmp);
+            format!("{:.d$} [{:.d$}, {:.d$}]", percentile(&x, 50.0), x[0], x[x.len() - 1], d = d)
+        };
+        for (si, label) in ["Monotone", "Adaptive"].iter().enumerate() {
+            println!(
+                "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",
+                name,
+                label,
+                fig(&per[si], 0, 1e6, 1),
+                fig(&per[si], 1, 1e6, 1),
+                fig(&per[si], 2, 1e6, 1),
+                fig(&per[si], 3, 1.0, 0),
+                fig(&per[si], 4, 1.0, 0),
+                fig(&per[si], 5, 1.0, 0)
+            );
+        }
+        let med = |si: usize| {
+            let mut x: Vec<f64> = per[si].iter().map(|r| r[0]).collect();
+            x.sort_by(f64::total_cmp);
+            percentile(&x, 50.0)
+        };
+        println!("{:<16} adaptive / monotone median solve time: {:.2}x", name, med(1) / med(0));
+    }
 }
 
 /// Runs of the whole-body loop per horizon: each figure is printed as the median over the runs

@@ -68,6 +68,14 @@ pub struct TiagoFk {
     pub margin: f64,
 }
 
+/// The geometry of `mpc_generated::TiagoWb` (the spec at N = 20).
+pub const TIAGO_WB: TiagoFk = TiagoFk {
+    end_effector: mpc_generated::tiago_wb::fk::end_effector,
+    sphere_centers: mpc_generated::tiago_wb::fk::sphere_centers,
+    radii: mpc_generated::tiago_wb::fk::SPHERE_RADII,
+    margin: mpc_generated::tiago_wb::fk::SPHERE_MARGIN,
+};
+
 /// One closed loop's record, step by step.
 pub struct LoopRecord {
     /// Wall-clock time of each `solve` (s).

@@ -323,8 +323,30 @@ impl Fixture {
 /// A fixture that reaches another KKT point of the nonconvex problem must be first-order optimal,
 /// not better than IPOPT's, and lead to IPOPT's point when started from it; the test then fails
 /// naming it.
-pub fn match_ipopt_fixtures<P: Ocp>(folder: &str, min_fixtures: usize, max_iterations: usize) {
+pub fn match_ipopt_fixtures<P: Ocp>(folder: &str, min_fixtures: usize, max_iterations: usize) -> Vec<usize> {
+    match_ipopt_fixtures_with::<P>(
+        folder,
+        min_fixtures,
+        max_iterations,
+        mpc_runtime::solver::MuStrategy::Monotone,
+        false,
+    )
+}
+
+/// [`match_ipopt_fixtures`] with the barrier strategy `mu_strategy`; returns the Newton steps
+/// of each fixture's solve from its own start. With `allow_other_local`, a fixture may end at
+/// another KKT point than IPOPT's (first-order optimal, checked independently, with any
+/// objective: whole-body problems have several local optima), reported; started from IPOPT's
+/// solution the solver must still find IPOPT's point.
+pub fn match_ipopt_fixtures_with<P: Ocp>(
+    folder: &str,
+    min_fixtures: usize,
+    max_iterations: usize,
+    mu_strategy: mpc_runtime::solver::MuStrategy,
+    allow_other_local: bool,
+) -> Vec<usize> {
     use mpc_runtime::solver::{Guess, Solver, Status, WarmStart};
+    let mut steps = Vec::new();
     let list = fixture_paths_in(folder);
     assert!(list.len() >= min_fixtures, "expected at least {min_fixtures} fixtures, found {}", list.len());
     // Tol 1e-10: a reference solved that tightly is matched to 1e-6 only by a solve as tight
@@ -333,6 +355,7 @@ pub fn match_ipopt_fixtures<P: Ocp>(folder: &str, min_fixtures: usize, max_itera
     settings.tolerance = 1e-10;
     settings.acceptable_tolerance = 1e-8;
     settings.max_iterations = max_iterations;
+    settings.mu_strategy = mu_strategy;
     let mut solver = Solver::<P>::new(settings).unwrap();
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
     let mut matched = 0usize;
@@ -343,6 +366,7 @@ pub fn match_ipopt_fixtures<P: Ocp>(folder: &str, min_fixtures: usize, max_itera
         let instance = &fixture.instance;
         let warm = fixture.generated_start();
         let r = solver.solve(&instance.params(), warm);
+        steps.push(r.iterations);
         let sol = solver.solution();
         let xr = flatten(&reference["X"]);
         let ur = flatten(&reference["U"]);
@@ -365,7 +389,8 @@ pub fn match_ipopt_fixtures<P: Ocp>(folder: &str, min_fixtures: usize, max_itera
         }
         // A different KKT point of this nonconvex problem (obstacle at the robot): it must not be
         // better than IPOPT's, and started from IPOPT's primal solution the solver must find it.
-        assert!(r.objective >= jr * (1.0 - 1e-6), "{name}: lower objective than IPOPT");
+        eprintln!("  {name}: another KKT point, J {:.10} against IPOPT's {jr:.10}", r.objective);
+        assert!(allow_other_local || r.objective >= jr * (1.0 - 1e-6), "{name}: lower objective than IPOPT");
         let su = flatten(&reference["slack_dyn"]);
         let ss = cbf_to_stage_major::<P>(&flatten(&reference["cbf_slack"]));
         let guess = Guess { x: &xr, u: &ur, slack: &su, sigma: &ss, lam: &[] };
@@ -381,6 +406,10 @@ pub fn match_ipopt_fixtures<P: Ocp>(folder: &str, min_fixtures: usize, max_itera
         other_local.push(name.clone());
     }
     eprintln!("{matched} of {} fixtures match IPOPT from the fixture's start; other local solutions: {other_local:?}", list.len());
-    assert!(other_local.is_empty(), "fixtures that reach another local solution: {other_local:?}");
+    assert!(
+        allow_other_local || other_local.is_empty(),
+        "fixtures that reach another local solution: {other_local:?}"
+    );
     eprintln!("worst: rel J {:.1e}, X {:.1e}, U {:.1e}", worst.0, worst.1, worst.2);
+    steps
 }

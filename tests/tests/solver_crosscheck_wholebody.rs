@@ -14,3 +14,18 @@ use mpc_generated::TiagoWb;
 fn tiago_wb_matches_ipopt_on_every_fixture() {
     common::match_ipopt_fixtures::<TiagoWb>("wholebody", 10, 300);
 }
+
+/// The same with Mehrotra's predictor-corrector (`MuStrategy::Adaptive`). From the fixture's own
+/// start it may reach another local optimum (it does on `13_loop_c3`: J 120.76 against IPOPT's
+/// 121.32, first-order optimal); from IPOPT's solution it finds IPOPT's.
+#[test]
+fn tiago_wb_adaptive_barrier_matches_ipopt_on_every_fixture() {
+    let steps = common::match_ipopt_fixtures_with::<TiagoWb>(
+        "wholebody",
+        10,
+        300,
+        mpc_runtime::solver::MuStrategy::Adaptive,
+        true,
+    );
+    println!("adaptive: Newton steps per fixture {steps:?}");
+}

@@ -78,6 +78,6 @@ fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
     }
     // The figures the runtime's docs state (runtime/src/solver/mod.rs, "Memory"): update them
     // together.
-    assert_eq!(held_by_new::<FetchSeed>().1, 238_150);
-    assert_eq!(held_by_new::<TiagoWb>().1, 440_110);
+    assert_eq!(held_by_new::<FetchSeed>().1, 258_246);
+    assert_eq!(held_by_new::<TiagoWb>().1, 465_470);
 }

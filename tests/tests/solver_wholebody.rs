@@ -14,7 +14,7 @@ use mpc_runtime::Ocp;
 mod common;
 
 use common::{max_abs_diff, rel_diff, Instance};
-use mpc_tests::wholebody::{reach_loop, TiagoFk, SECOND_TARGET_STEP, TIAGO_ARM};
+use mpc_tests::wholebody::{reach_loop, SECOND_TARGET_STEP, TIAGO_ARM, TIAGO_WB};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
@@ -150,16 +150,9 @@ fn panda_matches_the_generic_solver() {
 /// ends on the target.
 #[test]
 fn tiago_closed_loop_reaches_without_allocating() {
-    use mpc_generated::tiago_wb::fk;
-    let geometry = TiagoFk {
-        end_effector: fk::end_effector,
-        sphere_centers: fk::sphere_centers,
-        radii: fk::SPHERE_RADII,
-        margin: fk::SPHERE_MARGIN,
-    };
     let mut settings = Settings::for_problem::<TiagoWb>();
     settings.time_limit = 60.0;
-    let rec = reach_loop::<TiagoWb>(&geometry, 150, settings);
+    let rec = reach_loop::<TiagoWb>(&TIAGO_WB, 150, settings);
     let not_converged = rec.statuses.iter().filter(|s| **s != Status::Converged).count();
     let mut it = rec.iterations.clone();
     it.sort_unstable();

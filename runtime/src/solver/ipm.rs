@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use super::linalg::{backward_multi, cholesky, cholesky_solve_multi, dot, forward_multi};
 use super::structure::Run;
-use super::{all_finite, soft_row_weight, Errors, Kkt, Report, Solver, Status};
+use super::{all_finite, soft_row_weight, Errors, Kkt, MuStrategy, Report, Solver, Status};
 use crate::problem::Ocp;
 
 /// `x` limited to `[lo, hi]` without `f64::clamp`'s panic when `lo > hi` or a bound is NaN
@@ -246,6 +246,32 @@ impl Shape for Dyn {
     }
 }
 
+/// The dynamics' part of a component's gradient at stage `k`: `cv = phi(w_k) - x_{k+1}` (the
+/// defect, over the component's `m` states) and `tv = P_{k+1} cv + p_{k+1}`.
+#[inline(always)]
+fn costate_rhs(
+    vars: &[usize],
+    phi: &[f64],
+    xnext: &[f64],
+    pm: &[f64],
+    pv_next: &[f64],
+    cv: &mut [f64],
+    tv: &mut [f64],
+) {
+    let m = cv.len();
+    for a in 0..m {
+        let i = vars[a];
+        cv[a] = phi[i] - xnext[i];
+    }
+    for a in 0..m {
+        let mut acc = pv_next[vars[a]];
+        for e in 0..m {
+            acc += pm[a * m + e] * cv[e];
+        }
+        tv[a] = acc;
+    }
+}
+
 /// `sum ln(x_i)` over the barrier slacks with one logarithm in all instead of one per slack: the
 /// slacks are multiplied four at a time (each in `[1e-75, 1e75]`, so a product of four is a
 /// normal number), each product split into its binary exponent, summed exactly, and its mantissa
@@ -433,16 +459,17 @@ impl<P: Ocp> Solver<P> {
         }
     }
 
-    /// Barrier weight and gradient of every variable at `self.it` for `mu` into `bsig`/`bgrad`,
-    /// and the inverse slacks to the bounds into `inv_sl`/`inv_su`. One pass without a branch
-    /// over the bounded variables: where one side's bound is infinite its slack is infinite, its
-    /// inverse zero and its multiplier zero, so it adds nothing.
-    fn barrier_terms(&mut self, mu: f64) {
+    /// Barrier weight of every variable at `self.it` into `bsig`, and the inverse slacks to the
+    /// bounds into `inv_sl`/`inv_su`. One pass without a branch over the bounded variables: where
+    /// one side's bound is infinite its slack is infinite, its inverse zero and its multiplier
+    /// zero, so it adds nothing. The weight does not depend on the barrier parameter: one
+    /// factorization serves every right-hand side of the iteration.
+    fn barrier_terms(&mut self) {
         for &(a, b) in &self.spans {
             let (v, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);
             let (zl, zu) = (&self.it.zl[a..b], &self.it.zu[a..b]);
             let (il, iu) = (&mut self.inv_sl[a..b], &mut self.inv_su[a..b]);
-            let (bs, bg) = (&mut self.bsig[a..b], &mut self.bgrad[a..b]);
+            let bs = &mut self.bsig[a..b];
             let len = b - a;
             if !self.inv_current {
                 // (The step's update leaves them current for the next iteration.)
@@ -452,12 +479,97 @@ impl<P: Ocp> Solver<P> {
                 }
             }
             for i in 0..len {
-                let (x, y) = (il[i], iu[i]);
-                bs[i] = zl[i] * x + zu[i] * y;
-                bg[i] = mu * (y - x);
+                bs[i] = zl[i] * il[i] + zu[i] * iu[i];
             }
         }
         self.inv_current = true;
+    }
+
+    /// The barrier gradient `tgt_hi / s_u - tgt_lo / s_l` of every bounded variable into
+    /// `bgrad` (with every target `mu`: the gradient of `-mu sum ln s`), after `barrier_terms`.
+    fn barrier_gradient(&mut self) {
+        for &(a, b) in &self.spans {
+            let (il, iu) = (&self.inv_sl[a..b], &self.inv_su[a..b]);
+            let (tl, tu) = (&self.tgt_lo[a..b], &self.tgt_hi[a..b]);
+            let bg = &mut self.bgrad[a..b];
+            for i in 0..b - a {
+                bg[i] = tu[i] * iu[i] - tl[i] * il[i];
+            }
+        }
+    }
+
+    /// The average complementarity `s z` over every bound pair and soft-row pair of `self.it`.
+    fn avg_complementarity(&self) -> f64 {
+        let (mut sum, mut count) = (0.0, 0usize);
+        for &(a, b) in &self.spans {
+            for i in a..b {
+                if self.has_lo[i] {
+                    sum += self.it.zl[i] * (self.it.v[i] - self.lo[i]);
+                    count += 1;
+                }
+                if self.has_hi[i] {
+                    sum += self.it.zu[i] * (self.hi[i] - self.it.v[i]);
+                    count += 1;
+                }
+            }
+        }
+        for (t, z) in self.it.t.iter().zip(&self.it.zt) {
+            sum += t * z;
+            count += 1;
+        }
+        sum / count.max(1) as f64
+    }
+
+    /// `(average complementarity of self.it, the same after the step in dv/dz.. with primal
+    /// and dual step sizes ap, ad)`: Mehrotra's probe of how far the affine step gets.
+    fn affine_complementarity(&self, ap: f64, ad: f64) -> (f64, f64) {
+        let (mut now, mut then, mut count) = (0.0, 0.0, 0usize);
+        let it = &self.it;
+        for &(a, b) in &self.spans {
+            for i in a..b {
+                if self.has_lo[i] {
+                    let (sl, zl) = (it.v[i] - self.lo[i], it.zl[i]);
+                    now += sl * zl;
+                    then += (sl + ap * self.dv[i]) * (zl + ad * self.dzl[i]);
+                    count += 1;
+                }
+                if self.has_hi[i] {
+                    let (su, zu) = (self.hi[i] - it.v[i], it.zu[i]);
+                    now += su * zu;
+                    then += (su - ap * self.dv[i]) * (zu + ad * self.dzu[i]);
+                    count += 1;
+                }
+            }
+        }
+        for r in 0..Self::NSOFT {
+            let (t, z) = (it.t[r], it.zt[r]);
+            now += t * z;
+            then += (t + ap * self.dt[r]) * (z + ad * self.dzt[r]);
+            count += 1;
+        }
+        let c = count.max(1) as f64;
+        (now / c, then / c)
+    }
+
+    /// Mehrotra's corrector targets `mu - ds_aff dz_aff` from the affine step in `dv`/`dz..`
+    /// (`ds = dv` for a lower bound, `-dv` for an upper one, `dt` for a soft row).
+    fn corrector_targets(&mut self, mu: f64) {
+        for &(a, b) in &self.spans {
+            for i in a..b {
+                self.tgt_lo[i] = mu - self.dv[i] * self.dzl[i];
+                self.tgt_hi[i] = mu + self.dv[i] * self.dzu[i];
+            }
+        }
+        for r in 0..Self::NSOFT {
+            self.tgt_t[r] = mu - self.dt[r] * self.dzt[r];
+        }
+    }
+
+    /// Every complementarity target `mu` (a plain barrier step).
+    fn fill_targets(&mut self, mu: f64) {
+        self.tgt_lo.fill(mu);
+        self.tgt_hi.fill(mu);
+        self.tgt_t.fill(mu);
     }
 
     /// The complementarity of `self.it` over the soft-row slacks and the bounds:
@@ -629,7 +741,7 @@ impl<P: Ocp> Solver<P> {
     /// Backward Riccati pass with regularization `delta`, component by component (see
     /// [`super::structure`]); `false` when a stage's reduced Hessian is not positive definite.
     /// Needs the packed Jacobians and Hessians and the barrier terms of `self.it`.
-    fn riccati_backward(&mut self, mu: f64, delta: f64) -> bool {
+    fn riccati_backward(&mut self, delta: f64) -> bool {
         let (n, nw, nx) = (P::N, P::NW, P::NX);
         let pl = self.structure.p_len;
         // Terminal: P_N = H_N + Sigma_N + delta I, p_N = grad + barrier gradient.
@@ -648,7 +760,7 @@ impl<P: Ocp> Solver<P> {
         for k in (0..n).rev() {
             for ri in 0..self.structure.runs.len() {
                 let run = self.structure.runs[ri];
-                let ok = with_shape!(run.m, run.nl, |shape| self.run_backward(k, run, mu, delta, shape));
+                let ok = with_shape!(run.m, run.nl, |shape| self.run_backward(k, run, delta, shape));
                 if !ok {
                     return false;
                 }
@@ -661,7 +773,7 @@ impl<P: Ocp> Solver<P> {
     /// pivot. The run's slices are cut once; each component then works on its own small dense
     /// blocks in the local order of its variables (states first).
     #[inline(always)]
-    fn run_backward<S: Shape>(&mut self, k: usize, run: Run, mu: f64, delta: f64, shape: S) -> bool {
+    fn run_backward<S: Shape>(&mut self, k: usize, run: Run, delta: f64, shape: S) -> bool {
         let (nw, nx, ng) = (P::NW, P::NX, P::NG);
         let a2 = P::G_SOFT_WEIGHT;
         let st = &self.structure;
@@ -686,6 +798,8 @@ impl<P: Ocp> Solver<P> {
         let phi = &self.phi[k * nx..(k + 1) * nx];
         let xnext = &self.it.v[(k + 1) * nw..(k + 1) * nw + nx];
         let (gc, tvec, ztvec, gvals) = (&self.gc, &self.it.t, &self.it.zt, &self.g);
+        let tgt = &self.tgt_t;
+        let lm_all = &mut self.lmat[k * st.l_len + run.l_off..][..cnt * r * r];
         shape.with_blocks(&mut self.scratch, |b| {
             let z = &mut b.z[..nl * nl];
             let gz = &mut b.gz[..nl];
@@ -722,7 +836,7 @@ impl<P: Ocp> Solver<P> {
                             let rr = k * ng + c.rows[ri];
                             let (tt, zt) = (tvec[rr], ztvec[rr]);
                             let d = soft_row_weight(zt / tt, a2);
-                            ev[ir] = -d * (tt - gvals[rr] + mu / zt);
+                            ev[ir] = -d * (tt - gvals[rr] + tgt[rr] / zt);
                             for (ia, &a) in cols.iter().enumerate() {
                                 v[ia * nr + ir] = row[a];
                                 u[ia * nr + ir] = d * row[a];
@@ -745,7 +859,7 @@ impl<P: Ocp> Solver<P> {
                         let rr = k * ng + j;
                         let (tt, zt) = (tvec[rr], ztvec[rr]);
                         let d = soft_row_weight(zt / tt, a2);
-                        let e = -d * (tt - gvals[rr] + mu / zt);
+                        let e = -d * (tt - gvals[rr] + tgt[rr] / zt);
                         // Lower triangle only (the upper one is never read).
                         for a in 0..nl {
                             let ra = row[a];
@@ -803,17 +917,7 @@ impl<P: Ocp> Solver<P> {
                         }
                     }
                 }
-                for a in 0..m {
-                    let i = vars[a];
-                    cv[a] = phi[i] - xnext[i];
-                }
-                for a in 0..m {
-                    let mut acc = pv_next[vars[a]];
-                    for e in 0..m {
-                        acc += pm[a * m + e] * cv[e];
-                    }
-                    tv[a] = acc;
-                }
+                costate_rhs(vars, phi, xnext, pm, pv_next, cv, tv);
                 if shape.sparse() {
                     for &(e, b) in &c.jac_nz {
                         gz[b] += jl[e * nl + b] * tv[e];
@@ -836,6 +940,7 @@ impl<P: Ocp> Solver<P> {
                 if !cholesky(lq, r) {
                     return false;
                 }
+                lm_all[s * r * r..(s + 1) * r * r].copy_from_slice(lq);
                 // One sweep for all m + 1 right-hand sides [-Z_qx | -z_q] (r x (m + 1)).
                 for a in 0..r {
                     for e in 0..m {
@@ -913,10 +1018,111 @@ impl<P: Ocp> Solver<P> {
         })
     }
 
+    /// The backward pass's vectors alone, for new complementarity targets (`bgrad` and
+    /// `tgt_t` set), with the factorization of the last [`Solver::riccati_backward`]: the
+    /// stored Cholesky factors and gains, `kv = -Z_qq^-1 z_q` and `p_k = z_x + K' z_q`. This is
+    /// the second solve of Mehrotra's predictor-corrector step: no Hessian is assembled or
+    /// factored again.
+    fn riccati_backward_vectors(&mut self) {
+        let (n, nw, nx) = (P::N, P::NW, P::NX);
+        for i in 0..nx {
+            let idx = n * nw + i;
+            self.pvec[n * nx + i] = self.grad[idx] + self.bgrad[idx];
+        }
+        for k in (0..n).rev() {
+            for ri in 0..self.structure.runs.len() {
+                let run = self.structure.runs[ri];
+                with_shape!(run.m, run.nl, |shape| self.run_backward_vec(k, run, shape));
+            }
+        }
+    }
+
+    /// [`Solver::riccati_backward_vectors`] at stage `k` for the components of `run`.
+    #[inline(always)]
+    fn run_backward_vec<S: Shape>(&mut self, k: usize, run: Run, shape: S) {
+        let (nw, nx, ng) = (P::NW, P::NX, P::NG);
+        let a2 = P::G_SOFT_WEIGHT;
+        let st = &self.structure;
+        let (m, nl) = (shape.m(), shape.nl());
+        let r = nl - m;
+        let cnt = run.count;
+        let pl = st.p_len;
+        let jc = &self.jc[k * st.j_len + run.j_off..][..cnt * m * nl];
+        let pnext = &self.pmat[(k + 1) * pl + run.p_off..][..cnt * m * m];
+        let (pv_cur, pv_next) = self.pvec.split_at_mut((k + 1) * nx);
+        let pv_cur = &mut pv_cur[k * nx..];
+        let pv_next = &pv_next[..nx];
+        let km_all = &self.kmat[k * st.k_len + run.k_off..][..cnt * r * m];
+        let kv_all = &mut self.kvec[k * st.q_len + run.q_off..][..cnt * r];
+        let lm_all = &self.lmat[k * st.l_len + run.l_off..][..cnt * r * r];
+        let vars_all = &st.vars[run.v_off..][..cnt * nl];
+        let grad = &self.grad[k * nw..(k + 1) * nw];
+        let bgrad = &self.bgrad[k * nw..(k + 1) * nw];
+        let phi = &self.phi[k * nx..(k + 1) * nx];
+        let xnext = &self.it.v[(k + 1) * nw..(k + 1) * nw + nx];
+        let (gc, tvec, ztvec, gvals, tgt) = (&self.gc, &self.it.t, &self.it.zt, &self.g, &self.tgt_t);
+        shape.with_blocks(&mut self.scratch, |b| {
+            let gz = &mut b.gz[..nl];
+            let cv = &mut b.cv[..m];
+            let tv = &mut b.tv[..m];
+            let q = &mut b.w[..nl];
+            for s in 0..cnt {
+                let vars = &vars_all[s * nl..(s + 1) * nl];
+                for a in 0..nl {
+                    let i = vars[a];
+                    gz[a] = grad[i] + bgrad[i];
+                }
+                if k < P::M {
+                    let c = &st.components[run.first + s];
+                    let g0 = k * st.g_len + c.g_off;
+                    let blk = &gc[g0..g0 + c.rows.len() * nl];
+                    for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
+                        let rr = k * ng + j;
+                        let (tt, zt) = (tvec[rr], ztvec[rr]);
+                        let d = soft_row_weight(zt / tt, a2);
+                        let e = -d * (tt - gvals[rr] + tgt[rr] / zt);
+                        for (g, ra) in gz.iter_mut().zip(&row[..nl]) {
+                            *g += ra * e;
+                        }
+                    }
+                }
+                let jl = &jc[s * m * nl..(s + 1) * m * nl];
+                let pm = &pnext[s * m * m..(s + 1) * m * m];
+                costate_rhs(vars, phi, xnext, pm, pv_next, cv, tv);
+                for b in 0..nl {
+                    let mut acc = 0.0;
+                    for e in 0..m {
+                        acc += jl[e * nl + b] * tv[e];
+                    }
+                    gz[b] += acc;
+                }
+                // kv = -(L L')^-1 z_q.
+                let lq = &lm_all[s * r * r..(s + 1) * r * r];
+                let qv = &mut q[..r];
+                for a in 0..r {
+                    qv[a] = -gz[m + a];
+                }
+                cholesky_solve_multi(lq, r, qv, 1);
+                kv_all[s * r..(s + 1) * r].copy_from_slice(qv);
+                if k > 0 {
+                    // p_k = z_x + K' z_q.
+                    let km = &km_all[s * r * m..(s + 1) * r * m];
+                    for a in 0..m {
+                        let mut acc = gz[a];
+                        for e in 0..r {
+                            acc += km[e * m + a] * gz[m + e];
+                        }
+                        pv_cur[vars[a]] = acc;
+                    }
+                }
+            }
+        });
+    }
+
     /// Forward pass: the primal step, new dynamics multipliers, and the eliminated quantities;
     /// returns the fraction-to-the-boundary step sizes `(primal, dual)` (`tau`) over the bounds
     /// and the soft-row slacks.
-    fn riccati_forward(&mut self, mu: f64, tau: f64, x0_step: bool) -> (f64, f64) {
+    fn riccati_forward(&mut self, tau: f64, x0_step: bool) -> (f64, f64) {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
         let a2 = P::G_SOFT_WEIGHT;
         // The step of x_0: zero (x_0 is fixed at x0), or `x0 - x_0` in a real-time iteration's
@@ -940,6 +1146,7 @@ impl<P: Ocp> Solver<P> {
                 for j in 0..ng {
                     let r = k * ng + j;
                     let (t, zt, y, sg) = (self.it.t[r], self.it.zt[r], self.it.y[r], self.it.sigma[r]);
+                    let mu = self.tgt_t[r];
                     let st = zt / t;
                     let d = soft_row_weight(st, a2);
                     let e = t - self.g[r] - y / (2.0 * a2) - y / st + mu / zt;
@@ -961,9 +1168,11 @@ impl<P: Ocp> Solver<P> {
             let (v, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);
             let (zl, zu, dv) = (&self.it.zl[a..b], &self.it.zu[a..b], &self.dv[a..b]);
             let (il, iu) = (&self.inv_sl[a..b], &self.inv_su[a..b]);
+            let (tl, tu) = (&self.tgt_lo[a..b], &self.tgt_hi[a..b]);
             let (dzl, dzu) = (&mut self.dzl[a..b], &mut self.dzu[a..b]);
             for i in 0..b - a {
-                let (l, u) = (il[i] * (mu - zl[i] * dv[i]) - zl[i], iu[i] * (mu + zu[i] * dv[i]) - zu[i]);
+                let (l, u) =
+                    (il[i] * (tl[i] - zl[i] * dv[i]) - zl[i], iu[i] * (tu[i] + zu[i] * dv[i]) - zu[i]);
                 dzl[i] = l;
                 dzu[i] = u;
                 ap = ftb(ap, v[i] - lo[i], dv[i], tau);
@@ -1165,6 +1374,13 @@ impl<P: Ocp> Solver<P> {
         best_report.status = Status::NumericalError;
         let mut stalls = 0usize;
         let mut iterations = 0usize;
+        // Mehrotra's predictor-corrector ("free" mode) while the KKT error falls, the monotone
+        // Fiacco-McCormick update when it stops, back to the free mode once that barrier problem
+        // is solved (IPOPT's adaptive mu with its KKT-error globalization). `recent` holds the
+        // last four KKT errors of the free mode.
+        let mut free = s.mu_strategy == MuStrategy::Adaptive;
+        let mut recent = [f64::INFINITY; 4];
+        let mut free_iters = 0usize;
         let status;
         let mut values_current = false;
         // The merit parts of `self.it` when `values_current` (those of the accepted trial).
@@ -1206,7 +1422,25 @@ impl<P: Ocp> Solver<P> {
                 status = Status::Converged;
                 break;
             }
-            while mu > mu_min && err.barrier <= s.barrier_tol_factor * mu {
+            if free {
+                let e = e0;
+                let worst = recent.iter().copied().fold(0.0f64, f64::max);
+                // (A NaN error is no progress either.)
+                let progress = e <= 0.9999 * worst;
+                if free_iters >= recent.len() && !progress {
+                    free = false;
+                    mu = mu_min.max(0.8 * self.avg_complementarity()).min(s.mu_init);
+                }
+                recent.rotate_left(1);
+                recent[recent.len() - 1] = e;
+                free_iters += 1;
+            } else if s.mu_strategy == MuStrategy::Adaptive && err.barrier <= s.barrier_tol_factor * mu {
+                // The monotone phase solved its barrier problem: back to the free mode.
+                free = true;
+                free_iters = 0;
+                recent = [f64::INFINITY; 4];
+            }
+            while !free && mu > mu_min && err.barrier <= s.barrier_tol_factor * mu {
                 mu = mu_min.max((s.mu_linear_decrease * mu).min(mu.powf(s.mu_superlinear_power)));
                 err.barrier = err.kkt.primal.max(err.kkt.dual).max(self.complementarity(mu).1 / err.kkt.s_c);
             }
@@ -1220,14 +1454,33 @@ impl<P: Ocp> Solver<P> {
             }
             // Newton step with inertia correction.
             self.eval_hessians();
-            self.barrier_terms(mu);
-            if !self.factorize(mu) {
+            self.barrier_terms();
+            self.fill_targets(if free { 0.0 } else { mu });
+            self.barrier_gradient();
+            if !self.factorize() {
                 status = Status::NumericalError;
                 break;
             }
+            if free {
+                // Predictor: the affine step (every target 0), its longest steps to the
+                // boundary, the complementarity it would reach; sigma = (mu_aff / mu_avg)^3.
+                // Corrector: targets mu - ds_aff dz_aff, solved with the same factorization.
+                let tau_aff = s.tau_min.max(1.0 - mu_min);
+                let (apa, ada) = self.riccati_forward(tau_aff, false);
+                let (avg, aff) = self.affine_complementarity(apa, ada);
+                let sigma = (aff / avg).powi(3);
+                mu = if sigma.is_finite() && avg.is_finite() {
+                    (sigma.min(1.0) * avg).clamp(mu_min, s.mu_init)
+                } else {
+                    mu_min
+                };
+                self.corrector_targets(mu);
+                self.barrier_gradient();
+                self.riccati_backward_vectors();
+            }
             // Fraction to the boundary, on the bounds within the forward pass.
             let tau = s.tau_min.max(1.0 - mu);
-            let (ap, ad) = self.riccati_forward(mu, tau, false);
+            let (ap, ad) = self.riccati_forward(tau, false);
             if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
                 status = Status::NumericalError;
                 break;
@@ -1254,8 +1507,10 @@ impl<P: Ocp> Solver<P> {
                 dphi += 2.0 * P::G_SOFT_WEIGHT * self.it.sigma[r] * self.dsigma[r]
                     - mu / self.it.t[r] * self.dt[r];
             }
-            for ((g, gb), dv) in self.grad.iter().zip(&self.bgrad).zip(&self.dv).skip(P::NX) {
-                dphi += (g + gb) * dv;
+            // (The barrier gradient at mu, whatever targets the step was computed for.)
+            let bounds = self.inv_sl.iter().zip(&self.inv_su);
+            for ((g, (il, iu)), dv) in self.grad.iter().zip(bounds).zip(&self.dv).skip(P::NX) {
+                dphi += (g + mu * (iu - il)) * dv;
             }
             let tol_phi = 10.0 * f64::EPSILON * mag0.max(1.0);
             let tol_theta = 10.0 * f64::EPSILON * cmag0.max(1.0);
@@ -1367,14 +1622,14 @@ impl<P: Ocp> Solver<P> {
     /// Backward Riccati pass with IPOPT's inertia correction: `delta I` grows from `reg_first`
     /// (or a third of the last one within the solve) until every pivot is positive; `false`
     /// when even `reg_max` fails.
-    fn factorize(&mut self, mu: f64) -> bool {
+    fn factorize(&mut self) -> bool {
         let s = self.settings;
-        let mut ok = self.riccati_backward(mu, 0.0);
+        let mut ok = self.riccati_backward(0.0);
         if !ok {
             let mut delta =
                 if self.reg_last > 0.0 { s.reg_min.max(self.reg_last / 3.0) } else { s.reg_first };
             loop {
-                ok = self.riccati_backward(mu, delta);
+                ok = self.riccati_backward(delta);
                 if ok || delta > s.reg_max {
                     break;
                 }
@@ -1409,8 +1664,10 @@ impl<P: Ocp> Solver<P> {
             return report;
         }
         self.eval_hessians();
-        self.barrier_terms(mu);
-        if !self.factorize(mu) {
+        self.barrier_terms();
+        self.fill_targets(mu);
+        self.barrier_gradient();
+        if !self.factorize() {
             report.status = Status::NumericalError;
         }
         report
@@ -1426,7 +1683,7 @@ impl<P: Ocp> Solver<P> {
             self.dx0[i] = x0[i] - self.it.v[i];
         }
         let tau = self.settings.tau_min.max(1.0 - mu);
-        let (ap, ad) = self.riccati_forward(mu, tau, true);
+        let (ap, ad) = self.riccati_forward(tau, true);
         if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
             return false;
         }
@@ -1509,6 +1766,43 @@ impl<P: Ocp> Solver<P> {
 #[cfg(test)]
 mod tests {
     use super::LnSum;
+
+    /// The vector-only backward pass (Mehrotra's second solve) gives what a full factorization
+    /// pass gives for the same complementarity targets, whatever targets it solved for before.
+    #[test]
+    fn vector_pass_matches_the_factorization_pass() {
+        use crate::solver::tests::Chain;
+        use crate::solver::{Guess, Params, Settings, Solver, WarmStart};
+        type P = Chain<4>;
+        let mut s = Solver::<P>::new(Settings::for_problem::<P>()).unwrap();
+        let xref = [0.0, 1.0, 3.0, 2.5, 4.0];
+        let params = Params { x0: &[0.2], xref: &xref, obstacles: &[], targets: &[] };
+        // Controls off the middle of their bounds, so that the barrier gradient depends on mu.
+        let (x, u) = ([0.2, 0.7, 0.4, 1.2, 1.3], [0.5, -0.3, 0.8, 0.1]);
+        let guess = Guess { x: &x, u: &u, slack: &[], sigma: &[], lam: &[] };
+        assert!(s.begin(&params, &WarmStart::Guess(guess)).is_some());
+        s.eval_values(false);
+        s.eval_jacobians();
+        s.eval_hessians();
+        s.barrier_terms();
+        let full = |s: &mut Solver<P>, mu: f64| {
+            s.fill_targets(mu);
+            s.barrier_gradient();
+            assert!(s.factorize());
+            (s.kvec.clone(), s.pvec.clone())
+        };
+        let (k1, p1) = full(&mut s, 1e-3);
+        let (k2, p2) = full(&mut s, 0.37);
+        assert!(k1.iter().zip(&k2).any(|(a, b)| (a - b).abs() > 1e-6), "the targets matter");
+        for (mu, (k, p)) in [(1e-3, (&k1, &p1)), (0.37, (&k2, &p2)), (1e-3, (&k1, &p1))] {
+            s.fill_targets(mu);
+            s.barrier_gradient();
+            s.riccati_backward_vectors();
+            for (a, b) in s.kvec.iter().zip(k.iter()).chain(s.pvec.iter().zip(p.iter())) {
+                assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "mu {mu}: {a} vs {b}");
+            }
+        }
+    }
 
     #[test]
     fn ln_sum_equals_the_sum_of_logarithms() {

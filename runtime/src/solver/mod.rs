@@ -42,7 +42,7 @@
 //! the barrier terms), the stages' Jacobians and Hessians packed per component (only the
 //! components' blocks, not dense `NW x NW` matrices: 136 instead of 1,024 Hessian entries per
 //! stage for the seed's robot), and one stage's dense kernel outputs; [`Solver::workspace_bytes`]
-//! gives the exact heap figure: 238,150 bytes for the seed's problem at N = 20, 440,110 for the
+//! gives the exact heap figure: 258,246 bytes for the seed's problem at N = 20, 465,470 for the
 //! TIAGo whole-body problem (`tests/tests/solver_no_alloc.rs` checks it against the allocator).
 //! [`Solver::solve`] and [`Solver::shift`] allocate nothing and do not panic.
 
@@ -55,7 +55,9 @@ use std::time::Instant;
 
 use crate::problem::Ocp;
 use structure::Structure;
-pub use types::{Guess, Kkt, Params, Report, Settings, SettingsError, Solution, Status, WarmStart};
+pub use types::{
+    Guess, Kkt, MuStrategy, Params, Report, Settings, SettingsError, Solution, Status, WarmStart,
+};
 
 /// Condensed Newton weight of one soft row after eliminating `sigma` and `t`:
 /// `1 / (1 / sigma_t + 1 / (2 alpha2))`, with `sigma_t = z_t / t` the barrier weight of the row
@@ -193,6 +195,14 @@ pub struct Solver<P: Ocp> {
     pvec: Vec<f64>,
     kmat: Vec<f64>,
     kvec: Vec<f64>,
+    /// The Cholesky factors of every stage's reduced input Hessians (packed per component).
+    lmat: Vec<f64>,
+    /// Complementarity targets of the Newton step, per pair: `z_l s_l -> tgt_lo`,
+    /// `z_u s_u -> tgt_hi` (per variable) and `z_t t -> tgt_t` (per soft row). All `mu` for a
+    /// plain step; `mu - ds_aff dz_aff` for Mehrotra's corrector; 0 for the affine predictor.
+    tgt_lo: Vec<f64>,
+    tgt_hi: Vec<f64>,
+    tgt_t: Vec<f64>,
     dx: Vec<f64>,
     dxn: Vec<f64>,
     /// A real-time iteration's `x0 - x_0` (the measured minus the predicted initial state).
@@ -324,6 +334,10 @@ impl<P: Ocp> Solver<P> {
             pvec: vec![0.0; (n + 1) * nx],
             kmat: vec![0.0; n * structure.k_len],
             kvec: vec![0.0; n * nq],
+            lmat: vec![0.0; n * structure.l_len],
+            tgt_lo: vec![0.0; nv],
+            tgt_hi: vec![0.0; nv],
+            tgt_t: vec![0.0; Self::NSOFT],
             scratch: ipm::Scratch::new(ml, structure.max_group, structure.max_group_rows),
             structure,
             dx: vec![0.0; nx],
@@ -415,6 +429,10 @@ impl<P: Ocp> Solver<P> {
             &self.pvec,
             &self.kmat,
             &self.kvec,
+            &self.lmat,
+            &self.tgt_lo,
+            &self.tgt_hi,
+            &self.tgt_t,
             &self.dx,
             &self.dxn,
             &self.dx0,
@@ -745,7 +763,7 @@ impl<P: Ocp> Solver<P> {
 mod ipm;
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::soft_row_weight;
     use super::types::Settings;
     use crate::problem::{Ocp, SolverDefaults};
@@ -792,10 +810,13 @@ mod tests {
         x
     }
 
-    struct Dummy;
-    impl Ocp for Dummy {
+    /// `min sum (x_k - r_k)^2 + u_k^2 + (x_N - r_N)^2` s.t. `x_{k+1} = x_k + u_k`, `|u_k| <= 1`,
+    /// over `N` stages: the solver's smallest problem.
+    pub(crate) struct Chain<const H: usize>;
+    pub(crate) type Dummy = Chain<1>;
+    impl<const H: usize> Ocp for Chain<H> {
         const NAME: &'static str = "dummy";
-        const N: usize = 1;
+        const N: usize = H;
         const NX: usize = 1;
         const NU: usize = 1;
         const NS: usize = 0;

@@ -27,6 +27,9 @@ pub(crate) struct Component {
     pub(crate) k_off: usize,
     /// Offset of its `r` feedforward terms in a stage's packed `k` storage.
     pub(crate) q_off: usize,
+    /// Offset of its `r x r` Cholesky factor of the reduced input Hessian in a stage's packed
+    /// `L` storage (kept so that a second right-hand side reuses the factorization).
+    pub(crate) l_off: usize,
     /// Soft rows (indices `0..NG`) whose nonzeros lie in this component.
     pub(crate) rows: Vec<usize>,
     /// Offset of its `nl x nl` stage Hessian block in a stage's packed Hessian storage.
@@ -94,6 +97,7 @@ pub(crate) struct Run {
     pub(crate) p_off: usize,
     pub(crate) k_off: usize,
     pub(crate) q_off: usize,
+    pub(crate) l_off: usize,
     pub(crate) h_off: usize,
     pub(crate) j_off: usize,
     pub(crate) v_off: usize,
@@ -109,6 +113,8 @@ pub(crate) struct Structure {
     pub(crate) k_len: usize,
     /// Sum of `r` (= NW - NX).
     pub(crate) q_len: usize,
+    /// Sum of `r^2`.
+    pub(crate) l_len: usize,
     /// Largest `m + r`.
     pub(crate) max_len: usize,
     /// Sum of `nl^2`: one stage's packed Hessian blocks.
@@ -202,6 +208,7 @@ impl Structure {
         let roots: Vec<usize> = (0..nw).map(|i| find(&mut parent, i)).collect();
         let mut components = Vec::new();
         let (mut p_len, mut k_len, mut q_len, mut max_len) = (0, 0, 0, 0);
+        let mut l_len = 0;
         let (mut h_len, mut j_len, mut g_len) = (0, 0, 0);
         for root in 0..nw {
             if roots[root] != root {
@@ -220,6 +227,7 @@ impl Structure {
                 p_off: p_len,
                 k_off: k_len,
                 q_off: q_len,
+                l_off: l_len,
                 rows,
                 h_off: h_len,
                 j_off: j_len,
@@ -232,6 +240,7 @@ impl Structure {
             p_len += m * m;
             k_len += r * m;
             q_len += r;
+            l_len += r * r;
             max_len = max_len.max(m + r);
             h_len += (m + r) * (m + r);
             j_len += m * (m + r);
@@ -242,6 +251,7 @@ impl Structure {
             p_len,
             k_len,
             q_len,
+            l_len,
             max_len,
             h_len,
             j_len,
@@ -277,6 +287,7 @@ impl Structure {
                     p_off: c.p_off,
                     k_off: c.k_off,
                     q_off: c.q_off,
+                    l_off: c.l_off,
                     h_off: c.h_off,
                     j_off: c.j_off,
                     v_off,

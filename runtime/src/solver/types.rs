@@ -24,6 +24,8 @@ pub struct Settings {
     /// the demo's closed loop with the seed's spec, 1e-3 took a median of 5 Newton steps per
     /// cycle, `tolerance / 10` takes 3), and a warm solve ends at the same `mu` as a cold one.
     pub warm_mu_init: f64,
+    /// How the barrier parameter moves (see [`MuStrategy`]).
+    pub mu_strategy: MuStrategy,
     /// Barrier decrease factor `kappa_mu` of the Fiacco-McCormick update.
     pub mu_linear_decrease: f64,
     /// Superlinear exponent `theta_mu` of the barrier update: `mu+ = min(kappa_mu mu, mu^theta)`.
@@ -71,6 +73,7 @@ impl Settings {
             time_limit: d.time_limit,
             mu_init: 0.1,
             warm_mu_init: d.tolerance / 10.0,
+            mu_strategy: MuStrategy::Monotone,
             mu_linear_decrease: 0.2,
             mu_superlinear_power: 1.5,
             barrier_tol_factor: 10.0,
@@ -141,6 +144,20 @@ impl core::fmt::Display for SettingsError {
 }
 
 impl std::error::Error for SettingsError {}
+
+/// How the interior point moves its barrier parameter `mu`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MuStrategy {
+    /// Fiacco-McCormick: `mu` stays until the barrier problem is solved to
+    /// `barrier_tol_factor * mu`, then falls to `min(kappa_mu mu, mu^theta_mu)`.
+    Monotone,
+    /// Mehrotra's predictor-corrector, one factorization per iteration: the affine step (every
+    /// complementarity target 0) probes how far the iterate can go; `mu = sigma mu_avg` with
+    /// `sigma = (mu_aff / mu_avg)^3`, and the step solves for the targets `mu - ds_aff dz_aff`
+    /// with the same factorization. When the KKT error stops falling (above 0.9999 times the
+    /// largest of the last four), the solve continues in `Monotone` mode from `0.8 mu_avg`.
+    Adaptive,
+}
 
 /// The parameters of one solve, flat row-major slices.
 #[derive(Debug, Clone, Copy)]
