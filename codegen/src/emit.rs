@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
-use mpc_spec::Problem;
+use mpc_spec::{ControlKind, Problem};
 
 use crate::ocp::{Sizes, StageFunctions};
 use crate::sym::{Arg, Graph, Id, Node};
@@ -163,7 +163,18 @@ pub fn emit(
             upper.push(slack.upper);
         }
     }
+    // The bounds of each state's rate of change: its joint-velocity control's bounds, or none.
+    let (mut rate_lower, mut rate_upper) = (vec![f64::NEG_INFINITY; sz.nx], vec![f64::INFINITY; sz.nx]);
+    for c in &problem.controls {
+        if let ControlKind::JointVelocity { state } = c.kind {
+            if state < sz.nx {
+                rate_lower[state] = c.lower;
+                rate_upper[state] = c.upper;
+            }
+        }
+    }
     let bound_tokens = |v: &[f64]| -> Vec<TokenStream> { v.iter().map(|&b| bound(b)).collect() };
+    let (rate_lower, rate_upper) = (bound_tokens(&rate_lower), bound_tokens(&rate_upper));
     let (w_lower, w_upper) = (bound_tokens(&lower), bound_tokens(&upper));
     let (xn_lower, xn_upper) = (bound_tokens(&xn_lower), bound_tokens(&xn_upper));
     let g_soft = float(problem.obstacles.as_ref().map_or(0.0, |o| o.slack_weight), "obstacles.slack_weight")?;
@@ -461,6 +472,10 @@ pub fn emit(
             pub const XN_LOWER: [f64; NX] = [#(#xn_lower),*];
             /// Upper bounds of the terminal state.
             pub const XN_UPPER: [f64; NX] = [#(#xn_upper),*];
+            /// Lower bounds of each state's rate of change (its joint-velocity control's).
+            pub const STATE_RATE_LOWER: [f64; NX] = [#(#rate_lower),*];
+            /// Upper bounds of each state's rate of change.
+            pub const STATE_RATE_UPPER: [f64; NX] = [#(#rate_upper),*];
             /// Weight alpha2 of the CBF slacks (`alpha2 * sigma^2` per row).
             pub const G_SOFT_WEIGHT: f64 = #g_soft;
 
@@ -509,6 +524,8 @@ pub fn emit(
                 const W_LOWER: &'static [f64] = &W_LOWER;
                 const W_UPPER: &'static [f64] = &W_UPPER;
                 const XN_LOWER: &'static [f64] = &XN_LOWER;
+                const STATE_RATE_LOWER: &'static [f64] = &STATE_RATE_LOWER;
+                const STATE_RATE_UPPER: &'static [f64] = &STATE_RATE_UPPER;
                 const XN_UPPER: &'static [f64] = &XN_UPPER;
                 const G_SOFT_WEIGHT: f64 = G_SOFT_WEIGHT;
                 const DEFAULTS: ::mpc_runtime::SolverDefaults = ::mpc_runtime::SolverDefaults {

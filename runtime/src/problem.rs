@@ -109,6 +109,12 @@ pub trait Ocp {
     const XN_LOWER: &'static [f64];
     /// Upper bounds of `x_N`.
     const XN_UPPER: &'static [f64];
+    /// Lower bounds of each state's rate of change `dx_i/dt` (its joint-velocity control's lower
+    /// bound; `-inf` for a state without one). With [`Ocp::STATE_RATE_UPPER`], what the solver
+    /// uses to relax the bounds of a state that `x0` has outside them (see `Report::x0_outside`).
+    const STATE_RATE_LOWER: &'static [f64];
+    /// Upper bounds of each state's rate of change (`+inf` for a state without one).
+    const STATE_RATE_UPPER: &'static [f64];
     /// Weight alpha2 of the soft-row slacks: the cost adds `alpha2 * sigma^2` per row.
     const G_SOFT_WEIGHT: f64;
     /// Solver settings from the spec.

@@ -183,6 +183,53 @@ fn main() {
     }
     whole_body(quick, fetch_per_iter);
     strategies(quick);
+    outside_bounds(quick);
+}
+
+/// The first (cold) solve with one TIAGo joint 0.05 past a position limit (`tiago.yaml`; every
+/// bounded joint, both sides; see `tests/tests/solver_outside_bounds.rs`), repeated.
+fn outside_bounds(quick: bool) {
+    use mpc_generated::Tiago;
+    use mpc_runtime::solver::{Params, Solver, WarmStart};
+    let (n, nx) = (Tiago::N, Tiago::NX);
+    let obstacles = vec![100.0; Tiago::NOBS * (n + 1) * 2];
+    let mut solver = Solver::<Tiago>::new(Settings::for_problem::<Tiago>()).expect("settings");
+    let (mut times, mut its, mut converged) = (Vec::new(), Vec::new(), 0);
+    for _ in 0..if quick { 1 } else { 20 } {
+        for j in 3..nx {
+            for past in [-0.05, 0.05] {
+                let mut x0 = vec![0.0; nx];
+                for i in 3..nx {
+                    x0[i] = 0.5 * (Tiago::W_LOWER[i] + Tiago::W_UPPER[i]);
+                }
+                let mid = x0[j];
+                x0[j] = if past < 0.0 { Tiago::W_LOWER[j] + past } else { Tiago::W_UPPER[j] + past };
+                let mut xref = Vec::with_capacity((n + 1) * nx);
+                for _ in 0..=n {
+                    let mut r = x0.clone();
+                    r[j] = mid;
+                    xref.extend_from_slice(&r);
+                }
+                let params = Params { x0: &x0, xref: &xref, obstacles: &obstacles, targets: &[] };
+                let r = solver.solve(&params, WarmStart::Cold);
+                converged += usize::from(r.status == Status::Converged);
+                times.push(r.solve_time);
+                its.push(r.iterations as f64);
+            }
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    its.sort_by(f64::total_cmp);
+    println!(
+        "x0 outside its bounds (TIAGo, one joint 0.05 past a limit, 16 cases x {} repeats, cold): median {:.1} us, p90 {:.1} us, max {:.1} us, Newton steps median {} max {}, converged {converged}/{}",
+        times.len() / 16,
+        percentile(&times, 50.0) * 1e6,
+        percentile(&times, 90.0) * 1e6,
+        times[times.len() - 1] * 1e6,
+        percentile(&its, 50.0),
+        its[its.len() - 1],
+        times.len()
+    );
 }
 
 /// Times (s) and Newton steps of one closed loop.

@@ -11,7 +11,7 @@
 pub mod fetch_seed {
     /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
     /// generated code, so a tool can tell whether a spec matches a compiled problem.
-    pub const FINGERPRINT: u64 = 1999210147512674920;
+    pub const FINGERPRINT: u64 = 16757252277204478215;
     /// Horizon length (control intervals).
     pub const N: usize = 20;
     /// States per stage.
@@ -236,6 +236,34 @@ pub mod fetch_seed {
         f64::INFINITY,
         f64::INFINITY,
     ];
+    /// Lower bounds of each state's rate of change (its joint-velocity control's).
+    pub const STATE_RATE_LOWER: [f64; NX] = [
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+        -0.1,
+        -1.256,
+        -1.454,
+        -1.571,
+        -1.521,
+        -1.571,
+        -2.268,
+        -2.268,
+    ];
+    /// Upper bounds of each state's rate of change.
+    pub const STATE_RATE_UPPER: [f64; NX] = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+        0.1,
+        1.256,
+        1.454,
+        1.571,
+        1.521,
+        1.571,
+        2.268,
+        2.268,
+    ];
     /// Weight alpha2 of the CBF slacks (`alpha2 * sigma^2` per row).
     pub const G_SOFT_WEIGHT: f64 = 1000.0;
     /// Structural nonzeros `(row, col)` of `d phi / d w`.
@@ -459,6 +487,8 @@ pub mod fetch_seed {
         const W_LOWER: &'static [f64] = &W_LOWER;
         const W_UPPER: &'static [f64] = &W_UPPER;
         const XN_LOWER: &'static [f64] = &XN_LOWER;
+        const STATE_RATE_LOWER: &'static [f64] = &STATE_RATE_LOWER;
+        const STATE_RATE_UPPER: &'static [f64] = &STATE_RATE_UPPER;
         const XN_UPPER: &'static [f64] = &XN_UPPER;
         const G_SOFT_WEIGHT: f64 = G_SOFT_WEIGHT;
         const DEFAULTS: ::mpc_runtime::SolverDefaults = ::mpc_runtime::SolverDefaults {

@@ -1407,6 +1407,7 @@ impl<P: Ocp> Solver<P> {
                 objective,
                 solve_time: 0.0,
                 mu,
+                x0_outside: self.x0_outside,
             };
             if e0 <= best_err {
                 best_err = e0;
@@ -1658,6 +1659,7 @@ impl<P: Ocp> Solver<P> {
             objective,
             solve_time: 0.0,
             mu,
+            x0_outside: self.x0_outside,
         };
         if !self.evaluation_finite(objective, &err) {
             report.status = Status::NumericalError;

@@ -122,6 +122,11 @@ pub(crate) fn all_finite(a: &[f64]) -> bool {
     s == 0.0
 }
 
+/// The fraction of a state's rate limit at which the relaxed bounds of a state outside its
+/// bounds move back (`Solver::relax_state_bounds`): below 1, so that the relaxed problem has an
+/// interior.
+const RECOVERY_RATE: f64 = 0.9;
+
 /// Heap bytes of a vector's buffer (its capacity, not its length).
 pub(crate) fn bytes<T>(v: &Vec<T>) -> usize {
     v.capacity() * core::mem::size_of::<T>()
@@ -224,6 +229,8 @@ pub struct Solver<P: Ocp> {
     trial_phi: Vec<f64>,
     trial_g: Vec<f64>,
     reg_last: f64,
+    /// States of the current `x0` outside their bounds (`Report::x0_outside`).
+    x0_outside: usize,
     /// Filter entries `(theta, phi)`, fixed capacity.
     filter: Vec<(f64, f64)>,
     solution: Solution,
@@ -357,6 +364,7 @@ impl<P: Ocp> Solver<P> {
             trial_phi: vec![0.0; nx],
             trial_g: vec![0.0; ng],
             reg_last: 0.0,
+            x0_outside: 0,
             filter: Vec::with_capacity(FILTER_CAPACITY),
             solution: Solution {
                 x: vec![0.0; (n + 1) * nx],
@@ -631,11 +639,35 @@ impl<P: Ocp> Solver<P> {
         }
         self.rti_ready = false;
         self.assemble_params(params);
+        self.x0_outside = self.relax_state_bounds();
         let warm_started = self.initialize(warm);
         // Every solve starts its inertia correction afresh, so a solve does not depend on the
         // regularization history of earlier ones (a cold start is a cold start).
         self.reg_last = 0.0;
         Some(warm_started)
+    }
+
+    /// The bounds of the states on stages `1..=N` for `self.x0`: the spec's, except for a state
+    /// that `x0` has outside them, whose violated bound at stage `k` becomes what its rate limit
+    /// reaches from `x0` in `k` steps at [`RECOVERY_RATE`] of the limit (the bound itself once
+    /// that is past it). Returns the number of such states.
+    fn relax_state_bounds(&mut self) -> usize {
+        let (n, nx, nw) = (P::N, P::NX, P::NW);
+        let mut outside = 0;
+        for i in 0..nx {
+            let x0 = self.x0[i];
+            let (below, above) = (x0 < P::W_LOWER[i], x0 > P::W_UPPER[i]);
+            outside += (below || above) as usize;
+            let (up, down) = (P::STATE_RATE_UPPER[i].max(0.0), P::STATE_RATE_LOWER[i].min(0.0));
+            for k in 1..=n {
+                let (l, u) =
+                    if k < n { (P::W_LOWER[i], P::W_UPPER[i]) } else { (P::XN_LOWER[i], P::XN_UPPER[i]) };
+                let t = k as f64 * P::DT * RECOVERY_RATE;
+                self.lo[k * nw + i] = if x0 < l { l.min(x0 + t * up) } else { l };
+                self.hi[k * nw + i] = if x0 > u { u.max(x0 + t * down) } else { u };
+            }
+        }
+        outside
     }
 
     fn assemble_params(&mut self, params: &Params<'_>) {
@@ -840,6 +872,8 @@ pub(crate) mod tests {
         const W_UPPER: &'static [f64] = &[f64::INFINITY, 1.0];
         const XN_LOWER: &'static [f64] = &[f64::NEG_INFINITY];
         const XN_UPPER: &'static [f64] = &[f64::INFINITY];
+        const STATE_RATE_LOWER: &'static [f64] = &[-1.0];
+        const STATE_RATE_UPPER: &'static [f64] = &[1.0];
         const G_SOFT_WEIGHT: f64 = 1.0;
         const DEFAULTS: SolverDefaults = SolverDefaults {
             tolerance: 1e-8,

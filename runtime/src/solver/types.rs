@@ -275,6 +275,12 @@ pub struct Report {
     pub solve_time: f64,
     /// Final barrier parameter.
     pub mu: f64,
+    /// States of `x0` outside their position bounds. Their bounds on stages `1..=N` were
+    /// relaxed to what the state's rate limit recovers from `x0` (at 90% of the limit, so that
+    /// the relaxed problem keeps an interior): the plan drives them back inside as fast as that,
+    /// and the status is about the relaxed problem. A state without a rate limit keeps its
+    /// bounds.
+    pub x0_outside: usize,
 }
 
 impl Report {
@@ -286,6 +292,7 @@ impl Report {
             objective: f64::NAN,
             solve_time: 0.0,
             mu: 0.0,
+            x0_outside: 0,
         }
     }
 }
