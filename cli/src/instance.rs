@@ -116,6 +116,7 @@ pub fn status_name(s: Status) -> &'static str {
         Status::InvalidInput => "invalid input",
         Status::NumericalError => "numerical error",
         Status::RealTimeIteration => "real-time iteration",
+        Status::RealTimeIterationPoor => "poor real-time iteration",
     }
 }
 

@@ -228,9 +228,11 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
                 if fb.status == Status::RealTimeIteration {
                     (Report { solve_time: prep.solve_time + fb.solve_time, ..fb }, fb.solve_time)
                 } else {
-                    // A failed real-time iteration falls back to a full solve.
-                    let r = solver.solve(&params, WarmStart::Cold);
-                    (r, r.solve_time)
+                    // A poor or failed real-time iteration falls back to a converged solve in
+                    // the same cycle, from the step it took (cold after a numerical error).
+                    let r = solver.solve(&params, WarmStart::Previous);
+                    let total = prep.solve_time + fb.solve_time + r.solve_time;
+                    (Report { solve_time: total, ..r }, fb.solve_time + r.solve_time)
                 }
             }
             _ => {

@@ -100,21 +100,32 @@ fn the_safe_candidate_keeps_d_safe_and_completes_the_task() {
 }
 
 /// Real-time iterations (one Newton step per cycle after a converged first step) complete the
-/// task too, with less clearance than converged solves: the soft CBFs are held only as far as
-/// one step per cycle gets (0.370 m here against 0.436 m; the bound below is a regression guard).
+/// task too. A step the fraction to the boundary cuts below half the Newton step is
+/// `RealTimeIterationPoor`, and the simulator falls back to a converged solve in that cycle:
+/// measured, 112 of the 134 cycles after the first stay real-time iterations, 22 fall back, and
+/// the clearance is the converged loop's (0.437 m against 0.436 m; 0.370 m without the check).
 #[test]
 fn real_time_iterations_complete_the_task() {
+    use mpc_runtime::solver::Status;
     let world = World::default_world();
     let config = SimConfig { duration: 13.5, rti: true, ..SimConfig::default() };
     let run = simulate::<FetchSeed>(&world, &config).unwrap();
     let s = Summary::of(&run);
     println!("{s}");
-    let rti =
-        run.steps.iter().skip(1).filter(|st| st.status == mpc_runtime::solver::Status::RealTimeIteration);
-    assert_eq!(rti.count(), run.steps.len() - 1, "every cycle after the first is a real-time iteration");
-    assert!(s.clearance_min_m >= 0.36, "clearance {}", s.clearance_min_m);
+    let rti = run.steps.iter().skip(1).filter(|st| st.status == Status::RealTimeIteration).count();
+    let fallback = run.steps.iter().skip(1).filter(|st| st.status == Status::Converged).count();
+    assert_eq!(
+        rti + fallback,
+        run.steps.len() - 1,
+        "every cycle is a real-time iteration or a converged fallback"
+    );
+    assert!(
+        rti >= 100 && fallback >= 10,
+        "{rti} real-time iterations, {fallback} fallbacks (measured 112, 22)"
+    );
+    assert!(s.clearance_min_m >= 0.43, "clearance {}", s.clearance_min_m);
     assert!(s.goal_time_s.expect("goal reached") <= s.plan_end_s + 2.0, "{s}");
-    // Measured 4 mm (bound 2 cm).
+    // Measured 8 mm (bound 2 cm).
     assert!(s.mean_base_error_away_m < 0.02, "{s}");
     assert!(run.steps.iter().all(|st| st.feedback_time <= st.solve_time));
 }

@@ -168,7 +168,7 @@ fn main() {
         f.sort_by(f64::total_cmp);
         let ok = r.statuses.iter().filter(|s| **s == Status::RealTimeIteration).count();
         println!(
-            "{:<16} {:>3} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>13.1} {:>13.1} {:>10.3}  RealTimeIteration {ok}/{}",
+            "{:<16} {:>3} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>13.1} {:>13.1} {:>10.3}  RealTimeIteration {ok}/{} (the rest: converged fallbacks)",
             r.name,
             r.n,
             percentile(&t, 50.0) * 1e6,

@@ -203,7 +203,7 @@ fn fuzz<P: Ocp>(base: &Instance) {
             Status::LocallyInfeasible => 4,
             Status::InvalidInput => 5,
             Status::NumericalError => 6,
-            Status::RealTimeIteration => 7,
+            Status::RealTimeIteration | Status::RealTimeIterationPoor => 7,
         };
         counts[idx] += 1;
         assert_eq!(

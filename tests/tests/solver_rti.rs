@@ -92,8 +92,14 @@ fn repeated_iterations_on_a_fixed_problem_converge() {
     for cycle in 0..12 {
         let prep = solver.rti_prepare(&inst.params(), WarmStart::Previous);
         assert_eq!(prep.status, Status::RealTimeIteration);
-        assert_eq!(solver.rti_feedback(&inst.x0).status, Status::RealTimeIteration);
-        eprintln!("cycle {cycle}: {:?}", prep.kkt);
+        let fb = solver.rti_feedback(&inst.x0).status;
+        // The first step, from mu = tol / 10 towards rti_mu, is cut (poor, measured); the
+        // Newton steps after it are full.
+        assert!(
+            matches!(fb, Status::RealTimeIteration) || (cycle == 0 && fb == Status::RealTimeIterationPoor),
+            "cycle {cycle}: {fb:?}"
+        );
+        eprintln!("cycle {cycle}: {fb:?} {:?}", prep.kkt);
         last = Some(prep.kkt);
     }
     let k = last.unwrap();
@@ -123,7 +129,9 @@ fn misuse_and_hostile_inputs_get_statuses() {
     let mut nan = inst.x0.clone();
     nan[0] = f64::NAN;
     assert_eq!(solver.rti_feedback(&nan).status, Status::InvalidInput);
-    assert_eq!(solver.rti_feedback(&inst.x0).status, Status::RealTimeIteration);
+    // (From a converged point at mu = tol / 10 the step towards rti_mu may be cut: poor.)
+    let fb = solver.rti_feedback(&inst.x0).status;
+    assert!(matches!(fb, Status::RealTimeIteration | Status::RealTimeIterationPoor), "{fb:?}");
     // A solve or new settings between the phases drop the preparation (it was factorized for
     // another iterate or barrier parameter).
     assert_eq!(solver.rti_prepare(&inst.params(), WarmStart::Previous).status, Status::RealTimeIteration);
@@ -136,7 +144,13 @@ fn misuse_and_hostile_inputs_get_statuses() {
     assert_eq!(solver.rti_prepare(&inst.params(), WarmStart::Previous).status, Status::RealTimeIteration);
     let far: Vec<f64> = inst.x0.iter().map(|v| v + 1e6).collect();
     let r = solver.rti_feedback(&far);
-    assert!(matches!(r.status, Status::RealTimeIteration | Status::NumericalError), "{r:?}");
+    assert!(
+        matches!(
+            r.status,
+            Status::RealTimeIteration | Status::RealTimeIterationPoor | Status::NumericalError
+        ),
+        "{r:?}"
+    );
     assert_eq!(solver.solve(&inst.params(), WarmStart::Cold).status, Status::Converged);
     assert!(max_diff(solver.u0(), &u) < 1e-6);
 }
@@ -152,7 +166,7 @@ fn preparation_and_feedback_do_not_allocate() {
     let mut x = inst.x0.clone();
     let mut predicted = vec![0.0; NX];
     let mut u0 = vec![0.0; FetchSeed::NU];
-    let mut real_time = 0;
+    let (mut real_time, mut poor) = (0, 0);
     let before = allocations();
     for step in 1..=100 {
         u0.copy_from_slice(solver.u0());
@@ -172,11 +186,14 @@ fn preparation_and_feedback_do_not_allocate() {
             Params { x0: &predicted, xref: &inst.xref, obstacles: &inst.obstacles, targets: &inst.targets };
         let prep = solver.rti_prepare(&params, WarmStart::Previous);
         let fb = solver.rti_feedback(&x);
-        real_time +=
-            (prep.status == Status::RealTimeIteration && fb.status == Status::RealTimeIteration) as usize;
+        let took = matches!(fb.status, Status::RealTimeIteration | Status::RealTimeIterationPoor);
+        real_time += (prep.status == Status::RealTimeIteration && took) as usize;
+        poor += (fb.status == Status::RealTimeIterationPoor) as usize;
     }
     let after = allocations();
     assert_eq!(after - before, 0, "rti_prepare/rti_feedback/shift allocated {} times", after - before);
     assert_eq!(real_time, 100, "every cycle took its real-time iteration");
+    // Measured: 10 of the 100 steps cut below half the Newton step (bound twice that).
+    assert!(poor <= 20, "{poor} poor real-time iterations");
     assert!(x[0] > 4.0, "the robot moved past the obstacles: x = {}", x[0]);
 }

@@ -1677,8 +1677,9 @@ impl<P: Ocp> Solver<P> {
 
     /// A real-time iteration's feedback: the Newton step for the measured `x0` (the forward
     /// pass from `dx_0 = x0 - x_0`), cut by the fraction to the boundary, no line search; `x_0`
-    /// is then `x0` exactly. `false` when the step is not finite.
-    pub(super) fn rti_feedback_here(&mut self, x0: &[f64]) -> bool {
+    /// is then `x0` exactly. `None` when the step is not finite, else the primal step's
+    /// fraction of the Newton step.
+    pub(super) fn rti_feedback_here(&mut self, x0: &[f64]) -> Option<f64> {
         let nx = P::NX;
         let mu = self.settings.rti_mu;
         for i in 0..nx {
@@ -1687,12 +1688,12 @@ impl<P: Ocp> Solver<P> {
         let tau = self.settings.tau_min.max(1.0 - mu);
         let (ap, ad) = self.riccati_forward(tau, true);
         if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
-            return false;
+            return None;
         }
         self.set_trial(ap);
         self.take_step(ap, ad, mu);
         self.it.v[..nx].copy_from_slice(x0);
-        self.it.is_finite()
+        self.it.is_finite().then_some(ap)
     }
 
     /// Moves to the trial point (`self.trial`'s `v`, `sigma` and `t`, from `set_trial(alpha)`):

@@ -615,7 +615,10 @@ impl<P: Ocp> Solver<P> {
         self.rti_ready = false;
         let mut report = self.rti_report;
         report.iterations = 1;
-        if self.rti_feedback_here(x0) {
+        if let Some(step) = self.rti_feedback_here(x0) {
+            if step < self.settings.rti_min_step {
+                report.status = Status::RealTimeIterationPoor;
+            }
             core::mem::swap(&mut self.best, &mut self.it);
             self.export_best();
             core::mem::swap(&mut self.warm, &mut self.best);

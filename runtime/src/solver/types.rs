@@ -40,6 +40,11 @@ pub struct Settings {
     /// no time to drive it down). 1e-3: in the demo's closed loop it kept the largest clearance
     /// of 1e-7, 1e-5 and 1e-3 and tracked best with the safe spec (whose steps it cuts least).
     pub rti_mu: f64,
+    /// The shortest primal step, as a fraction of the Newton step, that a real-time iteration
+    /// reports as `RealTimeIteration`; shorter is `RealTimeIterationPoor`. 0.5: in the demo's
+    /// closed loop 28 of 149 feedback steps were cut below it, 13 below 0.1, and 116 not at
+    /// all.
+    pub rti_min_step: f64,
     /// Relative push of the initial point into the interior of its bounds (warm start); small, as
     /// IPOPT recommends for warm starts (its `warm_start_bound_push`), so that a previous
     /// solution's variables at their bounds stay where they were.
@@ -81,6 +86,7 @@ impl Settings {
             bound_push: 1e-2,
             warm_bound_push: 1e-9,
             rti_mu: 1e-3,
+            rti_min_step: 0.5,
             armijo: 1e-4,
             backtrack: 0.5,
             max_backtracks: 30,
@@ -96,7 +102,7 @@ impl Settings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         let pos = |v: f64| v > 0.0 && v.is_finite();
         let unit = |v: f64| v > 0.0 && v < 1.0;
-        let checks: [(bool, &'static str); 20] = [
+        let checks: [(bool, &'static str); 21] = [
             (pos(self.tolerance), "tolerance must be positive and finite"),
             (
                 pos(self.acceptable_tolerance) && self.acceptable_tolerance >= self.tolerance,
@@ -116,6 +122,7 @@ impl Settings {
             (unit(self.bound_push), "bound_push must be in (0, 1)"),
             (unit(self.warm_bound_push), "warm_bound_push must be in (0, 1)"),
             (pos(self.rti_mu), "rti_mu must be positive and finite"),
+            (self.rti_min_step >= 0.0 && self.rti_min_step <= 1.0, "rti_min_step must be in [0, 1]"),
             (self.armijo > 0.0 && self.armijo < 0.5, "armijo must be in (0, 0.5)"),
             (unit(self.backtrack), "backtrack must be in (0, 1)"),
             (self.max_backtracks > 0, "max_backtracks must be positive"),
@@ -225,6 +232,13 @@ pub enum Status {
     /// [`Solver::rti_feedback`](super::Solver::rti_feedback)): one Newton step was taken, not
     /// solved to convergence; the KKT residuals are those of the point it linearized at.
     RealTimeIteration,
+    /// A real-time iteration whose step failed the quality test: the fraction to the boundary
+    /// cut the primal step below [`Settings::rti_min_step`] of the Newton step (the bounds or
+    /// the soft rows' slacks are in the way, the linearization is far from the new solution).
+    /// The shortened step was taken (the command and the warm start are its); the documented
+    /// fallback is a converged [`Solver::solve`](super::Solver::solve) with
+    /// `WarmStart::Previous` in the same cycle, as the simulator does.
+    RealTimeIterationPoor,
 }
 
 /// Final KKT residuals (infinity norms).
