@@ -40,3 +40,45 @@ fn adaptive_barrier_matches_ipopt_on_every_fixture() {
         adaptive.iter().max().unwrap_or(&0)
     );
 }
+
+/// Newton steps at the spec's own tolerance (1e-6) from each fixture's own start, both barrier
+/// strategies, split into cold fixtures and those with a primal warm start (cut from closed
+/// loops, as the seed warm starts IPOPT). Every solve converges, and its objective is IPOPT's
+/// to 1e-4 (relative, absolute below 1: an interior point at tol 1e-6 stops a duality gap of
+/// about `n mu` short).
+#[test]
+fn newton_steps_at_the_spec_tolerance() {
+    use common::{fixture_paths, Fixture};
+    use mpc_runtime::solver::{MuStrategy, Solver, Status};
+    let med = |v: &mut Vec<usize>| {
+        v.sort_unstable();
+        v[v.len() / 2]
+    };
+    for strategy in [MuStrategy::Monotone, MuStrategy::Adaptive] {
+        let mut settings = common::settings::<FetchSeed>();
+        settings.mu_strategy = strategy;
+        let mut solver = Solver::<FetchSeed>::new(settings).unwrap();
+        let (mut cold, mut warm) = (Vec::new(), Vec::new());
+        for (name, path) in fixture_paths() {
+            let f = Fixture::load::<FetchSeed>(&name, &path);
+            let r = solver.solve(&f.instance.params(), f.generated_start());
+            assert_eq!(r.status, Status::Converged, "{name} ({strategy:?}): {r:?}");
+            let jr = f.reference()["objective"].as_f64().unwrap();
+            let dj = (r.objective - jr).abs() / jr.abs().max(1.0);
+            assert!(dj <= 1e-4, "{name} ({strategy:?}): J {} vs {jr}", r.objective);
+            if f.x.is_empty() {
+                cold.push(r.iterations)
+            } else {
+                warm.push(r.iterations)
+            }
+        }
+        let (nc, nw) = (cold.len(), warm.len());
+        println!(
+            "{strategy:?} at tol 1e-6: cold fixtures ({nc}) median {} max {}, primal warm starts ({nw}) median {} max {}",
+            med(&mut cold),
+            cold[nc - 1],
+            med(&mut warm),
+            warm[nw - 1]
+        );
+    }
+}
