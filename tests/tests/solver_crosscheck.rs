@@ -73,11 +73,16 @@ fn newton_steps_at_the_spec_tolerance() {
             }
         }
         let (nc, nw) = (cold.len(), warm.len());
+        let (mc, mw) = (med(&mut cold), med(&mut warm));
+        if strategy == MuStrategy::Adaptive {
+            // The README's figures (measured 8 and 9) against issue 10's target of 10.
+            assert!(mc <= 10 && mw <= 10, "adaptive medians: cold {mc}, primal warm {mw}");
+        }
         println!(
             "{strategy:?} at tol 1e-6: cold fixtures ({nc}) median {} max {}, primal warm starts ({nw}) median {} max {}",
-            med(&mut cold),
+            mc,
             cold[nc - 1],
-            med(&mut warm),
+            mw,
             warm[nw - 1]
         );
     }
