@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use mpc_runtime::solver::{Guess, Params, Report, Settings, Solver, Status, WarmStart};
+use mpc_runtime::solver::{Guess, MuStrategy, Params, Report, Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
 /// An instance file. Unknown fields are ignored.
@@ -358,14 +358,20 @@ fn median(mut times: Vec<f64>) -> Option<f64> {
     (!times.is_empty()).then(|| times[times.len() / 2])
 }
 
-/// Solves an instance with the compiled problem `P`, `1 + repeat` times from the same start.
+/// Solves an instance with the compiled problem `P`, `1 + repeat` times from the same start,
+/// with the barrier strategy `mu_strategy`.
 ///
 /// # Errors
 /// The instance's size mismatches, or invalid solver settings.
-pub fn solve<P: Ocp>(inst: &InstanceFile, repeat: usize) -> Result<SolutionFile, Vec<String>> {
+pub fn solve<P: Ocp>(
+    inst: &InstanceFile,
+    repeat: usize,
+    mu_strategy: MuStrategy,
+) -> Result<SolutionFile, Vec<String>> {
     let d = Dims::of::<P>();
     let flat = inst.flatten(d)?;
-    let settings = Settings::for_problem::<P>();
+    let mut settings = Settings::for_problem::<P>();
+    settings.mu_strategy = mu_strategy;
     let mut solver = Solver::<P>::new(settings).map_err(|e| vec![e.to_string()])?;
     let params =
         Params { x0: &flat.x0, xref: &flat.xref, obstacles: &flat.obstacles, targets: &flat.targets };

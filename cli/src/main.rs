@@ -14,6 +14,7 @@ use std::process::ExitCode;
 
 use mpc_codegen::{Builder, Generated};
 use mpc_generated::{FetchSafe, FetchSeed, FetchSeedN40, FetchSeedN80, Tiago};
+use mpc_runtime::solver::MuStrategy;
 use mpc_runtime::Ocp;
 use mpc_sim::{Run, SimConfig, SimError, Summary, World};
 
@@ -27,8 +28,12 @@ const USAGE: &str = "usage:
   mpc check SPEC [--urdf URDF]              validate SPEC and print the resolved problem
   mpc generate SPEC -o FILE [--urdf URDF]   write the generated Rust module to FILE
   mpc solve --spec SPEC --instance FILE.json [-o OUT.json] [--repeat K] [--horizon N]
-            [--backend generated|generic]   solve one instance; --repeat K solves it K more
-                                            times and reports the median solve time
+            [--backend generated|generic] [--mu-strategy monotone|adaptive]
+                                            solve one instance; --repeat K solves it K more
+                                            times and reports the median solve time;
+                                            --mu-strategy: the generated solver's barrier
+                                            strategy (default monotone; adaptive takes fewer
+                                            Newton steps on one-shot solves)
   mpc simulate [--spec SPEC] [--world WORLD.yaml] [--out DIR] [--seed S] [--noise SIGMA]
                [--duration SECONDS]         the closed-loop demo (default: the safe Fetch spec,
                                             reported next to the seed's; plots in docs/demo)
@@ -60,6 +65,7 @@ struct Args {
     repeat: usize,
     horizon: Option<usize>,
     backend: Option<String>,
+    mu_strategy: Option<MuStrategy>,
     seed: Option<u64>,
     noise: Option<f64>,
     duration: Option<f64>,
@@ -89,6 +95,14 @@ fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
             "--repeat" => a.repeat = value(it.next(), "--repeat", "a whole number")?,
             "--horizon" => a.horizon = Some(value(it.next(), "--horizon", "a whole number")?),
             "--backend" => a.backend = Some(value(it.next(), "--backend", "generated or generic")?),
+            "--mu-strategy" => {
+                let v: String = value(it.next(), "--mu-strategy", "monotone or adaptive")?;
+                a.mu_strategy = Some(match v.as_str() {
+                    "monotone" => MuStrategy::Monotone,
+                    "adaptive" => MuStrategy::Adaptive,
+                    _ => return Err(format!("`--mu-strategy` is `monotone` or `adaptive`, not `{v}`")),
+                });
+            }
             "--seed" => a.seed = Some(value(it.next(), "--seed", "a whole number")?),
             "--noise" => a.noise = Some(value(it.next(), "--noise", "a number (m)")?),
             "--duration" => a.duration = Some(value(it.next(), "--duration", "a number (s)")?),
@@ -118,6 +132,9 @@ fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
         if b != "generated" && b != "generic" {
             return Err(format!("`--backend` is `generated` or `generic`, not `{b}`"));
         }
+    }
+    if a.mu_strategy.is_some() && (a.command != "solve" || a.backend.as_deref() == Some("generic")) {
+        return Err("`--mu-strategy` applies to `solve` with the generated backend".into());
     }
     Ok(a)
 }
@@ -187,7 +204,7 @@ fn generate(args: &Args, generated: &Generated) -> Result<(), String> {
 pub(crate) struct Compiled {
     pub(crate) name: &'static str,
     pub(crate) fingerprint: u64,
-    pub(crate) solve: fn(&InstanceFile, usize) -> Result<SolutionFile, Vec<String>>,
+    pub(crate) solve: fn(&InstanceFile, usize, MuStrategy) -> Result<SolutionFile, Vec<String>>,
     pub(crate) simulate: fn(&World, &SimConfig) -> Result<Run, SimError>,
     pub(crate) bench: fn(&World, &SimConfig, Option<&mpc_spec::Problem>) -> Result<bench::Row, String>,
 }
@@ -235,7 +252,7 @@ fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
         .map_err(|e| format!("error: `{}` is not an instance file: {e}", path.display()))?;
     let sol = match args.backend.as_deref() {
         Some("generic") => solve_generic(generated, &inst, args.repeat),
-        _ => (find(generated)?.solve)(&inst, args.repeat),
+        _ => (find(generated)?.solve)(&inst, args.repeat, args.mu_strategy.unwrap_or(MuStrategy::Monotone)),
     }
     .map_err(|errors| {
         errors.iter().map(|e| format!("error: {}: {e}", path.display())).collect::<Vec<_>>().join("\n")
@@ -388,6 +405,8 @@ mod tests {
         assert_eq!((a.horizons.unwrap(), a.steps), (vec![20, 40], Some(30)));
         let a = args("fk --spec s.yaml --state 0,-1.5,2 --json").unwrap();
         assert_eq!((a.state.as_deref(), a.json), (Some("0,-1.5,2"), true));
+        let a = args("solve --spec s.yaml --instance i.json --mu-strategy adaptive").unwrap();
+        assert_eq!(a.mu_strategy, Some(MuStrategy::Adaptive));
     }
 
     #[test]
@@ -401,6 +420,12 @@ mod tests {
             .unwrap_err()
             .contains("generic"));
         assert!(args("frobnicate s.yaml").unwrap_err().contains("unknown command"));
+        assert!(args("solve --spec s.yaml --instance i.json --mu-strategy fast")
+            .unwrap_err()
+            .contains("`monotone` or `adaptive`"));
+        assert!(args("solve --spec s.yaml --instance i.json --backend generic --mu-strategy adaptive")
+            .unwrap_err()
+            .contains("generated backend"));
         assert!(args("check a.yaml b.yaml").unwrap_err().contains("unexpected"));
         assert!(args("bench --horizons 20,x").unwrap_err().contains("list"));
         assert!(args("fk --state 0,0").unwrap_err().contains("SPEC"));

@@ -1,5 +1,6 @@
 //! `mpc fk`: the link poses it prints, checked against an independent forward kinematics written
-//! here from `urdf_rs` and nalgebra, and its errors.
+//! here from `urdf_rs` and nalgebra, and its errors; and `mpc solve --mu-strategy` (the binary's
+//! newest flags share these helpers).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -263,4 +264,54 @@ fn a_spec_without_kinematics_is_an_error() {
     assert_eq!(out.status.code(), Some(1));
     let e = stderr(&out);
     assert!(e.contains("the spec has no kinematics: add end_effector or collision_spheres"), "{e}");
+}
+
+/// `mpc solve --mu-strategy`: on a seed fixture cut from a closed loop, both strategies converge
+/// to the same objective, the adaptive one in fewer Newton steps (the spec-tolerance test in
+/// `tests/tests/solver_crosscheck.rs` measures this over all fixtures).
+#[test]
+fn solve_takes_the_barrier_strategy() {
+    let s = spec("fetch_seed.yaml");
+    let inst = root().join("tests/fixtures/crosscheck/22_loop_c5.instance.json");
+    let run = |strategy: &str| {
+        let out = mpc(&[
+            "solve",
+            "--spec",
+            s.to_str().unwrap(),
+            "--instance",
+            inst.to_str().unwrap(),
+            "--mu-strategy",
+            strategy,
+        ]);
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        assert!(out.status.success(), "{strategy}: {text} {}", String::from_utf8_lossy(&out.stderr));
+        let iterations: usize = text
+            .split(" in ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{strategy}: no iteration count in {text}"));
+        let objective: f64 = text
+            .split("objective ")
+            .nth(1)
+            .and_then(|r| r.split(',').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{strategy}: no objective in {text}"));
+        (iterations, objective)
+    };
+    let (mono, adaptive) = (run("monotone"), run("adaptive"));
+    println!("monotone {mono:?}, adaptive {adaptive:?}");
+    assert!((mono.1 - adaptive.1).abs() <= 1e-4 * mono.1.abs().max(1.0), "{mono:?} vs {adaptive:?}");
+    assert!(adaptive.0 < mono.0, "{mono:?} vs {adaptive:?}");
+    let bad = mpc(&[
+        "solve",
+        "--spec",
+        s.to_str().unwrap(),
+        "--instance",
+        inst.to_str().unwrap(),
+        "--mu-strategy",
+        "x",
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("`monotone` or `adaptive`"));
 }
