@@ -273,8 +273,8 @@ fn a_spec_without_kinematics_is_an_error() {
 fn solve_takes_the_barrier_strategy() {
     let s = spec("fetch_seed.yaml");
     let inst = root().join("tests/fixtures/crosscheck/22_loop_c5.instance.json");
-    let run = |strategy: &str| {
-        let out = mpc(&[
+    let solve = |strategy: &str| {
+        mpc(&[
             "solve",
             "--spec",
             s.to_str().unwrap(),
@@ -282,7 +282,10 @@ fn solve_takes_the_barrier_strategy() {
             inst.to_str().unwrap(),
             "--mu-strategy",
             strategy,
-        ]);
+        ])
+    };
+    let run = |strategy: &str| {
+        let out = solve(strategy);
         let text = String::from_utf8_lossy(&out.stdout).to_string();
         assert!(out.status.success(), "{strategy}: {text} {}", String::from_utf8_lossy(&out.stderr));
         let iterations: usize = text
@@ -303,15 +306,7 @@ fn solve_takes_the_barrier_strategy() {
     println!("monotone {mono:?}, adaptive {adaptive:?}");
     assert!((mono.1 - adaptive.1).abs() <= 1e-4 * mono.1.abs().max(1.0), "{mono:?} vs {adaptive:?}");
     assert!(adaptive.0 < mono.0, "{mono:?} vs {adaptive:?}");
-    let bad = mpc(&[
-        "solve",
-        "--spec",
-        s.to_str().unwrap(),
-        "--instance",
-        inst.to_str().unwrap(),
-        "--mu-strategy",
-        "x",
-    ]);
+    let bad = solve("x");
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("`monotone` or `adaptive`"));
 }
