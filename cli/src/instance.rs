@@ -90,6 +90,10 @@ pub struct SolutionFile {
     pub kkt: KktFile,
     /// Which compiled problem solved it.
     pub solver: String,
+    /// States of `x0` outside their position bounds, whose bounds the generated solver relaxed
+    /// to what their rate limits recover (absent for the generic backend, which does not).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub x0_outside: Option<usize>,
 }
 
 /// Final KKT residuals and their scaling.
@@ -322,6 +326,8 @@ pub struct Outcome<'a> {
     pub kkt: KktFile,
     /// Which solver.
     pub solver: String,
+    /// `Report::x0_outside` (generated backend only).
+    pub x0_outside: Option<usize>,
 }
 
 /// Builds the solution file of an outcome.
@@ -350,6 +356,7 @@ pub fn solution_file(d: Dims, o: Outcome<'_>) -> SolutionFile {
         solve_time_median_s: o.median,
         kkt: o.kkt,
         solver: o.solver,
+        x0_outside: o.x0_outside,
     }
 }
 
@@ -404,6 +411,7 @@ pub fn solve<P: Ocp>(
                 ),
             },
             solver: format!("generated `{}`", P::NAME),
+            x0_outside: Some(report.x0_outside),
         },
     ))
 }
@@ -459,6 +467,7 @@ pub fn solve_generic(
                 scaling: "generic SQP: primal unscaled; dual and complementarity scaled by IPOPT's s_d, s_c (s_max = 100)".into(),
             },
             solver: "generic (Clarabel SQP)".into(),
+            x0_outside: None,
         },
     ))
 }
