@@ -5,11 +5,13 @@ pub mod wholebody;
 
 /// Test-only problems compiled by this crate's `build.rs` from `specs/`: an omnidirectional base
 /// with dynamics slacks and obstacles, the seed's robot with exact dynamics, and a fixed arm with
-/// no soft rows. They cover solver component shapes the reference robots do not.
+/// no soft rows, which cover solver component shapes the reference robots do not; and a spec
+/// whose hard bounds contradict (an infeasible problem).
 pub mod variants {
     include!(concat!(env!("OUT_DIR"), "/mpc/omni_arm.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/fetch_no_slack.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/fixed_arm.rs"));
+    include!(concat!(env!("OUT_DIR"), "/mpc/contradicting_bounds.rs"));
 }
 
 /// The TIAGo whole-body spec (`generated/specs/tiago_wb.yaml`) at longer horizons, for the

@@ -1,6 +1,6 @@
 //! Zero allocations in `solve` and `shift` after construction, over a 100-step closed loop past
-//! static obstacles, under a counting global allocator; and `Solver::workspace_bytes` is exactly
-//! the heap that construction leaves allocated.
+//! static obstacles and through the restoration phase, under a counting global allocator; and
+//! `Solver::workspace_bytes` is exactly the heap that construction leaves allocated.
 
 #[path = "solver_common.rs"]
 mod common;
@@ -54,6 +54,35 @@ fn solve_and_shift_do_not_allocate() {
     assert!(allocations() > after && v.len() == 16);
 }
 
+/// The restoration phase, the objective scaling and the multiplier estimate allocate nothing
+/// either: hostile solves that go through them (x0 kilometres away from a garbage guess, and the
+/// previous solution of a nominal instance), each restored at least once.
+#[test]
+fn restoration_does_not_allocate() {
+    let x0 = [0.0, 0.0, 0.0, 0.2, 0.0, 0.5, 0.0, 1.0, 0.0, 0.5, 0.0];
+    let nominal = straight::<FetchSeed>(&x0, 0.5, 0.3);
+    let mut far = nominal.clone();
+    far.x0[0] = 3.0e4;
+    far.x0[1] = -2.0e4;
+    let garbage_x: Vec<f64> =
+        (0..(FetchSeed::N + 1) * FetchSeed::NX).map(|i| (i as f64).sin() * 1e3).collect();
+    let garbage_u: Vec<f64> = (0..FetchSeed::N * FetchSeed::NU).map(|i| (i as f64).cos() * 1e2).collect();
+    let mut solver = Solver::<FetchSeed>::new(common::settings::<FetchSeed>()).unwrap();
+    let mut reports = Vec::with_capacity(4);
+    let before = allocations();
+    let guess = mpc_runtime::solver::Guess { x: &garbage_x, u: &garbage_u, slack: &[], sigma: &[], lam: &[] };
+    reports.push(solver.solve(&far.params(), WarmStart::Guess(guess)));
+    reports.push(solver.solve(&nominal.params(), WarmStart::Cold));
+    reports.push(solver.solve(&far.params(), WarmStart::Previous));
+    let after = allocations();
+    assert_eq!(after - before, 0, "hostile solves allocated {} times", after - before);
+    for (i, r) in reports.iter().enumerate() {
+        assert_eq!(r.status, Status::Converged, "solve {i}: {r:?}");
+    }
+    assert!(reports[0].restorations > 0 && reports[2].restorations > 0, "{reports:?}");
+    assert!(reports[0].objective_scale < 1.0, "the far start scales the objective: {reports:?}");
+}
+
 /// The heap bytes `Solver::new` leaves allocated (counted by the allocator), against what
 /// `workspace_bytes` reports.
 fn held_by_new<P: Ocp>() -> (i64, usize) {
@@ -78,6 +107,6 @@ fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
     }
     // The figures the runtime's docs state (runtime/src/solver/mod.rs, "Memory"): update them
     // together.
-    assert_eq!(held_by_new::<FetchSeed>().1, 258_246);
-    assert_eq!(held_by_new::<TiagoWb>().1, 465_470);
+    assert_eq!(held_by_new::<FetchSeed>().1, 258_334);
+    assert_eq!(held_by_new::<TiagoWb>().1, 465_558);
 }

@@ -379,16 +379,71 @@ impl<P: Ocp> Solver<P> {
             } else {
                 P::stage_values_no_soft(w, pk, phi)
             };
+            let c = c * self.scale;
             self.cost[k] = c;
             j += c;
         }
-        let cn = P::terminal_value(&it.v[n * nw..n * nw + nx], &self.p[n * np..(n + 1) * np]);
+        let cn = self.scale * P::terminal_value(&it.v[n * nw..n * nw + nx], &self.p[n * np..(n + 1) * np]);
         self.cost[n] = cn;
         j += cn;
+        let a2 = self.a2();
         for s in &it.sigma {
-            j += P::G_SOFT_WEIGHT * s * s;
+            j += a2 * s * s;
         }
         j
+    }
+
+    /// The soft rows' penalty weight `alpha2` of the scaled objective.
+    #[inline(always)]
+    pub(super) fn a2(&self) -> f64 {
+        P::G_SOFT_WEIGHT * self.scale
+    }
+
+    /// IPOPT's gradient-based objective scaling, at the start point of a solve (its values and
+    /// first derivatives evaluated with the scale 1, `objective` its objective): the scale
+    /// `s_f = min(1, scaling_max_gradient / ||grad f||_inf)` over every free variable (the soft
+    /// rows' penalty included). The objective, the gradient and the multipliers brought by the
+    /// warm start (those of the previous solution, in the units of its own scale, or a guess's
+    /// dynamics multipliers, unscaled) are put in the scaled problem's units. Returns the
+    /// scaled objective.
+    pub(super) fn set_scale(&mut self, objective: f64) -> f64 {
+        let nx = P::NX;
+        let a2 = self.a2();
+        let mut gmax = self.grad[nx..].iter().fold(0.0f64, |m, g| fmax(m, g.abs()));
+        for sg in &self.it.sigma {
+            gmax = fmax(gmax, (2.0 * a2 * sg).abs());
+        }
+        let sf = if gmax > self.settings.scaling_max_gradient {
+            self.settings.scaling_max_gradient / gmax
+        } else {
+            1.0
+        };
+        self.scale = sf;
+        // The multipliers' conversion factor: from the units they came in to the new scale's.
+        let f = sf / self.start_scale;
+        if f != 1.0 && f.is_finite() {
+            let it = &mut self.it;
+            for v in it.lam.iter_mut() {
+                *v *= f;
+            }
+            if self.start_duals {
+                for v in
+                    it.y.iter_mut().chain(it.zt.iter_mut()).chain(it.zl.iter_mut()).chain(it.zu.iter_mut())
+                {
+                    *v *= f;
+                }
+            }
+        }
+        if sf == 1.0 {
+            return objective;
+        }
+        for c in &mut self.cost {
+            *c *= sf;
+        }
+        for g in &mut self.grad {
+            *g *= sf;
+        }
+        objective * sf
     }
 
     /// First derivatives at `self.it`: the gradient, and the Jacobians packed per component.
@@ -420,6 +475,12 @@ impl<P: Ocp> Solver<P> {
             &self.p[n * np..(n + 1) * np],
             &mut self.grad[n * nw..n * nw + nx],
         );
+        if self.scale != 1.0 {
+            let sf = self.scale;
+            for g in &mut self.grad {
+                *g *= sf;
+            }
+        }
     }
 
     /// Hessians of the Lagrangian at `self.it` (`lam_phi = lam_k`, `lam_g = -y`), packed per
@@ -430,13 +491,23 @@ impl<P: Ocp> Solver<P> {
         for k in 0..n {
             let w = &self.it.v[k * nw..(k + 1) * nw];
             let pk = &self.p[k * np..(k + 1) * np];
-            let lam = &self.it.lam[k * nx..(k + 1) * nx];
+            // The scaled Lagrangian `s_f f + lam' phi - y' g` is `s_f` times the unscaled
+            // kernels' Lagrangian at the multipliers divided by `s_f`.
+            let sf = self.scale;
+            let lam = if sf == 1.0 {
+                &self.it.lam[k * nx..(k + 1) * nx]
+            } else {
+                for (d, l) in self.lam_unscaled.iter_mut().zip(&self.it.lam[k * nx..(k + 1) * nx]) {
+                    *d = l / sf;
+                }
+                &self.lam_unscaled[..]
+            };
             // Stages without soft rows use their own kernel and dense buffer: it writes fewer
             // entries, and the entries outside its smaller pattern are never written (zero).
             let (dense, gather) = if k < P::M {
                 let lg = &mut self.trial_g;
                 for j in 0..ng {
-                    lg[j] = -self.it.y[k * ng + j];
+                    lg[j] = -self.it.y[k * ng + j] / sf;
                 }
                 P::stage_hessian(w, pk, lam, lg, &mut self.hess_dense);
                 (&self.hess_dense, &self.structure.hess_gather)
@@ -445,8 +516,14 @@ impl<P: Ocp> Solver<P> {
                 (&self.hess_dense_no_soft, &self.structure.hess_gather_no_soft)
             };
             let hc = &mut self.hc[k * hl..(k + 1) * hl];
-            for &(dst, src) in gather {
-                hc[dst] = dense[src];
+            if sf == 1.0 {
+                for &(dst, src) in gather {
+                    hc[dst] = dense[src];
+                }
+            } else {
+                for &(dst, src) in gather {
+                    hc[dst] = sf * dense[src];
+                }
             }
         }
         P::terminal_hessian(
@@ -454,8 +531,9 @@ impl<P: Ocp> Solver<P> {
             &self.p[n * np..(n + 1) * np],
             &mut self.hterm_dense,
         );
+        let sf = self.scale;
         for &(dst, src) in &self.structure.term_gather {
-            self.hterm[dst] = self.hterm_dense[src];
+            self.hterm[dst] = sf * self.hterm_dense[src];
         }
     }
 
@@ -632,7 +710,7 @@ impl<P: Ocp> Solver<P> {
             }
         }
         // Soft rows.
-        let a2 = P::G_SOFT_WEIGHT;
+        let a2 = self.a2();
         let soft = self.g.iter().zip(&it.sigma).zip(&it.t).zip(it.y.iter().zip(&it.zt));
         for (((g, sg), t), (y, zt)) in soft {
             let rp = (g + sg - t).abs();
@@ -738,6 +816,52 @@ impl<P: Ocp> Solver<P> {
         });
     }
 
+    /// Multipliers for a restoration's point, whose values and Jacobians are evaluated (at the
+    /// scale chosen there) and whose bound multipliers are centred on `mu`: the dynamics
+    /// multipliers from stationarity in the states, backward from `x_N` (the costate
+    /// recursion, exact in the states), and the bound multipliers of every other variable from
+    /// its stationarity row `r = dL/dw_i` without them, `z_l = mu / s_l + max(r, 0)` and
+    /// `z_u = mu / s_u + max(-r, 0)`. A centred point's multipliers know nothing of the
+    /// objective: where its gradient pushes a variable into a bound (a target kilometres away,
+    /// the dynamics slack that would close the distance), the barrier's curvature `z / s` of
+    /// the centred multiplier is far too small, and each Newton step overshoots that bound by
+    /// orders of magnitude, so that the fraction to the boundary cuts it to nothing.
+    fn estimate_multipliers(&mut self, mu: f64) {
+        let (n, nw, nx) = (P::N, P::NW, P::NX);
+        let base = n * nw;
+        for i in 0..nx {
+            let j = base + i;
+            self.it.lam[(n - 1) * nx + i] = self.grad[j] - self.it.zl[j] + self.it.zu[j];
+        }
+        for k in (0..n).rev() {
+            let base = k * nw;
+            for i in 0..nw {
+                let j = base + i;
+                self.res[i] =
+                    if i < nx { self.grad[j] - self.it.zl[j] + self.it.zu[j] } else { self.grad[j] };
+            }
+            for ri in 0..self.structure.runs.len() {
+                let run = self.structure.runs[ri];
+                with_shape!(run.m, run.nl, |shape| self.run_stationarity(k, run, shape));
+            }
+            if k > 0 {
+                self.it.lam[(k - 1) * nx..k * nx].copy_from_slice(&self.res[..nx]);
+            }
+            for i in nx..nw {
+                let j = base + i;
+                let r = self.res[i];
+                let v = self.it.v[j];
+                if self.has_lo[j] {
+                    self.it.zl[j] = mu / (v - self.lo[j]) + r.max(0.0);
+                }
+                if self.has_hi[j] {
+                    self.it.zu[j] = mu / (self.hi[j] - v) + (-r).max(0.0);
+                }
+            }
+        }
+        self.inv_current = false;
+    }
+
     /// Backward Riccati pass with regularization `delta`, component by component (see
     /// [`super::structure`]); `false` when a stage's reduced Hessian is not positive definite.
     /// Needs the packed Jacobians and Hessians and the barrier terms of `self.it`.
@@ -775,7 +899,7 @@ impl<P: Ocp> Solver<P> {
     #[inline(always)]
     fn run_backward<S: Shape>(&mut self, k: usize, run: Run, delta: f64, shape: S) -> bool {
         let (nw, nx, ng) = (P::NW, P::NX, P::NG);
-        let a2 = P::G_SOFT_WEIGHT;
+        let a2 = self.a2();
         let st = &self.structure;
         let (m, nl) = (shape.m(), shape.nl());
         let r = nl - m;
@@ -1041,7 +1165,7 @@ impl<P: Ocp> Solver<P> {
     #[inline(always)]
     fn run_backward_vec<S: Shape>(&mut self, k: usize, run: Run, shape: S) {
         let (nw, nx, ng) = (P::NW, P::NX, P::NG);
-        let a2 = P::G_SOFT_WEIGHT;
+        let a2 = self.a2();
         let st = &self.structure;
         let (m, nl) = (shape.m(), shape.nl());
         let r = nl - m;
@@ -1124,7 +1248,7 @@ impl<P: Ocp> Solver<P> {
     /// and the soft-row slacks.
     fn riccati_forward(&mut self, tau: f64, x0_step: bool) -> (f64, f64) {
         let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
-        let a2 = P::G_SOFT_WEIGHT;
+        let a2 = self.a2();
         // The step of x_0: zero (x_0 is fixed at x0), or `x0 - x_0` in a real-time iteration's
         // feedback, where the linearization point's x_0 was the prediction.
         if x0_step {
@@ -1327,7 +1451,7 @@ impl<P: Ocp> Solver<P> {
             logs.push4(t(0), t(1), t(2), t(3));
         }
         for sg in &tr.sigma {
-            magnitude += P::G_SOFT_WEIGHT * sg * sg;
+            magnitude += self.a2() * sg * sg;
         }
         let (ln_sum, ln_abs) = logs.finish().unwrap_or_else(|| {
             // Out of range somewhere: one logarithm per slack (-inf for a zero slack, NaN for a
@@ -1362,6 +1486,7 @@ impl<P: Ocp> Solver<P> {
     pub(super) fn iterate(&mut self, start: Instant, warm_started: bool) -> Report {
         let s = self.settings;
         let mut mu = if warm_started { s.warm_mu_init } else { s.mu_init };
+        let mut warm_mode = warm_started;
         let mu_min = s.tolerance / 10.0;
         let mut filter_mu = f64::NAN;
         let (mut theta_max, mut theta_min) = (f64::NAN, f64::NAN);
@@ -1372,7 +1497,14 @@ impl<P: Ocp> Solver<P> {
         let mut best_is_it = false;
         let mut best_report = Report::invalid();
         best_report.status = Status::NumericalError;
-        let mut stalls = 0usize;
+        let mut failed_restorations = 0usize;
+        // The least violation of a restoration's point so far.
+        let mut theta_restored = f64::INFINITY;
+        let mut restorations = 0usize;
+        let mut crawl = 0usize;
+        // The objective scale is chosen at the start point, and again at a restoration's point.
+        let mut rescale = true;
+        let mut estimate = false;
         let mut iterations = 0usize;
         // Mehrotra's predictor-corrector ("free" mode) while the KKT error falls, the monotone
         // Fiacco-McCormick update when it stops, back to the free mode once that barrier problem
@@ -1388,12 +1520,21 @@ impl<P: Ocp> Solver<P> {
         loop {
             // After an accepted trial, cost/phi/g already hold the values at the new `it`.
             let objective = if values_current {
-                self.cost.iter().sum::<f64>()
-                    + self.it.sigma.iter().map(|s| P::G_SOFT_WEIGHT * s * s).sum::<f64>()
+                self.cost.iter().sum::<f64>() + self.it.sigma.iter().map(|s| self.a2() * s * s).sum::<f64>()
             } else {
                 self.eval_values(false)
             };
             self.eval_jacobians();
+            let objective = if rescale {
+                rescale = false;
+                self.set_scale(objective)
+            } else {
+                objective
+            };
+            if estimate {
+                estimate = false;
+                self.estimate_multipliers(mu);
+            }
             let mut err = self.errors(mu);
             if !self.evaluation_finite(objective, &err) {
                 status = Status::NumericalError;
@@ -1404,15 +1545,18 @@ impl<P: Ocp> Solver<P> {
                 status: Status::IterationLimit,
                 iterations,
                 kkt: err.kkt,
-                objective,
+                objective: objective / self.scale,
                 solve_time: 0.0,
                 mu,
                 x0_outside: self.x0_outside,
+                objective_scale: self.scale,
+                restorations,
             };
             if e0 <= best_err {
                 best_err = e0;
                 best_is_it = true;
                 best_report = report;
+                self.best_scale = self.scale;
             }
             if err.kkt.primal <= s.tolerance
                 && err.kkt.dual <= s.tolerance
@@ -1420,6 +1564,7 @@ impl<P: Ocp> Solver<P> {
             {
                 best_is_it = true;
                 best_report = report;
+                self.best_scale = self.scale;
                 status = Status::Converged;
                 break;
             }
@@ -1505,8 +1650,7 @@ impl<P: Ocp> Solver<P> {
             // Directional derivative of the barrier objective.
             let mut dphi = 0.0;
             for r in 0..Self::NSOFT {
-                dphi += 2.0 * P::G_SOFT_WEIGHT * self.it.sigma[r] * self.dsigma[r]
-                    - mu / self.it.t[r] * self.dt[r];
+                dphi += 2.0 * self.a2() * self.it.sigma[r] * self.dsigma[r] - mu / self.it.t[r] * self.dt[r];
             }
             // (The barrier gradient at mu, whatever targets the step was computed for.)
             let bounds = self.inv_sl.iter().zip(&self.inv_su);
@@ -1561,15 +1705,75 @@ impl<P: Ocp> Solver<P> {
                 }
                 self.filter.push(((1.0 - gamma_theta) * theta0, phi0 - gamma_phi * theta0));
             }
-            if !accepted {
-                // No restoration phase: take the shortest trial step and restart the filter.
+            // Crawling: accepted steps below a tenth of the Newton step that leave the
+            // violation where it was, the Newton step pointing far out of the bounds (a target
+            // kilometres away, an unrelated start). A primal-dual warm start is trusted longer:
+            // its short steps are most often a few bounds becoming active, which a restoration
+            // (the barrier parameter back at `restoration_mu`) would only slow down.
+            if accepted && theta0 > s.tolerance && alpha_trial < 0.1 && last_merit.theta > 0.9 * theta0 {
+                crawl += 1;
+            } else {
+                crawl = 0;
+            }
+            let crawl_limit =
+                if warm_mode { s.restoration_short_steps_warm } else { s.restoration_short_steps };
+            let crawled = accepted && crawl >= crawl_limit;
+            if crawled || (!accepted && theta0 > s.tolerance) {
+                crawl = 0;
                 self.filter.clear();
+                restorations += 1;
+                let mu_r = mu.max(s.restoration_mu);
+                let (theta_r, theta_r_magnitude) = self.restore(mu_r);
+                // Progress: less violation than here, and (unless feasible) than every earlier
+                // restoration's point, so that restorations cannot cycle.
+                if !theta_r.is_finite() {
+                    // The simulation overflows (inputs of 1e300): no verdict on feasibility.
+                    status = Status::NumericalError;
+                    break;
+                }
+                // (A violation at the rounding level of its terms is none: soft rows of
+                // obstacles 1e30 m away have `g` of 1e60.)
+                let feasible = theta_r <= s.tolerance.max(10.0 * f64::EPSILON * theta_r_magnitude);
+                let progress = feasible
+                    || (theta_r <= (1.0 - gamma_theta) * theta0
+                        && theta_r <= (1.0 - gamma_theta) * theta_restored);
+                if progress {
+                    theta_restored = theta_restored.min(theta_r);
+                    core::mem::swap(&mut self.it, &mut self.trial);
+                    if best_is_it {
+                        core::mem::swap(&mut self.best, &mut self.trial);
+                        best_is_it = false;
+                    }
+                    // A new start: its own objective scale, its multipliers estimated.
+                    rescale = true;
+                    estimate = true;
+                    self.scale = 1.0;
+                    self.start_scale = f64::NAN;
+                    mu = mu_r;
+                    warm_mode = false;
+                    values_current = false;
+                    current_merit = None;
+                    if self.settings.mu_strategy == MuStrategy::Adaptive {
+                        free = true;
+                        free_iters = 0;
+                        recent = [f64::INFINITY; 4];
+                    }
+                    continue;
+                }
+                // The restoration cannot reduce the violation (a simulated state outside its
+                // bounds keeps its gap): three times, and the constraints look infeasible here,
+                // unless the violation is within the acceptable tolerance (at magnitudes where
+                // rounding decides the comparisons).
+                failed_restorations += 1;
+                if failed_restorations >= 3 && theta0 > s.acceptable_tolerance {
+                    status = Status::LocallyInfeasible;
+                    break;
+                }
             }
             if !accepted {
-                stalls += 1;
-                // Take the last (small) trial step to keep moving.
-            } else {
-                stalls = 0;
+                // No acceptable step (and no restoration that helps): take the shortest trial
+                // step and restart the filter.
+                self.filter.clear();
             }
             // Accept. The values in cost/phi/g are the last trial's: current for the new `it`
             // only when that trial was the accepted one.
@@ -1579,10 +1783,6 @@ impl<P: Ocp> Solver<P> {
             if best_is_it {
                 core::mem::swap(&mut self.best, &mut self.trial);
                 best_is_it = false;
-            }
-            if stalls >= 5 && best_report.kkt.primal > s.acceptable_tolerance {
-                status = Status::LocallyInfeasible;
-                break;
             }
         }
         // Pick the returned iterate.
@@ -1603,6 +1803,7 @@ impl<P: Ocp> Solver<P> {
             }
         }
         report.iterations = iterations;
+        report.restorations = restorations;
         let have_best = best_err.is_finite();
         if best_is_it {
             core::mem::swap(&mut self.best, &mut self.it);
@@ -1616,6 +1817,7 @@ impl<P: Ocp> Solver<P> {
         } else {
             core::mem::swap(&mut self.warm, &mut self.best);
             self.has_warm = true;
+            self.warm_scale = self.best_scale;
         }
         report
     }
@@ -1651,15 +1853,18 @@ impl<P: Ocp> Solver<P> {
         let mu = self.settings.rti_mu;
         let objective = self.eval_values(false);
         self.eval_jacobians();
+        let objective = self.set_scale(objective);
         let err = self.errors(mu);
         let mut report = Report {
             status: Status::RealTimeIteration,
             iterations: 0,
             kkt: err.kkt,
-            objective,
+            objective: objective / self.scale,
             solve_time: 0.0,
             mu,
             x0_outside: self.x0_outside,
+            objective_scale: self.scale,
+            restorations: 0,
         };
         if !self.evaluation_finite(objective, &err) {
             report.status = Status::NumericalError;
@@ -1739,6 +1944,94 @@ impl<P: Ocp> Solver<P> {
         }
     }
 
+    /// The point `v` pushed into the interior of its bounds `[l, h]` by the relative push
+    /// `push`, as the cold start pushes (IPOPT's `bound_push` and `bound_frac`).
+    #[inline]
+    fn pushed(v: f64, l: f64, h: f64, push: f64) -> f64 {
+        let mx = |a: f64, b: f64| if a > b { a } else { b };
+        let mn = |a: f64, b: f64| if a < b { a } else { b };
+        match (l.is_finite(), h.is_finite()) {
+            (true, true) => {
+                let pl = mn(push * mx(l.abs(), 1.0), push * (h - l));
+                let pu = mn(push * mx(h.abs(), 1.0), push * (h - l));
+                mn(mx(v, l + pl), h - pu)
+            }
+            (true, false) => mx(v, l + push * mx(l.abs(), 1.0)),
+            (false, true) => mn(v, h - push * mx(h.abs(), 1.0)),
+            (false, false) => v,
+        }
+    }
+
+    /// Feasibility restoration into `self.trial`, from `self.it`; returns the trial's
+    /// constraint violation `theta` (`||c||_1`, as the filter measures it) and the sum of the
+    /// magnitudes of its terms (the scale of its rounding errors).
+    ///
+    /// The optimal control problem's own restoration phase: where IPOPT minimizes the
+    /// constraint violation near the current point, a multiple-shooting problem has a point
+    /// that satisfies every dynamics row exactly next to any iterate, the forward simulation of
+    /// its inputs from `x0` (the way Crocoddyl's feasibility-driven DDP closes its gaps). The
+    /// inputs and dynamics slacks are kept, pushed into the interior of their bounds by the
+    /// cold start's `bound_push`; each state is `phi(w_{k-1})`, pushed the same way into its
+    /// bounds where it has any (the only place a gap can stay open: a simulated state outside
+    /// its bounds); the soft rows start feasible, `t = max(g + sigma, push)` and
+    /// `sigma = t - g`. The bound multipliers are centred at `mu_r` and the dynamics
+    /// multipliers dropped: the point is a new start, at a barrier parameter that keeps the
+    /// next steps off the boundary.
+    fn restore(&mut self, mu_r: f64) -> (f64, f64) {
+        let (n, nx, nw, np, ng) = (P::N, P::NX, P::NW, P::NP, P::NG);
+        let push = self.settings.bound_push;
+        self.trial.v.copy_from_slice(&self.it.v);
+        self.trial.sigma.copy_from_slice(&self.it.sigma);
+        self.trial.lam.fill(0.0);
+        let (mut theta, mut magnitude) = (0.0, 0.0);
+        for k in 0..n {
+            let a = k * nw;
+            let first = if k == 0 { nx } else { 0 };
+            for i in a + first..a + nw {
+                self.trial.v[i] = Self::pushed(self.trial.v[i], self.lo[i], self.hi[i], push);
+            }
+            let w = &self.trial.v[a..a + nw];
+            let pk = &self.p[k * np..(k + 1) * np];
+            if k < P::M {
+                P::stage_values(w, pk, &mut self.trial_phi, &mut self.trial_g);
+                for j in 0..ng {
+                    let r = k * ng + j;
+                    let g = self.trial_g[j];
+                    let t = (g + self.trial.sigma[r]).max(push);
+                    self.trial.t[r] = t;
+                    self.trial.sigma[r] = t - g;
+                    let z = mu_r / t;
+                    self.trial.zt[r] = z;
+                    self.trial.y[r] = z;
+                    theta += (g + self.trial.sigma[r] - t).abs();
+                    magnitude += g.abs() + self.trial.sigma[r].abs() + t;
+                }
+            } else {
+                P::stage_values_no_soft(w, pk, &mut self.trial_phi);
+            }
+            // A simulated state inside its bounds stays where it is (strictly inside, the
+            // barrier is defined there); one outside, or on a bound, is pushed inside and
+            // leaves its gap.
+            let b = (k + 1) * nw;
+            for i in 0..nx {
+                let (phi, l, h) = (self.trial_phi[i], self.lo[b + i], self.hi[b + i]);
+                let x = if phi > l && phi < h { phi } else { Self::pushed(phi, l, h, push) };
+                theta += (phi - x).abs();
+                magnitude += phi.abs() + x.abs();
+                self.trial.v[b + i] = x;
+            }
+        }
+        for &(a, b) in &self.spans {
+            for i in a..b {
+                let v = self.trial.v[i];
+                self.trial.zl[i] = if self.has_lo[i] { mu_r / (v - self.lo[i]) } else { 0.0 };
+                self.trial.zu[i] = if self.has_hi[i] { mu_r / (self.hi[i] - v) } else { 0.0 };
+            }
+        }
+        self.inv_current = false;
+        (theta, magnitude)
+    }
+
     fn set_trial(&mut self, alpha: f64) {
         for i in 0..Self::NV {
             self.trial.v[i] = self.it.v[i] + alpha * self.dv[i];
@@ -1761,8 +2054,14 @@ impl<P: Ocp> Solver<P> {
         }
         sol.x[n * nx..].copy_from_slice(&b.v[n * nw..]);
         sol.sigma.copy_from_slice(&b.sigma);
-        sol.y.copy_from_slice(&b.y);
-        sol.lam.copy_from_slice(&b.lam);
+        // The multipliers of the unscaled problem.
+        let sf = self.best_scale;
+        for (d, y) in sol.y.iter_mut().zip(&b.y) {
+            *d = y / sf;
+        }
+        for (d, l) in sol.lam.iter_mut().zip(&b.lam) {
+            *d = l / sf;
+        }
     }
 }
 

@@ -42,7 +42,7 @@
 //! the barrier terms), the stages' Jacobians and Hessians packed per component (only the
 //! components' blocks, not dense `NW x NW` matrices: 136 instead of 1,024 Hessian entries per
 //! stage for the seed's robot), and one stage's dense kernel outputs; [`Solver::workspace_bytes`]
-//! gives the exact heap figure: 258,246 bytes for the seed's problem at N = 20, 465,470 for the
+//! gives the exact heap figure: 258,334 bytes for the seed's problem at N = 20, 465,558 for the
 //! TIAGo whole-body problem (`tests/tests/solver_no_alloc.rs` checks it against the allocator).
 //! [`Solver::solve`] and [`Solver::shift`] allocate nothing and do not panic.
 
@@ -231,6 +231,19 @@ pub struct Solver<P: Ocp> {
     reg_last: f64,
     /// States of the current `x0` outside their bounds (`Report::x0_outside`).
     x0_outside: usize,
+    /// The objective scale `s_f` of the current solve (IPOPT's gradient-based scaling, set at
+    /// its start point), and that of the stored warm start's multipliers.
+    scale: f64,
+    warm_scale: f64,
+    /// The scale of the best iterate's multipliers (a restoration may change the scale).
+    best_scale: f64,
+    /// The units of the multipliers the start point brought: the scale they belong to, and
+    /// whether the bound and soft-row multipliers came too (a previous solution) or only the
+    /// dynamics multipliers (a guess). A cold start's are centred on the barrier parameter.
+    start_scale: f64,
+    start_duals: bool,
+    /// One stage's dynamics multipliers divided by the scale, for the Hessian kernels.
+    lam_unscaled: Vec<f64>,
     /// Filter entries `(theta, phi)`, fixed capacity.
     filter: Vec<(f64, f64)>,
     solution: Solution,
@@ -365,6 +378,12 @@ impl<P: Ocp> Solver<P> {
             trial_g: vec![0.0; ng],
             reg_last: 0.0,
             x0_outside: 0,
+            scale: 1.0,
+            warm_scale: 1.0,
+            best_scale: 1.0,
+            start_scale: 1.0,
+            start_duals: false,
+            lam_unscaled: vec![0.0; nx],
             filter: Vec::with_capacity(FILTER_CAPACITY),
             solution: Solution {
                 x: vec![0.0; (n + 1) * nx],
@@ -455,6 +474,7 @@ impl<P: Ocp> Solver<P> {
             &self.lam_new,
             &self.trial_phi,
             &self.trial_g,
+            &self.lam_unscaled,
             &s.x,
             &s.u,
             &s.slack,
@@ -620,9 +640,11 @@ impl<P: Ocp> Solver<P> {
                 report.status = Status::RealTimeIterationPoor;
             }
             core::mem::swap(&mut self.best, &mut self.it);
+            self.best_scale = self.scale;
             self.export_best();
             core::mem::swap(&mut self.warm, &mut self.best);
             self.has_warm = true;
+            self.warm_scale = self.scale;
         } else {
             report.status = Status::NumericalError;
             self.has_warm = false;
@@ -738,6 +760,10 @@ impl<P: Ocp> Solver<P> {
         // A primal-dual warm start (the previous solution, or a guess with multipliers) starts at
         // the small warm barrier parameter; a primal-only guess starts at the cold one.
         let warm_started = from_previous || matches!(warm, WarmStart::Guess(g) if !g.lam.is_empty());
+        // Evaluated with the scale 1 until `set_scale` chooses the solve's.
+        self.scale = 1.0;
+        self.start_scale = if from_previous { self.warm_scale } else { 1.0 };
+        self.start_duals = from_previous;
         let mu0 = if warm_started { s.warm_mu_init } else { s.mu_init };
         let push = if warm_started { s.warm_bound_push } else { s.bound_push };
         // Push into the bounds; centre or keep the bound multipliers. Only the bounded variables:

@@ -65,6 +65,32 @@ pub struct Settings {
     pub reg_max: f64,
     /// Growth factor of the regularization after a failed factorization.
     pub reg_growth: f64,
+    /// IPOPT's `nlp_scaling_max_gradient`: when the objective's gradient at the start point of
+    /// a solve (or of a restoration) is larger than this (infinity norm), the objective is
+    /// scaled down to it ([`Report::objective_scale`]). 1e4, not IPOPT's 100: the reference
+    /// specs' cold starts have gradients of 200 (the dynamics slacks' `alpha1 = 1e4` at the
+    /// cold start's push), which 100 would scale for no gain, changing the iterates of every
+    /// cold solve; on the hostile instances 100 and 1e4 give the same statuses (no scaling
+    /// at all left 10 of 1,500 at the iteration limit).
+    pub scaling_max_gradient: f64,
+    /// Barrier parameter at which a restoration's point starts. 10: on the 1,500 hostile
+    /// fetch_seed instances of `tests/tests/solver_hostile.rs`, 0.1 left 175 at the iteration
+    /// limit (100), 1 left 4, 10 none (at most 83 Newton steps, median 25), 100 none (at most
+    /// 98).
+    pub restoration_mu: f64,
+    /// Consecutive short steps (accepted, below a tenth of the Newton step, the constraint
+    /// violation down by less than 10%) after which the restoration phase starts, as it does
+    /// when the line search fails, from a cold start or a primal guess. 5: 3 to 8 gave the
+    /// same statuses on the hostile instances.
+    pub restoration_short_steps: usize,
+    /// The same from a primal-dual warm start (the previous solution, a guess with
+    /// multipliers), whose short steps are most often bounds becoming active one stage at a
+    /// time. 20: in the demo's closed loops (fetch_seed and fetch_safe, 150 steps) 5 raised the
+    /// most Newton steps of one cycle from 18 to 29 and from 26 to 42, 10 to 18 and 50, 15 to
+    /// 18 and 35, 20 changed nothing; on the hostile instances warm-started from the nominal
+    /// instance's solution (a controller running normally when the hostile input arrives),
+    /// none left 153 of 1,500 at the iteration limit, 20 none.
+    pub restoration_short_steps_warm: usize,
 }
 
 impl Settings {
@@ -95,6 +121,10 @@ impl Settings {
             reg_min: 1e-20,
             reg_max: 1e40,
             reg_growth: 8.0,
+            scaling_max_gradient: 1e4,
+            restoration_mu: 10.0,
+            restoration_short_steps: 5,
+            restoration_short_steps_warm: 20,
         }
     }
 
@@ -102,7 +132,7 @@ impl Settings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         let pos = |v: f64| v > 0.0 && v.is_finite();
         let unit = |v: f64| v > 0.0 && v < 1.0;
-        let checks: [(bool, &'static str); 21] = [
+        let checks: [(bool, &'static str); 25] = [
             (pos(self.tolerance), "tolerance must be positive and finite"),
             (
                 pos(self.acceptable_tolerance) && self.acceptable_tolerance >= self.tolerance,
@@ -130,6 +160,10 @@ impl Settings {
             (pos(self.reg_first) && pos(self.reg_min), "reg_first and reg_min must be positive"),
             (pos(self.reg_max) && self.reg_max > self.reg_first, "reg_max must exceed reg_first"),
             (self.reg_growth > 1.0 && self.reg_growth.is_finite(), "reg_growth must be > 1"),
+            (self.scaling_max_gradient > 0.0, "scaling_max_gradient must be positive"),
+            (pos(self.restoration_mu), "restoration_mu must be positive and finite"),
+            (self.restoration_short_steps > 0, "restoration_short_steps must be positive"),
+            (self.restoration_short_steps_warm > 0, "restoration_short_steps_warm must be positive"),
         ];
         for (ok, msg) in checks {
             if !ok {
@@ -222,7 +256,12 @@ pub enum Status {
     IterationLimit,
     /// The time limit was hit; the solution is the best iterate seen.
     TimeLimit,
-    /// The line search stalled repeatedly far from feasibility: the constraints look infeasible.
+    /// The restoration phase (the forward simulation of the inputs from `x0`, states pushed
+    /// into their bounds; entered when no step is acceptable or the steps crawl) failed three
+    /// times to reduce the constraint violation, which stayed above the acceptable tolerance:
+    /// the constraints look infeasible near the returned iterate. A problem without state bounds never ends here:
+    /// its simulation satisfies every constraint (a simulation that overflows ends
+    /// `NumericalError`).
     LocallyInfeasible,
     /// A parameter or warm start was non-finite or wrongly sized; nothing was changed.
     InvalidInput,
@@ -295,6 +334,16 @@ pub struct Report {
     /// and the status is about the relaxed problem. A state without a rate limit keeps its
     /// bounds.
     pub x0_outside: usize,
+    /// The objective scale `s_f` of the solve, IPOPT's gradient-based scaling: 1, or
+    /// `scaling_max_gradient / ||grad f||_inf` at the start point when that gradient is larger.
+    /// The iteration runs on `s_f J`; the KKT residuals are the scaled problem's (a scaled
+    /// dual residual of `tolerance` is `tolerance / s_f` in units of `J`); the objective and
+    /// the solution's multipliers are the unscaled problem's.
+    pub objective_scale: f64,
+    /// Restoration phases the solve went through (see [`Settings::restoration_mu`]): each
+    /// replaced an iterate from which no acceptable step was found, or that crawled, by the
+    /// forward simulation of its inputs.
+    pub restorations: usize,
 }
 
 impl Report {
@@ -307,6 +356,8 @@ impl Report {
             solve_time: 0.0,
             mu: 0.0,
             x0_outside: 0,
+            objective_scale: 1.0,
+            restorations: 0,
         }
     }
 }
