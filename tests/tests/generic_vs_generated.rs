@@ -1,14 +1,15 @@
 //! Issue 4, acceptance 1: the generic solver (`mpc-generic`, SQP with Clarabel QPs, sizes known
 //! only at run time) and the generated one (`FetchSeed`, interior point) agree on every
 //! cross-check instance (`tests/fixtures/crosscheck/NN_*.instance.json`), from the instance's own
-//! start (cold, or its warm start as given): objective within 2e-6 relative, U within 2e-5
-//! (largest absolute difference). Measured: worst 1.09e-6 and 8.72e-6 over the 30 fixtures (the
-//! figures the README quotes); the bounds leave about 2x for another machine's rounding.
+//! start (cold, or its warm start as given): objective within 1e-6 relative, U within 2e-6
+//! (largest absolute difference). Measured: worst 2.17e-7 and 7.44e-7 over the 30 fixtures (the
+//! figures the README quotes); the bounds leave 2.7x and more for another machine's rounding.
 //!
-//! Both solve at a tolerance tighter than the spec's: 1e-9 for the generated solver (its dynamics
+//! Both solve at a tolerance tighter than the spec's: 1e-10 for the generated solver (its dynamics
 //! slacks sit at a bound with a zero multiplier, where an interior point is `O(sqrt(mu))` from the
-//! solution), 1e-8 for the generic one, with a large time limit so a loaded machine cannot turn a
-//! converging solve into a time-out.
+//! solution: at 1e-9 the worst figures were 1.09e-6 and 8.72e-6), 1e-8 for the generic one (at
+//! 1e-9 its stationarity stalls near 5e-9 on `27_random_1`), with a large time limit so a loaded
+//! machine cannot turn a converging solve into a time-out.
 //!
 //! The NLP is nonconvex (the CBF rows), so two correct solvers may stop at different KKT points.
 //! Only the instances of [`OTHER_LOCAL`] may do so, and for each the test asserts why it is
@@ -27,10 +28,11 @@ use mpc_generated::FetchSeed;
 use mpc_generic::{GenericSolver, GenericStatus};
 use mpc_runtime::solver::{Guess, Solver, Status, WarmStart};
 
-/// Objective agreement, relative (measured worst 1.09e-6).
-const OBJECTIVE_REL: f64 = 2e-6;
-/// U agreement, largest absolute difference (measured worst 8.72e-6).
-const U_ABS: f64 = 2e-5;
+/// Objective agreement, relative (measured worst 2.17e-7, on `25_near_rest_cold`, whose J is
+/// 0.025; issue 10 asks for 1e-6).
+const OBJECTIVE_REL: f64 = 1e-6;
+/// U agreement, largest absolute difference (measured worst 7.44e-7).
+const U_ABS: f64 = 2e-6;
 
 /// Instances on which the generated solver, from the instance's own start, may converge to another
 /// KKT point than the generic solver (and IPOPT), with their justification. Empty: since every
@@ -46,7 +48,7 @@ fn generic_and_generated_agree_on_every_crosscheck_instance() {
     assert!(list.len() >= 20, "expected at least 20 fixtures, found {}", list.len());
 
     let mut settings = common::settings::<FetchSeed>();
-    settings.tolerance = 1e-9;
+    settings.tolerance = 1e-10;
     settings.acceptable_tolerance = 1e-8;
     settings.max_iterations = 300;
     settings.time_limit = 1e6;

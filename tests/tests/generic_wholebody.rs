@@ -4,8 +4,10 @@
 //! the generated solver is checked in `solver_crosscheck_wholebody.rs`. Every solve converges;
 //! the objective matches IPOPT's within 1e-6 relative, or the solve ends at another KKT point of
 //! this nonconvex problem, which is reported with both objectives (whole-body problems have
-//! several local optima). The test fails only on a solve that does not converge, or when fewer
-//! than two thirds of the fixtures match IPOPT.
+//! several local optima); started from IPOPT's solution, which the generated solver reaches from
+//! every fixture's start, it must stay there (the objective within 1e-6). The test fails on a
+//! solve that does not converge, on a common-start disagreement, or when fewer than two thirds
+//! of the fixtures match IPOPT from their own start.
 
 #[path = "solver_common.rs"]
 mod common;
@@ -24,7 +26,7 @@ fn generic_converges_on_every_whole_body_fixture() {
     let mut generic = GenericSolver::from_spec(&spec).expect("the reference spec loads");
     generic.settings.tolerance = 1e-8;
     generic.settings.max_iterations = 500;
-    let (mut matched, mut other) = (0usize, Vec::new());
+    let (mut matched, mut common_start, mut other) = (0usize, 0usize, Vec::new());
     for (name, path) in &list {
         let f = Fixture::load::<TiagoWb>(name, path);
         let inst = &f.instance;
@@ -42,11 +44,33 @@ fn generic_converges_on_every_whole_body_fixture() {
         assert_eq!(r.status, GenericStatus::Converged, "{name}: {r:?}");
         if dj <= 1e-6 {
             matched += 1;
-        } else {
-            other.push(format!("{name}: J {:.4} against IPOPT's {jr:.4}", r.objective));
+            continue;
         }
+        other.push(format!("{name}: J {:.4} against IPOPT's {jr:.4}", r.objective));
+        // Another local optimum from the fixture's start. Started from IPOPT's solution (which
+        // the generated solver reaches from the fixture's start, `solver_crosscheck_wholebody.rs`)
+        // the generic backend must stay at it: both backends solve the same problem, and the
+        // difference is which optimum the path from the start leads to.
+        let reference = f.reference();
+        let (xr, ur) = (common::flatten(&reference["X"]), common::flatten(&reference["U"]));
+        let su = common::flatten(&reference["slack_dyn"]);
+        let ss = common::cbf_to_stage_major::<TiagoWb>(&common::flatten(&reference["cbf_slack"]));
+        let guess = Guess { x: &xr, u: &ur, slacks: &su, sigma: &ss, duals: &[] };
+        let r2 = generic.solve(&inst.x0, &inst.xref, &inst.obstacles, Some(WarmStart::Guess(guess)));
+        let dj2 = rel_diff(r2.objective, jr);
+        println!(
+            "  {name} from IPOPT's solution: {:?} in {} SQP iterations, J {:.8}, rel {dj2:.1e}",
+            r2.status, r2.iterations, r2.objective
+        );
+        assert_eq!(r2.status, GenericStatus::Converged, "{name} from IPOPT's solution: {r2:?}");
+        assert!(dj2 <= 1e-6, "{name}: from IPOPT's solution the generic backend ends at J {}", r2.objective);
+        common_start += 1;
     }
-    println!("{matched} of {} match IPOPT; other local optima: {other:?}", list.len());
+    println!(
+        "{matched} of {} match IPOPT from the fixture's start; the other {common_start} match it from IPOPT's solution: {other:?}",
+        list.len()
+    );
+    assert_eq!(matched + common_start, list.len());
     assert!(3 * matched >= 2 * list.len(), "{matched} of {} match IPOPT: {other:?}", list.len());
 }
 
