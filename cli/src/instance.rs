@@ -94,6 +94,14 @@ pub struct SolutionFile {
     /// to what their rate limits recover (absent for the generic backend, which does not).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub x0_outside: Option<usize>,
+    /// Restoration phases of the generated solver's solve (absent for the generic backend).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restorations: Option<usize>,
+    /// The objective scale `s_f` of the generated solver's solve (IPOPT's gradient-based
+    /// scaling; 1 unless the objective's gradient at the start exceeded 1e4; absent for the
+    /// generic backend). The dual and complementarity residuals are the scaled problem's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub objective_scale: Option<f64>,
 }
 
 /// Final KKT residuals and their scaling.
@@ -328,6 +336,10 @@ pub struct Outcome<'a> {
     pub solver: String,
     /// `Report::x0_outside` (generated backend only).
     pub x0_outside: Option<usize>,
+    /// `Report::restorations` (generated backend only).
+    pub restorations: Option<usize>,
+    /// `Report::objective_scale` (generated backend only).
+    pub objective_scale: Option<f64>,
 }
 
 /// Builds the solution file of an outcome.
@@ -357,6 +369,8 @@ pub fn solution_file(d: Dims, o: Outcome<'_>) -> SolutionFile {
         kkt: o.kkt,
         solver: o.solver,
         x0_outside: o.x0_outside,
+        restorations: o.restorations,
+        objective_scale: o.objective_scale,
     }
 }
 
@@ -406,12 +420,14 @@ pub fn solve<P: Ocp>(
                 dual: report.kkt.dual,
                 complementarity: report.kkt.complementarity,
                 scaling: format!(
-                    "primal unscaled (inf-norm of dynamics and CBF residuals); dual = ||grad L||_inf / s_d (s_d = {:.3}); complementarity = max |z s| / s_c (s_c = {:.3}); IPOPT's s_d, s_c with s_max = 100",
-                    report.kkt.s_d, report.kkt.s_c
+                    "primal unscaled (inf-norm of dynamics and CBF residuals); dual = ||grad L||_inf / s_d (s_d = {:.3}); complementarity = max |z s| / s_c (s_c = {:.3}); IPOPT's s_d, s_c with s_max = 100; of the objective scaled by s_f = {:.3e}",
+                    report.kkt.s_d, report.kkt.s_c, report.objective_scale
                 ),
             },
             solver: format!("generated `{}`", P::NAME),
             x0_outside: Some(report.x0_outside),
+            restorations: Some(report.restorations),
+            objective_scale: Some(report.objective_scale),
         },
     ))
 }
@@ -468,6 +484,8 @@ pub fn solve_generic(
             },
             solver: "generic (Clarabel SQP)".into(),
             x0_outside: None,
+            restorations: None,
+            objective_scale: None,
         },
     ))
 }

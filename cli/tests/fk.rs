@@ -306,7 +306,7 @@ fn solve_takes_the_barrier_strategy() {
     println!("monotone {mono:?}, adaptive {adaptive:?}");
     assert!((mono.1 - adaptive.1).abs() <= 1e-4 * mono.1.abs().max(1.0), "{mono:?} vs {adaptive:?}");
     assert!(adaptive.0 < mono.0, "{mono:?} vs {adaptive:?}");
-    // The solution file says how many states of x0 were outside their bounds (none here).
+    // The solution file says how many states of x0 were outside their bounds (none here),
     let out = std::env::temp_dir().join(format!("mpc-solve-{}.json", std::process::id()));
     let o = mpc(&[
         "solve",
@@ -321,6 +321,9 @@ fn solve_takes_the_barrier_strategy() {
     let sol: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     std::fs::remove_file(&out).unwrap();
     assert_eq!(sol["x0_outside"].as_u64(), Some(0), "{sol}");
+    // And what the restoration phase and the objective scaling did (nothing, on this instance).
+    assert_eq!(sol["restorations"].as_u64(), Some(0), "{sol}");
+    assert_eq!(sol["objective_scale"].as_f64(), Some(1.0), "{sol}");
     let bad = solve("x");
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("`monotone` or `adaptive`"));
