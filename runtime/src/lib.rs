@@ -6,6 +6,7 @@
 //! the small math helpers the generated kernels call.
 
 pub mod alloc_count;
+pub mod cloud;
 pub mod exchange;
 pub mod math;
 pub mod perception;

@@ -81,8 +81,13 @@ pub enum PerceptionError {
     TooManyBeams,
     /// The pose is not finite (nothing was changed).
     InvalidPose,
-    /// The output slice does not have the length `K (N + 1) 2`.
+    /// The output slice does not have the length `K (N + 1) d` (`d` = 2, or 3 for a cloud).
     WrongOutputLength,
+    /// The cloud has more points than the pipeline's capacity (nothing was changed).
+    TooManyPoints,
+    /// No robot body was given, or one is not finite or has a negative radius (nothing was
+    /// changed).
+    InvalidBodies,
 }
 
 impl std::fmt::Display for PerceptionError {
@@ -92,7 +97,11 @@ impl std::fmt::Display for PerceptionError {
             Self::InvalidCapacity => "the obstacle count K and the beam capacity must be positive",
             Self::TooManyBeams => "the scan has more beams than the pipeline's capacity",
             Self::InvalidPose => "the robot pose is not finite",
-            Self::WrongOutputLength => "the obstacle buffer must have K (N + 1) 2 values",
+            Self::WrongOutputLength => {
+                "the obstacle buffer must have K (N + 1) d values (d = 2, or 3 for a cloud)"
+            }
+            Self::TooManyPoints => "the cloud has more points than the pipeline's capacity",
+            Self::InvalidBodies => "at least one robot body is needed, finite, with a non-negative radius",
         })
     }
 }
