@@ -1,8 +1,12 @@
 //! Closed-loop simulator of generated whole-body MPC problems, the library behind
 //! `mpc simulate` and the examples.
 //!
-//! - [`world`]: a 2-D world of walls and boxes from a small YAML file, with a built-in default;
-//! - [`lidar`]: a ray-cast LIDAR (270°, 0.33°, 25 m, optional seeded Gaussian noise);
+//! - [`world`]: a world of walls and boxes (with heights and elevations) from a small YAML file,
+//!   with a built-in default;
+//! - [`lidar`]: a ray-cast 2-D LIDAR (270°, 0.33°, 25 m, a scan plane 0.25 m up, optional seeded
+//!   Gaussian noise);
+//! - [`camera`]: a ray-cast depth camera on the robot (64 x 48 rays, pitched down, seeded noise),
+//!   whose points go through the runtime's 3-D voxel pipeline;
 //! - [`plant`]: the true robot, integrated with RK4 substeps finer than the MPC's dt;
 //! - [`plan`]: a time-parameterized whole-body reference, as a motion planner outputs;
 //! - [`run`]: the closed loop, perception at 5 Hz beside control at 10 Hz through the runtime's
@@ -20,6 +24,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod camera;
 pub mod candidates;
 pub mod lidar;
 pub mod metrics;

@@ -4,7 +4,7 @@ use mpc_runtime::perception::Scan;
 
 use crate::world::World;
 
-/// LIDAR parameters (the defaults: 270°, 0.33°, 25 m, 1 cm noise).
+/// LIDAR parameters (the defaults: 270°, 0.33°, 25 m, 1 cm noise, 0.25 m above the floor).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LidarConfig {
     /// Field of view (rad), centred on the robot's heading.
@@ -17,6 +17,9 @@ pub struct LidarConfig {
     pub range_max: f64,
     /// Standard deviation of the Gaussian range noise (m); 0 for none.
     pub noise_std: f64,
+    /// Height of the scan plane above the floor (m): the LIDAR sees the boxes that cross it
+    /// (a shelf board at arm height is invisible to it, the reason for a 3-D sensor).
+    pub height: f64,
 }
 
 impl Default for LidarConfig {
@@ -27,6 +30,7 @@ impl Default for LidarConfig {
             range_min: 0.05,
             range_max: 25.0,
             noise_std: 0.01,
+            height: 0.25,
         }
     }
 }
@@ -88,7 +92,7 @@ impl Lidar {
         let angle_min = -0.5 * c.fov;
         for (i, r) in self.ranges.iter_mut().enumerate() {
             let a = angle_min + i as f64 * c.increment;
-            *r = match world.ray_cast(x, y, theta + a) {
+            *r = match world.ray_cast_at(x, y, theta + a, Some(c.height)) {
                 Some(d) if d <= c.range_max => {
                     if c.noise_std > 0.0 {
                         d + c.noise_std * self.rng.gaussian()
