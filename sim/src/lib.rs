@@ -12,7 +12,9 @@
 //! - [`run`]: the closed loop, perception at 5 Hz beside control at 10 Hz through the runtime's
 //!   obstacle pipeline and exchange, generic over the problem;
 //! - [`metrics`]: solve times, statuses, tracking RMS, clearance, goal time, `summary.json`;
-//! - [`plot`]: SVG plots.
+//! - [`plot`]: SVG plots;
+//! - [`reach`]: the whole-body reach scenario (depth camera, 3-D voxels, whole-body against
+//!   drive-then-reach), in progress.
 //!
 //! ```no_run
 //! use mpc_sim::{metrics::Summary, plot, run::{simulate, SimConfig}, world::World};
@@ -31,6 +33,7 @@ pub mod metrics;
 pub mod plan;
 pub mod plant;
 pub mod plot;
+pub mod reach;
 pub mod run;
 pub mod world;
 
