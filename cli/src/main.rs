@@ -8,6 +8,7 @@ mod bench;
 mod check;
 mod fk;
 mod instance;
+mod reach;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -37,6 +38,9 @@ const USAGE: &str = "usage:
   mpc simulate [--spec SPEC] [--world WORLD.yaml] [--out DIR] [--seed S] [--noise SIGMA]
                [--duration SECONDS]         the closed-loop demo (default: the safe Fetch spec,
                                             reported next to the seed's; plots in docs/demo)
+  mpc simulate --scenario reach [--world WORLD.yaml] [--out DIR] [--seed S] [--noise SIGMA]
+               [--duration SECONDS]         TIAGo's whole-body reach past a table and a shelf,
+                                            against drive-then-reach (summary.json in docs/reach)
   mpc bench [--spec SPEC] [--steps K] [--horizons 20,40,80]
                                             generated vs generic solver on the same closed loop
   mpc fk --spec SPEC --state v1,v2,... [--json] [--urdf URDF]
@@ -73,6 +77,7 @@ struct Args {
     horizons: Option<Vec<usize>>,
     state: Option<String>,
     json: bool,
+    scenario: Option<String>,
 }
 
 fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
@@ -109,6 +114,13 @@ fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
             "--steps" => a.steps = Some(value(it.next(), "--steps", "a whole number")?),
             "--state" => a.state = Some(value(it.next(), "--state", "a list like 0,0,0.5")?),
             "--json" => a.json = true,
+            "--scenario" => {
+                let v: String = value(it.next(), "--scenario", "reach")?;
+                if v != "reach" {
+                    return Err(format!("`--scenario` is `reach` (the whole-body reach demo), not `{v}`"));
+                }
+                a.scenario = Some(v);
+            }
             "--horizons" => {
                 let v: String = value(it.next(), "--horizons", "a list like 20,40,80")?;
                 let list: Result<Vec<usize>, _> = v.split(',').map(str::parse).collect();
@@ -330,6 +342,9 @@ pub(crate) fn world(args: &Args) -> Result<World, String> {
 }
 
 fn simulate(args: &Args) -> Result<(), String> {
+    if args.scenario.is_some() {
+        return reach::simulate(args);
+    }
     let world = world(args)?;
     let default_run = args.spec.is_none();
     let main_spec = args.spec.clone().unwrap_or_else(|| Path::new(SPECS).join("fetch_safe.yaml"));

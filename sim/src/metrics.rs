@@ -171,13 +171,18 @@ impl Summary {
 
     /// Writes `summary.json` into `dir` (created if needed); returns its path.
     pub fn write_json(&self, dir: impl AsRef<Path>) -> std::io::Result<std::path::PathBuf> {
-        let dir = dir.as_ref();
-        std::fs::create_dir_all(dir)?;
-        let path = dir.join("summary.json");
-        let text = serde_json::to_string_pretty(&self.to_json()).map_err(std::io::Error::other)?;
-        std::fs::write(&path, text + "\n")?;
-        Ok(path)
+        write_summary(dir.as_ref(), &self.to_json())
     }
+}
+
+/// Writes `value` as `summary.json` (pretty, newline-terminated) into `dir`, created if needed;
+/// returns its path.
+pub fn write_summary(dir: &Path, value: &serde_json::Value) -> std::io::Result<std::path::PathBuf> {
+    std::fs::create_dir_all(dir)?;
+    let path = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
+    std::fs::write(&path, text + "\n")?;
+    Ok(path)
 }
 
 impl std::fmt::Display for Summary {

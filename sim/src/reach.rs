@@ -266,3 +266,258 @@ pub fn run_reach<P: Ocp>(
     }
     Ok(ReachRun { mode, dt, steps })
 }
+
+/// The keys of the reach scenario's `summary.json` that issue 11 names (besides `problem`,
+/// `steps`, `newton_median`, `newton_max` and the drive-then-reach run's figures under
+/// `sequential`).
+pub const SUMMARY_KEYS: [&str; 10] = [
+    "reach_time_s",
+    "reach_time_sequential_s",
+    "ee_error_final_m",
+    "clearance_min_m",
+    "clearance_per_body",
+    "steps_inside_margin",
+    "solve_time_median_s",
+    "solve_time_p99_s",
+    "solve_time_max_s",
+    "statuses",
+];
+
+/// The figures of one mode's run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeFigures {
+    /// [`ReachRun::reach_time`] at 2 cm (s).
+    pub reach_time_s: Option<f64>,
+    /// The grasp frame's final distance to the target (m).
+    pub ee_error_final_m: f64,
+    /// The smallest true clearance of any body (m).
+    pub clearance_min_m: f64,
+    /// Per body (the base, then the spheres): smallest true clearance (m) and its margin (m).
+    pub per_body: Vec<(String, f64, f64)>,
+    /// Steps at which some body's true clearance is below its margin.
+    pub steps_inside_margin: usize,
+    /// Solve time median, p99 (nearest rank), max (s).
+    pub solve_time_s: [f64; 3],
+    /// Newton steps median and max.
+    pub newton: [usize; 2],
+    /// How many solves ended with each status (by its `Debug` name).
+    pub statuses: std::collections::BTreeMap<String, usize>,
+}
+
+impl ModeFigures {
+    /// The figures of `run`; `margins` per body (the base's `d_safe - base_radius`, each
+    /// sphere's margin).
+    pub fn of(run: &ReachRun, margins: &[f64]) -> Self {
+        let nb = margins.len();
+        let mut per = vec![f64::INFINITY; nb];
+        let mut inside = 0;
+        for s in &run.steps {
+            for (m, c) in per.iter_mut().zip(&s.clearance) {
+                *m = m.min(*c);
+            }
+            inside += usize::from(s.clearance.iter().zip(margins).any(|(c, m)| c < m));
+        }
+        let mut times: Vec<f64> = run.steps.iter().map(|s| s.solve_time).collect();
+        times.sort_by(f64::total_cmp);
+        let mut its: Vec<usize> = run.steps.iter().map(|s| s.iterations).collect();
+        its.sort_unstable();
+        let mut statuses = std::collections::BTreeMap::new();
+        for s in &run.steps {
+            *statuses.entry(format!("{:?}", s.status)).or_insert(0) += 1;
+        }
+        let name = |b: usize| if b == 0 { "base".to_string() } else { format!("sphere {}", b - 1) };
+        ModeFigures {
+            reach_time_s: run.reach_time(0.02),
+            ee_error_final_m: run.steps.last().map_or(f64::NAN, |s| s.ee_error),
+            clearance_min_m: run.clearance_min(),
+            per_body: (0..nb).map(|b| (name(b), per[b], margins[b])).collect(),
+            steps_inside_margin: inside,
+            solve_time_s: [
+                crate::metrics::percentile(&times, 50.0),
+                crate::metrics::percentile(&times, 99.0),
+                times.last().copied().unwrap_or(f64::NAN),
+            ],
+            newton: [its.get(its.len() / 2).copied().unwrap_or(0), its.last().copied().unwrap_or(0)],
+            statuses,
+        }
+    }
+
+    fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "reach_time_s": self.reach_time_s,
+            "ee_error_final_m": self.ee_error_final_m,
+            "clearance_min_m": self.clearance_min_m,
+            "clearance_per_body": self.per_body.iter().map(|(n, c, m)| serde_json::json!({
+                "body": n, "clearance_min_m": c, "margin_m": m,
+            })).collect::<Vec<_>>(),
+            "steps_inside_margin": self.steps_inside_margin,
+            "solve_time_median_s": self.solve_time_s[0],
+            "solve_time_p99_s": self.solve_time_s[1],
+            "solve_time_max_s": self.solve_time_s[2],
+            "newton_median": self.newton[0],
+            "newton_max": self.newton[1],
+            "statuses": self.statuses,
+        })
+    }
+}
+
+/// The reach scenario's `summary.json`: the whole-body run's figures at the top level (the keys
+/// issue 11 names: `reach_time_s`, `ee_error_final_m`, `clearance_min_m`, `clearance_per_body`,
+/// `steps_inside_margin`, the solve-time figures and the statuses), `reach_time_sequential_s`
+/// beside them, and every figure of the drive-then-reach run under `sequential`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachSummary {
+    /// Problem name.
+    pub problem: String,
+    /// Control steps per run.
+    pub steps: usize,
+    /// The whole-body run.
+    pub whole_body: ModeFigures,
+    /// The drive-then-reach run.
+    pub sequential: ModeFigures,
+}
+
+impl ReachSummary {
+    /// The JSON document.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut v = self.whole_body.to_json();
+        let m = v.as_object_mut().expect("an object");
+        m.insert("problem".into(), self.problem.clone().into());
+        m.insert("steps".into(), self.steps.into());
+        m.insert("reach_time_sequential_s".into(), self.sequential.reach_time_s.into());
+        m.insert("sequential".into(), self.sequential.to_json());
+        v
+    }
+
+    /// Writes `summary.json` into `dir` (created if needed); returns its path.
+    pub fn write_json(&self, dir: impl AsRef<std::path::Path>) -> std::io::Result<std::path::PathBuf> {
+        crate::metrics::write_summary(dir.as_ref(), &self.to_json())
+    }
+}
+
+impl std::fmt::Display for ReachSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let t = |v: Option<f64>| v.map_or("not reached".to_string(), |t| format!("{t:.1} s"));
+        let (a, b) = (&self.whole_body, &self.sequential);
+        writeln!(f, "reach scenario, {} ({} steps per mode)", self.problem, self.steps)?;
+        writeln!(f, "{:<30} {:>16} {:>16}", "", "whole-body", "drive-then-reach")?;
+        writeln!(f, "{:<30} {:>16} {:>16}", "reached (2 cm, held)", t(a.reach_time_s), t(b.reach_time_s))?;
+        writeln!(
+            f,
+            "{:<30} {:>16.4} {:>16.4}",
+            "final EE error (m)", a.ee_error_final_m, b.ee_error_final_m
+        )?;
+        writeln!(
+            f,
+            "{:<30} {:>16.3} {:>16.3}",
+            "min true clearance (m)", a.clearance_min_m, b.clearance_min_m
+        )?;
+        for ((n, ca, m), (_, cb, _)) in a.per_body.iter().zip(&b.per_body) {
+            writeln!(f, "{:<30} {ca:>16.3} {cb:>16.3}", format!("  {n} (margin {m:.2})"))?;
+        }
+        writeln!(
+            f,
+            "{:<30} {:>16} {:>16}",
+            "steps inside a margin", a.steps_inside_margin, b.steps_inside_margin
+        )?;
+        writeln!(
+            f,
+            "{:<30} {:>16} {:>16}",
+            "solve median / max (ms)",
+            format!("{:.2} / {:.2}", a.solve_time_s[0] * 1e3, a.solve_time_s[2] * 1e3),
+            format!("{:.2} / {:.2}", b.solve_time_s[0] * 1e3, b.solve_time_s[2] * 1e3)
+        )?;
+        writeln!(
+            f,
+            "{:<30} {:>16} {:>16}",
+            "Newton median / max",
+            format!("{} / {}", a.newton[0], a.newton[1]),
+            format!("{} / {}", b.newton[0], b.newton[1])
+        )?;
+        let st = |m: &std::collections::BTreeMap<String, usize>| {
+            m.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", ")
+        };
+        write!(f, "{:<30} {:>16} {:>16}", "statuses", st(&a.statuses), st(&b.statuses))
+    }
+}
+
+/// Both modes on the same robot, world and solver settings: the whole-body run first, then
+/// drive-then-reach with the pre-grasp pose where the whole-body run's base ended (so that both
+/// end in the same region of configurations), and their summary.
+///
+/// # Errors
+/// As [`run_reach`].
+pub fn compare<P: Ocp>(
+    world: &World,
+    kin: &Kinematics,
+    config: &ReachConfig,
+    settings: Settings,
+) -> Result<(ReachRun, ReachRun, ReachSummary), String> {
+    let wb = run_reach::<P>(world, kin, config, Mode::WholeBody, settings)?;
+    let mut c = config.clone();
+    if let Some(last) = wb.steps.last() {
+        c.pregrasp = [last.x[0], last.x[1], last.x[2]];
+    }
+    let seq = run_reach::<P>(world, kin, &c, Mode::Sequential, settings)?;
+    let margins: Vec<f64> =
+        std::iter::once(kin.d_safe - kin.base_radius).chain(kin.radii.iter().map(|_| kin.margin)).collect();
+    let summary = ReachSummary {
+        problem: P::NAME.to_string(),
+        steps: config.steps,
+        whole_body: ModeFigures::of(&wb, &margins),
+        sequential: ModeFigures::of(&seq, &margins),
+    };
+    Ok((wb, seq, summary))
+}
+
+impl ReachConfig {
+    /// The default scenario for TIAGo's whole-body spec (`tiago_wb.yaml`): 150 steps (15 s),
+    /// the target 2.3 m ahead and 0.75 m to the left, 0.9 m up, gripper down; the base path
+    /// along +x to 2.0 m at 0.3 m/s; the depth camera at 5 Hz; the plant with 4 RK4 substeps.
+    pub fn tiago() -> Self {
+        ReachConfig {
+            steps: 150,
+            target: [2.3, 0.75, 0.9],
+            quaternion: [0.0, 1.0, 0.0, 0.0],
+            home: vec![0.15, 0.2, -1.0, -0.2, 1.9, -1.57, 1.2, 0.0],
+            base_stop: 2.0,
+            base_speed: 0.3,
+            pregrasp: [2.0, 0.0, 0.0],
+            camera: CameraConfig::default(),
+            perception_every: 2,
+            voxel_size: 0.2,
+            seed: 1,
+            substeps: 4,
+        }
+    }
+}
+
+/// The [`Kinematics`] of a generated whole-body module (its `fk` and `NX`), with the base's
+/// `d_safe` and true radius:
+/// `mpc_sim::kinematics!(mpc_generated::tiago_wb, d_safe: 0.35, base_radius: 0.27)`.
+#[macro_export]
+macro_rules! kinematics {
+    ($($m:ident)::+, d_safe: $d:expr, base_radius: $r:expr) => {{
+        use $($m)::+ as m;
+        fn end_effector(x: &[f64]) -> [f64; 7] {
+            let mut s = [0.0; m::NX];
+            s.copy_from_slice(&x[..m::NX]);
+            m::fk::end_effector(&s)
+        }
+        fn sphere_centers(x: &[f64], c: &mut [f64]) {
+            let mut s = [0.0; m::NX];
+            s.copy_from_slice(&x[..m::NX]);
+            let mut out = [0.0; 3 * m::fk::NSPHERE];
+            m::fk::sphere_centers(&s, &mut out);
+            c[..out.len()].copy_from_slice(&out);
+        }
+        $crate::reach::Kinematics {
+            end_effector,
+            sphere_centers,
+            radii: &m::fk::SPHERE_RADII,
+            margin: m::fk::SPHERE_MARGIN,
+            d_safe: $d,
+            base_radius: $r,
+        }
+    }};
+}

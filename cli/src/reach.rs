@@ -1,0 +1,53 @@
+//! `mpc simulate --scenario reach`: the whole-body reach scenario (`mpc_sim::reach`) on TIAGo's
+//! whole-body spec (`generated/specs/tiago_wb.yaml`), whole-body and drive-then-reach in one
+//! run, `summary.json` into `--out` (default `docs/reach`).
+
+use std::path::PathBuf;
+
+use mpc_generated::TiagoWb;
+use mpc_runtime::solver::Settings;
+use mpc_runtime::Ocp;
+use mpc_sim::reach::{compare, Kinematics, ReachConfig, REACH_WORLD_YAML};
+use mpc_sim::World;
+
+use crate::Args;
+
+/// TIAGo's geometry: the spec's spheres and margin, its d_safe (0.35 m), the base's radius
+/// (0.27 m, TIAGo's footprint).
+const TIAGO: Kinematics = mpc_sim::kinematics!(mpc_generated::tiago_wb, d_safe: 0.35, base_radius: 0.27);
+
+/// Runs the scenario as `args` asks (`--world`, `--seed`, `--noise` for the camera,
+/// `--duration`, `--out`) and writes `summary.json`.
+pub(crate) fn simulate(args: &Args) -> Result<(), String> {
+    let world = match &args.world {
+        Some(p) => World::load(p).map_err(|e| format!("error: {e}"))?,
+        None => World::from_yaml(REACH_WORLD_YAML).map_err(|e| format!("error: {e}"))?,
+    };
+    let mut config = ReachConfig::tiago();
+    if let Some(s) = args.seed {
+        config.seed = s;
+    }
+    if let Some(n) = args.noise {
+        if !(n.is_finite() && n >= 0.0) {
+            return Err(format!("error: `--noise` must be a finite number >= 0, not {n}"));
+        }
+        config.camera.noise_std = n;
+    }
+    if let Some(d) = args.duration {
+        let steps = d / TiagoWb::DT;
+        if !(steps.is_finite() && (1.0..=100_000.0).contains(&steps)) {
+            return Err(format!(
+                "error: `--duration` must give 1 to 100,000 steps of {} s, not {d}",
+                TiagoWb::DT
+            ));
+        }
+        config.steps = steps.round() as usize;
+    }
+    let (_, _, summary) = compare::<TiagoWb>(&world, &TIAGO, &config, Settings::for_problem::<TiagoWb>())
+        .map_err(|e| format!("error: {e}"))?;
+    println!("{summary}");
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/reach"));
+    let path = summary.write_json(&out).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}

@@ -1,0 +1,38 @@
+//! `mpc simulate --scenario reach`, shortened: it writes `summary.json` with the keys issue 11
+//! names, from outside the workspace too, and rejects bad flags with a message.
+
+use std::process::Command;
+
+use serde_json::Value;
+
+fn mpc(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_mpc"))
+        .args(args)
+        .current_dir(std::env::temp_dir())
+        .output()
+        .expect("run mpc")
+}
+
+#[test]
+fn simulate_scenario_reach_writes_its_summary() {
+    let out = std::env::temp_dir().join(format!("mpc-reach-{}", std::process::id()));
+    let o = mpc(&["simulate", "--scenario", "reach", "--duration", "6", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("drive-then-reach"), "{stdout}");
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
+    for key in mpc_sim::reach::SUMMARY_KEYS {
+        assert!(s.get(key).is_some(), "summary.json lacks `{key}`: {s}");
+    }
+    assert_eq!(s["steps"].as_u64(), Some(60));
+    // In 6 s the whole-body run reaches (3.4 s); drive-then-reach (7.8 s) does not yet.
+    assert!(s["reach_time_s"].as_f64().is_some_and(|t| t < 5.0), "{s}");
+    assert!(s["reach_time_sequential_s"].is_null(), "{s}");
+    assert_eq!(s["clearance_per_body"].as_array().map(Vec::len), Some(6));
+    for bad in [["--duration", "1e20"], ["--noise", "-1"], ["--scenario", "fly"]] {
+        let o = mpc(&["simulate", "--scenario", "reach", bad[0], bad[1]]);
+        assert!(!o.status.success(), "{bad:?} was accepted");
+        assert!(!String::from_utf8_lossy(&o.stderr).is_empty());
+    }
+}
