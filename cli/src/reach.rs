@@ -1,6 +1,7 @@
 //! `mpc simulate --scenario reach`: the whole-body reach scenario (`mpc_sim::reach`) on TIAGo's
 //! whole-body spec (`generated/specs/tiago_wb.yaml`), whole-body and drive-then-reach in one
-//! run, `summary.json` into `--out` (default `docs/reach`).
+//! run, `summary.json` and the plots (`mpc_sim::reach_plot`) into `--out` (default
+//! `docs/reach`).
 
 use std::path::PathBuf;
 
@@ -43,11 +44,13 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
         }
         config.steps = steps.round() as usize;
     }
-    let (_, _, summary) = compare::<TiagoWb>(&world, &TIAGO, &config, Settings::for_problem::<TiagoWb>())
+    let (wb, seq, summary) = compare::<TiagoWb>(&world, &TIAGO, &config, Settings::for_problem::<TiagoWb>())
         .map_err(|e| format!("error: {e}"))?;
     println!("{summary}");
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/reach"));
     let path = summary.write_json(&out).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
-    println!("wrote {}", path.display());
+    let plots = mpc_sim::reach_plot::write_plots(&out, &world, &config, &wb, &seq, TIAGO.radii, TIAGO.margin)
+        .map_err(|e| format!("error: {e}"))?;
+    println!("wrote {} and {} plots in {}", path.display(), plots.len(), out.display());
     Ok(())
 }

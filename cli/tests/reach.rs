@@ -1,5 +1,5 @@
 //! `mpc simulate --scenario reach`, shortened: it writes `summary.json` with the keys issue 11
-//! names, from outside the workspace too, and rejects bad flags with a message.
+//! names and the five plots, from outside the workspace too, and rejects bad flags with a message.
 
 use std::process::Command;
 
@@ -21,6 +21,16 @@ fn simulate_scenario_reach_writes_its_summary() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("drive-then-reach"), "{stdout}");
     let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for plot in [
+        "reach_top.svg",
+        "reach_side.svg",
+        "reach_clearance.svg",
+        "reach_ee_error.svg",
+        "reach_solve_time.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join(plot)).unwrap_or_else(|e| panic!("{plot}: {e}"));
+        assert!(svg.starts_with("<svg") && svg.len() > 2000, "{plot}: {} bytes", svg.len());
+    }
     std::fs::remove_dir_all(&out).unwrap();
     for key in mpc_sim::reach::SUMMARY_KEYS {
         assert!(s.get(key).is_some(), "summary.json lacks `{key}`: {s}");

@@ -14,7 +14,7 @@
 //! - [`metrics`]: solve times, statuses, tracking RMS, clearance, goal time, `summary.json`;
 //! - [`plot`]: SVG plots;
 //! - [`reach`]: the whole-body reach scenario (depth camera, 3-D voxels, whole-body against
-//!   drive-then-reach), in progress.
+//!   drive-then-reach) and [`reach_plot`], its plots.
 //!
 //! ```no_run
 //! use mpc_sim::{metrics::Summary, plot, run::{simulate, SimConfig}, world::World};
@@ -34,6 +34,7 @@ pub mod plan;
 pub mod plant;
 pub mod plot;
 pub mod reach;
+pub mod reach_plot;
 pub mod run;
 pub mod world;
 

@@ -12,8 +12,8 @@
 //!   weight only (run-time weights are issue 12).
 //!
 //! The plant is [`crate::plant::step`] (RK4 on the base, exact joints, controls clamped); the
-//! camera runs every `perception_every` control steps. Not yet here: the `simulate --scenario
-//! reach` command, its `summary.json` and plots.
+//! camera runs every `perception_every` control steps. `mpc simulate --scenario reach` runs
+//! [`compare`] and writes [`ReachSummary`] and the plots of [`crate::reach_plot`].
 
 use std::time::Instant;
 
@@ -112,7 +112,9 @@ pub struct ReachStep {
     /// boxes that start below 0.4 m, minus its radius) and each sphere (3-D distance to all
     /// geometry, minus its radius).
     pub clearance: Vec<f64>,
-    /// Solver status, Newton steps and solve time (s).
+    /// The sphere centres after the step (map frame).
+    pub spheres: Vec<[f64; 3]>,
+    /// Solver status.
     pub status: Status,
     /// Newton steps.
     pub iterations: usize,
@@ -259,6 +261,7 @@ pub fn run_reach<P: Ocp>(
             ee_error,
             ee,
             clearance,
+            spheres: centers.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
             status: report.status,
             iterations: report.iterations,
             solve_time,

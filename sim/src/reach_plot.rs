@@ -1,0 +1,206 @@
+//! SVG plots of the reach scenario, both modes in each:
+//!
+//! - `reach_top.svg`: the boxes from above, the base paths and the end-effector paths, the target;
+//! - `reach_side.svg`: the x–z plane, the boxes' side views and the arm's spheres at a few
+//!   instants of the whole-body run;
+//! - `reach_clearance.svg`: the true clearance of every body over time against its margin;
+//! - `reach_ee_error.svg`: the end-effector error over time against 2 cm;
+//! - `reach_solve_time.svg`: the solve time per step.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+use crate::plot::PlotError;
+use crate::reach::{ReachConfig, ReachRun};
+use crate::world::World;
+
+fn pe<E: std::fmt::Display>(e: E) -> PlotError {
+    PlotError(e.to_string())
+}
+
+const WB: RGBColor = RGBColor(200, 30, 30);
+const SEQ: RGBColor = RGBColor(30, 80, 200);
+
+fn range(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if lo.is_finite() && hi > lo {
+        (lo - pad)..(hi + pad)
+    } else {
+        -1.0..1.0
+    }
+}
+
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A chart with the plots' common layout, its mesh and axis labels drawn.
+fn chart<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    caption: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    labels: (&str, &str),
+) -> Result<Chart<'a, 'b>, PlotError> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(55)
+        .build_cartesian_2d(x, y)
+        .map_err(pe)?;
+    chart.configure_mesh().x_desc(labels.0).y_desc(labels.1).draw().map_err(pe)?;
+    Ok(chart)
+}
+
+/// The legend, top right.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), PlotError> {
+    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(pe)
+}
+
+fn top(path: &Path, world: &World, c: &ReachConfig, runs: [&ReachRun; 2]) -> Result<(), PlotError> {
+    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(pe)?;
+    let xs = world
+        .boxes
+        .iter()
+        .flat_map(|b| [b.x0, b.x1])
+        .chain(runs.iter().flat_map(|r| r.steps.iter().map(|s| s.x[0])));
+    let ys = world
+        .boxes
+        .iter()
+        .flat_map(|b| [b.y0, b.y1])
+        .chain(runs.iter().flat_map(|r| r.steps.iter().map(|s| s.x[1])));
+    let caption = "Top view: base (thick) and end-effector (thin) paths";
+    let mut chart = chart(&root, caption, range(xs, 0.3), range(ys, 0.3), ("x (m)", "y (m)"))?;
+    chart
+        .draw_series(world.boxes.iter().map(|b| {
+            let shade = if b.z0 > 0.5 { 0.2 } else { 0.4 };
+            Rectangle::new([(b.x0, b.y0), (b.x1, b.y1)], BLACK.mix(shade).filled())
+        }))
+        .map_err(pe)?;
+    for (run, color, name) in [(runs[0], WB, "whole-body"), (runs[1], SEQ, "drive-then-reach")] {
+        chart
+            .draw_series(LineSeries::new(run.steps.iter().map(|s| (s.x[0], s.x[1])), color.stroke_width(3)))
+            .map_err(pe)?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+        chart
+            .draw_series(LineSeries::new(run.steps.iter().map(|s| (s.ee[0], s.ee[1])), color.stroke_width(1)))
+            .map_err(pe)?;
+    }
+    chart.draw_series([Cross::new((c.target[0], c.target[1]), 8, BLACK.stroke_width(2))]).map_err(pe)?;
+    legend(&mut chart)?;
+    root.present().map_err(pe)
+}
+
+fn side(path: &Path, world: &World, c: &ReachConfig, run: &ReachRun, radii: &[f64]) -> Result<(), PlotError> {
+    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(pe)?;
+    let xs = world.boxes.iter().flat_map(|b| [b.x0, b.x1]).chain(run.steps.iter().map(|s| s.x[0]));
+    let caption = "Side view (x-z): the arm's spheres at a few instants (whole-body)";
+    let mut chart = chart(&root, caption, range(xs, 0.3), 0.0..1.6, ("x (m)", "z (m)"))?;
+    chart
+        .draw_series(
+            world
+                .boxes
+                .iter()
+                .map(|b| Rectangle::new([(b.x0, b.z0), (b.x1, b.z1)], BLACK.mix(0.35).filled())),
+        )
+        .map_err(pe)?;
+    let n = run.steps.len();
+    let picks = [0, n / 8, n / 4, 3 * n / 8, n / 2, n.saturating_sub(1)];
+    for (i, &k) in picks.iter().enumerate() {
+        let Some(s) = run.steps.get(k) else { continue };
+        let shade = 0.3 + 0.7 * i as f64 / (picks.len() - 1) as f64;
+        for (p, _r) in s.spheres.iter().zip(radii) {
+            chart.draw_series([Circle::new((p[0], p[2]), 5, WB.mix(shade).stroke_width(2))]).map_err(pe)?;
+        }
+        chart
+            .draw_series(LineSeries::new(s.spheres.iter().map(|p| (p[0], p[2])), WB.mix(shade)))
+            .map_err(pe)?;
+    }
+    chart.draw_series([Cross::new((c.target[0], c.target[2]), 8, BLACK.stroke_width(2))]).map_err(pe)?;
+    root.present().map_err(pe)
+}
+
+fn over_time(
+    path: &Path,
+    caption: &str,
+    y_desc: &str,
+    runs: [&ReachRun; 2],
+    value: impl Fn(&crate::reach::ReachStep) -> Vec<f64>,
+    lines: &[(f64, &str)],
+) -> Result<(), PlotError> {
+    let root = SVGBackend::new(path, (900, 450)).into_drawing_area();
+    root.fill(&WHITE).map_err(pe)?;
+    let t_end = runs.iter().map(|r| r.steps.len() as f64 * r.dt).fold(1.0, f64::max);
+    let all = runs.iter().flat_map(|r| r.steps.iter().flat_map(&value)).chain(lines.iter().map(|l| l.0));
+    let mut chart = chart(&root, caption, 0.0..t_end, range(all, 0.01), ("t (s)", y_desc))?;
+    for &(y, name) in lines {
+        chart
+            .draw_series(LineSeries::new([(0.0, y), (t_end, y)], BLACK.mix(0.6)))
+            .map_err(pe)?
+            .label(name)
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
+    }
+    for (run, color, name) in [(runs[0], WB, "whole-body"), (runs[1], SEQ, "drive-then-reach")] {
+        let width = value(&run.steps[0]).len();
+        for b in 0..width {
+            let series = LineSeries::new(
+                run.steps.iter().enumerate().map(|(i, s)| ((i + 1) as f64 * run.dt, value(s)[b])),
+                color.mix(if b == 0 { 1.0 } else { 0.6 }),
+            );
+            let drawn = chart.draw_series(series).map_err(pe)?;
+            if b == 0 {
+                drawn.label(name).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            }
+        }
+    }
+    legend(&mut chart)?;
+    root.present().map_err(pe)
+}
+
+/// Writes the reach plots into `dir` (created if needed); returns their paths.
+///
+/// # Errors
+/// When a plot cannot be drawn or written.
+pub fn write_plots(
+    dir: impl AsRef<Path>,
+    world: &World,
+    config: &ReachConfig,
+    whole_body: &ReachRun,
+    sequential: &ReachRun,
+    radii: &[f64],
+    margin: f64,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let dir = dir.as_ref();
+    std::fs::create_dir_all(dir).map_err(pe)?;
+    if whole_body.steps.is_empty() || sequential.steps.is_empty() {
+        return Err(PlotError("nothing to plot: a run has no steps".into()));
+    }
+    let runs = [whole_body, sequential];
+    let paths: Vec<PathBuf> = [
+        "reach_top.svg",
+        "reach_side.svg",
+        "reach_clearance.svg",
+        "reach_ee_error.svg",
+        "reach_solve_time.svg",
+    ]
+    .iter()
+    .map(|f| dir.join(f))
+    .collect();
+    top(&paths[0], world, config, runs)?;
+    side(&paths[1], world, config, whole_body, radii)?;
+    over_time(
+        &paths[2],
+        "True clearance of every body (base first, then the spheres)",
+        "clearance (m)",
+        runs,
+        |s| s.clearance.clone(),
+        &[(margin, "sphere margin"), (0.0, "contact")],
+    )?;
+    over_time(&paths[3], "End-effector error", "error (m)", runs, |s| vec![s.ee_error], &[(0.02, "2 cm")])?;
+    over_time(&paths[4], "Solve time per step", "solve time (ms)", runs, |s| vec![s.solve_time * 1e3], &[])?;
+    Ok(paths)
+}
