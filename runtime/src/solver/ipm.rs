@@ -1971,12 +1971,13 @@ impl<P: Ocp> Solver<P> {
     /// that satisfies every dynamics row exactly next to any iterate, the forward simulation of
     /// its inputs from `x0` (the way Crocoddyl's feasibility-driven DDP closes its gaps). The
     /// inputs and dynamics slacks are kept, pushed into the interior of their bounds by the
-    /// cold start's `bound_push`; each state is `phi(w_{k-1})`, pushed the same way into its
-    /// bounds where it has any (the only place a gap can stay open: a simulated state outside
-    /// its bounds); the soft rows start feasible, `t = max(g + sigma, push)` and
+    /// cold start's `bound_push`; each state is `phi(w_{k-1})`, kept where it is inside its
+    /// bounds and pushed into them otherwise (the only place a gap can stay open: a simulated
+    /// state outside its bounds); the soft rows start feasible, `t = max(g + sigma, push)` and
     /// `sigma = t - g`. The bound multipliers are centred at `mu_r` and the dynamics
     /// multipliers dropped: the point is a new start, at a barrier parameter that keeps the
-    /// next steps off the boundary.
+    /// next steps off the boundary. The main loop then rescales the objective there and
+    /// estimates the multipliers (`estimate_multipliers`).
     fn restore(&mut self, mu_r: f64) -> (f64, f64) {
         let (n, nx, nw, np, ng) = (P::N, P::NX, P::NW, P::NP, P::NG);
         let push = self.settings.bound_push;
