@@ -184,6 +184,76 @@ fn main() {
     whole_body(quick, fetch_per_iter);
     strategies(quick);
     outside_bounds(quick);
+    reach_scenario(quick);
+}
+
+/// The reach scenario (`mpc_sim::reach`, as `mpc simulate --scenario reach` runs it: depth
+/// camera, 3-D voxels, RK4 plant), both modes, repeated; the seed's demo loop interleaved with
+/// it so that the two are measured in the same run.
+fn reach_scenario(quick: bool) {
+    use mpc_sim::reach::{compare, ReachConfig, REACH_WORLD_YAML};
+    let kin = mpc_sim::kinematics!(mpc_generated::tiago_wb, d_safe: 0.35, base_radius: 0.27);
+    let world = World::from_yaml(REACH_WORLD_YAML).expect("the reach world");
+    let config = ReachConfig { steps: if quick { 20 } else { 150 }, ..ReachConfig::tiago() };
+    let settings = Settings::for_problem::<TiagoWb>();
+    let runs = if quick { 1 } else { 5 };
+    let mut rows: Vec<(&str, Vec<[f64; 5]>)> = vec![
+        ("tiago_wb reach, whole-body", vec![]),
+        ("tiago_wb reach, drive-then-reach", vec![]),
+        ("fetch_seed demo", vec![]),
+    ];
+    let figures = |times: &[f64], its: &[f64]| {
+        let (mut t, mut i) = (times.to_vec(), its.to_vec());
+        t.sort_by(f64::total_cmp);
+        i.sort_by(f64::total_cmp);
+        [
+            percentile(&t, 50.0) * 1e6,
+            percentile(&t, 99.0) * 1e6,
+            t[t.len() - 1] * 1e6,
+            percentile(&i, 50.0),
+            i[i.len() - 1],
+        ]
+    };
+    let mut reach_times = (f64::NAN, f64::NAN);
+    for _ in 0..runs {
+        let (wb, seq, summary) =
+            compare::<TiagoWb>(&world, &kin, &config, settings).expect("the reach scenario runs");
+        reach_times = (
+            summary.whole_body.reach_time_s.unwrap_or(f64::NAN),
+            summary.sequential.reach_time_s.unwrap_or(f64::NAN),
+        );
+        for (row, run) in rows.iter_mut().zip([&wb, &seq]) {
+            let t: Vec<f64> = run.steps.iter().map(|s| s.solve_time).collect();
+            let i: Vec<f64> = run.steps.iter().map(|s| s.iterations as f64).collect();
+            row.1.push(figures(&t, &i));
+        }
+        let (t, i) = demo_loop::<FetchSeed>(MuStrategy::Monotone);
+        rows[2].1.push(figures(&t, &i));
+    }
+    println!(
+        "reach scenario (TIAGo, depth camera + 3-D voxels, {} steps per mode) beside the seed's demo loop, same run; median [min, max] over {runs} run(s); reached at {:.1} s whole-body, {:.1} s drive-then-reach",
+        config.steps, reach_times.0, reach_times.1
+    );
+    println!(
+        "{:<34} {:>26} {:>26} {:>26} {:>10} {:>10}",
+        "loop", "median us", "p99 us", "max us", "Newton med", "Newton max"
+    );
+    for (name, r) in &rows {
+        let cell = |k: usize| {
+            let mut v: Vec<f64> = r.iter().map(|f| f[k]).collect();
+            v.sort_by(f64::total_cmp);
+            format!("{:.1} [{:.1}, {:.1}]", v[v.len() / 2], v[0], v[v.len() - 1])
+        };
+        let newton = |k: usize| r.iter().map(|f| f[k]).fold(0.0, f64::max);
+        println!(
+            "{name:<34} {:>26} {:>26} {:>26} {:>10} {:>10}",
+            cell(0),
+            cell(1),
+            cell(2),
+            newton(3),
+            newton(4)
+        );
+    }
 }
 
 /// The first (cold) solve with one TIAGo joint 0.05 past a position limit (`tiago.yaml`; every
