@@ -29,6 +29,7 @@
 //! [`CloudPipeline::process`] and the writer allocate nothing and do not panic.
 
 pub use crate::perception::{PerceptionError, PAD_DISTANCE};
+use crate::voxel::{Nearest, VoxelGrid};
 
 /// A body of the robot the obstacle points are kept clear of, in the map frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -52,37 +53,18 @@ impl Body {
     }
 }
 
-const EMPTY: u32 = u32::MAX;
-
 /// The cloud-to-obstacles pipeline with all buffers allocated once.
 #[derive(Debug, Clone)]
 pub struct CloudPipeline {
     voxel_size: f64,
     k: usize,
     capacity: usize,
-    // Open-addressing table: voxel key -> voxel index (EMPTY when free). Power-of-two size.
-    table: Vec<u32>,
-    // Per voxel, in first-appearance order.
-    keys: Vec<[i64; 3]>,
-    sums: Vec<[f64; 3]>,
-    counts: Vec<u32>,
-    voxels: usize,
-    // The nearest centroids `(clearance, point)`, sorted, `found` of them valid.
-    nearest: Vec<(f64, [f64; 3])>,
-    found: usize,
+    grid: VoxelGrid<3>,
+    // The nearest centroids by clearance.
+    nearest: Nearest<3>,
     // The obstacles, padded to K.
     obstacles: Vec<[f64; 3]>,
     valid_points: usize,
-}
-
-fn hash(key: [i64; 3]) -> u64 {
-    // splitmix64 finalizer over the three coordinates.
-    let mut z = (key[0] as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ (key[1] as u64).rotate_left(21)
-        ^ (key[2] as u64).rotate_left(42);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 impl CloudPipeline {
@@ -95,18 +77,12 @@ impl CloudPipeline {
         if k == 0 || max_points == 0 || max_points >= u32::MAX as usize / 4 {
             return Err(PerceptionError::InvalidCapacity);
         }
-        let table_len = (2 * max_points).next_power_of_two();
         Ok(Self {
             voxel_size,
             k,
             capacity: max_points,
-            table: vec![EMPTY; table_len],
-            keys: vec![[0; 3]; max_points],
-            sums: vec![[0.0; 3]; max_points],
-            counts: vec![0; max_points],
-            voxels: 0,
-            nearest: vec![(0.0, [0.0; 3]); k],
-            found: 0,
+            grid: VoxelGrid::new(max_points),
+            nearest: Nearest::new(k),
             obstacles: vec![[PAD_DISTANCE, 0.0, 0.0]; k],
             valid_points: 0,
         })
@@ -129,13 +105,7 @@ impl CloudPipeline {
 
     /// Heap bytes held by the pipeline (every buffer's capacity).
     pub fn workspace_bytes(&self) -> usize {
-        use core::mem::size_of_val;
-        size_of_val(&self.table[..])
-            + size_of_val(&self.keys[..])
-            + size_of_val(&self.sums[..])
-            + size_of_val(&self.counts[..])
-            + size_of_val(&self.nearest[..])
-            + size_of_val(&self.obstacles[..])
+        self.grid.bytes() + self.nearest.bytes() + core::mem::size_of_val(&self.obstacles[..])
     }
 
     /// Processes one cloud of map-frame points against the robot's `bodies` (at least one, each
@@ -150,78 +120,39 @@ impl CloudPipeline {
         if bodies.is_empty() || !bodies.iter().all(body_ok) {
             return Err(PerceptionError::InvalidBodies);
         }
-        self.table.fill(EMPTY);
-        self.voxels = 0;
+        self.grid.clear();
         self.valid_points = 0;
-        let mask = self.table.len() - 1;
         let s = self.voxel_size;
         for p in points {
             if !(p[0].is_finite() && p[1].is_finite() && p[2].is_finite()) {
                 continue;
             }
             self.valid_points += 1;
-            let key = [(p[0] / s).floor() as i64, (p[1] / s).floor() as i64, (p[2] / s).floor() as i64];
-            let mut slot = hash(key) as usize & mask;
-            let v = loop {
-                let v = self.table[slot];
-                if v == EMPTY {
-                    let v = self.voxels;
-                    self.table[slot] = v as u32;
-                    self.keys[v] = key;
-                    self.sums[v] = [0.0; 3];
-                    self.counts[v] = 0;
-                    self.voxels += 1;
-                    break v;
-                }
-                if self.keys[v as usize] == key {
-                    break v as usize;
-                }
-                slot = (slot + 1) & mask;
-            };
-            for (sum, c) in self.sums[v].iter_mut().zip(p) {
-                *sum += c;
-            }
-            self.counts[v] += 1;
+            self.grid.add(p.map(|c| (c / s).floor() as i64), p);
         }
-        // Stable selection of the K nearest: a new centroid goes after every kept one at an
-        // equal or smaller clearance, so ties keep first-appearance order.
-        self.found = 0;
-        for v in 0..self.voxels {
-            let n = f64::from(self.counts[v]);
-            let c = [self.sums[v][0] / n, self.sums[v][1] / n, self.sums[v][2] / n];
-            let d = bodies.iter().map(|b| b.clearance(c)).fold(f64::INFINITY, f64::min);
-            if self.found == self.k && d >= self.nearest[self.k - 1].0 {
-                continue;
-            }
-            let mut i = if self.found < self.k {
-                self.found += 1;
-                self.found - 1
-            } else {
-                self.k - 1
-            };
-            while i > 0 && self.nearest[i - 1].0 > d {
-                self.nearest[i] = self.nearest[i - 1];
-                i -= 1;
-            }
-            self.nearest[i] = (d, c);
+        // The K nearest to any body, stably: ties keep first-appearance order.
+        self.nearest.clear();
+        for v in 0..self.grid.len() {
+            let c = self.grid.centroid(v);
+            self.nearest.offer(bodies.iter().map(|b| b.clearance(c)).fold(f64::INFINITY, f64::min), c);
         }
-        let o = bodies[0].center;
+        let (found, o) = (self.nearest.found(), bodies[0].center);
         for j in 0..self.k {
             self.obstacles[j] =
-                if j < self.found { self.nearest[j].1 } else { [o[0] + PAD_DISTANCE, o[1], o[2]] };
+                if j < found { self.nearest.point(j) } else { [o[0] + PAD_DISTANCE, o[1], o[2]] };
         }
-        Ok(self.found)
+        Ok(found)
     }
 
     /// The number of real centroids of the last cloud (the rest of [`Self::obstacles`] is
     /// padding).
     pub fn found(&self) -> usize {
-        self.found
+        self.nearest.found()
     }
 
     /// The number of voxels (centroids) of the last cloud, before keeping the nearest `K`.
     pub fn voxel_count(&self) -> usize {
-        self.voxels
+        self.grid.len()
     }
 
     /// The number of points of the last cloud that were used (finite).

@@ -12,6 +12,7 @@ pub mod math;
 pub mod perception;
 pub mod problem;
 pub mod solver;
+mod voxel;
 
 pub use problem::{Ocp, SolverDefaults};
 pub use solver::{Settings, Solver, Status};

@@ -26,6 +26,8 @@
 //! [`MAX_BEAMS`]) and `K` obstacles; [`ObstaclePipeline::process`] and the writers allocate
 //! nothing and do not panic.
 
+use crate::voxel::{Nearest, VoxelGrid};
+
 /// Default beam capacity of a scan: 2,048, enough for the common 270° scanners
 /// (1,081 beams at 0.25°, 811 at 0.33°) and 360° ones up to 0.18°.
 pub const MAX_BEAMS: usize = 2048;
@@ -108,35 +110,18 @@ impl std::fmt::Display for PerceptionError {
 
 impl std::error::Error for PerceptionError {}
 
-const EMPTY: u32 = u32::MAX;
-
 /// The scan-to-obstacles pipeline with all buffers allocated once.
 #[derive(Debug, Clone)]
 pub struct ObstaclePipeline {
     voxel_size: f64,
     k: usize,
     capacity: usize,
-    // Open-addressing table: voxel key -> voxel index (EMPTY when free). Power-of-two size.
-    table: Vec<u32>,
-    // Per voxel, in first-appearance order.
-    keys: Vec<(i64, i64)>,
-    sums: Vec<[f64; 2]>,
-    counts: Vec<u32>,
-    voxels: usize,
-    // The nearest centroids `(squared distance, point)`, sorted, `found` of them valid.
-    nearest: Vec<(f64, [f64; 2])>,
-    found: usize,
+    grid: VoxelGrid<2>,
+    // The nearest centroids by squared distance.
+    nearest: Nearest<2>,
     // The obstacles, padded to K.
     obstacles: Vec<[f64; 2]>,
     valid_beams: usize,
-}
-
-fn hash(key: (i64, i64)) -> u64 {
-    // splitmix64 finalizer over both coordinates.
-    let mut z = (key.0 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (key.1 as u64).rotate_left(32);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 impl ObstaclePipeline {
@@ -154,18 +139,12 @@ impl ObstaclePipeline {
         if k == 0 || max_beams == 0 || max_beams >= u32::MAX as usize / 4 {
             return Err(PerceptionError::InvalidCapacity);
         }
-        let table_len = (2 * max_beams).next_power_of_two();
         Ok(Self {
             voxel_size,
             k,
             capacity: max_beams,
-            table: vec![EMPTY; table_len],
-            keys: vec![(0, 0); max_beams],
-            sums: vec![[0.0; 2]; max_beams],
-            counts: vec![0; max_beams],
-            voxels: 0,
-            nearest: vec![(0.0, [0.0; 2]); k],
-            found: 0,
+            grid: VoxelGrid::new(max_beams),
+            nearest: Nearest::new(k),
             obstacles: vec![[PAD_DISTANCE, 0.0]; k],
             valid_beams: 0,
         })
@@ -195,10 +174,8 @@ impl ObstaclePipeline {
         if !(pose.x.is_finite() && pose.y.is_finite() && pose.theta.is_finite()) {
             return Err(PerceptionError::InvalidPose);
         }
-        self.table.fill(EMPTY);
-        self.voxels = 0;
+        self.grid.clear();
         self.valid_beams = 0;
-        let mask = self.table.len() - 1;
         let (st, ct) = pose.theta.sin_cos();
         for (i, &r) in scan.ranges.iter().enumerate() {
             if !r.is_finite() || r < scan.range_min || r > scan.range_max {
@@ -213,66 +190,32 @@ impl ObstaclePipeline {
                 continue;
             }
             self.valid_beams += 1;
-            let key = ((px / self.voxel_size) as i64, (py / self.voxel_size) as i64);
-            let mut slot = hash(key) as usize & mask;
-            let v = loop {
-                let v = self.table[slot];
-                if v == EMPTY {
-                    let v = self.voxels;
-                    self.table[slot] = v as u32;
-                    self.keys[v] = key;
-                    self.sums[v] = [0.0; 2];
-                    self.counts[v] = 0;
-                    self.voxels += 1;
-                    break v;
-                }
-                if self.keys[v as usize] == key {
-                    break v as usize;
-                }
-                slot = (slot + 1) & mask;
-            };
-            self.sums[v][0] += px;
-            self.sums[v][1] += py;
-            self.counts[v] += 1;
+            let key = [(px / self.voxel_size) as i64, (py / self.voxel_size) as i64];
+            self.grid.add(key, &[px, py]);
         }
-        // Stable selection of the K nearest: a new centroid goes after every kept one at an
-        // equal or smaller distance, so ties keep first-appearance order.
-        self.found = 0;
-        for v in 0..self.voxels {
-            let n = f64::from(self.counts[v]);
-            let c = [self.sums[v][0] / n, self.sums[v][1] / n];
+        // The K nearest to the robot, stably: ties keep first-appearance order.
+        self.nearest.clear();
+        for v in 0..self.grid.len() {
+            let c = self.grid.centroid(v);
             let (dx, dy) = (c[0] - pose.x, c[1] - pose.y);
-            let d = dx * dx + dy * dy;
-            if self.found == self.k && d >= self.nearest[self.k - 1].0 {
-                continue;
-            }
-            let mut i = if self.found < self.k {
-                self.found += 1;
-                self.found - 1
-            } else {
-                self.k - 1
-            };
-            while i > 0 && self.nearest[i - 1].0 > d {
-                self.nearest[i] = self.nearest[i - 1];
-                i -= 1;
-            }
-            self.nearest[i] = (d, c);
+            self.nearest.offer(dx * dx + dy * dy, c);
         }
+        let found = self.nearest.found();
         for j in 0..self.k {
             self.obstacles[j] =
-                if j < self.found { self.nearest[j].1 } else { [pose.x + PAD_DISTANCE, pose.y] };
+                if j < found { self.nearest.point(j) } else { [pose.x + PAD_DISTANCE, pose.y] };
         }
-        Ok(self.found)
+        Ok(found)
     }
 
     /// The number of real centroids of the last scan (the rest of [`Self::obstacles`] is padding).
     pub fn found(&self) -> usize {
-        self.found
+        self.nearest.found()
     }
 
     /// The number of voxels (centroids) of the last scan, before keeping the nearest `K`.
     pub fn voxel_count(&self) -> usize {
-        self.voxels
+        self.grid.len()
     }
 
     /// The number of beams of the last scan that were used.

@@ -41,6 +41,10 @@ boxes:
   - { x: [1.1, 1.5], y: [-0.9, -0.5], z: [0.0, 0.4] }   # box on the floor
 ";
 
+/// Height (m) of the base's body: the boxes whose underside is lower are in its way (a shelf
+/// board above it is not).
+pub const BASE_HEIGHT: f64 = 0.4;
+
 /// The robot's geometry for the scenario, from the generated module (`fk::end_effector`,
 /// `fk::sphere_centers`, the radii): function pointers so that any horizon's module of the spec
 /// runs it.
@@ -109,7 +113,7 @@ pub struct ReachStep {
     /// The grasp frame's position after the step.
     pub ee: [f64; 3],
     /// True clearance of each body after the step (m): the base (its planar distance to the
-    /// boxes that start below 0.4 m, minus its radius) and each sphere (3-D distance to all
+    /// boxes that start below [`BASE_HEIGHT`], minus its radius) and each sphere (3-D distance to all
     /// geometry, minus its radius).
     pub clearance: Vec<f64>,
     /// The sphere centres after the step (map frame).
@@ -234,9 +238,8 @@ pub fn run_reach<P: Ocp>(
         let start = Instant::now();
         let report = solver.solve(&params, if step == 0 { WarmStart::Cold } else { WarmStart::Previous });
         let solve_time = start.elapsed().as_secs_f64();
-        let u: Vec<f64> = solver.u0()[..nu].to_vec();
+        crate::plant::step::<P>(&mut x, &solver.u0()[..nu], dt, config.substeps);
         solver.shift();
-        crate::plant::step::<P>(&mut x, &u, dt, config.substeps);
         let e = (kin.end_effector)(&x);
         let ee = [e[0], e[1], e[2]];
         let ee_error = ((ee[0] - config.target[0]).powi(2)
@@ -247,7 +250,7 @@ pub fn run_reach<P: Ocp>(
         let base = world
             .boxes
             .iter()
-            .filter(|b| b.z0 < 0.4)
+            .filter(|b| b.z0 < BASE_HEIGHT)
             .map(|b| b.distance(x[0], x[1]))
             .chain(world.walls.iter().map(|w| w.distance(x[0], x[1])))
             .fold(f64::INFINITY, f64::min)

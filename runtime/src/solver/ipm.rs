@@ -1450,8 +1450,9 @@ impl<P: Ocp> Solver<P> {
             let t = |k: usize| c.get(k).copied().unwrap_or(1.0);
             logs.push4(t(0), t(1), t(2), t(3));
         }
+        let a2 = self.a2();
         for sg in &tr.sigma {
-            magnitude += self.a2() * sg * sg;
+            magnitude += a2 * sg * sg;
         }
         let (ln_sum, ln_abs) = logs.finish().unwrap_or_else(|| {
             // Out of range somewhere: one logarithm per slack (-inf for a zero slack, NaN for a
@@ -1649,8 +1650,9 @@ impl<P: Ocp> Solver<P> {
             }
             // Directional derivative of the barrier objective.
             let mut dphi = 0.0;
+            let a2 = self.a2();
             for r in 0..Self::NSOFT {
-                dphi += 2.0 * self.a2() * self.it.sigma[r] * self.dsigma[r] - mu / self.it.t[r] * self.dt[r];
+                dphi += 2.0 * a2 * self.it.sigma[r] * self.dsigma[r] - mu / self.it.t[r] * self.dt[r];
             }
             // (The barrier gradient at mu, whatever targets the step was computed for.)
             let bounds = self.inv_sl.iter().zip(&self.inv_su);
