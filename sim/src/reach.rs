@@ -1,4 +1,4 @@
-//! The reach scenario (issue 11, in progress): a whole-body robot (TIAGo's `tiago_wb.yaml`) starts
+//! The reach scenario (issue 11): a whole-body robot (TIAGo's `tiago_wb.yaml`) starts
 //! across the room and brings its grasp frame to a target above a table's far side, past a shelf
 //! board at arm height and a box on the floor, perceiving them with the depth camera
 //! ([`crate::camera`]) through the 3-D voxel pipeline (`mpc_runtime::cloud`). Two modes run on
@@ -12,12 +12,15 @@
 //!   weight only (run-time weights are issue 12).
 //!
 //! The plant is [`crate::plant::step`] (RK4 on the base, exact joints, controls clamped); the
-//! camera runs every `perception_every` control steps. `mpc simulate --scenario reach` runs
+//! camera runs every `perception_every` control steps (2: 5 Hz beside 10 Hz control), and its
+//! obstacle set reaches control through the lock-free exchange ([`mpc_runtime::exchange`]), as
+//! in the 2-D loop ([`crate::run`]): control reads the latest complete set without waiting. `mpc simulate --scenario reach` runs
 //! [`compare`] and writes [`ReachSummary`] and the plots of [`crate::reach_plot`].
 
 use std::time::Instant;
 
 use mpc_runtime::cloud::{Body, CloudPipeline};
+use mpc_runtime::exchange::channel;
 use mpc_runtime::solver::{Params, Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
@@ -184,7 +187,10 @@ pub fn run_reach<P: Ocp>(
     x[3..].copy_from_slice(&config.home);
     let mut xref = vec![0.0; (n + 1) * nx];
     let mut targets = vec![0.0; (n + 1) * 7];
-    let mut obstacles = vec![0.0; P::NOBS * (n + 1) * 3];
+    let len = P::NOBS * (n + 1) * 3;
+    let (mut publisher, mut subscriber) = channel(len);
+    let mut published = vec![0.0; len];
+    let mut obstacles = vec![0.0; len];
     let mut centers = vec![0.0; 3 * nsphere];
     let mut bodies = vec![Body::default(); 1 + nsphere];
     let (mut hold, mut last_base, mut reaching) = ([0.0; 3], (f64::NAN, f64::NAN), mode == Mode::WholeBody);
@@ -200,9 +206,13 @@ pub fn run_reach<P: Ocp>(
                 *b = Body { center: [c[0], c[1], c[2]], radius: r + kin.margin, planar: false };
             }
             let points = camera.capture(world, x[0], x[1], x[2]);
-            pipeline.process(points, &bodies).map_err(|e| e.to_string())?;
-            pipeline.write_stages(n, &mut obstacles).map_err(|e| e.to_string())?;
+            let found = pipeline.process(points, &bodies).map_err(|e| e.to_string())?;
+            pipeline.write_stages(n, &mut published).map_err(|e| e.to_string())?;
+            publisher.publish(found as u64, &published).map_err(|e| e.to_string())?;
         }
+        // Control reads the latest complete set, never waiting (the first frame is published
+        // at step 0, so there always is one).
+        subscriber.read(&mut obstacles).map_err(|e| e.to_string())?;
         // Sequential: the reach starts once the base has stopped (moved less than 1 mm in a step).
         if !reaching && step > 10 && (x[0] - last_base.0).hypot(x[1] - last_base.1) < 1e-3 {
             reaching = true;

@@ -98,7 +98,7 @@ fn side(path: &Path, world: &World, c: &ReachConfig, run: &ReachRun, radii: &[f6
     let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(pe)?;
     let xs = world.boxes.iter().flat_map(|b| [b.x0, b.x1]).chain(run.steps.iter().map(|s| s.x[0]));
-    let caption = "Side view (x-z): the arm's spheres at a few instants (whole-body)";
+    let caption = "Side view (x-z, y dropped): the arm's spheres to scale, start to reach (whole-body)";
     let mut chart = chart(&root, caption, range(xs, 0.3), 0.0..1.6, ("x (m)", "z (m)"))?;
     chart
         .draw_series(
@@ -108,13 +108,37 @@ fn side(path: &Path, world: &World, c: &ReachConfig, run: &ReachRun, radii: &[f6
                 .map(|b| Rectangle::new([(b.x0, b.z0), (b.x1, b.z1)], BLACK.mix(0.35).filled())),
         )
         .map_err(pe)?;
+    // The view drops y: each box says where it lies across the path.
+    chart
+        .draw_series(world.boxes.iter().map(|b| {
+            Text::new(
+                format!("y {:.2} to {:.2} m", b.y0, b.y1),
+                (b.x0, b.z1 + 0.07),
+                ("sans-serif", 13).into_font().color(&BLACK.mix(0.7)),
+            )
+        }))
+        .map_err(pe)?;
+    // Six instants spread over the approach (from the start to the step the target is reached,
+    // or over the whole run when it is not), and the last step.
     let n = run.steps.len();
-    let picks = [0, n / 8, n / 4, 3 * n / 8, n / 2, n.saturating_sub(1)];
+    let reached =
+        run.reach_time(0.02).map_or(n.saturating_sub(1), |t| ((t / run.dt).round() as usize).min(n - 1));
+    let mut picks: Vec<usize> = (0..6).map(|i| i * reached / 5).collect();
+    picks.push(n.saturating_sub(1));
+    picks.dedup();
     for (i, &k) in picks.iter().enumerate() {
         let Some(s) = run.steps.get(k) else { continue };
-        let shade = 0.3 + 0.7 * i as f64 / (picks.len() - 1) as f64;
-        for (p, _r) in s.spheres.iter().zip(radii) {
-            chart.draw_series([Circle::new((p[0], p[2]), 5, WB.mix(shade).stroke_width(2))]).map_err(pe)?;
+        let shade = 0.25 + 0.75 * i as f64 / (picks.len().max(2) - 1) as f64;
+        // Each sphere to scale (its radius in the plot's metres), as the x-z section through
+        // its centre.
+        for (p, &r) in s.spheres.iter().zip(radii) {
+            let outline: Vec<(f64, f64)> = (0..=32)
+                .map(|j| {
+                    let a = j as f64 * std::f64::consts::TAU / 32.0;
+                    (p[0] + r * a.cos(), p[2] + r * a.sin())
+                })
+                .collect();
+            chart.draw_series([PathElement::new(outline, WB.mix(shade).stroke_width(2))]).map_err(pe)?;
         }
         chart
             .draw_series(LineSeries::new(s.spheres.iter().map(|p| (p[0], p[2])), WB.mix(shade)))
