@@ -7,8 +7,9 @@
 //!   decides how base, torso and arm share the motion;
 //! - [`Mode::Sequential`], drive-then-reach: first the base follows a path to the pre-grasp pose
 //!   while the end-effector target rides with the arm's home posture (the arm held), then, once
-//!   the base has stopped, the base reference is held where it stopped and the target is the
-//!   goal. The spec's weights are compile-time constants, so the base is held by its tracking
+//!   the base has stopped, the base reference is held where it stopped and the target is a via
+//!   point at the goal's height above where the gripper is, then the goal (a straight line from
+//!   the tucked arm would cut through the table's edge). The spec's weights are compile-time constants, so the base is held by its tracking
 //!   weight only (run-time weights are issue 12).
 //!
 //! The plant is [`crate::plant::step`] (RK4 on the base, exact joints, controls clamped); the
@@ -194,6 +195,7 @@ pub fn run_reach<P: Ocp>(
     let mut centers = vec![0.0; 3 * nsphere];
     let mut bodies = vec![Body::default(); 1 + nsphere];
     let (mut hold, mut last_base, mut reaching) = ([0.0; 3], (f64::NAN, f64::NAN), mode == Mode::WholeBody);
+    let mut via: Option<[f64; 3]> = None;
     let mut steps = Vec::with_capacity(config.steps);
     let (pre, dt) = (config.pregrasp, P::DT);
     let dist = pre[0].hypot(pre[1]);
@@ -217,6 +219,17 @@ pub fn run_reach<P: Ocp>(
         if !reaching && step > 10 && (x[0] - last_base.0).hypot(x[1] - last_base.1) < 1e-3 {
             reaching = true;
             hold = [x[0], x[1], x[2]];
+            let e = (kin.end_effector)(&x);
+            via = Some([e[0], e[1], config.target[2]]);
+        }
+        // Drive-then-reach's approach: the gripper first rises to the target's height where it
+        // is, then moves across to the target (a straight line from the tucked arm would cut
+        // through the table's edge); the via point is dropped once the gripper is within 3 cm
+        // of its height.
+        if let Some(v) = via {
+            if ((kin.end_effector)(&x)[2] - v[2]).abs() < 0.03 {
+                via = None;
+            }
         }
         last_base = (x[0], x[1]);
         for k in 0..=n {
@@ -236,7 +249,7 @@ pub fn run_reach<P: Ocp>(
             }
             r[3..].copy_from_slice(&config.home);
             let goal = if reaching {
-                config.target
+                via.unwrap_or(config.target)
             } else {
                 let e = (kin.end_effector)(r);
                 [e[0], e[1], e[2]]

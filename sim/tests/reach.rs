@@ -1,6 +1,6 @@
 //! The reach scenario (`mpc_sim::reach`) on TIAGo's whole-body spec, both modes, shortened to
-//! 120 steps: the grasp frame reaches the target within 2 cm and stays; in the whole-body run no
-//! body's true clearance goes below its margin minus 0.02 m; every solve converges (or is
+//! 120 steps: the grasp frame reaches the target within 2 cm and stays; in either mode no body's
+//! true clearance goes below its margin minus 0.02 m; every solve converges (or is
 //! acceptable); whole-body is at least 25% faster than drive-then-reach; `summary.json` has the
 //! keys issue 11 names. A regression in any of these fails here.
 
@@ -48,14 +48,12 @@ fn whole_body_reaches_sooner_than_drive_then_reach() {
             its[its.len() - 1]
         );
         assert!(t.is_some(), "{:?}: the target is not reached and held", run.mode);
-        // The whole-body run keeps every body above its margin minus 0.02 m (issue 11, item 1).
-        // Drive-then-reach is reported, not bounded: its gripper comes down onto the table's
-        // edge from above, where the 0.2 m voxels' centroids lie up to 0.14 m inside the surface
-        // (measured: -0.007 m at the gripper sphere, 2 steps inside a margin).
-        if run.mode == Mode::WholeBody {
-            for (b, (c, m)) in per_body.iter().zip(&margins).enumerate() {
-                assert!(*c >= m - 0.02, "{:?}: body {b} at {c:.3} m, margin {m}", run.mode);
-            }
+        // Every body stays above its margin minus 0.02 m (issue 11, item 1), in both modes: no
+        // clearance is lost for the time gained (item 2). Measured over these 120 steps: the
+        // smallest is 0.057 m whole-body (sphere 1, margin 0.02), 0.036 m drive-then-reach (the
+        // gripper over the table's edge).
+        for (b, (c, m)) in per_body.iter().zip(&margins).enumerate() {
+            assert!(*c >= m - 0.02, "{:?}: body {b} at {c:.3} m, margin {m}", run.mode);
         }
         for (i, s) in run.steps.iter().enumerate() {
             assert!(
