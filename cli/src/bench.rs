@@ -53,13 +53,20 @@ pub fn row<P: Ocp>(
     world: &World,
     config: &SimConfig,
     problem: Option<&mpc_spec::Problem>,
+    options: &crate::instance::SolveOptions,
 ) -> Result<Row, String> {
     let mut row = Row { name: P::NAME, n: P::N, ..Row::default() };
     let mut settings = Settings::for_problem::<P>();
+    // No wall-clock limit unless asked for: both solvers run to convergence on every step.
     settings.time_limit = f64::INFINITY;
+    let settings = options.apply(settings);
     let mut generated = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
     #[cfg(feature = "generic")]
-    let mut generic = problem.map(mpc_generic::GenericSolver::new);
+    let mut generic = problem.map(|p| {
+        let mut g = mpc_generic::GenericSolver::new(p);
+        options.apply_generic(&mut g.settings);
+        g
+    });
     #[cfg(not(feature = "generic"))]
     let _ = problem;
     let mut observe = |step: usize, params: &Params<'_>, _: &mpc_runtime::solver::Report| {
@@ -104,6 +111,27 @@ fn max(v: &[f64]) -> f64 {
     v.iter().copied().fold(f64::NAN, f64::max)
 }
 
+/// The horizons `bench` runs: `--horizons`, else 20, 40 and 80 for the default spec (the
+/// seed's, compiled with all three), else the spec's own.
+pub(crate) fn horizons(args: &Args, problem: &mpc_spec::Problem) -> Vec<usize> {
+    match (&args.horizons, &args.spec) {
+        (Some(h), _) => h.clone(),
+        (None, None) => vec![20, 40, 80],
+        (None, Some(_)) => vec![problem.horizon],
+    }
+}
+
+/// The problem `bench` runs at horizon `n`: the spec itself at its own horizon, else its
+/// variant `<robot>_n<N>` (as generated/build.rs compiles them).
+pub(crate) fn variant(args: &Args, spec: &Path, n: usize) -> Result<mpc_codegen::Generated, String> {
+    let own = Args { urdf: args.urdf.clone(), ..Args::default() };
+    let generated = crate::load(&own, Some(spec))?;
+    if generated.problem.horizon == n {
+        return Ok(generated);
+    }
+    crate::load(&Args { horizon: Some(n), ..own }, Some(spec))
+}
+
 /// `mpc bench`.
 ///
 /// # Errors
@@ -111,27 +139,11 @@ fn max(v: &[f64]) -> f64 {
 pub fn run(args: &Args) -> Result<(), String> {
     let world = crate::world(args)?;
     let spec = args.spec.clone().unwrap_or_else(|| Path::new(crate::SPECS).join("fetch_seed.yaml"));
-    let horizons = args.horizons.clone().unwrap_or_else(|| vec![20, 40, 80]);
+    let base = crate::load(&Args { urdf: args.urdf.clone(), ..Args::default() }, Some(&spec))?;
     let mut rows = Vec::new();
-    for &n in &horizons {
-        let a = Args { horizon: Some(n), ..Args::default() };
-        let mut generated = crate::load(&a, Some(&spec))?;
-        let compiled = match crate::find(&generated) {
-            Ok(c) => c,
-            Err(_) => {
-                // The spec's own horizon is compiled under the spec's name.
-                generated = crate::load(&Args::default(), Some(&spec))?;
-                let c = crate::find(&generated)?;
-                if generated.problem.horizon != n {
-                    return Err(format!(
-                        "error: `{}` is not compiled with N = {n} (compiled: N = {})",
-                        spec.display(),
-                        generated.problem.horizon
-                    ));
-                }
-                c
-            }
-        };
+    for n in horizons(args, &base.problem) {
+        let generated = variant(args, &spec, n)?;
+        let compiled = crate::find(&generated)?;
         let mut config = crate::sim_config(args, &generated.problem)?;
         if let Some(k) = args.steps {
             config.duration = k as f64 * generated.problem.dt;
@@ -143,7 +155,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             compiled.name,
             config.duration / generated.problem.dt
         );
-        rows.push((compiled.bench)(&world, &config, Some(&generated.problem))?);
+        rows.push((compiled.bench)(&world, &config, Some(&generated.problem), &args.solve_options())?);
     }
     println!(
         "generated vs generic solver, same closed loop ({}), interleaved step by step; 2-core machine, shared and noisy",

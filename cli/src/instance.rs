@@ -1,4 +1,4 @@
-//! Instance and solution files (JSON), as `shared/formats/instance.md` defines them, and one solve
+//! Instance and solution files (JSON), as `docs/formats.md` defines them, and one solve
 //! of an instance with a compiled problem.
 //!
 //! Layouts: arrays follow the spec's order of states and controls; `obstacles` is
@@ -379,6 +379,49 @@ fn median(mut times: Vec<f64>) -> Option<f64> {
     (!times.is_empty()).then(|| times[times.len() / 2])
 }
 
+/// The run-time solver settings of `solve` and `bench` from the command line (`--mu-strategy`,
+/// `--tol`, `--max-iter`, `--time-limit`); `None` keeps the spec's value.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SolveOptions {
+    /// The generated solver's barrier strategy.
+    pub mu_strategy: MuStrategy,
+    /// Convergence tolerance.
+    pub tolerance: Option<f64>,
+    /// Iteration limit.
+    pub max_iterations: Option<usize>,
+    /// Wall-clock limit of one solve (s).
+    pub time_limit: Option<f64>,
+}
+
+impl SolveOptions {
+    /// The generated solver's settings with these options applied.
+    pub fn apply(&self, mut s: Settings) -> Settings {
+        s.mu_strategy = self.mu_strategy;
+        if let Some(t) = self.tolerance {
+            s = s.with_tolerance(t);
+        }
+        if let Some(m) = self.max_iterations {
+            s.max_iterations = m;
+        }
+        if let Some(t) = self.time_limit {
+            s.time_limit = t;
+        }
+        s
+    }
+
+    /// The generic solver's settings with these options applied (it has no time limit: its
+    /// QPs run to their own iteration limit).
+    #[cfg(feature = "generic")]
+    pub fn apply_generic(&self, s: &mut mpc_generic::GenericSettings) {
+        if let Some(t) = self.tolerance {
+            s.tolerance = t;
+        }
+        if let Some(m) = self.max_iterations {
+            s.max_iterations = m;
+        }
+    }
+}
+
 /// Solves an instance with the compiled problem `P`, `1 + repeat` times from the same start,
 /// with the barrier strategy `mu_strategy`.
 ///
@@ -387,12 +430,11 @@ fn median(mut times: Vec<f64>) -> Option<f64> {
 pub fn solve<P: Ocp>(
     inst: &InstanceFile,
     repeat: usize,
-    mu_strategy: MuStrategy,
+    options: &SolveOptions,
 ) -> Result<SolutionFile, Vec<String>> {
     let d = Dims::of::<P>();
     let flat = inst.flatten(d)?;
-    let mut settings = Settings::for_problem::<P>();
-    settings.mu_strategy = mu_strategy;
+    let settings = options.apply(Settings::for_problem::<P>());
     let mut solver = Solver::<P>::new(settings).map_err(|e| vec![e.to_string()])?;
     let params =
         Params { x0: &flat.x0, xref: &flat.xref, obstacles: &flat.obstacles, targets: &flat.targets };
@@ -441,9 +483,11 @@ pub fn solve_generic(
     problem: &mpc_spec::Problem,
     inst: &InstanceFile,
     repeat: usize,
+    options: &SolveOptions,
 ) -> Result<SolutionFile, Vec<String>> {
     use mpc_generic::{GenericSolver, GenericStatus, Guess as GGuess, WarmStart as GWarm};
     let mut solver = GenericSolver::new(problem);
+    options.apply_generic(&mut solver.settings);
     let d = Dims::of_sizes(&solver.sizes());
     let flat = inst.flatten(d)?;
     if !solver.set_targets(&flat.targets) {

@@ -128,6 +128,18 @@ impl Settings {
         }
     }
 
+    /// These settings with the convergence tolerance `tol`: the warm barrier parameter follows
+    /// it (`tol / 10`, where a converged solve ends), and the acceptable tolerance is raised to
+    /// `tol` if it was below. Check the result with [`Settings::validate`].
+    pub fn with_tolerance(mut self, tol: f64) -> Self {
+        self.tolerance = tol;
+        self.warm_mu_init = tol / 10.0;
+        if self.acceptable_tolerance < tol {
+            self.acceptable_tolerance = tol;
+        }
+        self
+    }
+
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), SettingsError> {
         let pos = |v: f64| v > 0.0 && v.is_finite();
@@ -186,11 +198,12 @@ impl core::fmt::Display for SettingsError {
 
 impl std::error::Error for SettingsError {}
 
-/// How the interior point moves its barrier parameter `mu`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// How the interior point moves its barrier parameter `mu` (default: `Monotone`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MuStrategy {
     /// Fiacco-McCormick: `mu` stays until the barrier problem is solved to
     /// `barrier_tol_factor * mu`, then falls to `min(kappa_mu mu, mu^theta_mu)`.
+    #[default]
     Monotone,
     /// Mehrotra's predictor-corrector, one factorization per iteration: the affine step (every
     /// complementarity target 0) probes how far the iterate can go; `mu = sigma mu_avg` with

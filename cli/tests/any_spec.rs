@@ -1,0 +1,154 @@
+//! Issue 12, item 1: from a directory outside the workspace, with a spec and a URDF that are not
+//! in the project, `mpc solve`, `mpc bench` and `mpc simulate` run with the generated backend.
+//! The first call builds the spec's driver (`mpc_cli::driver`) in a cache directory of the
+//! test's own; the second call on the same spec reuses it (it prints no build line). The
+//! generated solution is checked against the generic backend on the same instance.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const URDF: &str = r#"<?xml version="1.0"?>
+<!-- A small mobile manipulator written for this test: a lift, a two-link arm, a wrist roll. -->
+<robot name="testbot">
+  <link name="base_link"/>
+  <link name="torso"/>
+  <link name="upper"/>
+  <link name="fore"/>
+  <link name="hand"/>
+  <joint name="lift" type="prismatic">
+    <parent link="base_link"/><child link="torso"/>
+    <origin xyz="0 0 0.4"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="0.3" effort="100" velocity="0.1"/>
+  </joint>
+  <joint name="shoulder" type="revolute">
+    <parent link="torso"/><child link="upper"/>
+    <origin xyz="0.1 0 0.3"/><axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" effort="10" velocity="1.0"/>
+  </joint>
+  <joint name="elbow" type="revolute">
+    <parent link="upper"/><child link="fore"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2.0" upper="2.0" effort="10" velocity="1.2"/>
+  </joint>
+  <joint name="wrist" type="continuous">
+    <parent link="fore"/><child link="hand"/>
+    <origin xyz="0.25 0 0"/><axis xyz="1 0 0"/>
+    <limit effort="5" velocity="2.0"/>
+  </joint>
+</robot>
+"#;
+
+const SPEC: &str = "\
+robot: testbot
+urdf: testbot.urdf
+base: { type: differential, max_linear_velocity: 0.8, max_angular_velocity: 1.2 }
+joints:
+  chain: { root: base_link, tip: hand }
+  position_bounds: false
+horizon: { steps: 15, dt: 0.1 }
+cost:
+  Q: { x: 10.0, y: 10.0, theta: 5.0, \"*\": 1.0 }
+  R: { v: 0.1, omega: 0.1, \"*\": 0.05 }
+dynamics_slack: { lower: 0.0, upper: 1.0, weight: 1.0e4 }
+obstacles: { count: 4, d_safe: 0.4, gamma: 0.3, cbf_stages: 5, slack_weight: 1.0e3, voxel_size: 0.2 }
+solver: { tolerance: 1.0e-6 }
+";
+
+const N: usize = 15;
+const NX: usize = 7;
+
+/// An instance: the robot at the origin, the reference 1 m ahead with the arm raised, one
+/// obstacle beside the path and three far away.
+fn instance() -> serde_json::Value {
+    let x0 = vec![0.0; NX];
+    let xref: Vec<Vec<f64>> = (0..=N)
+        .map(|k| {
+            let s = k as f64 / N as f64;
+            vec![s, 0.0, 0.0, 0.1 * s, 0.5 * s, -0.5 * s, 0.2 * s]
+        })
+        .collect();
+    let point = |x: f64, y: f64| vec![vec![x, y]; N + 1];
+    let obstacles = vec![point(0.6, 0.5), point(50.0, 50.0), point(-50.0, 50.0), point(50.0, -50.0)];
+    serde_json::json!({ "x0": x0, "xref": xref, "obstacles": obstacles })
+}
+
+fn mpc(dir: &Path, cache: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mpc"))
+        .args(args)
+        .current_dir(dir)
+        .env("MPC_CACHE_DIR", cache)
+        .output()
+        .expect("mpc runs")
+}
+
+fn ok(o: &Output, what: &str) -> String {
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{what}: {}\nstdout:\n{out}\nstderr:\n{err}", o.status);
+    format!("{out}{err}")
+}
+
+fn solution(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn a_spec_outside_the_project_solves_benches_and_simulates() {
+    let dir: PathBuf = std::env::temp_dir().join(format!("mpc-any-spec-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cache = dir.join("cache");
+    std::fs::write(dir.join("testbot.urdf"), URDF).unwrap();
+    std::fs::write(dir.join("robot.yaml"), SPEC).unwrap();
+    std::fs::write(dir.join("i.json"), instance().to_string()).unwrap();
+
+    // First call: the driver is built, then solves.
+    let first = ok(
+        &mpc(&dir, &cache, &["solve", "--spec", "robot.yaml", "--instance", "i.json", "-o", "s.json"]),
+        "solve",
+    );
+    assert!(first.contains("building its solver"), "{first}");
+    let s = solution(&dir.join("s.json"));
+    assert_eq!(s["status"], "converged", "{s}");
+    assert!(s["solver"].as_str().is_some_and(|n| n.contains("generated")), "{s}");
+    assert_eq!(s["U"].as_array().map(Vec::len), Some(N));
+
+    // Second call: the same driver, no build.
+    let second = ok(
+        &mpc(&dir, &cache, &["solve", "--spec", "robot.yaml", "--instance", "i.json", "-o", "s2.json"]),
+        "solve again",
+    );
+    assert!(!second.contains("building"), "{second}");
+    assert_eq!(solution(&dir.join("s2.json"))["objective"], s["objective"]);
+
+    // At a tight run-time tolerance, the generic backend on the same spec and instance agrees
+    // with the generated one (1e-6 in the objective, as in tests/tests/generic_vs_generated.rs).
+    let solve = ["solve", "--spec", "robot.yaml", "--instance", "i.json", "--tol", "1e-10", "-o"];
+    ok(&mpc(&dir, &cache, &[&solve[..], &["t.json"]].concat()), "solve --tol 1e-10");
+    ok(
+        &mpc(&dir, &cache, &[&solve[..], &["g.json", "--backend", "generic"]].concat()),
+        "solve --backend generic",
+    );
+    let (t, g) = (solution(&dir.join("t.json")), solution(&dir.join("g.json")));
+    assert_eq!((t["status"].as_str(), g["status"].as_str()), (Some("converged"), Some("converged")));
+    let (jg, jc) = (g["objective"].as_f64().unwrap(), t["objective"].as_f64().unwrap());
+    assert!((jg - jc).abs() <= 1e-6 * jc.abs().max(1.0), "generated {jc}, generic {jg}");
+    // The tolerance reached the solver: tighter residuals than at the spec's 1e-6.
+    assert!(t["kkt"]["complementarity"].as_f64().unwrap() <= 1e-10, "{t}");
+
+    // bench: the generated-vs-generic table for this robot.
+    let bench = ok(&mpc(&dir, &cache, &["bench", "--spec", "robot.yaml", "--steps", "5"]), "bench");
+    assert!(bench.contains("testbot") && bench.contains("generic/generated"), "{bench}");
+    assert!(!bench.contains("building"), "{bench}");
+
+    // simulate: the closed loop, its summary and plots.
+    let sim = ok(
+        &mpc(&dir, &cache, &["simulate", "--spec", "robot.yaml", "--duration", "1.0", "--out", "sim"]),
+        "simulate",
+    );
+    assert!(sim.contains("testbot"), "{sim}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sim").join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["steps"].as_u64(), Some(10), "{summary}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
