@@ -59,6 +59,39 @@ const OBSTACLE_KEYS: &[&str] = &[
 ];
 const POINT_KEYS: &[&str] = &["name", "x", "y"];
 const SOLVER_KEYS: &[&str] = &["tolerance", "acceptable_tolerance", "max_iterations", "time_limit"];
+/// The key of a weight map (`cost.Q`, `cost.R`, `cost.terminal`) that sets the default weight.
+const DEFAULT_WEIGHT: &str = "*";
+
+/// Every key the decoder accepts, by section: `(section path, keys)`, for documentation and
+/// tests (`docs/spec.md` documents each key as `section.key`).
+///
+/// A section path is the YAML path of a map: `""` for the top level, `base`, `joints.chain`;
+/// `[]` stands for any entry of a list (`joints.list[]`, `obstacles.points[]`,
+/// `collision_spheres[]`). Most sections list the literal keys the decoder checks the map
+/// against (any other key is an `unknown-key` error). The maps keyed by names list a placeholder
+/// in angle brackets instead: `<joint>` (a joint of the problem) in `joints.overrides`,
+/// `<state>` in `cost.Q` and `cost.terminal`, `<control>` in `cost.R`, next to the literal
+/// `"*"` (the default weight); the map under a joint name is `joints.overrides.<joint>`.
+pub const SPEC_KEYS: &[(&str, &[&str])] = &[
+    ("", TOP_KEYS),
+    ("base", BASE_KEYS),
+    ("joints", JOINTS_KEYS),
+    ("joints.chain", CHAIN_KEYS),
+    ("joints.list[]", LIST_KEYS),
+    ("joints.overrides", &["<joint>"]),
+    ("joints.overrides.<joint>", OVERRIDE_KEYS),
+    ("horizon", HORIZON_KEYS),
+    ("cost", COST_KEYS),
+    ("cost.Q", &["<state>", DEFAULT_WEIGHT]),
+    ("cost.R", &["<control>", DEFAULT_WEIGHT]),
+    ("cost.terminal", &["<state>", DEFAULT_WEIGHT]),
+    ("dynamics_slack", SLACK_KEYS),
+    ("obstacles", OBSTACLE_KEYS),
+    ("obstacles.points[]", POINT_KEYS),
+    ("end_effector", EE_KEYS),
+    ("collision_spheres[]", SPHERE_KEYS),
+    ("solver", SOLVER_KEYS),
+];
 /// Names of base states and controls: joints may not use them.
 const BASE_NAMES: &[&str] = &["x", "y", "theta", "v", "omega", "vx", "vy"];
 const MAX_STEPS: i64 = 1000;
@@ -1387,7 +1420,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
         let mut ok = true;
         let mut values: Vec<(&str, f64)> = Vec::new();
         for (key, key_node, value) in &f.entries {
-            let known = *key == "*" || names.contains(key);
+            let known = *key == DEFAULT_WEIGHT || names.contains(key);
             if !known && complete {
                 let hint = if others.contains(key) {
                     Some(format!("`{key}` is a {other_noun}: its weight goes in `{other_map}`"))
@@ -1434,8 +1467,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 values.push((key, v));
             }
         }
-        let default = values.iter().find(|(k, _)| *k == "*").map(|(_, v)| *v);
-        let default_given = f.get("*").is_some();
+        let default = values.iter().find(|(k, _)| *k == DEFAULT_WEIGHT).map(|(_, v)| *v);
+        let default_given = f.get(DEFAULT_WEIGHT).is_some();
         let mut out = Vec::with_capacity(names.len());
         let mut missing = Vec::new();
         for name in names {

@@ -15,6 +15,8 @@
 //!    = hint: did you mean `arm_7_joint`?
 //! ```
 //!
+//! Every key a spec may hold is documented in `docs/spec.md`; [`SPEC_KEYS`] lists them by section.
+//!
 //! # Whole-body keys
 //! With `urdf:` and `joints.chain`, a spec may add (see [`Kinematics`]):
 //!
@@ -51,6 +53,7 @@ mod suggest;
 mod urdf;
 mod yaml;
 
+pub use decode::SPEC_KEYS;
 pub use diagnostics::{Diagnostic, ErrorKind, Report};
 pub use model::*;
 
