@@ -1,6 +1,7 @@
 //! Compiles the test-only specs in `specs/` (an omnidirectional base, exact dynamics, a fixed
 //! arm, bounds that contradict) into `$OUT_DIR/mpc/`, as a firmware crate would: the solver tests run on them. Also the
-//! TIAGo whole-body spec at N = 40 and 80, for the closed-loop benchmark's sweep over N.
+//! TIAGo whole-body spec at N = 40 and 80, for the closed-loop benchmark's sweep over N; and
+//! modules with their weights, d_safe and gamma baked in as constants (`runtime_tuning(false)`).
 
 use mpc_codegen::Builder;
 
@@ -12,6 +13,19 @@ fn main() {
         "specs/contradicting_bounds.yaml",
     ] {
         mpc_codegen::compile(spec);
+    }
+    // Baked-in values (no run-time tuning): the seed's spec and TIAGo's whole-body spec as they
+    // are, and the seed's retuned, for tests/tests/runtime_tuning.rs.
+    for (spec, name) in [
+        ("../generated/specs/fetch_seed.yaml", "fetch_seed_baked"),
+        ("specs/fetch_seed_retuned.yaml", "fetch_seed_retuned"),
+        ("../generated/specs/tiago_wb.yaml", "tiago_wb_baked"),
+    ] {
+        let built = Builder::new().spec(spec).name(name).runtime_tuning(false).compile();
+        if let Err(e) = built {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
     }
     for n in [40, 80] {
         let built = Builder::new()

@@ -178,6 +178,21 @@ pub fn emit(
     let (w_lower, w_upper) = (bound_tokens(&lower), bound_tokens(&upper));
     let (xn_lower, xn_upper) = (bound_tokens(&xn_lower), bound_tokens(&xn_upper));
     let g_soft = float(problem.obstacles.as_ref().map_or(0.0, |o| o.slack_weight), "obstacles.slack_weight")?;
+    // Run-time problem data (none when baked in).
+    let tuning = if sz.ntune > 0 { crate::ocp::tuning_layout(problem) } else { Vec::new() };
+    let (ntune, p_tune) = (usize_lit(tuning.len()), usize_lit(sz.p_tune));
+    let tuning_names: Vec<&str> = tuning.iter().map(|e| e.name.as_str()).collect();
+    let tuning_defaults = tuning.iter().map(|e| float(e.default, &e.name)).collect::<Result<Vec<_>, _>>()?;
+    let tuning_kinds: Vec<TokenStream> = tuning
+        .iter()
+        .map(|e| match e.kind {
+            crate::ocp::TuningKind::Weight => quote!(::mpc_runtime::TuningKind::Weight),
+            crate::ocp::TuningKind::Distance => quote!(::mpc_runtime::TuningKind::Distance),
+            crate::ocp::TuningKind::Decay => quote!(::mpc_runtime::TuningKind::Decay),
+            crate::ocp::TuningKind::Margin => quote!(::mpc_runtime::TuningKind::Margin),
+            crate::ocp::TuningKind::SoftWeight => quote!(::mpc_runtime::TuningKind::SoftWeight),
+        })
+        .collect();
     let d = problem.solver;
     let tol = float(d.tolerance, "solver.tolerance")?;
     let acc = float(d.acceptable_tolerance, "solver.acceptable_tolerance")?;
@@ -416,7 +431,7 @@ pub fn emit(
             pub const NG: usize = #ng;
             /// Stages `0..M` that carry the CBF rows.
             pub const M: usize = #m;
-            /// Parameters per stage: `[xref (NX), o_k (OBS_DIM NOBS), o_{k+1} (OBS_DIM NOBS), target (NT)]`.
+            /// Parameters per stage: `[xref (NX), o_k (OBS_DIM NOBS), o_{k+1} (OBS_DIM NOBS), target (NT), tuning (NTUNE)]`.
             pub const NP: usize = #np;
             /// Offset of `xref` in the stage parameters.
             pub const P_XREF: usize = #p_xref;
@@ -432,6 +447,17 @@ pub fn emit(
             pub const NT: usize = #nt;
             /// Offset of the end-effector target in the stage parameters.
             pub const P_TARGET: usize = #p_target;
+            /// Run-time problem values (weights, d_safe, gamma, ...) in the stage parameters,
+            /// set through the solver's `set_tuning` (0 when the spec bakes them in).
+            pub const NTUNE: usize = #ntune;
+            /// Offset of the run-time problem values in the stage parameters.
+            pub const P_TUNE: usize = #p_tune;
+            /// Names of the run-time problem values, in order: the spec's key paths.
+            pub const TUNING_NAMES: [&str; NTUNE] = [#(#tuning_names),*];
+            /// The spec's values: the run-time problem values' defaults.
+            pub const TUNING_DEFAULTS: [f64; NTUNE] = [#(#tuning_defaults),*];
+            /// How each run-time problem value is validated.
+            pub const TUNING_KINDS: [::mpc_runtime::TuningKind; NTUNE] = [#(#tuning_kinds),*];
             /// Offset of the state in `w`.
             pub const W_STATE: usize = 0;
             /// Offset of the control in `w`.
@@ -443,7 +469,8 @@ pub fn emit(
 
             const _: () = {
                 assert!(NW == NX + NU + NS);
-                assert!(NP == NX + 2 * OBS_DIM * NOBS + NT);
+                assert!(NP == NX + 2 * OBS_DIM * NOBS + NT + NTUNE);
+                assert!(P_TUNE == NX + 2 * OBS_DIM * NOBS + NT);
                 assert!(NG == NOBS * NBODY);
                 #horizon_guard
                 assert!(STATE_NAMES.len() == NX && CONTROL_NAMES.len() == NU);
@@ -517,6 +544,11 @@ pub fn emit(
                 const NBODY: usize = NBODY;
                 const NT: usize = NT;
                 const P_TARGET: usize = P_TARGET;
+                const NTUNE: usize = NTUNE;
+                const P_TUNE: usize = P_TUNE;
+                const TUNING_NAMES: &'static [&'static str] = &TUNING_NAMES;
+                const TUNING_DEFAULTS: &'static [f64] = &TUNING_DEFAULTS;
+                const TUNING_KINDS: &'static [::mpc_runtime::TuningKind] = &TUNING_KINDS;
                 const DT: f64 = DT;
                 const STATE_NAMES: &'static [&'static str] = &STATE_NAMES;
                 const CONTROL_NAMES: &'static [&'static str] = &CONTROL_NAMES;

@@ -88,6 +88,7 @@ pub struct Builder {
     cargo_directives: Option<bool>,
     name: Option<String>,
     horizon: Option<usize>,
+    runtime_tuning: Option<bool>,
 }
 
 impl Builder {
@@ -129,6 +130,14 @@ impl Builder {
         self
     }
 
+    /// Whether the weights, d_safe, gamma and margins are run-time data of the solver
+    /// (`true`, the default: `Solver::set_tuning` changes them between solves) or constants
+    /// baked into the kernels (`false`: no `NTUNE` parameters).
+    pub fn runtime_tuning(mut self, on: bool) -> Self {
+        self.runtime_tuning = Some(on);
+        self
+    }
+
     /// Whether to print `cargo:rerun-if-changed` lines; default: when `OUT_DIR` is set (in build.rs).
     pub fn cargo_directives(mut self, on: bool) -> Self {
         self.cargo_directives = Some(on);
@@ -161,7 +170,7 @@ impl Builder {
         self.apply_overrides(&mut problem)?;
         let load_time = t0.elapsed();
         let t1 = Instant::now();
-        let funcs = ocp::build(&problem);
+        let funcs = ocp::build_with(&problem, self.runtime_tuning.unwrap_or(true));
         let label =
             spec.file_name().map_or_else(|| spec.display().to_string(), |n| n.to_string_lossy().into_owned());
         let (source, stats) = emit::emit(&problem, &funcs, &label).map_err(Error::Emit)?;

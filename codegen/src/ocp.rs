@@ -49,11 +49,21 @@ pub struct Sizes {
     pub nt: usize,
     /// Offset of the end-effector target in the parameters.
     pub p_target: usize,
+    /// Run-time problem data per stage ([`tuning_layout`]; 0 when the values are baked in).
+    pub ntune: usize,
+    /// Offset of the run-time problem data in the parameters.
+    pub p_tune: usize,
 }
 
 impl Sizes {
-    /// The sizes of a problem.
+    /// The sizes of a problem, with its weights, d_safe and gamma as run-time data.
     pub fn of(problem: &Problem) -> Sizes {
+        Sizes::of_with(problem, true)
+    }
+
+    /// The sizes of a problem; `runtime_tuning: false` bakes the values in (no [`tuning_layout`]
+    /// parameters).
+    pub fn of_with(problem: &Problem, runtime_tuning: bool) -> Sizes {
         let nx = problem.nx();
         let nu = problem.nu();
         let ns = if problem.dynamics_slack.is_some() { nx } else { 0 };
@@ -64,6 +74,8 @@ impl Sizes {
         let nsphere = if nobs > 0 { problem.kinematics.as_ref().map_or(0, |k| k.spheres.len()) } else { 0 };
         let nt = if problem.kinematics.as_ref().is_some_and(|k| k.end_effector.is_some()) { 7 } else { 0 };
         let nbody = npts + nsphere;
+        let ntune = if runtime_tuning { tuning_layout(problem).len() } else { 0 };
+        let p_tune = nx + 2 * dim * nobs + nt;
         Sizes {
             n: problem.horizon,
             nx,
@@ -73,7 +85,7 @@ impl Sizes {
             nobs,
             ng: nobs * nbody,
             m,
-            np: nx + 2 * dim * nobs + nt,
+            np: p_tune + ntune,
             p_xref: 0,
             p_obs: nx,
             p_obs_next: nx + dim * nobs,
@@ -82,6 +94,102 @@ impl Sizes {
             nsphere,
             nt,
             p_target: nx + 2 * dim * nobs,
+            ntune,
+            p_tune,
+        }
+    }
+}
+
+/// What a run-time problem value is (the runtime's enum: the generated module names it).
+pub use mpc_runtime::TuningKind;
+
+/// One value of the problem that the solver may change between solves, without a rebuild.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuningEntry {
+    /// Its name: the spec's key path, with the state or control name for a weight (`Q.x`,
+    /// `R.omega`, `terminal.theta`, `dynamics_slack.weight`, `obstacles.d_safe`, ...).
+    pub name: String,
+    /// The spec's value, the default.
+    pub default: f64,
+    /// How it is validated.
+    pub kind: TuningKind,
+}
+
+/// The run-time problem data of a problem, in the order of its parameters: the tracking weights
+/// (`Q.<state>`, `R.<control>`, `terminal.<state>`), `dynamics_slack.weight` (alpha1), the CBF's
+/// `obstacles.d_safe`, `obstacles.gamma`, `obstacles.sphere_margin` and
+/// `obstacles.slack_weight` (alpha2), and the end-effector weights. A weight of 0 in the spec
+/// removes its term from the generated code (the structure is compile-time), so it has no entry.
+pub fn tuning_layout(problem: &Problem) -> Vec<TuningEntry> {
+    let mut t = Vec::new();
+    let mut push = |name: String, default: f64, kind| t.push(TuningEntry { name, default, kind });
+    for st in &problem.states {
+        if st.weight != 0.0 {
+            push(format!("Q.{}", st.name), st.weight, TuningKind::Weight);
+        }
+    }
+    for c in &problem.controls {
+        if c.weight != 0.0 {
+            push(format!("R.{}", c.name), c.weight, TuningKind::Weight);
+        }
+    }
+    if problem.has_terminal_cost {
+        for st in &problem.states {
+            if st.terminal_weight != 0.0 {
+                push(format!("terminal.{}", st.name), st.terminal_weight, TuningKind::Weight);
+            }
+        }
+    }
+    if let Some(slack) = &problem.dynamics_slack {
+        push("dynamics_slack.weight".into(), slack.weight, TuningKind::Weight);
+    }
+    if let Some(o) = problem.obstacles.as_ref().filter(|o| o.count > 0) {
+        if !o.points.is_empty() {
+            push("obstacles.d_safe".into(), o.d_safe, TuningKind::Distance);
+        }
+        push("obstacles.gamma".into(), o.gamma, TuningKind::Decay);
+        if problem.kinematics.as_ref().is_some_and(|k| !k.spheres.is_empty()) {
+            push("obstacles.sphere_margin".into(), o.sphere_margin, TuningKind::Margin);
+        }
+        push("obstacles.slack_weight".into(), o.slack_weight, TuningKind::SoftWeight);
+    }
+    if let Some(e) = problem.kinematics.as_ref().and_then(|k| k.end_effector.as_ref()) {
+        for (name, w) in [
+            ("end_effector.position_weight", e.position_weight),
+            ("end_effector.orientation_weight", e.orientation_weight),
+            ("end_effector.terminal_position_weight", e.terminal_position_weight),
+            ("end_effector.terminal_orientation_weight", e.terminal_orientation_weight),
+        ] {
+            if w > 0.0 {
+                push(name.into(), w, TuningKind::Weight);
+            }
+        }
+    }
+    t
+}
+
+/// The problem's values as graph nodes: a parameter where the value is run-time data, else a
+/// constant.
+struct Tune {
+    index: HashMap<String, Id>,
+}
+
+impl Tune {
+    fn new(problem: &Problem, sz: &Sizes, p: &[Id]) -> Tune {
+        let mut index = HashMap::new();
+        if sz.ntune > 0 {
+            for (i, e) in tuning_layout(problem).into_iter().enumerate() {
+                index.insert(e.name, p[sz.p_tune + i]);
+            }
+        }
+        Tune { index }
+    }
+
+    /// The node of `name`, or the constant `value` when it is baked in.
+    fn value(&self, g: &mut Graph, name: &str, value: f64) -> Id {
+        match self.index.get(name) {
+            Some(&id) => id,
+            None => g.constant(value),
         }
     }
 }
@@ -124,12 +232,19 @@ pub struct StageFunctions {
     pub end_effector: Option<([Id; 3], [[Id; 3]; 3])>,
 }
 
-/// Builds the stage functions of a problem and differentiates them.
+/// Builds the stage functions of a problem and differentiates them, with its weights, d_safe
+/// and gamma as run-time parameters ([`tuning_layout`]).
 pub fn build(problem: &Problem) -> StageFunctions {
-    let sz = Sizes::of(problem);
+    build_with(problem, true)
+}
+
+/// [`build`], or with every value baked in as a constant (`runtime_tuning: false`).
+pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
+    let sz = Sizes::of_with(problem, runtime_tuning);
     let mut g = Graph::new();
     let w: Vec<Id> = (0..sz.nw).map(|i| g.input(Arg::W, i)).collect();
     let p: Vec<Id> = (0..sz.np).map(|i| g.input(Arg::P, i)).collect();
+    let tune = Tune::new(problem, &sz, &p);
     let x = &w[..sz.nx];
     let u = &w[sz.nx..sz.nx + sz.nu];
     let s = &w[sz.nx + sz.nu..];
@@ -186,16 +301,16 @@ pub fn build(problem: &Problem) -> StageFunctions {
     for (i, st) in problem.states.iter().enumerate() {
         let e = tracking_error(&mut g, x[i], xref[i], st.wraps);
         let e2 = g.square(e);
-        let q = g.constant(st.weight);
+        let q = tune.value(&mut g, &format!("Q.{}", st.name), st.weight);
         terms.push(g.mul(q, e2));
     }
     for (k, c) in problem.controls.iter().enumerate() {
         let u2 = g.square(u[k]);
-        let r = g.constant(c.weight);
+        let r = tune.value(&mut g, &format!("R.{}", c.name), c.weight);
         terms.push(g.mul(r, u2));
     }
     if let Some(slack) = &problem.dynamics_slack {
-        let a1 = g.constant(slack.weight);
+        let a1 = tune.value(&mut g, "dynamics_slack.weight", slack.weight);
         for &si in s {
             let s2 = g.square(si);
             terms.push(g.mul(a1, s2));
@@ -204,7 +319,13 @@ pub fn build(problem: &Problem) -> StageFunctions {
     // Whole-body geometry: link poses at x (stage cost, CBF now) and at phi(w) (CBF next).
     let geometry = problem.kinematics.as_ref().map(|k| Geometry::new(&mut g, problem, k, x));
     if let Some(geo) = &geometry {
-        terms.extend(geo.end_effector_cost(&mut g, problem, &p[sz.p_target..sz.p_target + sz.nt], false));
+        terms.extend(geo.end_effector_cost(
+            &mut g,
+            problem,
+            &p[sz.p_target..sz.p_target + sz.nt],
+            false,
+            &tune,
+        ));
     }
     let cost = g.sum(terms);
 
@@ -212,19 +333,33 @@ pub fn build(problem: &Problem) -> StageFunctions {
     // obstacle point (outer) and clearance body (inner: base points, then spheres).
     let mut rows = Vec::new();
     // Each body: position now and next, radius, and whether its distance is taken in the plane.
-    let mut bodies: Vec<([Id; 3], [Id; 3], f64, bool)> = Vec::new();
+    let mut bodies: Vec<([Id; 3], [Id; 3], Id, bool)> = Vec::new();
+    let mut decay = g.constant(1.0);
     if let Some(obs) = &problem.obstacles {
         let base_now = base_pose(problem, x);
         let base_next = base_pose(problem, &phi);
-        let decay = g.constant(1.0 - obs.gamma);
+        decay = if sz.ntune > 0 {
+            let one = g.constant(1.0);
+            let gamma = tune.value(&mut g, "obstacles.gamma", obs.gamma);
+            g.sub(one, gamma)
+        } else {
+            g.constant(1.0 - obs.gamma)
+        };
         let dim = sz.obs_dim;
         if let (Some(now), Some(next)) = (base_now, base_next) {
             let zero = g.constant(0.0);
+            // r^2 = d_safe^2: a constant, or the square of the run-time d_safe.
+            let r2 = if sz.ntune > 0 {
+                let d = tune.value(&mut g, "obstacles.d_safe", obs.d_safe);
+                g.square(d)
+            } else {
+                g.constant(obs.d_safe * obs.d_safe)
+            };
             for pt in &obs.points {
                 let PointLocation::BaseFrame { x: ox, y: oy } = pt.location;
                 let a = point(&mut g, now, (ox, oy));
                 let b = point(&mut g, next, (ox, oy));
-                bodies.push(([a.0, a.1, zero], [b.0, b.1, zero], obs.d_safe, true));
+                bodies.push(([a.0, a.1, zero], [b.0, b.1, zero], r2, true));
             }
         }
         if let (Some(geo), Some(k), true) = (&geometry, &problem.kinematics, sz.nsphere > 0) {
@@ -232,16 +367,25 @@ pub fn build(problem: &Problem) -> StageFunctions {
             for (si, sphere) in k.spheres.iter().enumerate().take(sz.nsphere) {
                 let a = geo.sphere_center(&mut g, k, si);
                 let b = next.sphere_center(&mut g, k, si);
-                bodies.push((a, b, sphere.radius + obs.sphere_margin, dim == 2));
+                // r^2 = (radius + margin)^2, the margin run-time data when tuned.
+                let r2 = if sz.ntune > 0 {
+                    let radius = g.constant(sphere.radius);
+                    let margin = tune.value(&mut g, "obstacles.sphere_margin", obs.sphere_margin);
+                    let r = g.add(radius, margin);
+                    g.square(r)
+                } else {
+                    let r = sphere.radius + obs.sphere_margin;
+                    g.constant(r * r)
+                };
+                bodies.push((a, b, r2, dim == 2));
             }
         }
         for j in 0..obs.count {
             let o: Vec<Id> = (0..dim).map(|c| p[sz.p_obs + dim * j + c]).collect();
             let on: Vec<Id> = (0..dim).map(|c| p[sz.p_obs_next + dim * j + c]).collect();
-            for (now, next, radius, planar) in &bodies {
-                let r2 = g.constant(radius * radius);
-                let h_now = barrier(&mut g, now, &o, r2, *planar);
-                let h_next = barrier(&mut g, next, &on, r2, *planar);
+            for &(now, next, r2, planar) in &bodies {
+                let h_now = barrier(&mut g, &now, &o, r2, planar);
+                let h_next = barrier(&mut g, &next, &on, r2, planar);
                 let scaled = g.mul(decay, h_now);
                 rows.push(g.sub(h_next, scaled));
             }
@@ -254,12 +398,18 @@ pub fn build(problem: &Problem) -> StageFunctions {
         for (i, st) in problem.states.iter().enumerate() {
             let e = tracking_error(&mut g, x[i], xref[i], st.wraps);
             let e2 = g.square(e);
-            let q = g.constant(st.terminal_weight);
+            let q = tune.value(&mut g, &format!("terminal.{}", st.name), st.terminal_weight);
             terms.push(g.mul(q, e2));
         }
     }
     if let Some(geo) = &geometry {
-        terms.extend(geo.end_effector_cost(&mut g, problem, &p[sz.p_target..sz.p_target + sz.nt], true));
+        terms.extend(geo.end_effector_cost(
+            &mut g,
+            problem,
+            &p[sz.p_target..sz.p_target + sz.nt],
+            true,
+            &tune,
+        ));
     }
     let terminal = g.sum(terms);
 
@@ -286,7 +436,7 @@ pub fn build(problem: &Problem) -> StageFunctions {
     let mut grad_l = Vec::with_capacity(sz.nw);
     let mut grad_l_no_soft = Vec::with_capacity(sz.nw);
     let npts = sz.nbody - sz.nsphere;
-    let soft = soft_gradient(&mut g, problem, &sz, &bodies, npts, &p, &lam_g, &vars, &mut memos);
+    let soft = soft_gradient(&mut g, problem, &sz, &bodies, decay, npts, &p, &lam_g, &vars, &mut memos);
     for j in 0..sz.nw {
         let mut t = vec![cost_grad[j]];
         for i in 0..sz.nx {
@@ -349,7 +499,8 @@ fn soft_gradient(
     g: &mut Graph,
     problem: &Problem,
     sz: &Sizes,
-    bodies: &[([Id; 3], [Id; 3], f64, bool)],
+    bodies: &[([Id; 3], [Id; 3], Id, bool)],
+    decay: Id,
     skip: usize,
     p: &[Id],
     lam_g: &[Id],
@@ -361,7 +512,12 @@ fn soft_gradient(
     let Some(obs) = &problem.obstacles else { return out };
     let (dim, nb) = (sz.obs_dim, bodies.len());
     let two = g.constant(2.0);
-    let minus_two_decay = g.constant(-2.0 * (1.0 - obs.gamma));
+    let minus_two_decay = if sz.ntune > 0 {
+        let m2 = g.constant(-2.0);
+        g.mul(m2, decay)
+    } else {
+        g.constant(-2.0 * (1.0 - obs.gamma))
+    };
     for (b, (now, next, _, planar)) in bodies.iter().enumerate().skip(skip) {
         let dims = if *planar { 2 } else { dim.min(3) };
         let lams: Vec<Id> = (0..obs.count).map(|j| lam_g[j * nb + b]).collect();
@@ -493,7 +649,14 @@ impl Geometry {
     /// The end-effector cost terms against the target `t = [p (3), q (4: w, x, y, z)]`:
     /// `w_p |p - p_t|^2 + w_o |R - R(q_t)|_F^2`, the Frobenius distance written as
     /// `2 (3 - sum_ij R(q_t)_ij R_ij)` (equal for rotations; `R(q_t)` assumes a unit quaternion).
-    fn end_effector_cost(&self, g: &mut Graph, problem: &Problem, t: &[Id], terminal: bool) -> Vec<Id> {
+    fn end_effector_cost(
+        &self,
+        g: &mut Graph,
+        problem: &Problem,
+        t: &[Id],
+        terminal: bool,
+        tune: &Tune,
+    ) -> Vec<Id> {
         let Some(k) = &problem.kinematics else { return Vec::new() };
         let (Some(e), Some((pos, rot))) = (&k.end_effector, self.end_effector(g, k)) else {
             return Vec::new();
@@ -501,14 +664,24 @@ impl Geometry {
         if t.len() < 7 {
             return Vec::new();
         }
-        let (wp, wo) = if terminal {
-            (e.terminal_position_weight, e.terminal_orientation_weight)
+        let (wp, wo, np, no) = if terminal {
+            (
+                e.terminal_position_weight,
+                e.terminal_orientation_weight,
+                "end_effector.terminal_position_weight",
+                "end_effector.terminal_orientation_weight",
+            )
         } else {
-            (e.position_weight, e.orientation_weight)
+            (
+                e.position_weight,
+                e.orientation_weight,
+                "end_effector.position_weight",
+                "end_effector.orientation_weight",
+            )
         };
         let mut terms = Vec::new();
         if wp > 0.0 {
-            let w = g.constant(wp);
+            let w = tune.value(g, np, wp);
             for c in 0..3 {
                 let d = g.sub(pos[c], t[c]);
                 let d2 = g.square(d);
@@ -526,7 +699,13 @@ impl Geometry {
             let dot = g.sum(dots);
             let three = g.constant(3.0);
             let gap = g.sub(three, dot);
-            let w = g.constant(2.0 * wo);
+            let w = if tune.index.contains_key(no) {
+                let two = g.constant(2.0);
+                let w = tune.value(g, no, wo);
+                g.mul(two, w)
+            } else {
+                g.constant(2.0 * wo)
+            };
             terms.push(g.mul(w, gap));
         }
         terms

@@ -90,6 +90,9 @@ fn off_centre_clearance_point_moves_with_the_heading() {
     w[0] = 1.0;
     w[2] = std::f64::consts::FRAC_PI_2;
     let mut pv = vec![0.0; sz.np];
+    for (i, e) in ocp::tuning_layout(&p).iter().enumerate() {
+        pv[sz.p_tune + i] = e.default;
+    }
     for j in 0..3 {
         pv[sz.p_obs + 2 * j] = 0.9;
         pv[sz.p_obs + 2 * j + 1] = 0.3;

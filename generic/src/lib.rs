@@ -446,7 +446,17 @@ impl GenericSolver {
             a: Csc::new(0, 0, &[], &[]),
             p: Csc::new(0, 0, &[], &[]),
             targets: (0..(sz.n + 1) * sz.nt).map(|i| if i % 7 == 3 { 1.0 } else { 0.0 }).collect(),
-            params: vec![0.0; (sz.n + 1) * sz.np],
+            // Every stage's parameters end with the run-time problem data: the spec's values.
+            params: {
+                let defaults: Vec<f64> = ocp::tuning_layout(problem).iter().map(|e| e.default).collect();
+                let mut p = vec![0.0; (sz.n + 1) * sz.np];
+                if sz.ntune == defaults.len() {
+                    for pk in p.chunks_exact_mut(sz.np) {
+                        pk[sz.p_tune..sz.p_tune + sz.ntune].copy_from_slice(&defaults);
+                    }
+                }
+                p
+            },
             z: vec![0.0; nvar],
             y: vec![0.0; n_rows],
             c: vec![0.0; n_rows],

@@ -21,11 +21,14 @@
 //!
 //! # Parameters
 //! Each stage reads `p_k` of length [`Ocp::NP`]:
-//! `[xref_k (NX), o_k (D NOBS), o_{k+1} (D NOBS), target_k (NT)]`, obstacle points as `(x, y)`
+//! `[xref_k (NX), o_k (D NOBS), o_{k+1} (D NOBS), target_k (NT), tuning (NTUNE)]`, obstacle points as `(x, y)`
 //! pairs (`D = OBS_DIM = 2`) or `(x, y, z)` triples (`D = 3`) in obstacle order, and the
 //! end-effector target pose `[x, y, z, qw, qx, qy, qz]` in the map frame (`NT = 7`; `NT = 0`
 //! without an end-effector task). [`Ocp::P_XREF`], [`Ocp::P_OBS`], [`Ocp::P_OBS_NEXT`] and
-//! [`Ocp::P_TARGET`] are the offsets. The terminal stage uses `xref_N` and `target_N`.
+//! [`Ocp::P_TARGET`] are the offsets. The terminal stage uses `xref_N` and `target_N`. The last
+//! [`Ocp::NTUNE`] values (at [`Ocp::P_TUNE`]) are the run-time problem data, the same at every
+//! stage: the weights, d_safe, gamma and margins named by [`Ocp::TUNING_NAMES`], which the solver
+//! keeps (`Solver::set_tuning`) and writes there, so that they change without a rebuild.
 //!
 //! # Clearance bodies
 //! The soft rows are obstacle-major: row `j * NBODY + b` keeps body `b` clear of point `j`. The
@@ -52,6 +55,42 @@ pub struct SolverDefaults {
     pub max_iterations: usize,
     /// Wall-time limit of one solve (s).
     pub time_limit: f64,
+}
+
+/// What a run-time problem value is (see [`Ocp::TUNING_NAMES`]), for its validation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TuningKind {
+    /// A cost weight: finite, `>= 0`.
+    Weight,
+    /// A distance (`d_safe`): finite, `> 0`.
+    Distance,
+    /// The CBF decay `gamma`: in `(0, 1]`.
+    Decay,
+    /// A margin (the collision spheres'): finite, `>= 0`.
+    Margin,
+    /// The CBF slack weight `alpha2` (read by the solver, not the kernels): finite, `> 0`.
+    SoftWeight,
+}
+
+impl TuningKind {
+    /// Whether `v` is a valid value of this kind.
+    pub fn accepts(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                TuningKind::Weight | TuningKind::Margin => v >= 0.0,
+                TuningKind::Distance | TuningKind::SoftWeight => v > 0.0,
+                TuningKind::Decay => v > 0.0 && v <= 1.0,
+            }
+    }
+
+    /// The valid range, in words.
+    pub fn range(self) -> &'static str {
+        match self {
+            TuningKind::Weight | TuningKind::Margin => "finite and >= 0",
+            TuningKind::Distance | TuningKind::SoftWeight => "finite and > 0",
+            TuningKind::Decay => "in (0, 1]",
+        }
+    }
 }
 
 /// A generated whole-body MPC problem: sizes, bounds, sparsity and kernels.
@@ -93,6 +132,18 @@ pub trait Ocp {
     const NT: usize;
     /// Offset of the end-effector target in the stage parameters.
     const P_TARGET: usize;
+    /// Run-time problem values per stage (0 when the spec bakes them in as constants).
+    const NTUNE: usize;
+    /// Offset of the run-time problem values in the stage parameters.
+    const P_TUNE: usize;
+    /// Names of the run-time problem values (the spec's key paths: `Q.x`, `R.omega`,
+    /// `terminal.theta`, `dynamics_slack.weight`, `obstacles.d_safe`, `obstacles.gamma`,
+    /// `obstacles.sphere_margin`, `obstacles.slack_weight`, `end_effector.position_weight`, ...).
+    const TUNING_NAMES: &'static [&'static str];
+    /// The spec's values of them, the defaults.
+    const TUNING_DEFAULTS: &'static [f64];
+    /// How each is validated.
+    const TUNING_KINDS: &'static [TuningKind];
     /// Sampling time (s).
     const DT: f64;
     /// State names, in order.

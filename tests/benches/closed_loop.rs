@@ -185,6 +185,72 @@ fn main() {
     strategies(quick);
     outside_bounds(quick);
     reach_scenario(quick);
+    tuning_cost(quick);
+}
+
+/// What the run-time problem data cost: the same closed loops with the weights, d_safe and gamma
+/// read from the parameters (the default) and baked in as constants
+/// (`Builder::runtime_tuning(false)`, `mpc_tests::baked`), runs interleaved; the median solve
+/// time and the median time per Newton step, each the median over the runs with its range, and
+/// the ratio baked / run-time of the medians.
+fn tuning_cost(quick: bool) {
+    use mpc_tests::baked::{FetchSeedBaked, TiagoWbBaked};
+    let runs = if quick { 1 } else { 5 };
+    fn fetch(baked: bool) -> Loop {
+        if baked {
+            demo_loop::<FetchSeedBaked>(MuStrategy::Monotone)
+        } else {
+            demo_loop::<FetchSeed>(MuStrategy::Monotone)
+        }
+    }
+    fn reach(baked: bool) -> Loop {
+        let rec = if baked {
+            reach_loop::<TiagoWbBaked>(&TIAGO_WB, WB_STEPS, Settings::for_problem::<TiagoWbBaked>())
+        } else {
+            reach_loop::<TiagoWb>(&TIAGO_WB, WB_STEPS, Settings::for_problem::<TiagoWb>())
+        };
+        (rec.times, rec.iterations.iter().map(|&i| i as f64).collect())
+    }
+    /// A loop run with the values at run time (`false`) or baked in (`true`).
+    type Pair = fn(bool) -> Loop;
+    let loops: [(&str, Pair); 2] = [("fetch_seed demo", fetch), ("tiago_wb reach", reach)];
+    println!(
+        "run-time problem data against values baked in as constants, same loops, runs interleaved; median [min, max] over {runs} run(s)"
+    );
+    println!("{:<18} {:<9} {:>26} {:>26}", "loop", "values", "median solve us", "median us per Newton step");
+    for (name, f) in &loops {
+        let (mut med, mut per) = ([Vec::new(), Vec::new()], [Vec::new(), Vec::new()]);
+        for _ in 0..runs {
+            for (i, baked) in [false, true].into_iter().enumerate() {
+                let (t, it) = f(baked);
+                let mut ts = t.clone();
+                ts.sort_by(f64::total_cmp);
+                med[i].push(percentile(&ts, 50.0) * 1e6);
+                let mut p: Vec<f64> = t.iter().zip(&it).map(|(t, i)| t / i.max(1.0) * 1e6).collect();
+                p.sort_by(f64::total_cmp);
+                per[i].push(percentile(&p, 50.0));
+            }
+        }
+        let fmt = |v: &[f64]| {
+            let mut v = v.to_vec();
+            v.sort_by(f64::total_cmp);
+            format!("{:.1} [{:.1}, {:.1}]", percentile(&v, 50.0), v[0], v[v.len() - 1])
+        };
+        let m = |v: &[f64]| {
+            let mut v = v.to_vec();
+            v.sort_by(f64::total_cmp);
+            percentile(&v, 50.0)
+        };
+        for (i, label) in ["run-time", "baked"].iter().enumerate() {
+            println!("{:<18} {:<9} {:>26} {:>26}", name, label, fmt(&med[i]), fmt(&per[i]));
+        }
+        println!(
+            "{:<18} baked / run-time: median solve {:.3}x, per Newton step {:.3}x",
+            name,
+            m(&med[1]) / m(&med[0]),
+            m(&per[1]) / m(&per[0])
+        );
+    }
 }
 
 /// The reach scenario (`mpc_sim::reach`, as `mpc simulate --scenario reach` runs it: depth

@@ -11,7 +11,7 @@
 pub mod fetch_seed {
     /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
     /// generated code, so a tool can tell whether a spec matches a compiled problem.
-    pub const FINGERPRINT: u64 = 16757252277204478215;
+    pub const FINGERPRINT: u64 = 18290730334327167;
     /// Horizon length (control intervals).
     pub const N: usize = 20;
     /// States per stage.
@@ -28,8 +28,8 @@ pub mod fetch_seed {
     pub const NG: usize = 10;
     /// Stages `0..M` that carry the CBF rows.
     pub const M: usize = 5;
-    /// Parameters per stage: `[xref (NX), o_k (OBS_DIM NOBS), o_{k+1} (OBS_DIM NOBS), target (NT)]`.
-    pub const NP: usize = 51;
+    /// Parameters per stage: `[xref (NX), o_k (OBS_DIM NOBS), o_{k+1} (OBS_DIM NOBS), target (NT), tuning (NTUNE)]`.
+    pub const NP: usize = 76;
     /// Offset of `xref` in the stage parameters.
     pub const P_XREF: usize = 0;
     /// Offset of the stage's obstacle points `(x, y)` in the stage parameters.
@@ -44,6 +44,95 @@ pub mod fetch_seed {
     pub const NT: usize = 0;
     /// Offset of the end-effector target in the stage parameters.
     pub const P_TARGET: usize = 51;
+    /// Run-time problem values (weights, d_safe, gamma, ...) in the stage parameters,
+    /// set through the solver's `set_tuning` (0 when the spec bakes them in).
+    pub const NTUNE: usize = 25;
+    /// Offset of the run-time problem values in the stage parameters.
+    pub const P_TUNE: usize = 51;
+    /// Names of the run-time problem values, in order: the spec's key paths.
+    pub const TUNING_NAMES: [&str; NTUNE] = [
+        "Q.x",
+        "Q.y",
+        "Q.theta",
+        "Q.torso_lift_joint",
+        "Q.shoulder_pan_joint",
+        "Q.shoulder_lift_joint",
+        "Q.upperarm_roll_joint",
+        "Q.elbow_flex_joint",
+        "Q.forearm_roll_joint",
+        "Q.wrist_flex_joint",
+        "Q.wrist_roll_joint",
+        "R.v",
+        "R.omega",
+        "R.torso_lift_joint",
+        "R.shoulder_pan_joint",
+        "R.shoulder_lift_joint",
+        "R.upperarm_roll_joint",
+        "R.elbow_flex_joint",
+        "R.forearm_roll_joint",
+        "R.wrist_flex_joint",
+        "R.wrist_roll_joint",
+        "dynamics_slack.weight",
+        "obstacles.d_safe",
+        "obstacles.gamma",
+        "obstacles.slack_weight",
+    ];
+    /// The spec's values: the run-time problem values' defaults.
+    pub const TUNING_DEFAULTS: [f64; NTUNE] = [
+        10.0,
+        10.0,
+        5.0,
+        2.0,
+        1.0,
+        1.0,
+        1.0,
+        1.0,
+        1.0,
+        1.0,
+        1.0,
+        0.1,
+        0.1,
+        0.1,
+        0.05,
+        0.05,
+        0.05,
+        0.05,
+        0.05,
+        0.05,
+        0.05,
+        10000.0,
+        0.45,
+        0.3,
+        1000.0,
+    ];
+    /// How each run-time problem value is validated.
+    pub const TUNING_KINDS: [::mpc_runtime::TuningKind; NTUNE] = [
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Weight,
+        ::mpc_runtime::TuningKind::Distance,
+        ::mpc_runtime::TuningKind::Decay,
+        ::mpc_runtime::TuningKind::SoftWeight,
+    ];
     /// Offset of the state in `w`.
     pub const W_STATE: usize = 0;
     /// Offset of the control in `w`.
@@ -54,7 +143,8 @@ pub mod fetch_seed {
     pub const DT: f64 = 0.1;
     const _: () = {
         assert!(NW == NX + NU + NS);
-        assert!(NP == NX + 2 * OBS_DIM * NOBS + NT);
+        assert!(NP == NX + 2 * OBS_DIM * NOBS + NT + NTUNE);
+        assert!(P_TUNE == NX + 2 * OBS_DIM * NOBS + NT);
         assert!(NG == NOBS * NBODY);
         assert!(M <= N);
         assert!(STATE_NAMES.len() == NX && CONTROL_NAMES.len() == NU);
@@ -480,6 +570,11 @@ pub mod fetch_seed {
         const NBODY: usize = NBODY;
         const NT: usize = NT;
         const P_TARGET: usize = P_TARGET;
+        const NTUNE: usize = NTUNE;
+        const P_TUNE: usize = P_TUNE;
+        const TUNING_NAMES: &'static [&'static str] = &TUNING_NAMES;
+        const TUNING_DEFAULTS: &'static [f64] = &TUNING_DEFAULTS;
+        const TUNING_KINDS: &'static [::mpc_runtime::TuningKind] = &TUNING_KINDS;
         const DT: f64 = DT;
         const STATE_NAMES: &'static [&'static str] = &STATE_NAMES;
         const CONTROL_NAMES: &'static [&'static str] = &CONTROL_NAMES;
@@ -624,7 +719,7 @@ pub mod fetch_seed {
         }
         ///Stage values: writes `phi(w)` and the soft rows `g(w, p)`, returns the stage cost.
         ///
-        ///Operations: 154 add/sub, 120 mul, 0 neg, 1 trig, 4 wrap.
+        ///Operations: 155 add/sub, 128 mul, 0 neg, 1 trig, 4 wrap.
         #[inline]
         pub fn stage_values(
             w: &[f64; NW],
@@ -735,46 +830,48 @@ pub mod fetch_seed {
             let t13 = ::mpc_runtime::math::wrap_angle(
                 x_wrist_roll_joint - xref_wrist_roll_joint,
             );
-            let t14 = x_x - o0_x;
-            let t15 = x_y - o0_y;
-            let t16 = t1 - o0_next_x;
-            let t17 = t2 - o0_next_y;
-            let t18 = x_x - o1_x;
-            let t19 = x_y - o1_y;
-            let t20 = t1 - o1_next_x;
-            let t21 = t2 - o1_next_y;
-            let t22 = x_x - o2_x;
-            let t23 = x_y - o2_y;
-            let t24 = t1 - o2_next_x;
-            let t25 = t2 - o2_next_y;
-            let t26 = x_x - o3_x;
-            let t27 = x_y - o3_y;
-            let t28 = t1 - o3_next_x;
-            let t29 = t2 - o3_next_y;
-            let t30 = x_x - o4_x;
-            let t31 = x_y - o4_y;
-            let t32 = t1 - o4_next_x;
-            let t33 = t2 - o4_next_y;
-            let t34 = x_x - o5_x;
-            let t35 = x_y - o5_y;
-            let t36 = t1 - o5_next_x;
-            let t37 = t2 - o5_next_y;
-            let t38 = x_x - o6_x;
-            let t39 = x_y - o6_y;
-            let t40 = t1 - o6_next_x;
-            let t41 = t2 - o6_next_y;
-            let t42 = x_x - o7_x;
-            let t43 = x_y - o7_y;
-            let t44 = t1 - o7_next_x;
-            let t45 = t2 - o7_next_y;
-            let t46 = x_x - o8_x;
-            let t47 = x_y - o8_y;
-            let t48 = t1 - o8_next_x;
-            let t49 = t2 - o8_next_y;
-            let t50 = x_x - o9_x;
-            let t51 = x_y - o9_y;
-            let t52 = t1 - o9_next_x;
-            let t53 = t2 - o9_next_y;
+            let t14 = 1.0 - p[74];
+            let t15 = p[73] * p[73];
+            let t16 = x_x - o0_x;
+            let t17 = x_y - o0_y;
+            let t18 = t1 - o0_next_x;
+            let t19 = t2 - o0_next_y;
+            let t20 = x_x - o1_x;
+            let t21 = x_y - o1_y;
+            let t22 = t1 - o1_next_x;
+            let t23 = t2 - o1_next_y;
+            let t24 = x_x - o2_x;
+            let t25 = x_y - o2_y;
+            let t26 = t1 - o2_next_x;
+            let t27 = t2 - o2_next_y;
+            let t28 = x_x - o3_x;
+            let t29 = x_y - o3_y;
+            let t30 = t1 - o3_next_x;
+            let t31 = t2 - o3_next_y;
+            let t32 = x_x - o4_x;
+            let t33 = x_y - o4_y;
+            let t34 = t1 - o4_next_x;
+            let t35 = t2 - o4_next_y;
+            let t36 = x_x - o5_x;
+            let t37 = x_y - o5_y;
+            let t38 = t1 - o5_next_x;
+            let t39 = t2 - o5_next_y;
+            let t40 = x_x - o6_x;
+            let t41 = x_y - o6_y;
+            let t42 = t1 - o6_next_x;
+            let t43 = t2 - o6_next_y;
+            let t44 = x_x - o7_x;
+            let t45 = x_y - o7_y;
+            let t46 = t1 - o7_next_x;
+            let t47 = t2 - o7_next_y;
+            let t48 = x_x - o8_x;
+            let t49 = x_y - o8_y;
+            let t50 = t1 - o8_next_x;
+            let t51 = t2 - o8_next_y;
+            let t52 = x_x - o9_x;
+            let t53 = x_y - o9_y;
+            let t54 = t1 - o9_next_x;
+            let t55 = t2 - o9_next_y;
             phi[0] = t1;
             phi[1] = t2;
             phi[2] = x_theta + 0.1 * u_omega + s_theta;
@@ -790,51 +887,41 @@ pub mod fetch_seed {
                 + s_forearm_roll_joint;
             phi[9] = x_wrist_flex_joint + 0.1 * u_wrist_flex_joint + s_wrist_flex_joint;
             phi[10] = x_wrist_roll_joint + 0.1 * u_wrist_roll_joint + s_wrist_roll_joint;
-            g[0] = t16 * t16 + t17 * t17 - 0.2025
-                - 0.7 * (t14 * t14 + t15 * t15 - 0.2025);
-            g[1] = t20 * t20 + t21 * t21 - 0.2025
-                - 0.7 * (t18 * t18 + t19 * t19 - 0.2025);
-            g[2] = t24 * t24 + t25 * t25 - 0.2025
-                - 0.7 * (t22 * t22 + t23 * t23 - 0.2025);
-            g[3] = t28 * t28 + t29 * t29 - 0.2025
-                - 0.7 * (t26 * t26 + t27 * t27 - 0.2025);
-            g[4] = t32 * t32 + t33 * t33 - 0.2025
-                - 0.7 * (t30 * t30 + t31 * t31 - 0.2025);
-            g[5] = t36 * t36 + t37 * t37 - 0.2025
-                - 0.7 * (t34 * t34 + t35 * t35 - 0.2025);
-            g[6] = t40 * t40 + t41 * t41 - 0.2025
-                - 0.7 * (t38 * t38 + t39 * t39 - 0.2025);
-            g[7] = t44 * t44 + t45 * t45 - 0.2025
-                - 0.7 * (t42 * t42 + t43 * t43 - 0.2025);
-            g[8] = t48 * t48 + t49 * t49 - 0.2025
-                - 0.7 * (t46 * t46 + t47 * t47 - 0.2025);
-            g[9] = t52 * t52 + t53 * t53 - 0.2025
-                - 0.7 * (t50 * t50 + t51 * t51 - 0.2025);
-            10.0 * (t3 * t3) + 10.0 * (t4 * t4) + 5.0 * (t5 * t5) + 2.0 * (t6 * t6)
-                + t7 * t7 + t8 * t8 + t9 * t9 + t10 * t10 + t11 * t11 + t12 * t12
-                + t13 * t13 + 0.1 * (u_v * u_v) + 0.1 * (u_omega * u_omega)
-                + 0.1 * (u_torso_lift_joint * u_torso_lift_joint)
-                + 0.05 * (u_shoulder_pan_joint * u_shoulder_pan_joint)
-                + 0.05 * (u_shoulder_lift_joint * u_shoulder_lift_joint)
-                + 0.05 * (u_upperarm_roll_joint * u_upperarm_roll_joint)
-                + 0.05 * (u_elbow_flex_joint * u_elbow_flex_joint)
-                + 0.05 * (u_forearm_roll_joint * u_forearm_roll_joint)
-                + 0.05 * (u_wrist_flex_joint * u_wrist_flex_joint)
-                + 0.05 * (u_wrist_roll_joint * u_wrist_roll_joint)
-                + 10000.0 * (s_x * s_x) + 10000.0 * (s_y * s_y)
-                + 10000.0 * (s_theta * s_theta)
-                + 10000.0 * (s_torso_lift_joint * s_torso_lift_joint)
-                + 10000.0 * (s_shoulder_pan_joint * s_shoulder_pan_joint)
-                + 10000.0 * (s_shoulder_lift_joint * s_shoulder_lift_joint)
-                + 10000.0 * (s_upperarm_roll_joint * s_upperarm_roll_joint)
-                + 10000.0 * (s_elbow_flex_joint * s_elbow_flex_joint)
-                + 10000.0 * (s_forearm_roll_joint * s_forearm_roll_joint)
-                + 10000.0 * (s_wrist_flex_joint * s_wrist_flex_joint)
-                + 10000.0 * (s_wrist_roll_joint * s_wrist_roll_joint)
+            g[0] = t18 * t18 + t19 * t19 - t15 - t14 * (t16 * t16 + t17 * t17 - t15);
+            g[1] = t22 * t22 + t23 * t23 - t15 - t14 * (t20 * t20 + t21 * t21 - t15);
+            g[2] = t26 * t26 + t27 * t27 - t15 - t14 * (t24 * t24 + t25 * t25 - t15);
+            g[3] = t30 * t30 + t31 * t31 - t15 - t14 * (t28 * t28 + t29 * t29 - t15);
+            g[4] = t34 * t34 + t35 * t35 - t15 - t14 * (t32 * t32 + t33 * t33 - t15);
+            g[5] = t38 * t38 + t39 * t39 - t15 - t14 * (t36 * t36 + t37 * t37 - t15);
+            g[6] = t42 * t42 + t43 * t43 - t15 - t14 * (t40 * t40 + t41 * t41 - t15);
+            g[7] = t46 * t46 + t47 * t47 - t15 - t14 * (t44 * t44 + t45 * t45 - t15);
+            g[8] = t50 * t50 + t51 * t51 - t15 - t14 * (t48 * t48 + t49 * t49 - t15);
+            g[9] = t54 * t54 + t55 * t55 - t15 - t14 * (t52 * t52 + t53 * t53 - t15);
+            p[51] * (t3 * t3) + p[52] * (t4 * t4) + p[53] * (t5 * t5) + p[54] * (t6 * t6)
+                + p[55] * (t7 * t7) + p[56] * (t8 * t8) + p[57] * (t9 * t9)
+                + p[58] * (t10 * t10) + p[59] * (t11 * t11) + p[60] * (t12 * t12)
+                + p[61] * (t13 * t13) + p[62] * (u_v * u_v) + p[63] * (u_omega * u_omega)
+                + p[64] * (u_torso_lift_joint * u_torso_lift_joint)
+                + p[65] * (u_shoulder_pan_joint * u_shoulder_pan_joint)
+                + p[66] * (u_shoulder_lift_joint * u_shoulder_lift_joint)
+                + p[67] * (u_upperarm_roll_joint * u_upperarm_roll_joint)
+                + p[68] * (u_elbow_flex_joint * u_elbow_flex_joint)
+                + p[69] * (u_forearm_roll_joint * u_forearm_roll_joint)
+                + p[70] * (u_wrist_flex_joint * u_wrist_flex_joint)
+                + p[71] * (u_wrist_roll_joint * u_wrist_roll_joint) + p[72] * (s_x * s_x)
+                + p[72] * (s_y * s_y) + p[72] * (s_theta * s_theta)
+                + p[72] * (s_torso_lift_joint * s_torso_lift_joint)
+                + p[72] * (s_shoulder_pan_joint * s_shoulder_pan_joint)
+                + p[72] * (s_shoulder_lift_joint * s_shoulder_lift_joint)
+                + p[72] * (s_upperarm_roll_joint * s_upperarm_roll_joint)
+                + p[72] * (s_elbow_flex_joint * s_elbow_flex_joint)
+                + p[72] * (s_forearm_roll_joint * s_forearm_roll_joint)
+                + p[72] * (s_wrist_flex_joint * s_wrist_flex_joint)
+                + p[72] * (s_wrist_roll_joint * s_wrist_roll_joint)
         }
         ///Stage first derivatives: cost gradient, `d phi / d w` and `d g / d w` (row-major).
         ///
-        ///Operations: 95 add/sub, 159 mul, 0 neg, 1 trig, 4 wrap.
+        ///Operations: 96 add/sub, 211 mul, 0 neg, 1 trig, 4 wrap.
         #[inline]
         pub fn stage_jacobians(
             w: &[f64; NW],
@@ -932,27 +1019,27 @@ pub mod fetch_seed {
             let t3 = 0.1 * t1;
             let t4 = x_x + t3 + s_x;
             let t5 = x_y + 0.1 * t2 + s_y;
-            let t6 = t4 - o0_next_x;
-            let t7 = t5 - o0_next_y;
-            let t8 = t4 - o1_next_x;
-            let t9 = t5 - o1_next_y;
-            let t10 = t4 - o2_next_x;
-            let t11 = t5 - o2_next_y;
-            let t12 = t4 - o3_next_x;
-            let t13 = t5 - o3_next_y;
-            let t14 = t4 - o4_next_x;
-            let t15 = t5 - o4_next_y;
-            let t16 = t4 - o5_next_x;
-            let t17 = t5 - o5_next_y;
-            let t18 = t4 - o6_next_x;
-            let t19 = t5 - o6_next_y;
-            let t20 = t4 - o7_next_x;
-            let t21 = t5 - o7_next_y;
-            let t22 = t4 - o8_next_x;
-            let t23 = t5 - o8_next_y;
-            let t24 = t4 - o9_next_x;
-            let t25 = t5 - o9_next_y;
-            let t26 = 2.0 * t6;
+            let t6 = 1.0 - p[74];
+            let t7 = t4 - o0_next_x;
+            let t8 = t5 - o0_next_y;
+            let t9 = t4 - o1_next_x;
+            let t10 = t5 - o1_next_y;
+            let t11 = t4 - o2_next_x;
+            let t12 = t5 - o2_next_y;
+            let t13 = t4 - o3_next_x;
+            let t14 = t5 - o3_next_y;
+            let t15 = t4 - o4_next_x;
+            let t16 = t5 - o4_next_y;
+            let t17 = t4 - o5_next_x;
+            let t18 = t5 - o5_next_y;
+            let t19 = t4 - o6_next_x;
+            let t20 = t5 - o6_next_y;
+            let t21 = t4 - o7_next_x;
+            let t22 = t5 - o7_next_y;
+            let t23 = t4 - o8_next_x;
+            let t24 = t5 - o8_next_y;
+            let t25 = t4 - o9_next_x;
+            let t26 = t5 - o9_next_y;
             let t27 = 2.0 * t7;
             let t28 = 2.0 * t8;
             let t29 = 2.0 * t9;
@@ -972,47 +1059,52 @@ pub mod fetch_seed {
             let t43 = 2.0 * t23;
             let t44 = 2.0 * t24;
             let t45 = 2.0 * t25;
-            grad[0] = 20.0 * (x_x - xref_x);
-            grad[1] = 20.0 * (x_y - xref_y);
-            grad[2] = 10.0 * ::mpc_runtime::math::wrap_angle(x_theta - xref_theta);
-            grad[3] = 4.0 * (x_torso_lift_joint - xref_torso_lift_joint);
-            grad[4] = 2.0 * (x_shoulder_pan_joint - xref_shoulder_pan_joint);
-            grad[5] = 2.0 * (x_shoulder_lift_joint - xref_shoulder_lift_joint);
+            let t46 = 2.0 * t26;
+            grad[0] = 2.0 * (p[51] * (x_x - xref_x));
+            grad[1] = 2.0 * (p[52] * (x_y - xref_y));
+            grad[2] = 2.0
+                * (p[53] * ::mpc_runtime::math::wrap_angle(x_theta - xref_theta));
+            grad[3] = 2.0 * (p[54] * (x_torso_lift_joint - xref_torso_lift_joint));
+            grad[4] = 2.0 * (p[55] * (x_shoulder_pan_joint - xref_shoulder_pan_joint));
+            grad[5] = 2.0 * (p[56] * (x_shoulder_lift_joint - xref_shoulder_lift_joint));
             grad[6] = 2.0
-                * ::mpc_runtime::math::wrap_angle(
-                    x_upperarm_roll_joint - xref_upperarm_roll_joint,
-                );
-            grad[7] = 2.0 * (x_elbow_flex_joint - xref_elbow_flex_joint);
+                * (p[57]
+                    * ::mpc_runtime::math::wrap_angle(
+                        x_upperarm_roll_joint - xref_upperarm_roll_joint,
+                    ));
+            grad[7] = 2.0 * (p[58] * (x_elbow_flex_joint - xref_elbow_flex_joint));
             grad[8] = 2.0
-                * ::mpc_runtime::math::wrap_angle(
-                    x_forearm_roll_joint - xref_forearm_roll_joint,
-                );
-            grad[9] = 2.0 * (x_wrist_flex_joint - xref_wrist_flex_joint);
+                * (p[59]
+                    * ::mpc_runtime::math::wrap_angle(
+                        x_forearm_roll_joint - xref_forearm_roll_joint,
+                    ));
+            grad[9] = 2.0 * (p[60] * (x_wrist_flex_joint - xref_wrist_flex_joint));
             grad[10] = 2.0
-                * ::mpc_runtime::math::wrap_angle(
-                    x_wrist_roll_joint - xref_wrist_roll_joint,
-                );
-            grad[11] = 0.2 * u_v;
-            grad[12] = 0.2 * u_omega;
-            grad[13] = 0.2 * u_torso_lift_joint;
-            grad[14] = 0.1 * u_shoulder_pan_joint;
-            grad[15] = 0.1 * u_shoulder_lift_joint;
-            grad[16] = 0.1 * u_upperarm_roll_joint;
-            grad[17] = 0.1 * u_elbow_flex_joint;
-            grad[18] = 0.1 * u_forearm_roll_joint;
-            grad[19] = 0.1 * u_wrist_flex_joint;
-            grad[20] = 0.1 * u_wrist_roll_joint;
-            grad[21] = 20000.0 * s_x;
-            grad[22] = 20000.0 * s_y;
-            grad[23] = 20000.0 * s_theta;
-            grad[24] = 20000.0 * s_torso_lift_joint;
-            grad[25] = 20000.0 * s_shoulder_pan_joint;
-            grad[26] = 20000.0 * s_shoulder_lift_joint;
-            grad[27] = 20000.0 * s_upperarm_roll_joint;
-            grad[28] = 20000.0 * s_elbow_flex_joint;
-            grad[29] = 20000.0 * s_forearm_roll_joint;
-            grad[30] = 20000.0 * s_wrist_flex_joint;
-            grad[31] = 20000.0 * s_wrist_roll_joint;
+                * (p[61]
+                    * ::mpc_runtime::math::wrap_angle(
+                        x_wrist_roll_joint - xref_wrist_roll_joint,
+                    ));
+            grad[11] = 2.0 * (p[62] * u_v);
+            grad[12] = 2.0 * (p[63] * u_omega);
+            grad[13] = 2.0 * (p[64] * u_torso_lift_joint);
+            grad[14] = 2.0 * (p[65] * u_shoulder_pan_joint);
+            grad[15] = 2.0 * (p[66] * u_shoulder_lift_joint);
+            grad[16] = 2.0 * (p[67] * u_upperarm_roll_joint);
+            grad[17] = 2.0 * (p[68] * u_elbow_flex_joint);
+            grad[18] = 2.0 * (p[69] * u_forearm_roll_joint);
+            grad[19] = 2.0 * (p[70] * u_wrist_flex_joint);
+            grad[20] = 2.0 * (p[71] * u_wrist_roll_joint);
+            grad[21] = 2.0 * (p[72] * s_x);
+            grad[22] = 2.0 * (p[72] * s_y);
+            grad[23] = 2.0 * (p[72] * s_theta);
+            grad[24] = 2.0 * (p[72] * s_torso_lift_joint);
+            grad[25] = 2.0 * (p[72] * s_shoulder_pan_joint);
+            grad[26] = 2.0 * (p[72] * s_shoulder_lift_joint);
+            grad[27] = 2.0 * (p[72] * s_upperarm_roll_joint);
+            grad[28] = 2.0 * (p[72] * s_elbow_flex_joint);
+            grad[29] = 2.0 * (p[72] * s_forearm_roll_joint);
+            grad[30] = 2.0 * (p[72] * s_wrist_flex_joint);
+            grad[31] = 2.0 * (p[72] * s_wrist_roll_joint);
             phi_jac[w_at(0, 0)] = 1.0;
             phi_jac[w_at(0, 2)] = -0.1 * t2;
             phi_jac[w_at(0, 11)] = 0.1 * cos_0;
@@ -1048,70 +1140,70 @@ pub mod fetch_seed {
             phi_jac[w_at(10, 10)] = 1.0;
             phi_jac[w_at(10, 20)] = 0.1;
             phi_jac[w_at(10, 31)] = 1.0;
-            g_jac[w_at(0, 0)] = t26 - 1.4 * (x_x - o0_x);
-            g_jac[w_at(0, 1)] = t27 - 1.4 * (x_y - o0_y);
-            g_jac[w_at(0, 2)] = 0.2 * (t1 * t7) - 0.2 * (t2 * t6);
-            g_jac[w_at(0, 11)] = 0.2 * (cos_0 * t6) + 0.2 * (sin_0 * t7);
-            g_jac[w_at(0, 21)] = t26;
-            g_jac[w_at(0, 22)] = t27;
-            g_jac[w_at(1, 0)] = t28 - 1.4 * (x_x - o1_x);
-            g_jac[w_at(1, 1)] = t29 - 1.4 * (x_y - o1_y);
-            g_jac[w_at(1, 2)] = 0.2 * (t1 * t9) - 0.2 * (t2 * t8);
-            g_jac[w_at(1, 11)] = 0.2 * (cos_0 * t8) + 0.2 * (sin_0 * t9);
-            g_jac[w_at(1, 21)] = t28;
-            g_jac[w_at(1, 22)] = t29;
-            g_jac[w_at(2, 0)] = t30 - 1.4 * (x_x - o2_x);
-            g_jac[w_at(2, 1)] = t31 - 1.4 * (x_y - o2_y);
-            g_jac[w_at(2, 2)] = 0.2 * (t1 * t11) - 0.2 * (t2 * t10);
-            g_jac[w_at(2, 11)] = 0.2 * (cos_0 * t10) + 0.2 * (sin_0 * t11);
-            g_jac[w_at(2, 21)] = t30;
-            g_jac[w_at(2, 22)] = t31;
-            g_jac[w_at(3, 0)] = t32 - 1.4 * (x_x - o3_x);
-            g_jac[w_at(3, 1)] = t33 - 1.4 * (x_y - o3_y);
-            g_jac[w_at(3, 2)] = 0.2 * (t1 * t13) - 0.2 * (t2 * t12);
-            g_jac[w_at(3, 11)] = 0.2 * (cos_0 * t12) + 0.2 * (sin_0 * t13);
-            g_jac[w_at(3, 21)] = t32;
-            g_jac[w_at(3, 22)] = t33;
-            g_jac[w_at(4, 0)] = t34 - 1.4 * (x_x - o4_x);
-            g_jac[w_at(4, 1)] = t35 - 1.4 * (x_y - o4_y);
-            g_jac[w_at(4, 2)] = 0.2 * (t1 * t15) - 0.2 * (t2 * t14);
-            g_jac[w_at(4, 11)] = 0.2 * (cos_0 * t14) + 0.2 * (sin_0 * t15);
-            g_jac[w_at(4, 21)] = t34;
-            g_jac[w_at(4, 22)] = t35;
-            g_jac[w_at(5, 0)] = t36 - 1.4 * (x_x - o5_x);
-            g_jac[w_at(5, 1)] = t37 - 1.4 * (x_y - o5_y);
-            g_jac[w_at(5, 2)] = 0.2 * (t1 * t17) - 0.2 * (t2 * t16);
-            g_jac[w_at(5, 11)] = 0.2 * (cos_0 * t16) + 0.2 * (sin_0 * t17);
-            g_jac[w_at(5, 21)] = t36;
-            g_jac[w_at(5, 22)] = t37;
-            g_jac[w_at(6, 0)] = t38 - 1.4 * (x_x - o6_x);
-            g_jac[w_at(6, 1)] = t39 - 1.4 * (x_y - o6_y);
-            g_jac[w_at(6, 2)] = 0.2 * (t1 * t19) - 0.2 * (t2 * t18);
-            g_jac[w_at(6, 11)] = 0.2 * (cos_0 * t18) + 0.2 * (sin_0 * t19);
-            g_jac[w_at(6, 21)] = t38;
-            g_jac[w_at(6, 22)] = t39;
-            g_jac[w_at(7, 0)] = t40 - 1.4 * (x_x - o7_x);
-            g_jac[w_at(7, 1)] = t41 - 1.4 * (x_y - o7_y);
-            g_jac[w_at(7, 2)] = 0.2 * (t1 * t21) - 0.2 * (t2 * t20);
-            g_jac[w_at(7, 11)] = 0.2 * (cos_0 * t20) + 0.2 * (sin_0 * t21);
-            g_jac[w_at(7, 21)] = t40;
-            g_jac[w_at(7, 22)] = t41;
-            g_jac[w_at(8, 0)] = t42 - 1.4 * (x_x - o8_x);
-            g_jac[w_at(8, 1)] = t43 - 1.4 * (x_y - o8_y);
-            g_jac[w_at(8, 2)] = 0.2 * (t1 * t23) - 0.2 * (t2 * t22);
-            g_jac[w_at(8, 11)] = 0.2 * (cos_0 * t22) + 0.2 * (sin_0 * t23);
-            g_jac[w_at(8, 21)] = t42;
-            g_jac[w_at(8, 22)] = t43;
-            g_jac[w_at(9, 0)] = t44 - 1.4 * (x_x - o9_x);
-            g_jac[w_at(9, 1)] = t45 - 1.4 * (x_y - o9_y);
-            g_jac[w_at(9, 2)] = 0.2 * (t1 * t25) - 0.2 * (t2 * t24);
-            g_jac[w_at(9, 11)] = 0.2 * (cos_0 * t24) + 0.2 * (sin_0 * t25);
-            g_jac[w_at(9, 21)] = t44;
-            g_jac[w_at(9, 22)] = t45;
+            g_jac[w_at(0, 0)] = t27 - 2.0 * (t6 * (x_x - o0_x));
+            g_jac[w_at(0, 1)] = t28 - 2.0 * (t6 * (x_y - o0_y));
+            g_jac[w_at(0, 2)] = 0.2 * (t1 * t8) - 0.2 * (t2 * t7);
+            g_jac[w_at(0, 11)] = 0.2 * (cos_0 * t7) + 0.2 * (sin_0 * t8);
+            g_jac[w_at(0, 21)] = t27;
+            g_jac[w_at(0, 22)] = t28;
+            g_jac[w_at(1, 0)] = t29 - 2.0 * (t6 * (x_x - o1_x));
+            g_jac[w_at(1, 1)] = t30 - 2.0 * (t6 * (x_y - o1_y));
+            g_jac[w_at(1, 2)] = 0.2 * (t1 * t10) - 0.2 * (t2 * t9);
+            g_jac[w_at(1, 11)] = 0.2 * (cos_0 * t9) + 0.2 * (sin_0 * t10);
+            g_jac[w_at(1, 21)] = t29;
+            g_jac[w_at(1, 22)] = t30;
+            g_jac[w_at(2, 0)] = t31 - 2.0 * (t6 * (x_x - o2_x));
+            g_jac[w_at(2, 1)] = t32 - 2.0 * (t6 * (x_y - o2_y));
+            g_jac[w_at(2, 2)] = 0.2 * (t1 * t12) - 0.2 * (t2 * t11);
+            g_jac[w_at(2, 11)] = 0.2 * (cos_0 * t11) + 0.2 * (sin_0 * t12);
+            g_jac[w_at(2, 21)] = t31;
+            g_jac[w_at(2, 22)] = t32;
+            g_jac[w_at(3, 0)] = t33 - 2.0 * (t6 * (x_x - o3_x));
+            g_jac[w_at(3, 1)] = t34 - 2.0 * (t6 * (x_y - o3_y));
+            g_jac[w_at(3, 2)] = 0.2 * (t1 * t14) - 0.2 * (t2 * t13);
+            g_jac[w_at(3, 11)] = 0.2 * (cos_0 * t13) + 0.2 * (sin_0 * t14);
+            g_jac[w_at(3, 21)] = t33;
+            g_jac[w_at(3, 22)] = t34;
+            g_jac[w_at(4, 0)] = t35 - 2.0 * (t6 * (x_x - o4_x));
+            g_jac[w_at(4, 1)] = t36 - 2.0 * (t6 * (x_y - o4_y));
+            g_jac[w_at(4, 2)] = 0.2 * (t1 * t16) - 0.2 * (t2 * t15);
+            g_jac[w_at(4, 11)] = 0.2 * (cos_0 * t15) + 0.2 * (sin_0 * t16);
+            g_jac[w_at(4, 21)] = t35;
+            g_jac[w_at(4, 22)] = t36;
+            g_jac[w_at(5, 0)] = t37 - 2.0 * (t6 * (x_x - o5_x));
+            g_jac[w_at(5, 1)] = t38 - 2.0 * (t6 * (x_y - o5_y));
+            g_jac[w_at(5, 2)] = 0.2 * (t1 * t18) - 0.2 * (t2 * t17);
+            g_jac[w_at(5, 11)] = 0.2 * (cos_0 * t17) + 0.2 * (sin_0 * t18);
+            g_jac[w_at(5, 21)] = t37;
+            g_jac[w_at(5, 22)] = t38;
+            g_jac[w_at(6, 0)] = t39 - 2.0 * (t6 * (x_x - o6_x));
+            g_jac[w_at(6, 1)] = t40 - 2.0 * (t6 * (x_y - o6_y));
+            g_jac[w_at(6, 2)] = 0.2 * (t1 * t20) - 0.2 * (t2 * t19);
+            g_jac[w_at(6, 11)] = 0.2 * (cos_0 * t19) + 0.2 * (sin_0 * t20);
+            g_jac[w_at(6, 21)] = t39;
+            g_jac[w_at(6, 22)] = t40;
+            g_jac[w_at(7, 0)] = t41 - 2.0 * (t6 * (x_x - o7_x));
+            g_jac[w_at(7, 1)] = t42 - 2.0 * (t6 * (x_y - o7_y));
+            g_jac[w_at(7, 2)] = 0.2 * (t1 * t22) - 0.2 * (t2 * t21);
+            g_jac[w_at(7, 11)] = 0.2 * (cos_0 * t21) + 0.2 * (sin_0 * t22);
+            g_jac[w_at(7, 21)] = t41;
+            g_jac[w_at(7, 22)] = t42;
+            g_jac[w_at(8, 0)] = t43 - 2.0 * (t6 * (x_x - o8_x));
+            g_jac[w_at(8, 1)] = t44 - 2.0 * (t6 * (x_y - o8_y));
+            g_jac[w_at(8, 2)] = 0.2 * (t1 * t24) - 0.2 * (t2 * t23);
+            g_jac[w_at(8, 11)] = 0.2 * (cos_0 * t23) + 0.2 * (sin_0 * t24);
+            g_jac[w_at(8, 21)] = t43;
+            g_jac[w_at(8, 22)] = t44;
+            g_jac[w_at(9, 0)] = t45 - 2.0 * (t6 * (x_x - o9_x));
+            g_jac[w_at(9, 1)] = t46 - 2.0 * (t6 * (x_y - o9_y));
+            g_jac[w_at(9, 2)] = 0.2 * (t1 * t26) - 0.2 * (t2 * t25);
+            g_jac[w_at(9, 11)] = 0.2 * (cos_0 * t25) + 0.2 * (sin_0 * t26);
+            g_jac[w_at(9, 21)] = t45;
+            g_jac[w_at(9, 22)] = t46;
         }
         ///Hessian of `l + lam_phi' phi + lam_g' g` with respect to `w` (row-major, both triangles).
         ///
-        ///Operations: 183 add/sub, 234 mul, 10 neg, 1 trig, 0 wrap.
+        ///Operations: 195 add/sub, 257 mul, 10 neg, 1 trig, 0 wrap.
         #[inline]
         pub fn stage_hessian(
             w: &[f64; NW],
@@ -1171,130 +1263,138 @@ pub mod fetch_seed {
             let t22 = t4 - o8_next_y;
             let t23 = t3 - o9_next_x;
             let t24 = t4 - o9_next_y;
-            let t25 = 20.0 + 0.6000000000000001 * lam_g[0]
-                + 0.6000000000000001 * lam_g[1] + 0.6000000000000001 * lam_g[2]
-                + 0.6000000000000001 * lam_g[3] + 0.6000000000000001 * lam_g[4]
-                + 0.6000000000000001 * lam_g[5] + 0.6000000000000001 * lam_g[6]
-                + 0.6000000000000001 * lam_g[7] + 0.6000000000000001 * lam_g[8]
-                + 0.6000000000000001 * lam_g[9];
-            let t26 = -0.2 * (lam_g[0] * t2) - 0.2 * (lam_g[1] * t2)
+            let t25 = 2.0 - 2.0 * (1.0 - p[74]);
+            let t26 = lam_g[0] * t25;
+            let t27 = lam_g[1] * t25;
+            let t28 = lam_g[2] * t25;
+            let t29 = lam_g[3] * t25;
+            let t30 = lam_g[4] * t25;
+            let t31 = lam_g[5] * t25;
+            let t32 = lam_g[6] * t25;
+            let t33 = lam_g[7] * t25;
+            let t34 = lam_g[8] * t25;
+            let t35 = lam_g[9] * t25;
+            let t36 = -0.2 * (lam_g[0] * t2) - 0.2 * (lam_g[1] * t2)
                 - 0.2 * (lam_g[2] * t2) - 0.2 * (lam_g[3] * t2) - 0.2 * (lam_g[4] * t2)
                 - 0.2 * (lam_g[5] * t2) - 0.2 * (lam_g[6] * t2) - 0.2 * (lam_g[7] * t2)
                 - 0.2 * (lam_g[8] * t2) - 0.2 * (lam_g[9] * t2);
-            let t27 = 0.2 * (lam_g[0] * t1) + 0.2 * (lam_g[1] * t1)
+            let t37 = 0.2 * (lam_g[0] * t1) + 0.2 * (lam_g[1] * t1)
                 + 0.2 * (lam_g[2] * t1) + 0.2 * (lam_g[3] * t1) + 0.2 * (lam_g[4] * t1)
                 + 0.2 * (lam_g[5] * t1) + 0.2 * (lam_g[6] * t1) + 0.2 * (lam_g[7] * t1)
                 + 0.2 * (lam_g[8] * t1) + 0.2 * (lam_g[9] * t1);
-            let t28 = 0.1 * (t1 * t1);
-            let t29 = 0.1 * (t2 * t2);
-            let t30 = 0.2 * (lam_g[0] * cos_0) + 0.2 * (lam_g[1] * cos_0)
+            let t38 = 0.1 * (t1 * t1);
+            let t39 = 0.1 * (t2 * t2);
+            let t40 = 0.2 * (lam_g[0] * cos_0) + 0.2 * (lam_g[1] * cos_0)
                 + 0.2 * (lam_g[2] * cos_0) + 0.2 * (lam_g[3] * cos_0)
                 + 0.2 * (lam_g[4] * cos_0) + 0.2 * (lam_g[5] * cos_0)
                 + 0.2 * (lam_g[6] * cos_0) + 0.2 * (lam_g[7] * cos_0)
                 + 0.2 * (lam_g[8] * cos_0) + 0.2 * (lam_g[9] * cos_0);
-            let t31 = 0.2 * (lam_g[0] * sin_0) + 0.2 * (lam_g[1] * sin_0)
+            let t41 = 0.2 * (lam_g[0] * sin_0) + 0.2 * (lam_g[1] * sin_0)
                 + 0.2 * (lam_g[2] * sin_0) + 0.2 * (lam_g[3] * sin_0)
                 + 0.2 * (lam_g[4] * sin_0) + 0.2 * (lam_g[5] * sin_0)
                 + 0.2 * (lam_g[6] * sin_0) + 0.2 * (lam_g[7] * sin_0)
                 + 0.2 * (lam_g[8] * sin_0) + 0.2 * (lam_g[9] * sin_0);
-            let t32 = 0.1 * (cos_0 * t2);
-            let t33 = 0.1 * (sin_0 * t1);
-            let t34 = 0.1 * (lam_phi[1] * cos_0) - 0.1 * (lam_phi[0] * sin_0)
-                + lam_g[0] * (0.2 * (-(sin_0 * t5) - t32) + 0.2 * (cos_0 * t6 + t33))
-                + lam_g[1] * (0.2 * (-(sin_0 * t7) - t32) + 0.2 * (cos_0 * t8 + t33))
-                + lam_g[2] * (0.2 * (-(sin_0 * t9) - t32) + 0.2 * (cos_0 * t10 + t33))
-                + lam_g[3] * (0.2 * (-(sin_0 * t11) - t32) + 0.2 * (cos_0 * t12 + t33))
-                + lam_g[4] * (0.2 * (-(sin_0 * t13) - t32) + 0.2 * (cos_0 * t14 + t33))
-                + lam_g[5] * (0.2 * (-(sin_0 * t15) - t32) + 0.2 * (cos_0 * t16 + t33))
-                + lam_g[6] * (0.2 * (-(sin_0 * t17) - t32) + 0.2 * (cos_0 * t18 + t33))
-                + lam_g[7] * (0.2 * (-(sin_0 * t19) - t32) + 0.2 * (cos_0 * t20 + t33))
-                + lam_g[8] * (0.2 * (-(sin_0 * t21) - t32) + 0.2 * (cos_0 * t22 + t33))
-                + lam_g[9] * (0.2 * (-(sin_0 * t23) - t32) + 0.2 * (cos_0 * t24 + t33));
-            let t35 = 0.020000000000000004 * (cos_0 * cos_0)
+            let t42 = 0.1 * (cos_0 * t2);
+            let t43 = 0.1 * (sin_0 * t1);
+            let t44 = 0.1 * (lam_phi[1] * cos_0) - 0.1 * (lam_phi[0] * sin_0)
+                + lam_g[0] * (0.2 * (-(sin_0 * t5) - t42) + 0.2 * (cos_0 * t6 + t43))
+                + lam_g[1] * (0.2 * (-(sin_0 * t7) - t42) + 0.2 * (cos_0 * t8 + t43))
+                + lam_g[2] * (0.2 * (-(sin_0 * t9) - t42) + 0.2 * (cos_0 * t10 + t43))
+                + lam_g[3] * (0.2 * (-(sin_0 * t11) - t42) + 0.2 * (cos_0 * t12 + t43))
+                + lam_g[4] * (0.2 * (-(sin_0 * t13) - t42) + 0.2 * (cos_0 * t14 + t43))
+                + lam_g[5] * (0.2 * (-(sin_0 * t15) - t42) + 0.2 * (cos_0 * t16 + t43))
+                + lam_g[6] * (0.2 * (-(sin_0 * t17) - t42) + 0.2 * (cos_0 * t18 + t43))
+                + lam_g[7] * (0.2 * (-(sin_0 * t19) - t42) + 0.2 * (cos_0 * t20 + t43))
+                + lam_g[8] * (0.2 * (-(sin_0 * t21) - t42) + 0.2 * (cos_0 * t22 + t43))
+                + lam_g[9] * (0.2 * (-(sin_0 * t23) - t42) + 0.2 * (cos_0 * t24 + t43));
+            let t45 = 0.020000000000000004 * (cos_0 * cos_0)
                 + 0.020000000000000004 * (sin_0 * sin_0);
-            let t36 = 2.0 * lam_g[0];
-            let t37 = 2.0 * lam_g[1];
-            let t38 = 2.0 * lam_g[2];
-            let t39 = 2.0 * lam_g[3];
-            let t40 = 2.0 * lam_g[4];
-            let t41 = 2.0 * lam_g[5];
-            let t42 = 2.0 * lam_g[6];
-            let t43 = 2.0 * lam_g[7];
-            let t44 = 2.0 * lam_g[8];
-            let t45 = 2.0 * lam_g[9];
-            let t46 = t36 + t37 + t38 + t39 + t40 + t41 + t42 + t43 + t44 + t45;
-            let t47 = 20000.0 + t36 + t37 + t38 + t39 + t40 + t41 + t42 + t43 + t44
-                + t45;
-            hess[w_at(0, 0)] = t25;
-            hess[w_at(0, 2)] = t26;
-            hess[w_at(0, 11)] = t30;
-            hess[w_at(0, 21)] = t46;
-            hess[w_at(1, 1)] = t25;
-            hess[w_at(1, 2)] = t27;
-            hess[w_at(1, 11)] = t31;
-            hess[w_at(1, 22)] = t46;
-            hess[w_at(2, 0)] = t26;
-            hess[w_at(2, 1)] = t27;
-            hess[w_at(2, 2)] = 10.0 - 0.1 * (lam_phi[0] * t1) - 0.1 * (lam_phi[1] * t2)
-                + lam_g[0] * (0.2 * (t28 - t2 * t6) - 0.2 * (t1 * t5 - t29))
-                + lam_g[1] * (0.2 * (t28 - t2 * t8) - 0.2 * (t1 * t7 - t29))
-                + lam_g[2] * (0.2 * (t28 - t2 * t10) - 0.2 * (t1 * t9 - t29))
-                + lam_g[3] * (0.2 * (t28 - t2 * t12) - 0.2 * (t1 * t11 - t29))
-                + lam_g[4] * (0.2 * (t28 - t2 * t14) - 0.2 * (t1 * t13 - t29))
-                + lam_g[5] * (0.2 * (t28 - t2 * t16) - 0.2 * (t1 * t15 - t29))
-                + lam_g[6] * (0.2 * (t28 - t2 * t18) - 0.2 * (t1 * t17 - t29))
-                + lam_g[7] * (0.2 * (t28 - t2 * t20) - 0.2 * (t1 * t19 - t29))
-                + lam_g[8] * (0.2 * (t28 - t2 * t22) - 0.2 * (t1 * t21 - t29))
-                + lam_g[9] * (0.2 * (t28 - t2 * t24) - 0.2 * (t1 * t23 - t29));
-            hess[w_at(2, 11)] = t34;
-            hess[w_at(2, 21)] = t26;
-            hess[w_at(2, 22)] = t27;
-            hess[w_at(3, 3)] = 4.0;
-            hess[w_at(4, 4)] = 2.0;
-            hess[w_at(5, 5)] = 2.0;
-            hess[w_at(6, 6)] = 2.0;
-            hess[w_at(7, 7)] = 2.0;
-            hess[w_at(8, 8)] = 2.0;
-            hess[w_at(9, 9)] = 2.0;
-            hess[w_at(10, 10)] = 2.0;
-            hess[w_at(11, 0)] = t30;
-            hess[w_at(11, 1)] = t31;
-            hess[w_at(11, 2)] = t34;
-            hess[w_at(11, 11)] = 0.2 + lam_g[0] * t35 + lam_g[1] * t35 + lam_g[2] * t35
-                + lam_g[3] * t35 + lam_g[4] * t35 + lam_g[5] * t35 + lam_g[6] * t35
-                + lam_g[7] * t35 + lam_g[8] * t35 + lam_g[9] * t35;
-            hess[w_at(11, 21)] = t30;
-            hess[w_at(11, 22)] = t31;
-            hess[w_at(12, 12)] = 0.2;
-            hess[w_at(13, 13)] = 0.2;
-            hess[w_at(14, 14)] = 0.1;
-            hess[w_at(15, 15)] = 0.1;
-            hess[w_at(16, 16)] = 0.1;
-            hess[w_at(17, 17)] = 0.1;
-            hess[w_at(18, 18)] = 0.1;
-            hess[w_at(19, 19)] = 0.1;
-            hess[w_at(20, 20)] = 0.1;
-            hess[w_at(21, 0)] = t46;
-            hess[w_at(21, 2)] = t26;
-            hess[w_at(21, 11)] = t30;
-            hess[w_at(21, 21)] = t47;
-            hess[w_at(22, 1)] = t46;
-            hess[w_at(22, 2)] = t27;
-            hess[w_at(22, 11)] = t31;
-            hess[w_at(22, 22)] = t47;
-            hess[w_at(23, 23)] = 20000.0;
-            hess[w_at(24, 24)] = 20000.0;
-            hess[w_at(25, 25)] = 20000.0;
-            hess[w_at(26, 26)] = 20000.0;
-            hess[w_at(27, 27)] = 20000.0;
-            hess[w_at(28, 28)] = 20000.0;
-            hess[w_at(29, 29)] = 20000.0;
-            hess[w_at(30, 30)] = 20000.0;
-            hess[w_at(31, 31)] = 20000.0;
+            let t46 = 2.0 * lam_g[0];
+            let t47 = 2.0 * lam_g[1];
+            let t48 = 2.0 * lam_g[2];
+            let t49 = 2.0 * lam_g[3];
+            let t50 = 2.0 * lam_g[4];
+            let t51 = 2.0 * lam_g[5];
+            let t52 = 2.0 * lam_g[6];
+            let t53 = 2.0 * lam_g[7];
+            let t54 = 2.0 * lam_g[8];
+            let t55 = 2.0 * lam_g[9];
+            let t56 = t46 + t47 + t48 + t49 + t50 + t51 + t52 + t53 + t54 + t55;
+            let t57 = 2.0 * p[72];
+            let t58 = t57 + t46 + t47 + t48 + t49 + t50 + t51 + t52 + t53 + t54 + t55;
+            hess[w_at(0, 0)] = 2.0 * p[51] + t26 + t27 + t28 + t29 + t30 + t31 + t32
+                + t33 + t34 + t35;
+            hess[w_at(0, 2)] = t36;
+            hess[w_at(0, 11)] = t40;
+            hess[w_at(0, 21)] = t56;
+            hess[w_at(1, 1)] = 2.0 * p[52] + t26 + t27 + t28 + t29 + t30 + t31 + t32
+                + t33 + t34 + t35;
+            hess[w_at(1, 2)] = t37;
+            hess[w_at(1, 11)] = t41;
+            hess[w_at(1, 22)] = t56;
+            hess[w_at(2, 0)] = t36;
+            hess[w_at(2, 1)] = t37;
+            hess[w_at(2, 2)] = 2.0 * p[53] - 0.1 * (lam_phi[0] * t1)
+                - 0.1 * (lam_phi[1] * t2)
+                + lam_g[0] * (0.2 * (t38 - t2 * t6) - 0.2 * (t1 * t5 - t39))
+                + lam_g[1] * (0.2 * (t38 - t2 * t8) - 0.2 * (t1 * t7 - t39))
+                + lam_g[2] * (0.2 * (t38 - t2 * t10) - 0.2 * (t1 * t9 - t39))
+                + lam_g[3] * (0.2 * (t38 - t2 * t12) - 0.2 * (t1 * t11 - t39))
+                + lam_g[4] * (0.2 * (t38 - t2 * t14) - 0.2 * (t1 * t13 - t39))
+                + lam_g[5] * (0.2 * (t38 - t2 * t16) - 0.2 * (t1 * t15 - t39))
+                + lam_g[6] * (0.2 * (t38 - t2 * t18) - 0.2 * (t1 * t17 - t39))
+                + lam_g[7] * (0.2 * (t38 - t2 * t20) - 0.2 * (t1 * t19 - t39))
+                + lam_g[8] * (0.2 * (t38 - t2 * t22) - 0.2 * (t1 * t21 - t39))
+                + lam_g[9] * (0.2 * (t38 - t2 * t24) - 0.2 * (t1 * t23 - t39));
+            hess[w_at(2, 11)] = t44;
+            hess[w_at(2, 21)] = t36;
+            hess[w_at(2, 22)] = t37;
+            hess[w_at(3, 3)] = 2.0 * p[54];
+            hess[w_at(4, 4)] = 2.0 * p[55];
+            hess[w_at(5, 5)] = 2.0 * p[56];
+            hess[w_at(6, 6)] = 2.0 * p[57];
+            hess[w_at(7, 7)] = 2.0 * p[58];
+            hess[w_at(8, 8)] = 2.0 * p[59];
+            hess[w_at(9, 9)] = 2.0 * p[60];
+            hess[w_at(10, 10)] = 2.0 * p[61];
+            hess[w_at(11, 0)] = t40;
+            hess[w_at(11, 1)] = t41;
+            hess[w_at(11, 2)] = t44;
+            hess[w_at(11, 11)] = 2.0 * p[62] + lam_g[0] * t45 + lam_g[1] * t45
+                + lam_g[2] * t45 + lam_g[3] * t45 + lam_g[4] * t45 + lam_g[5] * t45
+                + lam_g[6] * t45 + lam_g[7] * t45 + lam_g[8] * t45 + lam_g[9] * t45;
+            hess[w_at(11, 21)] = t40;
+            hess[w_at(11, 22)] = t41;
+            hess[w_at(12, 12)] = 2.0 * p[63];
+            hess[w_at(13, 13)] = 2.0 * p[64];
+            hess[w_at(14, 14)] = 2.0 * p[65];
+            hess[w_at(15, 15)] = 2.0 * p[66];
+            hess[w_at(16, 16)] = 2.0 * p[67];
+            hess[w_at(17, 17)] = 2.0 * p[68];
+            hess[w_at(18, 18)] = 2.0 * p[69];
+            hess[w_at(19, 19)] = 2.0 * p[70];
+            hess[w_at(20, 20)] = 2.0 * p[71];
+            hess[w_at(21, 0)] = t56;
+            hess[w_at(21, 2)] = t36;
+            hess[w_at(21, 11)] = t40;
+            hess[w_at(21, 21)] = t58;
+            hess[w_at(22, 1)] = t56;
+            hess[w_at(22, 2)] = t37;
+            hess[w_at(22, 11)] = t41;
+            hess[w_at(22, 22)] = t58;
+            hess[w_at(23, 23)] = t57;
+            hess[w_at(24, 24)] = t57;
+            hess[w_at(25, 25)] = t57;
+            hess[w_at(26, 26)] = t57;
+            hess[w_at(27, 27)] = t57;
+            hess[w_at(28, 28)] = t57;
+            hess[w_at(29, 29)] = t57;
+            hess[w_at(30, 30)] = t57;
+            hess[w_at(31, 31)] = t57;
         }
         ///`stage_values` of a stage without soft rows (`k >= M`): writes `phi(w)`, returns the stage cost.
         ///
-        ///Operations: 64 add/sub, 70 mul, 0 neg, 1 trig, 4 wrap.
+        ///Operations: 64 add/sub, 77 mul, 0 neg, 1 trig, 4 wrap.
         #[inline]
         pub fn stage_values_no_soft(
             w: &[f64; NW],
@@ -1377,31 +1477,31 @@ pub mod fetch_seed {
                 + s_forearm_roll_joint;
             phi[9] = x_wrist_flex_joint + 0.1 * u_wrist_flex_joint + s_wrist_flex_joint;
             phi[10] = x_wrist_roll_joint + 0.1 * u_wrist_roll_joint + s_wrist_roll_joint;
-            10.0 * (t1 * t1) + 10.0 * (t2 * t2) + 5.0 * (t3 * t3) + 2.0 * (t4 * t4)
-                + t5 * t5 + t6 * t6 + t7 * t7 + t8 * t8 + t9 * t9 + t10 * t10 + t11 * t11
-                + 0.1 * (u_v * u_v) + 0.1 * (u_omega * u_omega)
-                + 0.1 * (u_torso_lift_joint * u_torso_lift_joint)
-                + 0.05 * (u_shoulder_pan_joint * u_shoulder_pan_joint)
-                + 0.05 * (u_shoulder_lift_joint * u_shoulder_lift_joint)
-                + 0.05 * (u_upperarm_roll_joint * u_upperarm_roll_joint)
-                + 0.05 * (u_elbow_flex_joint * u_elbow_flex_joint)
-                + 0.05 * (u_forearm_roll_joint * u_forearm_roll_joint)
-                + 0.05 * (u_wrist_flex_joint * u_wrist_flex_joint)
-                + 0.05 * (u_wrist_roll_joint * u_wrist_roll_joint)
-                + 10000.0 * (s_x * s_x) + 10000.0 * (s_y * s_y)
-                + 10000.0 * (s_theta * s_theta)
-                + 10000.0 * (s_torso_lift_joint * s_torso_lift_joint)
-                + 10000.0 * (s_shoulder_pan_joint * s_shoulder_pan_joint)
-                + 10000.0 * (s_shoulder_lift_joint * s_shoulder_lift_joint)
-                + 10000.0 * (s_upperarm_roll_joint * s_upperarm_roll_joint)
-                + 10000.0 * (s_elbow_flex_joint * s_elbow_flex_joint)
-                + 10000.0 * (s_forearm_roll_joint * s_forearm_roll_joint)
-                + 10000.0 * (s_wrist_flex_joint * s_wrist_flex_joint)
-                + 10000.0 * (s_wrist_roll_joint * s_wrist_roll_joint)
+            p[51] * (t1 * t1) + p[52] * (t2 * t2) + p[53] * (t3 * t3) + p[54] * (t4 * t4)
+                + p[55] * (t5 * t5) + p[56] * (t6 * t6) + p[57] * (t7 * t7)
+                + p[58] * (t8 * t8) + p[59] * (t9 * t9) + p[60] * (t10 * t10)
+                + p[61] * (t11 * t11) + p[62] * (u_v * u_v) + p[63] * (u_omega * u_omega)
+                + p[64] * (u_torso_lift_joint * u_torso_lift_joint)
+                + p[65] * (u_shoulder_pan_joint * u_shoulder_pan_joint)
+                + p[66] * (u_shoulder_lift_joint * u_shoulder_lift_joint)
+                + p[67] * (u_upperarm_roll_joint * u_upperarm_roll_joint)
+                + p[68] * (u_elbow_flex_joint * u_elbow_flex_joint)
+                + p[69] * (u_forearm_roll_joint * u_forearm_roll_joint)
+                + p[70] * (u_wrist_flex_joint * u_wrist_flex_joint)
+                + p[71] * (u_wrist_roll_joint * u_wrist_roll_joint) + p[72] * (s_x * s_x)
+                + p[72] * (s_y * s_y) + p[72] * (s_theta * s_theta)
+                + p[72] * (s_torso_lift_joint * s_torso_lift_joint)
+                + p[72] * (s_shoulder_pan_joint * s_shoulder_pan_joint)
+                + p[72] * (s_shoulder_lift_joint * s_shoulder_lift_joint)
+                + p[72] * (s_upperarm_roll_joint * s_upperarm_roll_joint)
+                + p[72] * (s_elbow_flex_joint * s_elbow_flex_joint)
+                + p[72] * (s_forearm_roll_joint * s_forearm_roll_joint)
+                + p[72] * (s_wrist_flex_joint * s_wrist_flex_joint)
+                + p[72] * (s_wrist_roll_joint * s_wrist_roll_joint)
         }
         ///`stage_jacobians` of a stage without soft rows: cost gradient and `d phi / d w`.
         ///
-        ///Operations: 11 add/sub, 38 mul, 0 neg, 1 trig, 4 wrap.
+        ///Operations: 11 add/sub, 70 mul, 0 neg, 1 trig, 4 wrap.
         #[inline]
         pub fn stage_jacobians_no_soft(
             w: &[f64; NW],
@@ -1453,47 +1553,51 @@ pub mod fetch_seed {
             let xref_wrist_flex_joint = p[9];
             let xref_wrist_roll_joint = p[10];
             let (sin_0, cos_0) = x_theta.sin_cos();
-            grad[0] = 20.0 * (x_x - xref_x);
-            grad[1] = 20.0 * (x_y - xref_y);
-            grad[2] = 10.0 * ::mpc_runtime::math::wrap_angle(x_theta - xref_theta);
-            grad[3] = 4.0 * (x_torso_lift_joint - xref_torso_lift_joint);
-            grad[4] = 2.0 * (x_shoulder_pan_joint - xref_shoulder_pan_joint);
-            grad[5] = 2.0 * (x_shoulder_lift_joint - xref_shoulder_lift_joint);
+            grad[0] = 2.0 * (p[51] * (x_x - xref_x));
+            grad[1] = 2.0 * (p[52] * (x_y - xref_y));
+            grad[2] = 2.0
+                * (p[53] * ::mpc_runtime::math::wrap_angle(x_theta - xref_theta));
+            grad[3] = 2.0 * (p[54] * (x_torso_lift_joint - xref_torso_lift_joint));
+            grad[4] = 2.0 * (p[55] * (x_shoulder_pan_joint - xref_shoulder_pan_joint));
+            grad[5] = 2.0 * (p[56] * (x_shoulder_lift_joint - xref_shoulder_lift_joint));
             grad[6] = 2.0
-                * ::mpc_runtime::math::wrap_angle(
-                    x_upperarm_roll_joint - xref_upperarm_roll_joint,
-                );
-            grad[7] = 2.0 * (x_elbow_flex_joint - xref_elbow_flex_joint);
+                * (p[57]
+                    * ::mpc_runtime::math::wrap_angle(
+                        x_upperarm_roll_joint - xref_upperarm_roll_joint,
+                    ));
+            grad[7] = 2.0 * (p[58] * (x_elbow_flex_joint - xref_elbow_flex_joint));
             grad[8] = 2.0
-                * ::mpc_runtime::math::wrap_angle(
-                    x_forearm_roll_joint - xref_forearm_roll_joint,
-                );
-            grad[9] = 2.0 * (x_wrist_flex_joint - xref_wrist_flex_joint);
+                * (p[59]
+                    * ::mpc_runtime::math::wrap_angle(
+                        x_forearm_roll_joint - xref_forearm_roll_joint,
+                    ));
+            grad[9] = 2.0 * (p[60] * (x_wrist_flex_joint - xref_wrist_flex_joint));
             grad[10] = 2.0
-                * ::mpc_runtime::math::wrap_angle(
-                    x_wrist_roll_joint - xref_wrist_roll_joint,
-                );
-            grad[11] = 0.2 * u_v;
-            grad[12] = 0.2 * u_omega;
-            grad[13] = 0.2 * u_torso_lift_joint;
-            grad[14] = 0.1 * u_shoulder_pan_joint;
-            grad[15] = 0.1 * u_shoulder_lift_joint;
-            grad[16] = 0.1 * u_upperarm_roll_joint;
-            grad[17] = 0.1 * u_elbow_flex_joint;
-            grad[18] = 0.1 * u_forearm_roll_joint;
-            grad[19] = 0.1 * u_wrist_flex_joint;
-            grad[20] = 0.1 * u_wrist_roll_joint;
-            grad[21] = 20000.0 * s_x;
-            grad[22] = 20000.0 * s_y;
-            grad[23] = 20000.0 * s_theta;
-            grad[24] = 20000.0 * s_torso_lift_joint;
-            grad[25] = 20000.0 * s_shoulder_pan_joint;
-            grad[26] = 20000.0 * s_shoulder_lift_joint;
-            grad[27] = 20000.0 * s_upperarm_roll_joint;
-            grad[28] = 20000.0 * s_elbow_flex_joint;
-            grad[29] = 20000.0 * s_forearm_roll_joint;
-            grad[30] = 20000.0 * s_wrist_flex_joint;
-            grad[31] = 20000.0 * s_wrist_roll_joint;
+                * (p[61]
+                    * ::mpc_runtime::math::wrap_angle(
+                        x_wrist_roll_joint - xref_wrist_roll_joint,
+                    ));
+            grad[11] = 2.0 * (p[62] * u_v);
+            grad[12] = 2.0 * (p[63] * u_omega);
+            grad[13] = 2.0 * (p[64] * u_torso_lift_joint);
+            grad[14] = 2.0 * (p[65] * u_shoulder_pan_joint);
+            grad[15] = 2.0 * (p[66] * u_shoulder_lift_joint);
+            grad[16] = 2.0 * (p[67] * u_upperarm_roll_joint);
+            grad[17] = 2.0 * (p[68] * u_elbow_flex_joint);
+            grad[18] = 2.0 * (p[69] * u_forearm_roll_joint);
+            grad[19] = 2.0 * (p[70] * u_wrist_flex_joint);
+            grad[20] = 2.0 * (p[71] * u_wrist_roll_joint);
+            grad[21] = 2.0 * (p[72] * s_x);
+            grad[22] = 2.0 * (p[72] * s_y);
+            grad[23] = 2.0 * (p[72] * s_theta);
+            grad[24] = 2.0 * (p[72] * s_torso_lift_joint);
+            grad[25] = 2.0 * (p[72] * s_shoulder_pan_joint);
+            grad[26] = 2.0 * (p[72] * s_shoulder_lift_joint);
+            grad[27] = 2.0 * (p[72] * s_upperarm_roll_joint);
+            grad[28] = 2.0 * (p[72] * s_elbow_flex_joint);
+            grad[29] = 2.0 * (p[72] * s_forearm_roll_joint);
+            grad[30] = 2.0 * (p[72] * s_wrist_flex_joint);
+            grad[31] = 2.0 * (p[72] * s_wrist_roll_joint);
             phi_jac[w_at(0, 0)] = 1.0;
             phi_jac[w_at(0, 2)] = -0.1 * (u_v * sin_0);
             phi_jac[w_at(0, 11)] = 0.1 * cos_0;
@@ -1532,11 +1636,11 @@ pub mod fetch_seed {
         }
         ///Hessian of `l + lam_phi' phi` (a stage without soft rows; row-major, both triangles).
         ///
-        ///Operations: 3 add/sub, 10 mul, 0 neg, 1 trig, 0 wrap.
+        ///Operations: 3 add/sub, 32 mul, 0 neg, 1 trig, 0 wrap.
         #[inline]
         pub fn stage_hessian_no_soft(
             w: &[f64; NW],
-            _p: &[f64; NP],
+            p: &[f64; NP],
             lam_phi: &[f64; NX],
             hess: &mut [f64; NW * NW],
         ) {
@@ -1544,41 +1648,42 @@ pub mod fetch_seed {
             let u_v = w[11];
             let (sin_0, cos_0) = x_theta.sin_cos();
             let t1 = 0.1 * (lam_phi[1] * cos_0) - 0.1 * (lam_phi[0] * sin_0);
-            hess[w_at(0, 0)] = 20.0;
-            hess[w_at(1, 1)] = 20.0;
-            hess[w_at(2, 2)] = 10.0 - 0.1 * (lam_phi[0] * (u_v * cos_0))
+            let t2 = 2.0 * p[72];
+            hess[w_at(0, 0)] = 2.0 * p[51];
+            hess[w_at(1, 1)] = 2.0 * p[52];
+            hess[w_at(2, 2)] = 2.0 * p[53] - 0.1 * (lam_phi[0] * (u_v * cos_0))
                 - 0.1 * (lam_phi[1] * (u_v * sin_0));
             hess[w_at(2, 11)] = t1;
-            hess[w_at(3, 3)] = 4.0;
-            hess[w_at(4, 4)] = 2.0;
-            hess[w_at(5, 5)] = 2.0;
-            hess[w_at(6, 6)] = 2.0;
-            hess[w_at(7, 7)] = 2.0;
-            hess[w_at(8, 8)] = 2.0;
-            hess[w_at(9, 9)] = 2.0;
-            hess[w_at(10, 10)] = 2.0;
+            hess[w_at(3, 3)] = 2.0 * p[54];
+            hess[w_at(4, 4)] = 2.0 * p[55];
+            hess[w_at(5, 5)] = 2.0 * p[56];
+            hess[w_at(6, 6)] = 2.0 * p[57];
+            hess[w_at(7, 7)] = 2.0 * p[58];
+            hess[w_at(8, 8)] = 2.0 * p[59];
+            hess[w_at(9, 9)] = 2.0 * p[60];
+            hess[w_at(10, 10)] = 2.0 * p[61];
             hess[w_at(11, 2)] = t1;
-            hess[w_at(11, 11)] = 0.2;
-            hess[w_at(12, 12)] = 0.2;
-            hess[w_at(13, 13)] = 0.2;
-            hess[w_at(14, 14)] = 0.1;
-            hess[w_at(15, 15)] = 0.1;
-            hess[w_at(16, 16)] = 0.1;
-            hess[w_at(17, 17)] = 0.1;
-            hess[w_at(18, 18)] = 0.1;
-            hess[w_at(19, 19)] = 0.1;
-            hess[w_at(20, 20)] = 0.1;
-            hess[w_at(21, 21)] = 20000.0;
-            hess[w_at(22, 22)] = 20000.0;
-            hess[w_at(23, 23)] = 20000.0;
-            hess[w_at(24, 24)] = 20000.0;
-            hess[w_at(25, 25)] = 20000.0;
-            hess[w_at(26, 26)] = 20000.0;
-            hess[w_at(27, 27)] = 20000.0;
-            hess[w_at(28, 28)] = 20000.0;
-            hess[w_at(29, 29)] = 20000.0;
-            hess[w_at(30, 30)] = 20000.0;
-            hess[w_at(31, 31)] = 20000.0;
+            hess[w_at(11, 11)] = 2.0 * p[62];
+            hess[w_at(12, 12)] = 2.0 * p[63];
+            hess[w_at(13, 13)] = 2.0 * p[64];
+            hess[w_at(14, 14)] = 2.0 * p[65];
+            hess[w_at(15, 15)] = 2.0 * p[66];
+            hess[w_at(16, 16)] = 2.0 * p[67];
+            hess[w_at(17, 17)] = 2.0 * p[68];
+            hess[w_at(18, 18)] = 2.0 * p[69];
+            hess[w_at(19, 19)] = 2.0 * p[70];
+            hess[w_at(20, 20)] = 2.0 * p[71];
+            hess[w_at(21, 21)] = t2;
+            hess[w_at(22, 22)] = t2;
+            hess[w_at(23, 23)] = t2;
+            hess[w_at(24, 24)] = t2;
+            hess[w_at(25, 25)] = t2;
+            hess[w_at(26, 26)] = t2;
+            hess[w_at(27, 27)] = t2;
+            hess[w_at(28, 28)] = t2;
+            hess[w_at(29, 29)] = t2;
+            hess[w_at(30, 30)] = t2;
+            hess[w_at(31, 31)] = t2;
         }
         ///Terminal cost `l_N(x, p)`.
         ///

@@ -23,3 +23,17 @@ pub mod horizons {
     pub use tiago_wb_n40::TiagoWbN40;
     pub use tiago_wb_n80::TiagoWbN80;
 }
+
+/// Modules with every weight, d_safe and gamma baked in as constants
+/// (`Builder::runtime_tuning(false)`): the seed's spec and TIAGo's whole-body spec as they are,
+/// and the seed's with Q.x 40, R.omega 0.5 and d_safe 0.6 (`specs/fetch_seed_retuned.yaml`), what
+/// the run-time tuning must reproduce.
+pub mod baked {
+    include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_baked.rs"));
+    include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_retuned.rs"));
+    include!(concat!(env!("OUT_DIR"), "/mpc/tiago_wb_baked.rs"));
+
+    pub use fetch_seed_baked::FetchSeedBaked;
+    pub use fetch_seed_retuned::FetchSeedRetuned;
+    pub use tiago_wb_baked::TiagoWbBaked;
+}

@@ -30,6 +30,12 @@ fn point<P: Ocp>(rng: &mut Rng) -> Point {
         *wi = if lo.is_finite() && hi.is_finite() { rng.uniform(lo, hi) } else { rng.uniform(-3.0, 3.0) };
     }
     let mut p = vec![0.0; P::NP];
+    // The run-time problem data, each within a factor of 2 of the spec's value (gamma within
+    // (0, 1]): the derivatives hold for any of them.
+    for (i, (&d, kind)) in P::TUNING_DEFAULTS.iter().zip(P::TUNING_KINDS).enumerate() {
+        let v = d * rng.uniform(0.5, 2.0);
+        p[P::P_TUNE + i] = if *kind == mpc_runtime::TuningKind::Decay { v.min(1.0) } else { v };
+    }
     for i in 0..P::NX {
         p[P::P_XREF + i] = w[i] + rng.uniform(-1.0, 1.0);
     }

@@ -92,6 +92,7 @@ fn generated_values_equal_the_seeds_formulas() {
             *v = rng.uniform(0.0, 1.0);
         }
         let mut p = [0.0; fetch_seed::NP];
+        p[fetch_seed::P_TUNE..].copy_from_slice(&fetch_seed::TUNING_DEFAULTS);
         // |x - xref| < pi everywhere, where wrapped and unwrapped errors agree.
         for i in 0..NX {
             p[i] = w[i] + rng.uniform(-3.0, 3.0);

@@ -88,6 +88,8 @@ pub fn stage_params<P: Ocp>(inst: &Instance, k: usize) -> Vec<f64> {
         p[P::P_OBS_NEXT + d * j..][..d].copy_from_slice(&inst.obstacles[nn..nn + d]);
     }
     p[P::P_TARGET..][..P::NT].copy_from_slice(&inst.targets[k * P::NT..][..P::NT]);
+    // The run-time problem data: the spec's values, as a new solver has them.
+    p[P::P_TUNE..][..P::NTUNE].copy_from_slice(P::TUNING_DEFAULTS);
     p
 }
 

@@ -1,5 +1,5 @@
 //! Zero allocations in `solve` and `shift` after construction, over a 100-step closed loop past
-//! static obstacles and through the restoration phase, under a counting global allocator; and
+//! static obstacles (retuned between solves) and through the restoration phase, under a counting global allocator; and
 //! `Solver::workspace_bytes` is exactly the heap that construction leaves allocated.
 
 #[path = "solver_common.rs"]
@@ -33,6 +33,11 @@ fn solve_and_shift_do_not_allocate() {
         inst.x0.copy_from_slice(&x);
         for k in 0..=n {
             inst.xref[k * nx] = 0.6 * FetchSeed::DT * (step + k) as f64;
+        }
+        // Retuning between solves allocates nothing either.
+        if step % 25 == 10 {
+            solver.set_tuning("Q.x", if step % 50 == 10 { 20.0 } else { 10.0 }).unwrap();
+            solver.set_tuning("obstacles.d_safe", if step % 50 == 10 { 0.5 } else { 0.45 }).unwrap();
         }
         let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
         let r = solver.solve(&inst.params(), warm);
@@ -107,6 +112,6 @@ fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
     }
     // The figures the runtime's docs state (runtime/src/solver/mod.rs, "Memory"): update them
     // together.
-    assert_eq!(held_by_new::<FetchSeed>().1, 258_334);
-    assert_eq!(held_by_new::<TiagoWb>().1, 465_558);
+    assert_eq!(held_by_new::<FetchSeed>().1, 262_734);
+    assert_eq!(held_by_new::<TiagoWb>().1, 472_598);
 }

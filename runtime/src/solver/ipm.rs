@@ -396,7 +396,7 @@ impl<P: Ocp> Solver<P> {
     /// The soft rows' penalty weight `alpha2` of the scaled objective.
     #[inline(always)]
     pub(super) fn a2(&self) -> f64 {
-        P::G_SOFT_WEIGHT * self.scale
+        self.soft_weight * self.scale
     }
 
     /// IPOPT's gradient-based objective scaling, at the start point of a solve (its values and

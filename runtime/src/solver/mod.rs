@@ -42,7 +42,7 @@
 //! the barrier terms), the stages' Jacobians and Hessians packed per component (only the
 //! components' blocks, not dense `NW x NW` matrices: 136 instead of 1,024 Hessian entries per
 //! stage for the seed's robot), and one stage's dense kernel outputs; [`Solver::workspace_bytes`]
-//! gives the exact heap figure: 258,334 bytes for the seed's problem at N = 20, 465,558 for the
+//! gives the exact heap figure: 262,734 bytes for the seed's problem at N = 20, 472,598 for the
 //! TIAGo whole-body problem (`tests/tests/solver_no_alloc.rs` checks it against the allocator).
 //! [`Solver::solve`] and [`Solver::shift`] allocate nothing and do not panic.
 
@@ -56,7 +56,7 @@ use std::time::Instant;
 use crate::problem::Ocp;
 use structure::Structure;
 pub use types::{
-    Guess, Kkt, MuStrategy, Params, Report, Settings, SettingsError, Solution, Status, WarmStart,
+    Guess, Kkt, MuStrategy, Params, Report, Settings, SettingsError, Solution, Status, TuningError, WarmStart,
 };
 
 /// Condensed Newton weight of one soft row after eliminating `sigma` and `t`:
@@ -156,6 +156,11 @@ pub struct Solver<P: Ocp> {
     spans: Vec<(usize, usize)>,
     p: Vec<f64>,
     x0: Vec<f64>,
+    /// The run-time problem values ([`Ocp::TUNING_NAMES`]), also written into every stage's
+    /// parameters at [`Ocp::P_TUNE`].
+    tuning: Vec<f64>,
+    /// The soft rows' weight alpha2: the `obstacles.slack_weight` tuning value, or the spec's.
+    soft_weight: f64,
     // Iterates.
     it: Iterate,
     trial: Iterate,
@@ -282,7 +287,76 @@ impl<P: Ocp> Solver<P> {
     /// Allocates the solver for `P` with `settings` (checked by [`Settings::validate`]).
     pub fn new(settings: Settings) -> Result<Self, SettingsError> {
         settings.validate()?;
-        Ok(Self::build(settings))
+        let mut solver = Self::build(settings);
+        solver.write_tuning();
+        Ok(solver)
+    }
+
+    /// The run-time problem values, in the order of [`Ocp::TUNING_NAMES`] (the weights, d_safe,
+    /// gamma, margins; empty when the spec bakes them in).
+    pub fn tuning(&self) -> &[f64] {
+        &self.tuning
+    }
+
+    /// The run-time problem value `name` (one of [`Ocp::TUNING_NAMES`]), if the problem has it.
+    pub fn tuning_value(&self, name: &str) -> Option<f64> {
+        P::TUNING_NAMES.iter().position(|n| *n == name).map(|i| self.tuning[i])
+    }
+
+    /// Sets the run-time problem value `name` (e.g. `"Q.x"`, `"obstacles.d_safe"`) for the
+    /// following solves: the change takes effect without a rebuild, and the warm start is kept.
+    /// Allocation-free.
+    ///
+    /// # Errors
+    /// [`TuningError::UnknownName`] when the problem has no such value (a weight the spec sets
+    /// to 0 has no term, hence no value), [`TuningError::OutOfRange`] when `value` is not valid
+    /// for its [`TuningKind`](crate::TuningKind); nothing is changed.
+    pub fn set_tuning(&mut self, name: &str, value: f64) -> Result<(), TuningError> {
+        let i = P::TUNING_NAMES.iter().position(|n| *n == name).ok_or(TuningError::UnknownName)?;
+        if !P::TUNING_KINDS[i].accepts(value) {
+            return Err(TuningError::OutOfRange { index: i });
+        }
+        self.tuning[i] = value;
+        self.write_tuning();
+        Ok(())
+    }
+
+    /// Sets every run-time problem value at once (`values` in the order of
+    /// [`Ocp::TUNING_NAMES`]). Allocation-free.
+    ///
+    /// # Errors
+    /// [`TuningError::WrongLength`], or [`TuningError::OutOfRange`] naming the first invalid
+    /// value; nothing is changed.
+    pub fn set_tuning_values(&mut self, values: &[f64]) -> Result<(), TuningError> {
+        if values.len() != P::NTUNE {
+            return Err(TuningError::WrongLength);
+        }
+        if let Some(index) = values.iter().zip(P::TUNING_KINDS).position(|(v, k)| !k.accepts(*v)) {
+            return Err(TuningError::OutOfRange { index });
+        }
+        self.tuning.copy_from_slice(values);
+        self.write_tuning();
+        Ok(())
+    }
+
+    /// Restores the spec's values ([`Ocp::TUNING_DEFAULTS`]).
+    pub fn reset_tuning(&mut self) {
+        self.tuning.copy_from_slice(P::TUNING_DEFAULTS);
+        self.write_tuning();
+    }
+
+    /// Writes the tuning values into every stage's parameters and takes alpha2 from them.
+    fn write_tuning(&mut self) {
+        let (np, nt) = (P::NP, P::NTUNE);
+        if nt > 0 && self.tuning.len() == nt {
+            for pk in self.p.chunks_exact_mut(np) {
+                pk[P::P_TUNE..P::P_TUNE + nt].copy_from_slice(&self.tuning);
+            }
+        }
+        self.soft_weight = P::TUNING_NAMES
+            .iter()
+            .position(|n| *n == "obstacles.slack_weight")
+            .map_or(P::G_SOFT_WEIGHT, |i| self.tuning[i]);
     }
 
     fn build(settings: Settings) -> Self {
@@ -326,6 +400,8 @@ impl<P: Ocp> Solver<P> {
             spans,
             p: vec![0.0; (n + 1) * P::NP],
             x0: vec![0.0; nx],
+            tuning: P::TUNING_DEFAULTS.to_vec(),
+            soft_weight: P::G_SOFT_WEIGHT,
             trial: it.clone(),
             best: it.clone(),
             warm: it.clone(),
@@ -434,6 +510,7 @@ impl<P: Ocp> Solver<P> {
             &self.hi,
             &self.p,
             &self.x0,
+            &self.tuning,
             &self.cost,
             &self.phi,
             &self.g,
@@ -812,7 +889,7 @@ impl<P: Ocp> Solver<P> {
                 if from_previous {
                     self.it.zt[r] = self.it.zt[r].max(1e-2 * centred);
                 } else {
-                    self.it.zt[r] = centred.max(2.0 * P::G_SOFT_WEIGHT * self.it.sigma[r]);
+                    self.it.zt[r] = centred.max(2.0 * self.soft_weight * self.it.sigma[r]);
                 }
                 self.it.y[r] = self.it.zt[r];
             }
@@ -893,6 +970,11 @@ pub(crate) mod tests {
         const NBODY: usize = 0;
         const NT: usize = 0;
         const P_TARGET: usize = 1;
+        const NTUNE: usize = 0;
+        const P_TUNE: usize = 1;
+        const TUNING_NAMES: &'static [&'static str] = &[];
+        const TUNING_DEFAULTS: &'static [f64] = &[];
+        const TUNING_KINDS: &'static [crate::TuningKind] = &[];
         const DT: f64 = 0.1;
         const STATE_NAMES: &'static [&'static str] = &["x"];
         const CONTROL_NAMES: &'static [&'static str] = &["u"];

@@ -393,3 +393,30 @@ pub struct Solution {
     /// The report of the solve that produced it.
     pub report: Report,
 }
+
+/// Why [`Solver::set_tuning`](super::Solver::set_tuning) or
+/// [`Solver::set_tuning_values`](super::Solver::set_tuning_values) changed nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TuningError {
+    /// The problem has no run-time value of that name (see `Ocp::TUNING_NAMES`).
+    UnknownName,
+    /// The value at this index of `Ocp::TUNING_NAMES` is out of its kind's range.
+    OutOfRange {
+        /// Index into `Ocp::TUNING_NAMES`.
+        index: usize,
+    },
+    /// The slice does not have `Ocp::NTUNE` values.
+    WrongLength,
+}
+
+impl core::fmt::Display for TuningError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::UnknownName => f.write_str("the problem has no run-time value of that name"),
+            Self::OutOfRange { index } => write!(f, "run-time value {index} is out of its range"),
+            Self::WrongLength => f.write_str("the tuning values must have NTUNE entries"),
+        }
+    }
+}
+
+impl std::error::Error for TuningError {}
