@@ -802,6 +802,21 @@ impl<'a, 'n> Decoder<'a, 'n> {
             }
             (Some(chain), None) => self.chain(chain, &f),
             (None, Some(list)) => {
+                // A listed robot has no URDF to read: a `urdf:` there would be ignored in silence.
+                let urdf = self.top.as_ref().and_then(|t| t.key("urdf"));
+                if let (Some(urdf), None) = (urdf, &self.opts.urdf_override) {
+                    self.ctx.err(
+                        urdf,
+                        K::ForbiddenKey,
+                        "`urdf` is only read with `joints.chain`: `joints.list` gives every joint itself"
+                            .into(),
+                        "`urdf` together with `joints.chain`".into(),
+                        Some(
+                            "remove `urdf`, or read the joints from it with `joints.chain: { root, tip }`"
+                                .into(),
+                        ),
+                    );
+                }
                 if let Some(skip) = f.key("skip") {
                     self.ctx.err(
                         skip,

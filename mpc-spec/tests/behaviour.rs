@@ -426,3 +426,18 @@ fn a_fixed_arm_may_carry_spheres_against_obstacles() {
     );
     assert_eq!(p.nx(), 7);
 }
+
+/// A `urdf:` beside `joints.list` would be ignored: it is an error at the key, not silence.
+#[test]
+fn a_urdf_with_a_joint_list_is_an_error() {
+    let list = "  list:\n    - { name: lift, type: prismatic, lower: 0.0, upper: 0.3, max_velocity: 0.1 }\n";
+    let r = err(&chain_spec(list));
+    assert_eq!(r.kinds(), [ErrorKind::ForbiddenKey], "{r}");
+    let d = &r.diagnostics[0];
+    assert_eq!((d.line, d.column), (Some(2), Some(1)), "{r}");
+    assert!(d.message.contains("`urdf` is only read with `joints.chain`"), "{r}");
+    assert!(d.hint.as_deref().is_some_and(|h| h.contains("remove `urdf`")), "{r}");
+    // Without `urdf:` the same list loads.
+    let text = chain_spec(list).replace("urdf: arm.urdf\n", "");
+    assert_eq!(names(&ok(&text))[..3], ["x", "y", "theta"]);
+}
