@@ -3,68 +3,143 @@
 use mpc_codegen::Generated;
 use mpc_spec::{ControlKind, StateKind};
 
+/// A number printed short: six significant digits, trailing zeros dropped (`3.6`, not
+/// `3.5999999999999996`; `2.74889`, `0.000001`, `10000`).
+pub(crate) fn short(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let magnitude = v.abs().log10().floor() as i32;
+    if !(-7..=15).contains(&magnitude) {
+        let s = format!("{v:.5e}");
+        let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
+    let decimals = (5 - magnitude).clamp(0, 15) as usize;
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
 fn bound(lo: f64, hi: f64) -> String {
     if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
         "free".into()
     } else {
-        format!("[{lo}, {hi}]")
+        format!("[{}, {}]", short(lo), short(hi))
+    }
+}
+
+/// Prints rows as columns as wide as their widest cell (`right[i]`: right-aligned), indented by
+/// two spaces, with no trailing blanks.
+fn table(header: &[&str], rows: &[Vec<String>], right: &[bool]) {
+    let mut width: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    for r in rows {
+        for (w, c) in width.iter_mut().zip(r) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let line = |cells: Vec<String>| {
+        let mut out = String::from(" ");
+        for (i, c) in cells.iter().enumerate() {
+            let pad = width[i].saturating_sub(c.chars().count());
+            out.push(' ');
+            if right.get(i).copied().unwrap_or(false) {
+                out.push_str(&" ".repeat(pad));
+                out.push_str(c);
+            } else {
+                out.push_str(c);
+                out.push_str(&" ".repeat(pad));
+            }
+            out.push(' ');
+        }
+        println!("{}", out.trim_end());
+    };
+    line(header.iter().map(|h| h.to_string()).collect());
+    for r in rows {
+        line(r.clone());
     }
 }
 
 /// Prints the resolved problem: states, controls, limits, sizes, nonzeros, kernels, timing.
-pub fn print_check(g: &Generated) {
+pub fn print_check(g: &Generated, shown: &str) {
     let p = &g.problem;
     let sz = mpc_codegen::ocp::Sizes::of(p);
-    println!("spec `{}`: robot `{}`, {:?} base — OK", p.spec_path.display(), p.name, p.base);
+    let base = format!("{:?}", p.base).to_lowercase();
+    println!("spec `{shown}`: robot `{}`, {base} base — OK", p.name);
     println!("inputs: {}", p.inputs.iter().map(|i| i.display().to_string()).collect::<Vec<_>>().join(", "));
     println!();
     println!("states (NX = {}):", sz.nx);
-    println!("  {:>3}  {:<22} {:<12} {:>8} {:>8}  {:<24} wraps", "#", "name", "kind", "Q", "Q_N", "bound");
-    for (i, s) in p.states.iter().enumerate() {
-        let kind = match s.kind {
-            StateKind::BaseX => "base x".to_string(),
-            StateKind::BaseY => "base y".to_string(),
-            StateKind::BaseHeading => "heading".to_string(),
-            StateKind::Joint(t) => format!("{t:?}").to_lowercase(),
-        };
-        let b = if s.bounded { bound(s.position_lower, s.position_upper) } else { "free".into() };
-        println!(
-            "  {:>3}  {:<22} {:<12} {:>8} {:>8}  {:<24} {}",
-            i,
-            s.name,
-            kind,
-            s.weight,
-            s.terminal_weight,
-            b,
-            if s.wraps { "yes" } else { "" }
-        );
-    }
+    let rows: Vec<Vec<String>> = p
+        .states
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let kind = match s.kind {
+                StateKind::BaseX => "base x".to_string(),
+                StateKind::BaseY => "base y".to_string(),
+                StateKind::BaseHeading => "heading".to_string(),
+                StateKind::Joint(t) => format!("{t:?}").to_lowercase(),
+            };
+            let b = if s.bounded { bound(s.position_lower, s.position_upper) } else { "free".into() };
+            vec![
+                i.to_string(),
+                s.name.clone(),
+                kind,
+                short(s.weight),
+                short(s.terminal_weight),
+                b,
+                if s.wraps { "yes".into() } else { String::new() },
+            ]
+        })
+        .collect();
+    table(
+        &["#", "name", "kind", "Q", "Q_N", "bound", "wraps"],
+        &rows,
+        &[true, false, false, true, true, false, false],
+    );
     println!();
     println!("controls (NU = {}):", sz.nu);
-    println!("  {:>3}  {:<22} {:<12} {:>8}  bound", "#", "name", "kind", "R");
-    for (i, c) in p.controls.iter().enumerate() {
-        let kind = match c.kind {
-            ControlKind::BaseForward => "forward".to_string(),
-            ControlKind::BaseVx => "body vx".to_string(),
-            ControlKind::BaseVy => "body vy".to_string(),
-            ControlKind::BaseYawRate => "yaw rate".to_string(),
-            ControlKind::JointVelocity { state } => format!("d/dt x[{state}]"),
-        };
-        println!("  {:>3}  {:<22} {:<12} {:>8}  {}", i, c.name, kind, c.weight, bound(c.lower, c.upper));
-    }
+    let rows: Vec<Vec<String>> = p
+        .controls
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let kind = match c.kind {
+                ControlKind::BaseForward => "forward".to_string(),
+                ControlKind::BaseVx => "body vx".to_string(),
+                ControlKind::BaseVy => "body vy".to_string(),
+                ControlKind::BaseYawRate => "yaw rate".to_string(),
+                ControlKind::JointVelocity { state } => format!("d/dt x[{state}]"),
+            };
+            vec![i.to_string(), c.name.clone(), kind, short(c.weight), bound(c.lower, c.upper)]
+        })
+        .collect();
+    table(&["#", "name", "kind", "R", "bound"], &rows, &[true, false, false, true, false]);
     if !p.mimics.is_empty() {
         println!();
         println!("mimic joints (not decision variables):");
         for m in &p.mimics {
-            println!("  {} = {} * {} + {}", m.name, m.multiplier, m.leader, m.offset);
+            println!("  {} = {} * {} + {}", m.name, short(m.multiplier), m.leader, short(m.offset));
         }
     }
     println!();
-    println!("horizon: N = {}, dt = {} s", sz.n, p.dt);
+    println!("horizon: N = {}, dt = {} s", sz.n, short(p.dt));
     match &p.dynamics_slack {
-        Some(s) => {
-            println!("dynamics slacks: NS = {} in [{}, {}], alpha1 = {}", sz.ns, s.lower, s.upper, s.weight)
-        }
+        Some(s) => println!(
+            "dynamics slacks: NS = {} in [{}, {}], alpha1 = {}",
+            sz.ns,
+            short(s.lower),
+            short(s.upper),
+            short(s.weight)
+        ),
         None => println!("dynamics slacks: none (exact dynamics)"),
     }
     match &p.obstacles {
@@ -74,10 +149,10 @@ pub fn print_check(g: &Generated) {
             o.points.len(),
             sz.ng,
             o.stages,
-            o.d_safe,
-            o.gamma,
-            o.slack_weight,
-            o.voxel_size
+            short(o.d_safe),
+            short(o.gamma),
+            short(o.slack_weight),
+            short(o.voxel_size)
         ),
         None => println!("obstacles: none"),
     }
@@ -85,18 +160,31 @@ pub fn print_check(g: &Generated) {
     let s = &p.solver;
     println!(
         "solver: tol {}, acceptable {}, max {} iterations, time limit {} s",
-        s.tolerance, s.acceptable_tolerance, s.max_iterations, s.time_limit
+        short(s.tolerance),
+        short(s.acceptable_tolerance),
+        s.max_iterations,
+        short(s.time_limit)
     );
+    if sz.ntune > 0 {
+        println!(
+            "run-time values (Solver::set_tuning): {}",
+            mpc_codegen::ocp::tuning_layout(p).iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", ")
+        );
+    }
     println!();
     println!("sizes: NW = {} (x, u, s), NP = {} parameters per stage", sz.nw, sz.np);
     println!("nonzeros per block:");
-    for (name, nz, dense) in &g.stats.blocks {
-        println!("  {name:<20} {nz:>5} / {dense:<5}");
-    }
+    let rows: Vec<Vec<String>> = g
+        .stats
+        .blocks
+        .iter()
+        .map(|(name, nz, dense)| vec![name.to_string(), format!("{nz} / {dense}")])
+        .collect();
+    table(&["block", "nonzeros"], &rows, &[false, true]);
     println!("kernels:");
-    for (name, ops) in &g.stats.kernel_ops {
-        println!("  {name:<20} {ops}");
-    }
+    let rows: Vec<Vec<String>> =
+        g.stats.kernel_ops.iter().map(|(name, ops)| vec![name.to_string(), ops.to_string()]).collect();
+    table(&["kernel", "operations"], &rows, &[false, true]);
     println!();
     println!(
         "generated {} lines from {} graph nodes in {:.1} ms (spec {:.1} ms, build + differentiate + emit {:.1} ms)",
@@ -106,4 +194,28 @@ pub fn print_check(g: &Generated) {
         g.load_time.as_secs_f64() * 1e3,
         g.generate_time.as_secs_f64() * 1e3
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short;
+
+    #[test]
+    fn numbers_print_short() {
+        for (v, s) in [
+            (3.5999999999999996, "3.6"),
+            (2.748893571891069, "2.74889"),
+            (1e-6, "0.000001"),
+            (10000.0, "10000"),
+            (0.0, "0"),
+            (-std::f64::consts::FRAC_PI_2, "-1.5708"),
+            (0.1, "0.1"),
+            (1e-10, "1e-10"),
+            (-0.0000001, "-0.0000001"),
+            (2.5e-12, "2.5e-12"),
+            (1e20, "1e20"),
+        ] {
+            assert_eq!(short(v), s, "{v}");
+        }
+    }
 }

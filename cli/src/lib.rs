@@ -247,7 +247,11 @@ pub fn main_with(extra: Vec<Compiled>) -> ExitCode {
         "solve" => load(&args, args.spec.as_deref()).and_then(|g| solve(&args, &g)),
         "simulate" => simulate(&args),
         "bench" => bench::run(&args),
-        _ => load(&args, args.spec.as_deref()).map(|g| check::print_check(&g)),
+        _ => load(&args, args.spec.as_deref()).map(|g| {
+            // The spec's path as the user gave it.
+            let given = args.spec.as_deref().map(|p| p.display().to_string()).unwrap_or_default();
+            check::print_check(&g, &given)
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
