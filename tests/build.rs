@@ -11,6 +11,8 @@ fn main() {
         "specs/fetch_no_slack.yaml",
         "specs/fixed_arm.yaml",
         "specs/contradicting_bounds.yaml",
+        "specs/footprint_circles.yaml",
+        "specs/footprint_corners.yaml",
     ] {
         mpc_codegen::compile(spec);
     }

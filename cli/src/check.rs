@@ -156,6 +156,22 @@ pub fn print_check(g: &Generated, shown: &str) {
         ),
         None => println!("obstacles: none"),
     }
+    // The base's clearance points (footprint circles keep their own radius).
+    if let Some(o) =
+        p.obstacles.as_ref().filter(|o| o.points.len() > 1 || o.points.iter().any(|c| c.radius.is_some()))
+    {
+        for c in &o.points {
+            let mpc_spec::PointLocation::BaseFrame { x, y } = c.location;
+            let how = if c.radius.is_some() { "circle" } else { "point at d_safe" };
+            println!(
+                "  {} at ({}, {}) m, clear at {} m ({how})",
+                c.name,
+                short(x),
+                short(y),
+                short(c.clearance(o.d_safe))
+            );
+        }
+    }
     println!("terminal cost: {}", if p.has_terminal_cost { "yes" } else { "no" });
     let s = &p.solver;
     println!(

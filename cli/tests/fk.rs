@@ -104,7 +104,23 @@ fn reference(urdf: &Path, root_link: &str, link: &str, q: &HashMap<String, f64>)
 /// The reference pose of `link` in the map frame for a spec's state: a planar base pose from the
 /// states `x, y, theta` (if present) times the URDF's chain.
 fn expected(urdf: &str, root_link: &str, link: &str, names: &[String], state: &[f64]) -> Isometry3<f64> {
-    let q: HashMap<String, f64> = names.iter().cloned().zip(state.iter().copied()).collect();
+    expected_with(urdf, root_link, link, names, state, &[])
+}
+
+/// [`expected`], with joints that the spec couples to a state (`joints.couplings`): each
+/// `(follower, leader)` moves as its leader (multiplier 1, offset 0).
+fn expected_with(
+    urdf: &str,
+    root_link: &str,
+    link: &str,
+    names: &[String],
+    state: &[f64],
+    coupled: &[(&str, &str)],
+) -> Isometry3<f64> {
+    let mut q: HashMap<String, f64> = names.iter().cloned().zip(state.iter().copied()).collect();
+    for (follower, leader) in coupled {
+        q.insert(follower.to_string(), q[*leader]);
+    }
     let base = match (q.get("x"), q.get("y"), q.get("theta")) {
         (Some(&x), Some(&y), Some(&th)) => {
             Isometry3::new(Vector3::new(x, y, 0.0), Vector3::new(0.0, 0.0, th))
@@ -125,6 +141,17 @@ fn state_names(json: &Value) -> Vec<String> {
 
 /// Every link's position and orientation in `json` matches the reference to 1e-9.
 fn check_links(json: &Value, urdf: &str, root_link: &str, state: &[f64]) -> usize {
+    check_links_with(json, urdf, root_link, state, &[])
+}
+
+/// [`check_links`] with coupled joints (see [`expected_with`]).
+fn check_links_with(
+    json: &Value,
+    urdf: &str,
+    root_link: &str,
+    state: &[f64],
+    coupled: &[(&str, &str)],
+) -> usize {
     let names = state_names(json);
     let links = json["links"].as_object().expect("links");
     for (link, pose) in links {
@@ -132,7 +159,7 @@ fn check_links(json: &Value, urdf: &str, root_link: &str, state: &[f64]) -> usiz
         let q = array::<4>(&pose["quaternion"]);
         let norm = q.iter().map(|c| c * c).sum::<f64>().sqrt();
         assert!((norm - 1.0).abs() < 1e-12, "`{link}`: |q| = {norm}");
-        let want = expected(urdf, root_link, link, &names, state);
+        let want = expected_with(urdf, root_link, link, &names, state, coupled);
         let t = want.translation.vector;
         let dp = (Vector3::from(p) - t).amax();
         assert!(dp <= 1e-9, "`{link}`: position {p:?}, expected {t}");
@@ -208,6 +235,57 @@ fn panda_fixed_base_link_poses_match_an_independent_fk() {
     let n = check_links(&json, "generated/robots/panda/panda.urdf", "root", &state_of(state));
     assert_eq!(n, 6, "panda_hand_tcp and the five sphere links");
     assert!(json["links"].get("panda_hand_tcp").is_some());
+}
+
+/// Stretch's telescoping arm is one state, `joint_arm_l3`; the spec couples l2, l1 and l0 to
+/// it. The independent FK moves all four segments by the leader's value: the arm's tip moves
+/// out by 4 x joint_arm_l3.
+#[test]
+fn stretch_coupled_arm_moves_all_four_segments() {
+    let coupled = [
+        ("joint_arm_l2", "joint_arm_l3"),
+        ("joint_arm_l1", "joint_arm_l3"),
+        ("joint_arm_l0", "joint_arm_l3"),
+    ];
+    let urdf = "generated/robots/stretch/stretch.urdf";
+    for state in ["0,0,0,0.5,0,0,0,0", "0.3,-0.2,0.4,0.8,0.11,0.9,-0.6,1.2"] {
+        let json = fk_json("stretch.yaml", state);
+        let names = state_names(&json);
+        assert_eq!(
+            names,
+            [
+                "x",
+                "y",
+                "theta",
+                "joint_lift",
+                "joint_arm_l3",
+                "joint_wrist_yaw",
+                "joint_wrist_pitch",
+                "joint_wrist_roll"
+            ]
+        );
+        let n = check_links_with(&json, urdf, "base_link", &state_of(state), &coupled);
+        assert_eq!(n, 4, "link_grasp_center and the three sphere links");
+    }
+    // Extending the leader by 0.1 m moves the arm's tip segment by 0.4 m along the arm.
+    let (a, b) =
+        (fk_json("stretch.yaml", "0,0,0,0.5,0,0,0,0"), fk_json("stretch.yaml", "0,0,0,0.5,0.1,0,0,0"));
+    let (p0, p1) = (
+        array::<3>(&a["links"]["link_arm_l0"]["position"]),
+        array::<3>(&b["links"]["link_arm_l0"]["position"]),
+    );
+    let moved = (Vector3::from(p1) - Vector3::from(p0)).norm();
+    assert!((moved - 0.4).abs() <= 1e-12, "the tip segment moved {moved} m");
+}
+
+#[test]
+fn hsrb_link_poses_match_an_independent_fk() {
+    let state = "0.2,0.1,-0.5,0.3,-1.0,0.4,-0.7,1.1";
+    let json = fk_json("hsrb.yaml", state);
+    let names = state_names(&json);
+    assert_eq!(&names[..4], ["x", "y", "theta", "arm_lift_joint"]);
+    let n = check_links(&json, "generated/robots/hsrb/hsrb.urdf", "base_footprint", &state_of(state));
+    assert_eq!(n, 3, "hand_palm_link and the two other sphere links");
 }
 
 #[test]

@@ -117,7 +117,8 @@ pub struct TuningEntry {
 
 /// The run-time problem data of a problem, in the order of its parameters: the tracking weights
 /// (`Q.<state>`, `R.<control>`, `terminal.<state>`), `dynamics_slack.weight` (alpha1), the CBF's
-/// `obstacles.d_safe`, `obstacles.gamma`, `obstacles.sphere_margin` and
+/// `obstacles.d_safe` (when a base point keeps clear at it), each footprint circle's
+/// `obstacles.points.<name>.radius`, `obstacles.gamma`, `obstacles.sphere_margin` and
 /// `obstacles.slack_weight` (alpha2), and the end-effector weights. A weight of 0 in the spec
 /// removes its term from the generated code (the structure is compile-time), so it has no entry.
 pub fn tuning_layout(problem: &Problem) -> Vec<TuningEntry> {
@@ -144,8 +145,13 @@ pub fn tuning_layout(problem: &Problem) -> Vec<TuningEntry> {
         push("dynamics_slack.weight".into(), slack.weight, TuningKind::Weight);
     }
     if let Some(o) = problem.obstacles.as_ref().filter(|o| o.count > 0) {
-        if !o.points.is_empty() {
+        if o.points.iter().any(|pt| pt.radius.is_none()) {
             push("obstacles.d_safe".into(), o.d_safe, TuningKind::Distance);
+        }
+        for pt in &o.points {
+            if let Some(r) = pt.radius {
+                push(format!("obstacles.points.{}.radius", pt.name), r, TuningKind::Distance);
+            }
         }
         push("obstacles.gamma".into(), o.gamma, TuningKind::Decay);
         if problem.kinematics.as_ref().is_some_and(|k| !k.spheres.is_empty()) {
@@ -348,14 +354,22 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
         let dim = sz.obs_dim;
         if let (Some(now), Some(next)) = (base_now, base_next) {
             let zero = g.constant(0.0);
-            // r^2 = d_safe^2: a constant, or the square of the run-time d_safe.
-            let r2 = if sz.ntune > 0 {
-                let d = tune.value(&mut g, "obstacles.d_safe", obs.d_safe);
-                g.square(d)
-            } else {
-                g.constant(obs.d_safe * obs.d_safe)
+            // r^2 = d_safe^2, or the point's own radius squared (a footprint circle): a
+            // constant, or the square of the run-time value.
+            let radius2 = |g: &mut Graph, name: String, r: f64| {
+                if sz.ntune > 0 {
+                    let d = tune.value(g, &name, r);
+                    g.square(d)
+                } else {
+                    g.constant(r * r)
+                }
             };
+            let d_safe2 = radius2(&mut g, "obstacles.d_safe".into(), obs.d_safe);
             for pt in &obs.points {
+                let r2 = match pt.radius {
+                    Some(r) => radius2(&mut g, format!("obstacles.points.{}.radius", pt.name), r),
+                    None => d_safe2,
+                };
                 let PointLocation::BaseFrame { x: ox, y: oy } = pt.location;
                 let a = point(&mut g, now, (ox, oy));
                 let b = point(&mut g, next, (ox, oy));

@@ -8,6 +8,10 @@
 //!   map-frame target, five arm and gripper spheres and the base centre against 3-D obstacle
 //!   points;
 //! - [`panda`]: a fixed-base Franka Panda with the same machinery (end-effector task, spheres);
+//! - [`stretch`]: Hello Robot Stretch 3, its four telescoping arm segments coupled into one DOF
+//!   by `joints.couplings` (no URDF edit);
+//! - [`hsrb`]: Toyota HSR-B, an omnidirectional base with per-axis limits (`max_vx`, `max_vy`),
+//!   the zero-range dummy joint of its arm chain skipped;
 //! - [`fetch_seed_n40`], [`fetch_seed_n80`]: the seed's problem with N = 40 and N = 80, built with
 //!   `Builder::horizon` for the benchmarks' sweep over the horizon.
 //!
@@ -19,6 +23,8 @@ include!(concat!(env!("OUT_DIR"), "/mpc/tiago.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_safe.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/tiago_wb.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/panda.rs"));
+include!(concat!(env!("OUT_DIR"), "/mpc/stretch.rs"));
+include!(concat!(env!("OUT_DIR"), "/mpc/hsrb.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_n40.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed_n80.rs"));
 
@@ -26,6 +32,8 @@ pub use fetch_safe::FetchSafe;
 pub use fetch_seed::FetchSeed;
 pub use fetch_seed_n40::FetchSeedN40;
 pub use fetch_seed_n80::FetchSeedN80;
+pub use hsrb::Hsrb;
 pub use panda::Panda;
+pub use stretch::Stretch;
 pub use tiago::Tiago;
 pub use tiago_wb::TiagoWb;

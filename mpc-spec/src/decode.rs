@@ -36,13 +36,16 @@ const EE_KEYS: &[&str] = &[
 const SPHERE_KEYS: &[&str] = &["link", "center", "radius"];
 /// At most this many collision spheres (each adds `count` soft rows per CBF stage).
 const MAX_SPHERES: usize = 32;
-const BASE_KEYS: &[&str] = &["type", "max_linear_velocity", "max_angular_velocity"];
+const BASE_KEYS: &[&str] = &["type", "max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy"];
+/// Base keys that only an omnidirectional base reads.
+const OMNI_KEYS: &[&str] = &["max_vx", "max_vy"];
 const BASE_TYPES: &[&str] = &["differential", "omnidirectional", "fixed"];
-const JOINTS_KEYS: &[&str] = &["chain", "list", "overrides", "position_bounds", "skip"];
+const JOINTS_KEYS: &[&str] = &["chain", "list", "overrides", "position_bounds", "skip", "couplings"];
+const COUPLING_KEYS: &[&str] = &["follows", "multiplier", "offset"];
 const CHAIN_KEYS: &[&str] = &["root", "tip"];
 const LIST_KEYS: &[&str] = &["name", "type", "lower", "upper", "max_velocity"];
 const JOINT_TYPES: &[&str] = &["prismatic", "revolute", "continuous"];
-const OVERRIDE_KEYS: &[&str] = &["lower", "upper", "max_velocity"];
+const OVERRIDE_KEYS: &[&str] = &["lower", "upper", "max_velocity", "type"];
 const HORIZON_KEYS: &[&str] = &["steps", "dt"];
 const COST_KEYS: &[&str] = &["Q", "R", "terminal"];
 const SLACK_KEYS: &[&str] = &["lower", "upper", "weight"];
@@ -57,7 +60,7 @@ const OBSTACLE_KEYS: &[&str] = &[
     "dimension",
     "sphere_margin",
 ];
-const POINT_KEYS: &[&str] = &["name", "x", "y"];
+const POINT_KEYS: &[&str] = &["name", "x", "y", "radius"];
 const SOLVER_KEYS: &[&str] = &["tolerance", "acceptable_tolerance", "max_iterations", "time_limit"];
 /// The key of a weight map (`cost.Q`, `cost.R`, `cost.terminal`) that sets the default weight.
 const DEFAULT_WEIGHT: &str = "*";
@@ -69,9 +72,11 @@ const DEFAULT_WEIGHT: &str = "*";
 /// `[]` stands for any entry of a list (`joints.list[]`, `obstacles.points[]`,
 /// `collision_spheres[]`). Most sections list the literal keys the decoder checks the map
 /// against (any other key is an `unknown-key` error). The maps keyed by names list a placeholder
-/// in angle brackets instead: `<joint>` (a joint of the problem) in `joints.overrides`,
+/// in angle brackets instead: `<joint>` (a joint of the problem) in `joints.overrides` and
+/// `joints.couplings`,
 /// `<state>` in `cost.Q` and `cost.terminal`, `<control>` in `cost.R`, next to the literal
-/// `"*"` (the default weight); the map under a joint name is `joints.overrides.<joint>`.
+/// `"*"` (the default weight); the map under a joint name is `joints.overrides.<joint>` (or
+/// `joints.couplings.<joint>`).
 pub const SPEC_KEYS: &[(&str, &[&str])] = &[
     ("", TOP_KEYS),
     ("base", BASE_KEYS),
@@ -80,6 +85,8 @@ pub const SPEC_KEYS: &[(&str, &[&str])] = &[
     ("joints.list[]", LIST_KEYS),
     ("joints.overrides", &["<joint>"]),
     ("joints.overrides.<joint>", OVERRIDE_KEYS),
+    ("joints.couplings", &["<joint>"]),
+    ("joints.couplings.<joint>", COUPLING_KEYS),
     ("horizon", HORIZON_KEYS),
     ("cost", COST_KEYS),
     ("cost.Q", &["<state>", DEFAULT_WEIGHT]),
@@ -108,6 +115,7 @@ struct Check {
 const ANY: Check = Check { ok: |_| true, text: "" };
 const POSITIVE: Check = Check { ok: |v| v > 0.0, text: "> 0" };
 const NON_NEGATIVE: Check = Check { ok: |v| v >= 0.0, text: ">= 0" };
+const NON_ZERO: Check = Check { ok: |v| v != 0.0, text: "!= 0" };
 const GAMMA: Check = Check { ok: |v| v > 0.0 && v <= 1.0, text: "in (0, 1]" };
 
 impl Check {
@@ -431,8 +439,12 @@ impl<'a> Ctx<'a> {
 #[derive(Clone, Copy)]
 struct BaseSpec {
     kind: BaseKind,
+    /// Limit of `v` (differential); of `vx` and `vy` (omnidirectional) unless given per axis.
     max_linear: f64,
     max_angular: f64,
+    /// Omnidirectional per-axis limits (`max_vx`, `max_vy`), `max_linear` where not given.
+    max_vx: f64,
+    max_vy: f64,
 }
 
 /// Where a joint came from, for diagnostics.
@@ -455,6 +467,10 @@ struct JointSpec<'n> {
     origin: Origin<'n>,
 }
 
+/// A joint that follows another: name, leader, multiplier, offset, and the `follows` node of
+/// its `joints.couplings` entry (`None` for a URDF `<mimic>`).
+type Follower<'n> = (String, String, f64, f64, Option<&'n Node>);
+
 /// The joints section as decoded.
 struct Joints<'n> {
     joints: Vec<JointSpec<'n>>,
@@ -476,6 +492,8 @@ struct Override<'n> {
     lower: Option<(f64, &'n Node)>,
     upper: Option<(f64, &'n Node)>,
     max_velocity: Option<f64>,
+    /// `type: continuous`: the joint wraps and has no position limits (its node).
+    continuous: Option<&'n Node>,
     /// The override had errors (already reported): skip the checks it could have fixed.
     failed: bool,
 }
@@ -550,8 +568,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 if b.kind == BaseKind::Differential {
                     controls.push(("v".into(), ControlKind::BaseForward, -b.max_linear, b.max_linear));
                 } else {
-                    controls.push(("vx".into(), ControlKind::BaseVx, -b.max_linear, b.max_linear));
-                    controls.push(("vy".into(), ControlKind::BaseVy, -b.max_linear, b.max_linear));
+                    controls.push(("vx".into(), ControlKind::BaseVx, -b.max_vx, b.max_vx));
+                    controls.push(("vy".into(), ControlKind::BaseVy, -b.max_vy, b.max_vy));
                 }
                 controls.push(("omega".into(), ControlKind::BaseYawRate, -b.max_angular, b.max_angular));
             }
@@ -737,7 +755,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
         };
         match kind {
             Some(BaseKind::Fixed) => {
-                for key in ["max_linear_velocity", "max_angular_velocity"] {
+                for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy"] {
                     if let Some(k) = f.key(key) {
                         self.ctx.err(
                             k,
@@ -748,19 +766,67 @@ impl<'a, 'n> Decoder<'a, 'n> {
                         );
                     }
                 }
-                Some(BaseSpec { kind: BaseKind::Fixed, max_linear: 0.0, max_angular: 0.0 })
+                Some(BaseSpec {
+                    kind: BaseKind::Fixed,
+                    max_linear: 0.0,
+                    max_angular: 0.0,
+                    max_vx: 0.0,
+                    max_vy: 0.0,
+                })
             }
             Some(kind) => {
-                let lin = self.ctx.req_num(&f, "max_linear_velocity", POSITIVE);
+                let omni = kind == BaseKind::Omnidirectional;
+                if !omni {
+                    for key in OMNI_KEYS {
+                        if let Some(k) = f.key(key) {
+                            self.ctx.err(
+                                k,
+                                K::ForbiddenKey,
+                                format!("`{key}` is only read for an omnidirectional base"),
+                                "`max_linear_velocity` (the forward speed `v`) for a differential base".into(),
+                                Some("a differential base has no sideways speed: remove this key, or make the base `omnidirectional`".into()),
+                            );
+                        }
+                    }
+                }
+                let (vx, vy) = if omni {
+                    (self.ctx.opt_num(&f, "max_vx", POSITIVE), self.ctx.opt_num(&f, "max_vy", POSITIVE))
+                } else {
+                    (Some(None), Some(None))
+                };
+                // An omnidirectional base given both axes needs no `max_linear_velocity`.
+                let both_axes = matches!((vx, vy), (Some(Some(_)), Some(Some(_))));
+                let lin = if both_axes {
+                    self.ctx.opt_num(&f, "max_linear_velocity", POSITIVE).map(|v| v.unwrap_or(0.0))
+                } else if omni && f.get("max_linear_velocity").is_none() {
+                    self.ctx.missing(
+                        node,
+                        "max_linear_velocity",
+                        "a number > 0 (m/s): the limit of `vx` and `vy`".into(),
+                        Some("give `max_linear_velocity`, or both `max_vx` and `max_vy`".into()),
+                    );
+                    None
+                } else {
+                    self.ctx.req_num(&f, "max_linear_velocity", POSITIVE)
+                };
                 let ang = self.ctx.req_num(&f, "max_angular_velocity", POSITIVE);
                 // On an invalid limit (already reported) keep the kind: it names the base's
                 // states and controls for the checks of the other sections.
-                Some(BaseSpec { kind, max_linear: lin.unwrap_or(0.0), max_angular: ang.unwrap_or(0.0) })
+                let lin = lin.unwrap_or(0.0);
+                let axis = |v: Option<Option<f64>>| v.flatten().unwrap_or(lin);
+                Some(BaseSpec {
+                    kind,
+                    max_linear: lin,
+                    max_angular: ang.unwrap_or(0.0),
+                    max_vx: axis(vx),
+                    max_vy: axis(vy),
+                })
             }
             None => {
                 // Still check what is there.
-                let _ = self.ctx.opt_num(&f, "max_linear_velocity", POSITIVE);
-                let _ = self.ctx.opt_num(&f, "max_angular_velocity", POSITIVE);
+                for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy"] {
+                    let _ = self.ctx.opt_num(&f, key, POSITIVE);
+                }
                 None
             }
         }
@@ -817,6 +883,15 @@ impl<'a, 'n> Decoder<'a, 'n> {
                         ),
                     );
                 }
+                if let Some(c) = f.key("couplings") {
+                    self.ctx.err(
+                        c,
+                        K::ForbiddenKey,
+                        "`joints.couplings` is only allowed with `joints.chain`".into(),
+                        "`couplings` together with `chain`".into(),
+                        Some("a listed joint has no kinematics to couple: leave the follower out of `joints.list`".into()),
+                    );
+                }
                 if let Some(skip) = f.key("skip") {
                     self.ctx.err(
                         skip,
@@ -871,7 +946,14 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 );
                 continue;
             }
-            let failed = Override { key, lower: None, upper: None, max_velocity: None, failed: true };
+            let failed = Override {
+                key,
+                lower: None,
+                upper: None,
+                max_velocity: None,
+                continuous: None,
+                failed: true,
+            };
             let Some(of) = self.ctx.fields(value, Some(OVERRIDE_KEYS), &format!("`joints.overrides.{name}`"))
             else {
                 out.push((name.to_string(), failed));
@@ -885,12 +967,39 @@ impl<'a, 'n> Decoder<'a, 'n> {
             };
             let (lower, upper, max_velocity) =
                 (num("lower", ANY), num("upper", ANY), num("max_velocity", POSITIVE));
-            let (Some(lower), Some(upper), Some(max_velocity)) = (lower, upper, max_velocity) else {
+            let continuous = match of.get("type") {
+                None => Some(None),
+                Some(t) => match self.ctx.string(t, "a joint type") {
+                    Some("continuous") => Some(Some(t)),
+                    Some(other) => {
+                        self.ctx.err(
+                            t,
+                            K::InvalidValue,
+                            format!("`type: {other}` cannot be overridden for joint `{name}`"),
+                            "`continuous` (the joint wraps and has no position limits)".into(),
+                            Some(if other == "revolute" || other == "prismatic" {
+                                "a joint keeps its URDF type; only a revolute joint can be declared `continuous`, and limits are overridden with `lower` and `upper`".into()
+                            } else {
+                                suggest::hint(other, ["continuous"])
+                                    .unwrap_or_else(|| "write `type: continuous`".into())
+                            }),
+                        );
+                        None
+                    }
+                    None => None,
+                },
+            };
+            let (Some(lower), Some(upper), Some(max_velocity), Some(continuous)) =
+                (lower, upper, max_velocity, continuous)
+            else {
                 out.push((name.to_string(), failed));
                 continue;
             };
             let max_velocity = max_velocity.map(|v| v.0);
-            out.push((name.to_string(), Override { key, lower, upper, max_velocity, failed: false }));
+            out.push((
+                name.to_string(),
+                Override { key, lower, upper, max_velocity, continuous, failed: false },
+            ));
         }
         out
     }
@@ -909,6 +1018,21 @@ impl<'a, 'n> Decoder<'a, 'n> {
             }
             let yaml_path = format!("joints.overrides.{}", j.name);
             if let Some(o) = ov {
+                if let Some(t) = o.continuous {
+                    match j.ty {
+                        JointType::Revolute | JointType::Continuous => j.ty = JointType::Continuous,
+                        JointType::Prismatic => {
+                            let name = j.name.clone();
+                            self.ctx.err(
+                                t,
+                                K::InvalidValue,
+                                format!("the prismatic joint `{name}` cannot be continuous"),
+                                "`type: continuous` on a revolute joint".into(),
+                                Some("a linear joint does not wrap: remove `type`, and override `lower`/`upper` to change its limits".into()),
+                            );
+                        }
+                    }
+                }
                 if j.ty == JointType::Continuous {
                     for (key, given) in [("lower", o.lower), ("upper", o.upper)] {
                         if let Some((_, n)) = given {
@@ -1133,7 +1257,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             }
         }
         let mut joints = Vec::new();
-        let mut mimic_joints = Vec::new();
+        let mut mimic_joints: Vec<Follower<'n>> = Vec::new();
         for j in &chain_joints {
             if skip.contains(&j.name.as_str()) {
                 continue;
@@ -1159,7 +1283,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 }
             };
             if let Some(m) = &j.mimic {
-                mimic_joints.push((j.name.clone(), m.clone()));
+                let (mult, off) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+                mimic_joints.push((j.name.clone(), m.joint.clone(), mult, off, None));
                 continue;
             }
             joints.push(JointSpec {
@@ -1171,13 +1296,16 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 origin: Origin::Urdf,
             });
         }
+        self.couplings(f, &mut joints, &mut mimic_joints, &describe, &skip, &chain_names, &urdf);
         let skipped: Vec<&str> = skip.clone();
         let mimic_names: Vec<String> = mimic_joints.iter().map(|m| m.0.clone()).collect();
         let hint_for = |name: &str| -> Option<String> {
             if skipped.contains(&name) {
                 Some(format!("`{name}` is listed in `joints.skip`"))
             } else if mimic_names.iter().any(|m| m == name) {
-                Some(format!("`{name}` mimics another joint: it is not a decision variable"))
+                Some(format!(
+                    "`{name}` follows another joint (a URDF `<mimic>` or `joints.couplings`): it is not a decision variable"
+                ))
             } else if chain_names.contains(&name) {
                 Some(format!("`{name}` is a fixed joint"))
             } else if urdf.joint(name).is_some() {
@@ -1190,29 +1318,37 @@ impl<'a, 'n> Decoder<'a, 'n> {
         self.apply_overrides(&mut joints, &overrides, Some(&urdf));
         let state_names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
         let mut mimics = Vec::new();
-        for (name, m) in mimic_joints {
-            if state_names.contains(&m.joint.as_str()) {
-                mimics.push(Mimic {
-                    name,
-                    leader: m.joint.clone(),
-                    multiplier: m.multiplier.unwrap_or(1.0),
-                    offset: m.offset.unwrap_or(0.0),
-                });
+        let followers: Vec<String> = mimic_joints.iter().map(|m| m.0.clone()).collect();
+        for (name, leader, multiplier, offset, coupling) in mimic_joints {
+            if state_names.contains(&leader.as_str()) {
+                mimics.push(Mimic { name, leader, multiplier, offset });
+                continue;
+            }
+            let hint = if skip.contains(&leader.as_str()) {
+                format!("`{leader}` is listed in `joints.skip`")
+            } else if followers.contains(&leader) {
+                format!("`{leader}` follows another joint itself: follow that joint, with the multipliers multiplied")
+            } else if chain_names.contains(&leader.as_str()) {
+                format!("`{leader}` is not a movable joint of the chain")
             } else {
-                let hint = if skip.contains(&m.joint.as_str()) {
-                    format!("`{}` is listed in `joints.skip`", m.joint)
-                } else if chain_names.contains(&m.joint.as_str()) {
-                    format!("`{}` is not a movable joint of the chain", m.joint)
-                } else {
-                    format!("`{}` is not on {describe}; extend the chain or skip `{name}`", m.joint)
-                };
+                format!("`{leader}` is not on {describe}; extend the chain or skip `{name}`")
+            };
+            if let Some(at) = coupling {
+                self.ctx.err(
+                    at,
+                    K::BadMimic,
+                    format!("joint `{name}` follows `{leader}`, which is not a state of the problem"),
+                    format!("a movable joint of {describe} that follows no other joint"),
+                    Some(hint),
+                );
+            } else {
                 self.ctx.err_urdf(
                     &urdf,
                     "joint",
                     &name,
                     "joints.chain",
                     K::BadMimic,
-                    format!("joint `{name}` mimics `{}`, which is not a state of the problem", m.joint),
+                    format!("joint `{name}` mimics `{leader}`, which is not a state of the problem"),
                     "a mimic leader that is a movable joint of the chain".into(),
                     Some(hint),
                 );
@@ -1228,6 +1364,78 @@ impl<'a, 'n> Decoder<'a, 'n> {
             root: Some(root.to_string()),
             skip,
         })
+    }
+
+    /// `joints.couplings`: each entry makes a movable joint of the chain follow another, as a
+    /// URDF `<mimic>` does (`q = multiplier * q_leader + offset`); the follower leaves `joints`
+    /// for `followers`. Leaders are checked with the URDF's mimics, once all are known.
+    #[allow(clippy::too_many_arguments)]
+    fn couplings(
+        &mut self,
+        f: &Fields<'n>,
+        joints: &mut Vec<JointSpec<'n>>,
+        followers: &mut Vec<Follower<'n>>,
+        describe: &str,
+        skip: &[&str],
+        chain_names: &[&str],
+        urdf: &Urdf,
+    ) {
+        let Some(node) = f.get("couplings") else { return };
+        let Some(entries) = self.ctx.fields(node, None, "`joints.couplings`") else { return };
+        let names: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
+        let mut coupled: Vec<String> = Vec::new();
+        for (name, key, value) in &entries.entries {
+            if !names.iter().any(|n| n == name) {
+                let hint = if skip.contains(name) {
+                    Some(format!("`{name}` is listed in `joints.skip`: it is held fixed"))
+                } else if followers.iter().any(|m| m.0 == *name) {
+                    Some(format!("`{name}` already mimics another joint in the URDF"))
+                } else if chain_names.contains(name) {
+                    Some(format!("`{name}` is a fixed joint"))
+                } else if urdf.joint(name).is_some() {
+                    Some(format!("`{name}` is a joint of the URDF, but not on {describe}"))
+                } else {
+                    suggest::hint(name, names.iter().map(String::as_str))
+                };
+                self.ctx.err(
+                    key,
+                    K::UnknownJoint,
+                    format!("`{name}` is not a movable joint of {describe}"),
+                    format!("a movable joint of {describe}: {}", list(&names)),
+                    hint,
+                );
+                continue;
+            }
+            let what = format!("`joints.couplings.{name}`");
+            let Some(cf) = self.ctx.fields(value, Some(COUPLING_KEYS), &what) else { continue };
+            let leader = self.ctx.req_str(&cf, "follows", "the name of the joint it follows");
+            let multiplier = self.ctx.opt_num(&cf, "multiplier", NON_ZERO);
+            let offset = self.ctx.opt_num(&cf, "offset", ANY);
+            let (Some(leader), Some(multiplier), Some(offset), Some(at)) =
+                (leader, multiplier, offset, cf.get("follows"))
+            else {
+                continue;
+            };
+            if leader == *name {
+                self.ctx.err(
+                    at,
+                    K::BadMimic,
+                    format!("joint `{name}` cannot follow itself"),
+                    format!("another movable joint of {describe}"),
+                    None,
+                );
+                continue;
+            }
+            coupled.push(name.to_string());
+            followers.push((
+                name.to_string(),
+                leader.to_string(),
+                multiplier.unwrap_or(1.0),
+                offset.unwrap_or(0.0),
+                Some(at),
+            ));
+        }
+        joints.retain(|j| !coupled.contains(&j.name));
     }
 
     fn list(&mut self, node: &'n Node, f: &Fields<'n>) -> Option<Joints<'n>> {
@@ -1614,6 +1822,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             None => Some(vec![ClearancePoint {
                 name: "base_center".into(),
                 location: PointLocation::BaseFrame { x: 0.0, y: 0.0 },
+                radius: None,
             }]),
             Some(n) if fixed => {
                 self.ctx.err_key(
@@ -1672,7 +1881,10 @@ impl<'a, 'n> Decoder<'a, 'n> {
             let name = self.ctx.req_str(&p, "name", "a point name");
             let x = self.ctx.req_num(&p, "x", ANY);
             let y = self.ctx.req_num(&p, "y", ANY);
-            let (Some(name), Some(x), Some(y), Some(name_node)) = (name, x, y, p.get("name")) else {
+            let radius = self.ctx.opt_num(&p, "radius", POSITIVE);
+            let (Some(name), Some(x), Some(y), Some(radius), Some(name_node)) =
+                (name, x, y, radius, p.get("name"))
+            else {
                 ok = false;
                 continue;
             };
@@ -1689,7 +1901,11 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 continue;
             }
             out.push((
-                ClearancePoint { name: name.to_string(), location: PointLocation::BaseFrame { x, y } },
+                ClearancePoint {
+                    name: name.to_string(),
+                    location: PointLocation::BaseFrame { x, y },
+                    radius,
+                },
                 name_node,
             ));
         }

@@ -132,6 +132,16 @@ pub struct ClearancePoint {
     pub name: String,
     /// Where the point is.
     pub location: PointLocation,
+    /// The point's own clearance radius (m): the point keeps clear at this distance, a circle of
+    /// the footprint; `None` keeps it clear at [`Obstacles::d_safe`].
+    pub radius: Option<f64>,
+}
+
+impl ClearancePoint {
+    /// The distance this point keeps from every obstacle point: its radius, else `d_safe`.
+    pub fn clearance(&self, d_safe: f64) -> f64 {
+        self.radius.unwrap_or(d_safe)
+    }
 }
 
 /// Where a clearance point sits on the robot.

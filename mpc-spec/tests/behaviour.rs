@@ -441,3 +441,126 @@ fn a_urdf_with_a_joint_list_is_an_error() {
     let text = chain_spec(list).replace("urdf: arm.urdf\n", "");
     assert_eq!(names(&ok(&text))[..3], ["x", "y", "theta"]);
 }
+
+/// `joints.couplings`: a movable joint of the chain follows another, as a URDF `<mimic>` does,
+/// and leaves the decision variables.
+#[test]
+fn a_coupled_joint_follows_its_leader() {
+    let p = ok(&chain_spec(
+        "  chain: { root: base_link, tip: tool }\n  couplings:\n    elbow: { follows: shoulder, multiplier: -0.5, offset: 0.1 }\n",
+    ));
+    assert_eq!(names(&p), ["x", "y", "theta", "shoulder", "wrist"]);
+    assert_eq!(p.mimics.len(), 1);
+    let m = &p.mimics[0];
+    assert_eq!(
+        (m.name.as_str(), m.leader.as_str(), m.multiplier, m.offset),
+        ("elbow", "shoulder", -0.5, 0.1)
+    );
+    // Defaults: multiplier 1, offset 0.
+    let p = ok(&chain_spec(
+        "  chain: { root: base_link, tip: tool }\n  couplings:\n    elbow: { follows: shoulder }\n",
+    ));
+    assert_eq!((p.mimics[0].multiplier, p.mimics[0].offset), (1.0, 0.0));
+}
+
+#[test]
+fn coupling_mistakes_are_located_and_explained() {
+    let chain = "  chain: { root: base_link, tip: tool }\n";
+    // A follower that is not a movable joint of the chain.
+    let r = err(&chain_spec(&format!("{chain}  couplings:\n    elbo: {{ follows: shoulder }}\n")));
+    assert_eq!(r.kinds(), [ErrorKind::UnknownJoint], "{r}");
+    assert!(r.diagnostics[0].hint.as_deref().is_some_and(|h| h.contains("elbow")), "{r}");
+    // A leader that is not a state (here: itself a follower).
+    let r = err(&chain_spec(&format!(
+        "{chain}  couplings:\n    elbow: {{ follows: shoulder }}\n    wrist: {{ follows: elbow }}\n"
+    )));
+    assert_eq!(r.kinds(), [ErrorKind::BadMimic], "{r}");
+    let d = &r.diagnostics[0];
+    assert_eq!(d.line, Some(8), "{r}");
+    assert!(d.hint.as_deref().is_some_and(|h| h.contains("follows another joint itself")), "{r}");
+    // Following itself, and a zero multiplier.
+    let r = err(&chain_spec(&format!("{chain}  couplings:\n    elbow: {{ follows: elbow }}\n")));
+    assert_eq!(r.kinds(), [ErrorKind::BadMimic], "{r}");
+    let r = err(&chain_spec(&format!(
+        "{chain}  couplings:\n    elbow: {{ follows: shoulder, multiplier: 0 }}\n"
+    )));
+    assert_eq!(r.kinds(), [ErrorKind::OutOfRange], "{r}");
+    // An override of a follower: it is not a decision variable any more.
+    let r = err(&chain_spec(&format!(
+        "{chain}  couplings:\n    elbow: {{ follows: shoulder }}\n  overrides:\n    elbow: {{ max_velocity: 1.0 }}\n"
+    )));
+    assert_eq!(r.kinds(), [ErrorKind::UnknownJoint], "{r}");
+    assert!(r.diagnostics[0].hint.as_deref().is_some_and(|h| h.contains("follows another joint")), "{r}");
+    // Couplings need the chain's kinematics.
+    let list = "  list:\n    - { name: lift, type: prismatic, lower: 0.0, upper: 0.3, max_velocity: 0.1 }\n  couplings:\n    lift: { follows: lift }\n";
+    let r = err(&chain_spec(list).replace("urdf: arm.urdf\n", ""));
+    assert_eq!(r.kinds(), [ErrorKind::ForbiddenKey], "{r}");
+}
+
+/// `type: continuous` as an override: a revolute joint with huge limits becomes a wrapping
+/// joint without position bounds.
+#[test]
+fn an_override_makes_a_revolute_joint_continuous() {
+    let chain = "  chain: { root: base_link, tip: tool }\n  position_bounds: true\n";
+    let p = ok(&chain_spec(&format!(
+        "{chain}  overrides:\n    elbow: {{ type: continuous, max_velocity: 0.9 }}\n"
+    )));
+    let elbow = &p.states[4];
+    assert_eq!(elbow.kind, StateKind::Joint(JointType::Continuous));
+    assert!(elbow.wraps && !elbow.bounded);
+    assert_eq!((elbow.position_lower, elbow.position_upper), (f64::NEG_INFINITY, f64::INFINITY));
+    assert_eq!(p.controls[3].upper, 0.9);
+    // Limits beside it, a prismatic joint, and another type are errors.
+    let r =
+        err(&chain_spec(&format!("{chain}  overrides:\n    elbow: {{ type: continuous, lower: -1.0 }}\n")));
+    assert_eq!(r.kinds(), [ErrorKind::ForbiddenKey], "{r}");
+    let text = chain_spec(
+        "  chain: { root: base_link, tip: finger }\n  overrides:\n    finger_joint: { type: continuous }\n",
+    );
+    let r = err(&text);
+    assert_eq!(r.kinds(), [ErrorKind::InvalidValue], "{r}");
+    assert!(r.to_string().contains("the prismatic joint `finger_joint` cannot be continuous"), "{r}");
+    let r = err(&chain_spec(&format!("{chain}  overrides:\n    elbow: {{ type: continous }}\n")));
+    assert_eq!(r.kinds(), [ErrorKind::InvalidValue], "{r}");
+    assert!(r.diagnostics[0].hint.as_deref().is_some_and(|h| h.contains("continuous")), "{r}");
+}
+
+/// Omnidirectional limits per axis, each defaulting to `max_linear_velocity`.
+#[test]
+fn omnidirectional_limits_per_axis() {
+    let joints = "joints:\n  list:\n    - { name: lift, type: prismatic, lower: 0.0, upper: 0.3, max_velocity: 0.1 }\n";
+    let with_base = |base: &str| format!("robot: demo\nbase: {base}\n{joints}{TAIL}");
+    let bounds =
+        |p: &Problem| -> Vec<(f64, f64)> { p.controls[..3].iter().map(|c| (c.lower, c.upper)).collect() };
+    let p = ok(&with_base("{ type: omnidirectional, max_vx: 0.4, max_vy: 0.2, max_angular_velocity: 1.0 }"));
+    assert_eq!(bounds(&p), [(-0.4, 0.4), (-0.2, 0.2), (-1.0, 1.0)]);
+    let p = ok(&with_base(
+        "{ type: omnidirectional, max_linear_velocity: 0.5, max_vy: 0.2, max_angular_velocity: 1.0 }",
+    ));
+    assert_eq!(bounds(&p), [(-0.5, 0.5), (-0.2, 0.2), (-1.0, 1.0)]);
+    // One axis alone needs the other's limit; a differential base has no vy.
+    let r = err(&with_base("{ type: omnidirectional, max_vx: 0.4, max_angular_velocity: 1.0 }"));
+    assert_eq!(r.kinds(), [ErrorKind::MissingKey], "{r}");
+    assert!(
+        r.diagnostics[0].hint.as_deref().is_some_and(|h| h.contains("both `max_vx` and `max_vy`")),
+        "{r}"
+    );
+    let r = err(&with_base(
+        "{ type: differential, max_linear_velocity: 0.5, max_vy: 0.2, max_angular_velocity: 1.0 }",
+    ));
+    assert_eq!(r.kinds(), [ErrorKind::ForbiddenKey], "{r}");
+}
+
+/// A clearance point with a radius is a footprint circle: it keeps clear at its radius.
+#[test]
+fn footprint_circles_carry_their_radius() {
+    let text = chain_spec("  chain: { root: base_link, tip: tool }\n")
+        + "obstacles:\n  count: 2\n  d_safe: 0.3\n  gamma: 0.3\n  cbf_stages: 3\n  slack_weight: 100.0\n  points:\n    - { name: front, x: 0.2, y: 0.0, radius: 0.35 }\n    - { name: rear, x: -0.2, y: 0.0 }\n";
+    let p = ok(&text);
+    let o = p.obstacles.as_ref().unwrap();
+    assert_eq!(o.points[0].radius, Some(0.35));
+    assert_eq!((o.points[0].clearance(o.d_safe), o.points[1].clearance(o.d_safe)), (0.35, 0.3));
+    assert_eq!(o.points[0].location, PointLocation::BaseFrame { x: 0.2, y: 0.0 });
+    let r = err(&text.replace("radius: 0.35", "radius: -0.1"));
+    assert_eq!(r.kinds(), [ErrorKind::OutOfRange], "{r}");
+}

@@ -220,7 +220,7 @@ fn every_map_of_the_decoder_is_in_spec_keys() {
         } else if args.starts_with("None") {
             // The map's description, in the call or in the function before it.
             let function = &source[source[..at].rfind("fn ").unwrap_or(0)..end];
-            let named = ["`joints.overrides`", "`cost.{which}`"];
+            let named = ["`joints.overrides`", "`joints.couplings`", "`cost.{which}`"];
             named_calls += 1;
             assert!(
                 named.iter().any(|n| function.contains(n)),
@@ -230,7 +230,7 @@ fn every_map_of_the_decoder_is_in_spec_keys() {
             panic!("cannot read this call of src/decode.rs:\n{call}");
         }
     }
-    for section in ["joints.overrides", "cost.Q", "cost.R", "cost.terminal"] {
+    for section in ["joints.overrides", "joints.couplings", "cost.Q", "cost.R", "cost.terminal"] {
         assert!(
             SPEC_KEYS.iter().any(|(s, _)| *s == section),
             "SPEC_KEYS lists the name-keyed map `{section}`"
@@ -243,8 +243,8 @@ fn every_map_of_the_decoder_is_in_spec_keys() {
         .collect();
     assert_eq!(listed, used, "the key lists of SPEC_KEYS and those of the `fields` calls of src/decode.rs");
     assert_eq!(
-        named_calls, 2,
-        "maps of src/decode.rs keyed by names: `joints.overrides` and `cost.{{Q, R, terminal}}`"
+        named_calls, 3,
+        "maps of src/decode.rs keyed by names: `joints.overrides`, `joints.couplings` and `cost.{{Q, R, terminal}}`"
     );
 }
 

@@ -32,7 +32,8 @@
 //!
 //! # Clearance bodies
 //! The soft rows are obstacle-major: row `j * NBODY + b` keeps body `b` clear of point `j`. The
-//! bodies are the base clearance points (at `d_safe`, distance in the plane), then the
+//! bodies are the base clearance points (at `d_safe`, or at its own radius for a footprint
+//! circle; distance in the plane), then the
 //! collision spheres (at radius plus margin; distance in the plane for `OBS_DIM = 2`, in space
 //! for 3), each with `h = |c - o|^2 - r^2`.
 //!

@@ -14,6 +14,16 @@ pub mod variants {
     include!(concat!(env!("OUT_DIR"), "/mpc/contradicting_bounds.rs"));
 }
 
+/// A 0.8 x 0.5 m base footprint declared two ways: as two circles that cover it
+/// (`obstacles.points[].radius`), and as its four corner points at d_safe.
+pub mod footprint {
+    include!(concat!(env!("OUT_DIR"), "/mpc/footprint_circles.rs"));
+    include!(concat!(env!("OUT_DIR"), "/mpc/footprint_corners.rs"));
+
+    pub use footprint_circles::FootprintCircles;
+    pub use footprint_corners::FootprintCorners;
+}
+
 /// The TIAGo whole-body spec (`generated/specs/tiago_wb.yaml`) at longer horizons, for the
 /// closed-loop benchmark's sweep over N (N = 20 is `mpc_generated::TiagoWb`).
 pub mod horizons {

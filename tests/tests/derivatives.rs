@@ -7,8 +7,9 @@
 //! Structural zeros are checked too: an entry outside the emitted pattern must have a zero
 //! difference quotient.
 
-use mpc_generated::{FetchSeed, Panda, Tiago, TiagoWb};
+use mpc_generated::{FetchSeed, Hsrb, Panda, Stretch, Tiago, TiagoWb};
 use mpc_runtime::Ocp;
+use mpc_tests::footprint::FootprintCircles;
 use mpc_tests::rng::Rng;
 
 const POINTS: usize = 1000;
@@ -258,6 +259,34 @@ fn panda_terminal_derivatives_match_finite_differences() {
     check_terminal::<Panda>(8);
 }
 
+/// Stretch: three arm segments follow `joint_arm_l3` through `joints.couplings`.
+#[test]
+fn stretch_stage_derivatives_match_finite_differences() {
+    check_stage::<Stretch>(9);
+}
+
+#[test]
+fn stretch_terminal_derivatives_match_finite_differences() {
+    check_terminal::<Stretch>(10);
+}
+
+/// HSR-B: the omnidirectional base and its arm.
+#[test]
+fn hsrb_stage_derivatives_match_finite_differences() {
+    check_stage::<Hsrb>(11);
+}
+
+#[test]
+fn hsrb_terminal_derivatives_match_finite_differences() {
+    check_terminal::<Hsrb>(12);
+}
+
+/// Footprint circles: each with its own (run-time) radius.
+#[test]
+fn footprint_circles_stage_derivatives_match_finite_differences() {
+    check_stage::<FootprintCircles>(13);
+}
+
 #[test]
 fn tiago_wb_no_soft_kernels_equal_the_full_ones_without_soft_rows() {
     check_no_soft::<TiagoWb>(33);
@@ -281,6 +310,8 @@ fn patterns_are_sorted_unique_and_in_range() {
     check::<Tiago>();
     check::<TiagoWb>();
     check::<Panda>();
+    check::<Stretch>();
+    check::<Hsrb>();
 }
 
 /// The kernels of the stages without soft rows (`k >= M`) are the full kernels with the soft

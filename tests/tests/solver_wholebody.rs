@@ -4,7 +4,7 @@
 //! generic solver (Clarabel SQP over the interpreted graphs) and run as a closed loop with zero
 //! allocations.
 
-use mpc_generated::{Panda, TiagoWb};
+use mpc_generated::{Hsrb, Panda, Stretch, TiagoWb};
 use mpc_generic::{GenericSolver, GenericStatus};
 use mpc_runtime::alloc_count::CountingAllocator;
 use mpc_runtime::solver::{Settings, Solver, Status, WarmStart};
@@ -142,6 +142,72 @@ fn panda_matches_the_generic_solver() {
         .map(|(i, &g)| panda_instance(i, g))
         .collect();
     crosscheck::<Panda>("../generated/specs/panda.yaml", &instances);
+}
+
+/// A mobile manipulator `P` at `x0` (base at the origin) reaching for `goal` ahead, the base's
+/// reference moving `advance` m along +x over the horizon, three obstacle points beside the path
+/// at `wall_y` (base height), one under the goal and the rest far away.
+fn mobile_instance<P: Ocp>(
+    name: String,
+    x0: &[f64],
+    advance: f64,
+    goal: [f64; 3],
+    wall_y: f64,
+) -> (String, Instance) {
+    let (n, nx, d) = (P::N, P::NX, P::OBS_DIM);
+    let mut xref = Vec::with_capacity((n + 1) * nx);
+    for k in 0..=n {
+        let mut r = x0.to_vec();
+        r[0] += advance * k as f64 / n as f64;
+        xref.extend_from_slice(&r);
+    }
+    let mut targets = Vec::new();
+    for _ in 0..=n {
+        targets.extend_from_slice(&[goal[0], goal[1], goal[2], 1.0, 0.0, 0.0, 0.0]);
+    }
+    let mut obstacles = vec![0.0; P::NOBS * (n + 1) * d];
+    for j in 0..P::NOBS {
+        let p = match j {
+            0..=2 => [0.3 + 0.3 * j as f64, wall_y, 0.2],
+            3 => [goal[0], goal[1], goal[2] - 0.2],
+            _ => [100.0 + j as f64, 100.0, 0.0],
+        };
+        for k in 0..=n {
+            obstacles[(j * (n + 1) + k) * d..][..d].copy_from_slice(&p[..d]);
+        }
+    }
+    (name, Instance { x0: x0.to_vec(), xref, obstacles, targets })
+}
+
+/// Stretch: its arm is one DOF (`joint_arm_l3`, the four segments coupled), reaching sideways
+/// (Stretch's arm points to the base's -y side) while the base drives.
+#[test]
+fn stretch_matches_the_generic_solver() {
+    let x0 = [0.0, 0.0, 0.0, 0.6, 0.02, 0.0, 0.0, 0.0];
+    let instances: Vec<(String, Instance)> =
+        [([0.4, -0.5, 0.8], 0.3, 0.45), ([0.8, -0.6, 0.6], 0.6, 0.5), ([0.2, -0.4, 1.0], 0.0, -0.9)]
+            .iter()
+            .enumerate()
+            .map(|(i, &(goal, advance, wall))| {
+                mobile_instance::<Stretch>(format!("stretch case {i}"), &x0, advance, goal, wall)
+            })
+            .collect();
+    crosscheck::<Stretch>("../generated/specs/stretch.yaml", &instances);
+}
+
+/// HSR-B: the omnidirectional base with its per-axis limits, the hand reaching ahead.
+#[test]
+fn hsrb_matches_the_generic_solver() {
+    let x0 = [0.0, 0.0, 0.0, 0.1, -0.5, 0.0, -1.0, 0.0];
+    let instances: Vec<(String, Instance)> =
+        [([0.8, 0.3, 0.7], 0.5, 0.5), ([0.6, -0.4, 0.5], 0.3, -0.55), ([1.0, 0.0, 0.9], 0.8, 0.6)]
+            .iter()
+            .enumerate()
+            .map(|(i, &(goal, advance, wall))| {
+                mobile_instance::<Hsrb>(format!("hsrb case {i}"), &x0, advance, goal, wall)
+            })
+            .collect();
+    crosscheck::<Hsrb>("../generated/specs/hsrb.yaml", &instances);
 }
 
 /// The whole-body closed loop of the benchmark (`mpc_tests::wholebody`: 150 warm-started steps
