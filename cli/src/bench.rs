@@ -12,6 +12,7 @@ use mpc_runtime::solver::{Params, Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 use mpc_sim::{SimConfig, World};
 
+use crate::out::{outln, Progress};
 use crate::Args;
 
 /// One solver's figures over a run.
@@ -44,8 +45,18 @@ pub struct Row {
     pub u_diff: Vec<f64>,
 }
 
+/// [`row`] of one problem: the world, the loop's settings, the spec's problem (for the generic
+/// solver), the run-time solver settings and the label of the progress line.
+pub(crate) type RowFn = fn(
+    &World,
+    &SimConfig,
+    Option<&mpc_spec::Problem>,
+    &crate::instance::SolveOptions,
+    &str,
+) -> Result<Row, String>;
+
 /// Runs the closed loop of `P` and, when `problem` is given (the same spec), the generic solver
-/// beside it.
+/// beside it; `label` names it on the progress line (a terminal only).
 ///
 /// # Errors
 /// When the simulation cannot run.
@@ -54,7 +65,10 @@ pub fn row<P: Ocp>(
     config: &SimConfig,
     problem: Option<&mpc_spec::Problem>,
     options: &crate::instance::SolveOptions,
+    label: &str,
 ) -> Result<Row, String> {
+    let steps = (config.duration / P::DT).round() as usize;
+    let mut progress = Progress::new(label, steps);
     let mut row = Row { name: P::NAME, n: P::N, ..Row::default() };
     let mut settings = Settings::for_problem::<P>();
     // No wall-clock limit unless asked for: both solvers run to convergence on every step.
@@ -92,6 +106,7 @@ pub fn row<P: Ocp>(
             row.u_diff.push(du);
         }
         generated.shift();
+        progress.set(step + 1);
     };
     mpc_sim::simulate_observed::<P, _>(world, config, &mut observe).map_err(|e| format!("error: {e}"))?;
     Ok(row)
@@ -141,7 +156,8 @@ pub fn run(args: &Args) -> Result<(), String> {
     let spec = args.spec.clone().unwrap_or_else(|| Path::new(crate::SPECS).join("fetch_seed.yaml"));
     let base = crate::load(&Args { urdf: args.urdf.clone(), ..Args::default() }, Some(&spec))?;
     let mut rows = Vec::new();
-    for n in horizons(args, &base.problem) {
+    let all = horizons(args, &base.problem);
+    for (i, &n) in all.iter().enumerate() {
         let generated = variant(args, &spec, n)?;
         let compiled = crate::find(&generated)?;
         let mut config = crate::sim_config(args, &generated.problem)?;
@@ -155,13 +171,20 @@ pub fn run(args: &Args) -> Result<(), String> {
             compiled.name,
             config.duration / generated.problem.dt
         );
-        rows.push((compiled.bench)(&world, &config, Some(&generated.problem), &args.solve_options())?);
+        let label = format!("bench {}/{}: {} (N = {n})", i + 1, all.len(), compiled.name);
+        rows.push((compiled.bench)(
+            &world,
+            &config,
+            Some(&generated.problem),
+            &args.solve_options(),
+            &label,
+        )?);
     }
-    println!(
+    outln!(
         "generated vs generic solver, same closed loop ({}), interleaved step by step; 2-core machine, shared and noisy",
         crate::shown(&spec)
     );
-    println!(
+    outln!(
         "{:<15} {:>3} {:<9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>15} {:>15}",
         "problem",
         "N",
@@ -191,7 +214,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             } else {
                 String::new()
             };
-            println!(
+            outln!(
                 "{:<15} {:>3} {:<9} {:>10.3} {:>10.3} {:>10.3} {:>9} {:>9} {:>9.1} {}{}",
                 r.name,
                 r.n,
@@ -214,7 +237,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             // Speedup per step (same instance, same run), then its median and spread.
             let ratios: Vec<f64> =
                 r.generic.times.iter().zip(&r.generated.times).map(|(g, c)| g / c).collect();
-            println!(
+            outln!(
                 "{:<15} {:>3} speedup generic/generated per step: median {:.0}x (p10 {:.0}x, p90 {:.0}x)",
                 r.name,
                 r.n,
@@ -224,10 +247,10 @@ pub fn run(args: &Args) -> Result<(), String> {
             );
         }
     }
-    println!(
+    outln!(
         "allocs: allocations per solve, median (the generated solver's must be 0); dJ/J and |dU|: the two"
     );
-    println!(
+    outln!(
         "solvers' objectives (relative) and controls on the same instance, at the spec's tolerance (1e-6)"
     );
     Ok(())

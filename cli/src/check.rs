@@ -3,6 +3,8 @@
 use mpc_codegen::Generated;
 use mpc_spec::{ControlKind, StateKind};
 
+use crate::out::outln;
+
 /// A number printed short: six significant digits, trailing zeros dropped (`3.6`, not
 /// `3.5999999999999996`; `2.74889`, `0.000001`, `10000`).
 pub(crate) fn short(v: f64) -> String {
@@ -60,7 +62,7 @@ fn table(header: &[&str], rows: &[Vec<String>], right: &[bool]) {
             }
             out.push(' ');
         }
-        println!("{}", out.trim_end());
+        outln!("{}", out.trim_end());
     };
     line(header.iter().map(|h| h.to_string()).collect());
     for r in rows {
@@ -73,10 +75,10 @@ pub fn print_check(g: &Generated, shown: &str) {
     let p = &g.problem;
     let sz = mpc_codegen::ocp::Sizes::of(p);
     let base = format!("{:?}", p.base).to_lowercase();
-    println!("spec `{shown}`: robot `{}`, {base} base — OK", p.name);
-    println!("inputs: {}", p.inputs.iter().map(|i| i.display().to_string()).collect::<Vec<_>>().join(", "));
-    println!();
-    println!("states (NX = {}):", sz.nx);
+    outln!("spec `{shown}`: robot `{}`, {base} base — OK", p.name);
+    outln!("inputs: {}", p.inputs.iter().map(|i| i.display().to_string()).collect::<Vec<_>>().join(", "));
+    outln!();
+    outln!("states (NX = {}):", sz.nx);
     let rows: Vec<Vec<String>> = p
         .states
         .iter()
@@ -105,8 +107,8 @@ pub fn print_check(g: &Generated, shown: &str) {
         &rows,
         &[true, false, false, true, true, false, false],
     );
-    println!();
-    println!("controls (NU = {}):", sz.nu);
+    outln!();
+    outln!("controls (NU = {}):", sz.nu);
     let rows: Vec<Vec<String>> = p
         .controls
         .iter()
@@ -124,26 +126,26 @@ pub fn print_check(g: &Generated, shown: &str) {
         .collect();
     table(&["#", "name", "kind", "R", "bound"], &rows, &[true, false, false, true, false]);
     if !p.mimics.is_empty() {
-        println!();
-        println!("mimic joints (not decision variables):");
+        outln!();
+        outln!("mimic joints (not decision variables):");
         for m in &p.mimics {
-            println!("  {} = {} * {} + {}", m.name, short(m.multiplier), m.leader, short(m.offset));
+            outln!("  {} = {} * {} + {}", m.name, short(m.multiplier), m.leader, short(m.offset));
         }
     }
-    println!();
-    println!("horizon: N = {}, dt = {} s", sz.n, short(p.dt));
+    outln!();
+    outln!("horizon: N = {}, dt = {} s", sz.n, short(p.dt));
     match &p.dynamics_slack {
-        Some(s) => println!(
+        Some(s) => outln!(
             "dynamics slacks: NS = {} in [{}, {}], alpha1 = {}",
             sz.ns,
             short(s.lower),
             short(s.upper),
             short(s.weight)
         ),
-        None => println!("dynamics slacks: none (exact dynamics)"),
+        None => outln!("dynamics slacks: none (exact dynamics)"),
     }
     match &p.obstacles {
-        Some(o) => println!(
+        Some(o) => outln!(
             "obstacles: {} points x {} clearance point(s) = NG = {} rows on stages 0..{}; d_safe = {} m, gamma = {}, alpha2 = {}, voxel {} m",
             o.count,
             o.points.len(),
@@ -154,11 +156,11 @@ pub fn print_check(g: &Generated, shown: &str) {
             short(o.slack_weight),
             short(o.voxel_size)
         ),
-        None => println!("obstacles: none"),
+        None => outln!("obstacles: none"),
     }
-    println!("terminal cost: {}", if p.has_terminal_cost { "yes" } else { "no" });
+    outln!("terminal cost: {}", if p.has_terminal_cost { "yes" } else { "no" });
     let s = &p.solver;
-    println!(
+    outln!(
         "solver: tol {}, acceptable {}, max {} iterations, time limit {} s",
         short(s.tolerance),
         short(s.acceptable_tolerance),
@@ -166,14 +168,14 @@ pub fn print_check(g: &Generated, shown: &str) {
         short(s.time_limit)
     );
     if sz.ntune > 0 {
-        println!(
+        outln!(
             "run-time values (Solver::set_tuning): {}",
             mpc_codegen::ocp::tuning_layout(p).iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", ")
         );
     }
-    println!();
-    println!("sizes: NW = {} (x, u, s), NP = {} parameters per stage", sz.nw, sz.np);
-    println!("nonzeros per block:");
+    outln!();
+    outln!("sizes: NW = {} (x, u, s), NP = {} parameters per stage", sz.nw, sz.np);
+    outln!("nonzeros per block:");
     let rows: Vec<Vec<String>> = g
         .stats
         .blocks
@@ -181,12 +183,12 @@ pub fn print_check(g: &Generated, shown: &str) {
         .map(|(name, nz, dense)| vec![name.to_string(), format!("{nz} / {dense}")])
         .collect();
     table(&["block", "nonzeros"], &rows, &[false, true]);
-    println!("kernels:");
+    outln!("kernels:");
     let rows: Vec<Vec<String>> =
         g.stats.kernel_ops.iter().map(|(name, ops)| vec![name.to_string(), ops.to_string()]).collect();
     table(&["kernel", "operations"], &rows, &[false, true]);
-    println!();
-    println!(
+    outln!();
+    outln!(
         "generated {} lines from {} graph nodes in {:.1} ms (spec {:.1} ms, build + differentiate + emit {:.1} ms)",
         g.stats.lines,
         g.graph_nodes,

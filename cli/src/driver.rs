@@ -24,6 +24,7 @@
 //! A driver is rebuilt (cargo decides what changed) when the `mpc` binary is newer than its last
 //! build, so a rebuilt `mpc` never runs against an old driver; otherwise it is started directly.
 
+use std::ffi::OsString;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -69,7 +70,7 @@ pub(crate) fn needed(args: &Args) -> Result<Option<Vec<Generated>>, String> {
 
 /// Builds (or reuses) the driver of `generated` and runs the command line `raw` in it; its exit
 /// status is the command's.
-pub(crate) fn hand_over(generated: &[Generated], raw: &[String]) -> ExitCode {
+pub(crate) fn hand_over(generated: &[Generated], raw: &[OsString]) -> ExitCode {
     match build(generated) {
         Ok(bin) => match Command::new(&bin).args(raw).env(IN_DRIVER, "1").status() {
             Ok(status) => match status.code() {

@@ -10,6 +10,7 @@ use mpc_runtime::math::pose_from_matrix;
 use mpc_spec::{BaseKind, Kinematics, LoadOptions, Problem};
 use serde_json::{json, Map, Value};
 
+use crate::out::outln;
 use crate::Args;
 
 /// Why `fk` stopped: a usage error (exit code 2) or any other error (exit code 1).
@@ -66,7 +67,7 @@ fn run(args: &Args) -> Result<(), Failure> {
     if args.json {
         let text = serde_json::to_string_pretty(&to_json(&problem, &state, &poses))
             .map_err(|e| Failure::Error(format!("error: cannot encode the poses: {e}")))?;
-        println!("{text}");
+        outln!("{text}");
     } else {
         print_table(&problem, spec, &state, &poses);
     }
@@ -226,25 +227,27 @@ fn vec3(v: &[f64]) -> String {
 fn print_table(problem: &Problem, spec: &std::path::Path, state: &[f64], poses: &Poses) {
     let k = problem.kinematics.as_ref().expect("checked by the caller");
     let base = format!("{:?}", problem.base).to_lowercase();
-    println!("spec `{}`: robot `{}`, {base} base", crate::shown(spec), problem.name);
+    outln!("spec `{}`: robot `{}`, {base} base", crate::shown(spec), problem.name);
     let named: Vec<String> =
         problem.states.iter().zip(state).map(|(s, v)| format!("{} = {v}", s.name)).collect();
-    println!("state: {}", named.join(", "));
+    outln!("state: {}", named.join(", "));
     if problem.base == BaseKind::Fixed {
-        println!("poses in the map frame, which is the root link `{}`", k.root);
+        outln!("poses in the map frame, which is the root link `{}`", k.root);
     } else {
-        println!("poses in the map frame: the root link `{}` at (x, y, 0) with yaw theta", k.root);
+        outln!("poses in the map frame: the root link `{}` at (x, y, 0) with yaw theta", k.root);
     }
-    println!();
+    outln!();
     let width = poses.links.iter().map(|(n, _)| n.len()).chain(["link".len()]).max().unwrap_or(4);
-    println!(
+    outln!(
         "  {:<width$}  {:<33}  {:<44}  RPY (deg)",
-        "link", "translation (m) [x, y, z]", "rotation (quaternion) [w, x, y, z]"
+        "link",
+        "translation (m) [x, y, z]",
+        "rotation (quaternion) [w, x, y, z]"
     );
     for ((name, p), r) in poses.links.iter().zip(&poses.rotations) {
         let [roll, pitch, yaw] = rpy_degrees(r).map(|a| tidy(a, 3));
         let q = p.map(|v| tidy(v, 6));
-        println!(
+        outln!(
             "  {:<width$}  {}  [{:>9.6}, {:>9.6}, {:>9.6}, {:>9.6}]  [{:>8.3}, {:>8.3}, {:>8.3}]",
             name,
             vec3(&p[..3]),
@@ -258,13 +261,13 @@ fn print_table(problem: &Problem, spec: &std::path::Path, state: &[f64], poses: 
         );
     }
     if let Some((link, offset, p)) = &poses.end_effector {
-        println!();
-        println!("end effector: `{link}` + offset {offset:?} (link frame) at {} m", vec3(&p[..3]));
+        outln!();
+        outln!("end effector: `{link}` + offset {offset:?} (link frame) at {} m", vec3(&p[..3]));
     }
     if !poses.spheres.is_empty() {
-        println!();
+        outln!();
         let margin = problem.obstacles.as_ref().map_or(0.0, |o| o.sphere_margin);
-        println!(
+        outln!(
             "collision spheres{}:",
             if margin > 0.0 {
                 format!(" (the CBFs add sphere_margin {margin} m to each radius)")
@@ -273,9 +276,9 @@ fn print_table(problem: &Problem, spec: &std::path::Path, state: &[f64], poses: 
             }
         );
         let w = poses.spheres.iter().map(|s| s.0.len()).chain(["link".len()]).max().unwrap_or(4);
-        println!("  {:>2}  {:<w$}  {:<33}  radius (m)", "#", "link", "centre (m) [x, y, z]");
+        outln!("  {:>2}  {:<w$}  {:<33}  radius (m)", "#", "link", "centre (m) [x, y, z]");
         for (i, (link, _, c, r)) in poses.spheres.iter().enumerate() {
-            println!("  {:>2}  {:<w$}  {}  {r}", i, link, vec3(c));
+            outln!("  {:>2}  {:<w$}  {}  {r}", i, link, vec3(c));
         }
     }
 }

@@ -11,6 +11,7 @@ use mpc_runtime::Ocp;
 use mpc_sim::reach::{compare, Kinematics, ReachConfig, REACH_WORLD_YAML};
 use mpc_sim::World;
 
+use crate::out::{outln, Progress};
 use crate::Args;
 
 /// TIAGo's geometry: the spec's spheres and margin, its d_safe (0.35 m), the base's radius
@@ -44,13 +45,18 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
         }
         config.steps = steps.round() as usize;
     }
+    let progress = Progress::note(format!(
+        "simulate --scenario reach: {} steps whole-body, then {} drive-then-reach",
+        config.steps, config.steps
+    ));
     let (wb, seq, summary) = compare::<TiagoWb>(&world, &TIAGO, &config, Settings::for_problem::<TiagoWb>())
         .map_err(|e| format!("error: {e}"))?;
-    println!("{summary}");
+    drop(progress);
+    outln!("{summary}");
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/reach"));
     let path = summary.write_json(&out).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
     let plots = mpc_sim::reach_plot::write_plots(&out, &world, &config, &wb, &seq, TIAGO.radii, TIAGO.margin)
         .map_err(|e| format!("error: {e}"))?;
-    println!("wrote {} and {} plots in {}", path.display(), plots.len(), out.display());
+    outln!("wrote {} and {} plots in {}", path.display(), plots.len(), out.display());
     Ok(())
 }

@@ -1,0 +1,751 @@
+//! The command line of `mpc`, declared with clap's derive: one struct per subcommand, its help
+//! in the doc comments (`mpc help <command>`, `mpc <command> --help`), the checks of single
+//! values in value parsers and the few rules across flags in [`parse`]. What the commands read
+//! is the flat [`Args`], the same for every command.
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use clap::builder::{PossibleValue, TypedValueParser};
+use clap::error::{ContextKind, ContextValue, ErrorKind};
+use clap::{Arg, CommandFactory, Parser, Subcommand, ValueEnum};
+use clap_complete::Shell;
+use mpc_runtime::solver::MuStrategy;
+
+/// What a command reads from its command line, whichever command it is (`None`: not given).
+#[derive(Debug, Default)]
+pub(crate) struct Args {
+    /// `check`, `generate`, `solve`, `simulate`, `bench`, `fk` or `completions`.
+    pub command: String,
+    pub spec: Option<PathBuf>,
+    pub out: Option<PathBuf>,
+    pub urdf: Option<PathBuf>,
+    pub instance: Option<PathBuf>,
+    pub world: Option<PathBuf>,
+    pub repeat: usize,
+    pub horizon: Option<usize>,
+    /// `generated` or `generic`.
+    pub backend: Option<String>,
+    pub mu_strategy: Option<MuStrategy>,
+    pub seed: Option<u64>,
+    pub noise: Option<f64>,
+    pub duration: Option<f64>,
+    pub steps: Option<usize>,
+    pub horizons: Option<Vec<usize>>,
+    pub state: Option<String>,
+    pub json: bool,
+    /// `reach`.
+    pub scenario: Option<String>,
+    pub tol: Option<f64>,
+    pub max_iter: Option<usize>,
+    pub time_limit: Option<f64>,
+    /// The shell of `completions`.
+    pub shell: Option<Shell>,
+}
+
+impl Args {
+    /// The run-time solver settings given on the command line.
+    pub(crate) fn solve_options(&self) -> crate::instance::SolveOptions {
+        crate::instance::SolveOptions {
+            mu_strategy: self.mu_strategy.unwrap_or_default(),
+            tolerance: self.tol,
+            max_iterations: self.max_iter,
+            time_limit: self.time_limit,
+        }
+    }
+}
+
+const ANY_SPEC: &str =
+    "Any valid spec works with solve, simulate and bench: a spec that is not compiled into this \
+binary is generated and built once (release, with cargo) into a driver in the cache directory \
+($MPC_CACHE_DIR, else $XDG_CACHE_HOME/wbmpc, else ~/.cache/wbmpc), which later calls reuse.";
+
+/// The whole-body MPC compiler: check a spec, generate its Rust module, solve an instance, run
+/// the closed-loop demo, or compare the generated solver with the generic one
+#[derive(Debug, Parser)]
+#[command(
+    name = "mpc",
+    bin_name = "mpc",
+    version,
+    max_term_width = 100,
+    propagate_version = true,
+    subcommand_required = true,
+    arg_required_else_help = true,
+    after_help = ANY_SPEC
+)]
+pub(crate) struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    Check(Check),
+    Generate(Generate),
+    Solve(Solve),
+    Simulate(Simulate),
+    Bench(Bench),
+    Fk(Fk),
+    Completions(Completions),
+}
+
+/// The spec of `check` and `generate`: positional, or `--spec` as for the other commands.
+#[derive(Debug, clap::Args)]
+struct SpecArg {
+    /// The spec (YAML)
+    #[arg(value_name = "SPEC", required_unless_present = "spec_flag")]
+    spec: Option<PathBuf>,
+    /// The same as SPEC
+    #[arg(long = "spec", id = "spec_flag", value_name = "SPEC", conflicts_with = "spec", hide = true)]
+    spec_flag: Option<PathBuf>,
+}
+
+impl SpecArg {
+    fn path(self) -> Option<PathBuf> {
+        self.spec.or(self.spec_flag)
+    }
+}
+
+/// `--urdf`, which every command takes.
+#[derive(Debug, clap::Args)]
+struct Urdf {
+    /// Use this URDF instead of the spec's `urdf:` (relative to the working directory, not to
+    /// the spec)
+    #[arg(long, value_name = "URDF")]
+    urdf: Option<PathBuf>,
+}
+
+/// `--horizon`, for the commands that load one problem.
+#[derive(Debug, clap::Args)]
+struct Horizon {
+    /// Compile the problem at horizon N instead of the spec's (the problem `<robot>_n<N>`)
+    ///
+    /// The seed's spec has its N = 40 and 80 variants compiled in; any other spec or horizon is
+    /// built on the fly into a driver.
+    #[arg(long, value_name = "N")]
+    horizon: Option<usize>,
+}
+
+/// The run-time solver settings of `solve` and `bench` (default: the spec's `solver` section).
+#[derive(Debug, clap::Args)]
+struct Settings {
+    /// Convergence tolerance, positive and finite [default: the spec's]
+    #[arg(long, value_name = "TOL", value_parser = tolerance)]
+    tol: Option<f64>,
+    /// Newton steps at most, at least 1 [default: the spec's]
+    #[arg(long, value_name = "K", value_parser = max_iter)]
+    max_iter: Option<usize>,
+    /// Wall-clock limit of one solve in seconds, positive, or `inf` [default: the spec's]
+    #[arg(long, value_name = "SECONDS", value_parser = time_limit)]
+    time_limit: Option<f64>,
+}
+
+/// The closed loop of `simulate` and `bench`: world, seed, noise and duration.
+#[derive(Debug, clap::Args)]
+struct Loop {
+    /// The world: `walls` and `boxes` (see sim/src/world.rs) [default: the demo's room]
+    #[arg(long, value_name = "WORLD.yaml")]
+    world: Option<PathBuf>,
+    /// Seed of the sensor noise [default: 0; 1 for --scenario reach]
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Standard deviation of the range noise in metres [default: 0.01 for the LIDAR; 0.005 for
+    /// the depth camera of --scenario reach]
+    #[arg(long, value_name = "SIGMA")]
+    noise: Option<f64>,
+    /// Simulated time in seconds [default: 16; 15 for --scenario reach and for bench]
+    #[arg(long, value_name = "SECONDS")]
+    duration: Option<f64>,
+}
+
+/// Validate SPEC and print the resolved problem
+///
+/// Prints the states and controls with their kinds, weights, bounds and wrapping, the horizon,
+/// slacks and obstacles, the run-time solver values, the sizes, the structural nonzeros of every
+/// block, the operation count of every kernel and the generation time; or the spec's
+/// diagnostics (exit code 1).
+#[derive(Debug, clap::Args)]
+struct Check {
+    #[command(flatten)]
+    spec: SpecArg,
+    #[command(flatten)]
+    urdf: Urdf,
+    #[command(flatten)]
+    horizon: Horizon,
+}
+
+/// Write the generated Rust module of SPEC to FILE
+///
+/// The file is written only when its bytes change, so that cargo sees nothing new otherwise.
+#[derive(Debug, clap::Args)]
+struct Generate {
+    #[command(flatten)]
+    spec: SpecArg,
+    /// The Rust file to write
+    #[arg(short, long, value_name = "FILE", required = true)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    urdf: Urdf,
+    #[command(flatten)]
+    horizon: Horizon,
+}
+
+/// Solve one instance and print its status, objective, KKT residuals and solve time
+///
+/// The instance file (docs/formats.md) is checked against the spec; the problem whose
+/// generated code matches the spec solves it. Exit code 1 unless the status is `converged` or
+/// `acceptable`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
+struct Solve {
+    /// The spec (YAML)
+    #[arg(long, value_name = "SPEC")]
+    spec: PathBuf,
+    /// The instance to solve: x0, xref, obstacles (docs/formats.md)
+    #[arg(long, value_name = "FILE.json")]
+    instance: PathBuf,
+    /// Write the solution file here (docs/formats.md)
+    #[arg(short, long, value_name = "OUT.json")]
+    out: Option<PathBuf>,
+    /// Solve the same instance K more times and report the median solve time
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    repeat: usize,
+    #[command(flatten)]
+    horizon: Horizon,
+    /// The solver: the generated one, or the generic Clarabel SQP (sizes known only at run time)
+    #[arg(long, value_name = "BACKEND", value_parser = OneOf::<Backend>::new("--backend"))]
+    backend: Option<Backend>,
+    /// The generated solver's barrier strategy [default: monotone]
+    ///
+    /// `adaptive` takes fewer Newton steps on one-shot solves; only with the generated backend.
+    #[arg(long, value_name = "STRATEGY", value_parser = OneOf::<Mu>::new("--mu-strategy"))]
+    mu_strategy: Option<Mu>,
+    #[command(flatten)]
+    settings: Settings,
+    #[command(flatten)]
+    urdf: Urdf,
+}
+
+/// Run the closed-loop demo and write its summary.json and plots
+///
+/// Without --scenario: Fetch drives through a room past two boxes with a simulated LIDAR;
+/// without --spec, the safe Fetch spec (generated/specs/fetch_safe.yaml), reported next to the
+/// seed's (plots in docs/demo and docs/demo/fetch_seed). With --scenario reach: TIAGo's
+/// whole-body reach past a table and a shelf with a depth camera, against drive-then-reach
+/// (summary.json in docs/reach).
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
+struct Simulate {
+    /// The spec (YAML) [default: generated/specs/fetch_safe.yaml, next to fetch_seed.yaml]
+    #[arg(long, value_name = "SPEC")]
+    spec: Option<PathBuf>,
+    /// `reach`: TIAGo's whole-body reach past a table and a shelf, against drive-then-reach
+    #[arg(long, value_name = "SCENARIO", value_parser = OneOf::<Scenario>::new("--scenario"))]
+    scenario: Option<Scenario>,
+    #[command(flatten)]
+    sim: Loop,
+    /// The directory of summary.json and the plots [default: docs/demo; docs/reach for
+    /// --scenario reach]
+    #[arg(short, long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    horizon: Horizon,
+    #[command(flatten)]
+    urdf: Urdf,
+}
+
+/// Compare the generated solver with the generic one on the same closed loop
+///
+/// At every step of the closed loop (driven by the generated solver), both solve the same
+/// instance; one table: solve-time median / p90 / max, iterations, objective and U agreement,
+/// allocations per solve, and the speedup measured in the same run. Default: the seed's spec at
+/// N = 20, 40, 80; a spec's own N otherwise.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
+struct Bench {
+    /// The spec (YAML) [default: generated/specs/fetch_seed.yaml]
+    #[arg(long, value_name = "SPEC")]
+    spec: Option<PathBuf>,
+    /// Closed-loop steps per horizon [default: 15 s of steps, or --duration]
+    #[arg(long, value_name = "K")]
+    steps: Option<usize>,
+    /// The horizons to compare, comma-separated [default: 20,40,80 for the seed's spec, else
+    /// the spec's own]
+    #[arg(long, value_name = "N,...", value_delimiter = ',')]
+    horizons: Option<Vec<usize>>,
+    #[command(flatten)]
+    settings: Settings,
+    #[command(flatten)]
+    sim: Loop,
+    #[command(flatten)]
+    urdf: Urdf,
+}
+
+/// Print the map-frame poses of the spec's end-effector and sphere links at one state
+///
+/// Evaluated from the problem's own expression graph: position, quaternion (w, x, y, z) and
+/// roll-pitch-yaw of every link the spec uses, the end-effector point and the sphere centres
+/// with their radii.
+#[derive(Debug, clap::Args)]
+struct Fk {
+    /// The spec (YAML), with end_effector or collision_spheres
+    #[arg(long, value_name = "SPEC")]
+    spec: PathBuf,
+    /// The state: exactly NX comma-separated numbers, in the order `mpc check` lists the states
+    #[arg(long, value_name = "V1,V2,...", allow_hyphen_values = true)]
+    state: Option<String>,
+    /// Print JSON: {"state_names", "links": {link: {"position", "quaternion"}}, "end_effector",
+    /// "spheres", ...}
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    urdf: Urdf,
+}
+
+/// Print the completion script of SHELL to stdout
+#[derive(Debug, clap::Args)]
+#[command(after_help = "For example:
+  mpc completions bash > ~/.local/share/bash-completion/completions/mpc
+  mpc completions zsh > ~/.zfunc/_mpc      # with fpath+=~/.zfunc before compinit
+  mpc completions fish > ~/.config/fish/completions/mpc.fish")]
+struct Completions {
+    /// The shell
+    #[arg(value_enum)]
+    shell: Shell,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Backend {
+    /// The generated solver, compiled from the spec
+    Generated,
+    /// The generic Clarabel SQP, sizes known only at run time
+    Generic,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Mu {
+    /// Fiacco-McCormick: the barrier parameter decreases once a barrier problem is solved
+    Monotone,
+    /// Mehrotra's predictor-corrector: fewer Newton steps on one-shot solves
+    Adaptive,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Scenario {
+    /// TIAGo's whole-body reach past a table and a shelf
+    Reach,
+}
+
+/// A value of `E` whose error names every value ("`--backend` is `generated` or `generic`, not
+/// `fast`"); its values appear in the help and the completions as clap's own enum parser's do.
+#[derive(Clone)]
+struct OneOf<E: ValueEnum + Clone + Send + Sync + 'static> {
+    flag: &'static str,
+    inner: clap::builder::EnumValueParser<E>,
+}
+
+impl<E: ValueEnum + Clone + Send + Sync + 'static> OneOf<E> {
+    fn new(flag: &'static str) -> Self {
+        Self { flag, inner: clap::builder::EnumValueParser::new() }
+    }
+}
+
+impl<E: ValueEnum + Clone + Send + Sync + 'static> TypedValueParser for OneOf<E> {
+    type Value = E;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<E, clap::Error> {
+        self.inner.parse_ref(cmd, arg, value).map_err(|_| {
+            let names: Vec<String> = E::value_variants()
+                .iter()
+                .filter_map(E::to_possible_value)
+                .map(|v| format!("`{}`", v.get_name()))
+                .collect();
+            cmd.clone().error(
+                ErrorKind::InvalidValue,
+                format!("`{}` is {}, not `{}`", self.flag, names.join(" or "), value.to_string_lossy()),
+            )
+        })
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+        self.inner.possible_values()
+    }
+}
+
+fn tolerance(v: &str) -> Result<f64, String> {
+    let t: f64 = v.parse().map_err(|_| "expected a tolerance like 1e-8".to_string())?;
+    if t > 0.0 && t.is_finite() {
+        Ok(t)
+    } else {
+        Err(format!("`--tol` must be positive and finite, not `{t}`"))
+    }
+}
+
+fn max_iter(v: &str) -> Result<usize, String> {
+    match v.parse() {
+        Ok(0) => Err("`--max-iter` must be at least 1".into()),
+        Ok(m) => Ok(m),
+        Err(_) => Err("expected a whole number".into()),
+    }
+}
+
+fn time_limit(v: &str) -> Result<f64, String> {
+    let t: f64 = v.parse().map_err(|_| "expected a number of seconds (or inf)".to_string())?;
+    if t.is_nan() || t <= 0.0 {
+        Err(format!("`--time-limit` must be positive (s), not `{t}`"))
+    } else {
+        Ok(t)
+    }
+}
+
+/// The `clap` command of `mpc`, for the completions and the errors of [`parse`].
+fn command() -> clap::Command {
+    let mut cmd = Cli::command();
+    // Sets the subcommands' names as `mpc solve`, for their usage lines.
+    cmd.build();
+    cmd
+}
+
+/// A usage error of subcommand `name`, as clap prints its own.
+fn usage_error(name: &str, message: &str) -> clap::Error {
+    let mut cmd = command();
+    match cmd.find_subcommand_mut(name) {
+        Some(sub) => sub.error(ErrorKind::ArgumentConflict, message),
+        None => cmd.error(ErrorKind::ArgumentConflict, message),
+    }
+}
+
+/// Parses the command line `raw` (without the program's name).
+///
+/// # Errors
+/// A usage error, `--help` or `--version`: clap's error, which prints itself (to stdout for
+/// the help and the version) and has the exit code (2 for a usage error, 0 otherwise).
+pub(crate) fn parse<I, T>(raw: I) -> Result<Args, clap::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let raw: Vec<OsString> = raw.into_iter().map(Into::into).collect();
+    let argv = std::iter::once(OsString::from("mpc")).chain(raw.iter().cloned());
+    let cli = Cli::try_parse_from(argv).map_err(|e| suggest_more(e, &raw))?;
+    let settings = |s: Settings, a: &mut Args| {
+        (a.tol, a.max_iter, a.time_limit) = (s.tol, s.max_iter, s.time_limit);
+    };
+    let sim = |l: Loop, a: &mut Args| {
+        (a.world, a.seed, a.noise, a.duration) = (l.world, l.seed, l.noise, l.duration);
+    };
+    let a = match cli.command {
+        Command::Check(c) => Args {
+            command: "check".into(),
+            spec: c.spec.path(),
+            urdf: c.urdf.urdf,
+            horizon: c.horizon.horizon,
+            ..Args::default()
+        },
+        Command::Generate(c) => Args {
+            command: "generate".into(),
+            spec: c.spec.path(),
+            out: c.out,
+            urdf: c.urdf.urdf,
+            horizon: c.horizon.horizon,
+            ..Args::default()
+        },
+        Command::Solve(c) => {
+            if c.mu_strategy.is_some() && matches!(c.backend, Some(Backend::Generic)) {
+                return Err(usage_error(
+                    "solve",
+                    "`--mu-strategy` applies to `solve` with the generated backend, not with `--backend generic`",
+                ));
+            }
+            let mut a = Args {
+                command: "solve".into(),
+                spec: Some(c.spec),
+                instance: Some(c.instance),
+                out: c.out,
+                repeat: c.repeat,
+                horizon: c.horizon.horizon,
+                backend: c.backend.map(|b| name(&b)),
+                mu_strategy: c.mu_strategy.map(|m| match m {
+                    Mu::Monotone => MuStrategy::Monotone,
+                    Mu::Adaptive => MuStrategy::Adaptive,
+                }),
+                urdf: c.urdf.urdf,
+                ..Args::default()
+            };
+            settings(c.settings, &mut a);
+            a
+        }
+        Command::Simulate(c) => {
+            let mut a = Args {
+                command: "simulate".into(),
+                spec: c.spec,
+                scenario: c.scenario.map(|s| name(&s)),
+                out: c.out,
+                horizon: c.horizon.horizon,
+                urdf: c.urdf.urdf,
+                ..Args::default()
+            };
+            sim(c.sim, &mut a);
+            a
+        }
+        Command::Bench(c) => {
+            let mut a = Args {
+                command: "bench".into(),
+                spec: c.spec,
+                steps: c.steps,
+                horizons: c.horizons,
+                urdf: c.urdf.urdf,
+                ..Args::default()
+            };
+            settings(c.settings, &mut a);
+            sim(c.sim, &mut a);
+            a
+        }
+        Command::Fk(c) => Args {
+            command: "fk".into(),
+            spec: Some(c.spec),
+            state: c.state,
+            json: c.json,
+            urdf: c.urdf.urdf,
+            ..Args::default()
+        },
+        Command::Completions(c) => {
+            Args { command: "completions".into(), shell: Some(c.shell), ..Args::default() }
+        }
+    };
+    Ok(a)
+}
+
+/// `e` with more "similar arguments" when it is an unknown flag. clap ranks its suggestions by
+/// Jaro similarity, which misses one-letter typos of short names: for `--tl` it suggests
+/// `--time-limit`, not `--tol` (Jaro matches letters only at about the same place, and the
+/// window is empty for names of three letters). So the flags of the command within one edit
+/// (two for names of six letters or more) come first, then clap's own suggestion.
+fn suggest_more(mut e: clap::Error, raw: &[OsString]) -> clap::Error {
+    if e.kind() != ErrorKind::UnknownArgument {
+        return e;
+    }
+    let Some(ContextValue::String(given)) = e.get(ContextKind::InvalidArg) else { return e };
+    let Some(typed) = given.strip_prefix("--").map(|g| g.split('=').next().unwrap_or(g).to_string()) else {
+        return e;
+    };
+    let mut cmd = command();
+    // The subcommand: the first argument that is not a flag (`mpc` itself has no valued flags).
+    let name = raw.iter().filter_map(|a| a.to_str()).find(|a| !a.starts_with('-'));
+    let sub = match name.and_then(|n| cmd.find_subcommand_mut(n)) {
+        Some(sub) => sub,
+        None => &mut cmd,
+    };
+    let limit = if typed.chars().count() >= 6 { 2 } else { 1 };
+    let mut near: Vec<(usize, String)> = sub
+        .get_arguments()
+        .filter_map(Arg::get_long)
+        .map(|l| (edits(&typed, l), format!("--{l}")))
+        .filter(|(d, _)| *d <= limit)
+        .collect();
+    if near.is_empty() {
+        return e;
+    }
+    near.sort();
+    let mut all: Vec<String> = near.into_iter().map(|(_, l)| l).collect();
+    match e.get(ContextKind::SuggestedArg) {
+        Some(ContextValue::String(s)) => all.push(s.clone()),
+        Some(ContextValue::Strings(v)) => all.extend(v.iter().cloned()),
+        _ => {}
+    }
+    let mut seen = Vec::new();
+    all.retain(|l| {
+        !seen.contains(l) && {
+            seen.push(l.clone());
+            true
+        }
+    });
+    e.insert(ContextKind::SuggestedArg, ContextValue::Strings(all));
+    // clap's usage line shows the flag it suggested; the command's own is plainer.
+    e.insert(ContextKind::Usage, ContextValue::StyledStr(sub.render_usage()));
+    e
+}
+
+/// The edit distance of `a` and `b`: insertions, deletions, substitutions and transpositions
+/// of neighbours (optimal string alignment).
+fn edits(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut d = vec![vec![0; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for j in 0..=b.len() {
+        d[0][j] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            d[i][j] = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                d[i][j] = d[i][j].min(d[i - 2][j - 2] + 1);
+            }
+        }
+    }
+    d[a.len()][b.len()]
+}
+
+/// The name of a value as it is written on the command line.
+fn name<E: ValueEnum>(v: &E) -> String {
+    v.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default()
+}
+
+/// The completion script of `shell` for `mpc`.
+pub(crate) fn completions(shell: Shell) -> Vec<u8> {
+    let mut script = Vec::new();
+    clap_complete::generate(shell, &mut command(), "mpc", &mut script);
+    script
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(s: &str) -> Result<Args, String> {
+        parse(s.split_whitespace()).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn parses_the_commands() {
+        let a = args("check spec.yaml --urdf r.urdf").unwrap();
+        assert_eq!(
+            (a.command.as_str(), a.spec.unwrap(), a.urdf.unwrap()),
+            ("check", "spec.yaml".into(), "r.urdf".into())
+        );
+        let a = args("check --spec spec.yaml").unwrap();
+        assert_eq!(a.spec.unwrap(), PathBuf::from("spec.yaml"));
+        let a = args("generate spec.yaml -o out.rs").unwrap();
+        assert_eq!(a.out.unwrap(), PathBuf::from("out.rs"));
+        let a = args("generate spec.yaml --out out.rs --horizon 40").unwrap();
+        assert_eq!((a.out.unwrap(), a.horizon), ("out.rs".into(), Some(40)));
+        let a =
+            args("solve --spec s.yaml --instance i.json --repeat 20 -o o.json --backend generic").unwrap();
+        assert_eq!(
+            (a.repeat, a.instance.unwrap(), a.backend.unwrap()),
+            (20, "i.json".into(), "generic".into())
+        );
+        let a = args("solve --spec s.yaml --instance i.json").unwrap();
+        assert_eq!((a.repeat, a.backend, a.mu_strategy), (0, None, None));
+        let a = args("simulate").unwrap();
+        assert!(a.spec.is_none() && a.scenario.is_none());
+        let a = args("simulate --scenario reach --duration 6 --noise 0 --seed 3 --out d").unwrap();
+        assert_eq!(
+            (a.scenario.as_deref(), a.duration, a.noise, a.seed, a.out),
+            (Some("reach"), Some(6.0), Some(0.0), Some(3), Some("d".into()))
+        );
+        let a = args("simulate --scenario reach --noise -1").unwrap();
+        assert_eq!(a.noise, Some(-1.0), "a negative number is a value, for the command to reject");
+        let a = args("bench --horizons 20,40 --steps 30").unwrap();
+        assert_eq!((a.horizons.unwrap(), a.steps), (vec![20, 40], Some(30)));
+        let a = args("fk --spec s.yaml --state 0,-1.5,2 --json").unwrap();
+        assert_eq!((a.state.as_deref(), a.json), (Some("0,-1.5,2"), true));
+        let a = args("fk --spec s.yaml --state -1,0,2").unwrap();
+        assert_eq!(a.state.as_deref(), Some("-1,0,2"));
+        let a = args("solve --spec s.yaml --instance i.json --mu-strategy adaptive").unwrap();
+        assert_eq!(a.mu_strategy, Some(MuStrategy::Adaptive));
+        let a = args("solve --spec s.yaml --instance i.json --tol 1e-10 --max-iter 200 --time-limit inf")
+            .unwrap();
+        let o = a.solve_options();
+        assert_eq!(
+            (o.tolerance, o.max_iterations, o.time_limit),
+            (Some(1e-10), Some(200), Some(f64::INFINITY))
+        );
+        let s = o.apply(mpc_runtime::solver::Settings::for_problem::<mpc_generated::FetchSeed>());
+        assert_eq!((s.tolerance, s.warm_mu_init, s.max_iterations), (1e-10, 1e-10 / 10.0, 200));
+        assert!(s.validate().is_ok());
+        let a = args("bench --tol 1e-8").unwrap();
+        assert_eq!(a.tol, Some(1e-8));
+        let a = args("completions zsh").unwrap();
+        assert_eq!((a.command.as_str(), a.shell), ("completions", Some(Shell::Zsh)));
+    }
+
+    #[test]
+    fn rejects_what_it_cannot_run() {
+        let fails = |s: &str, what: &str| {
+            let e = parse(s.split_whitespace()).err().unwrap_or_else(|| panic!("`{s}` was accepted"));
+            assert_eq!(e.exit_code(), 2, "{s}: {e}");
+            let e = e.to_string();
+            assert!(e.contains(what), "`{s}`: `{what}` not in {e}");
+        };
+        fails("generate spec.yaml", "--out <FILE>");
+        fails("solve --spec s.yaml", "--instance <FILE.json>");
+        fails("solve --spec s.yaml --instance i.json --repeat x", "--repeat");
+        fails("solve --spec s.yaml --instance i.json --backend fast", "`generated` or `generic`, not `fast`");
+        fails("frobnicate s.yaml", "unrecognized subcommand 'frobnicate'");
+        fails("solve --spec s.yaml --instance i.json --mu-strategy fast", "`monotone` or `adaptive`");
+        fails(
+            "solve --spec s.yaml --instance i.json --backend generic --mu-strategy adaptive",
+            "generated backend",
+        );
+        fails("bench --mu-strategy adaptive", "--mu-strategy");
+        fails("check a.yaml b.yaml", "unexpected argument 'b.yaml'");
+        fails("check a.yaml --spec b.yaml", "cannot be used with");
+        fails("check", "<SPEC>");
+        fails("bench --horizons 20,x", "--horizons");
+        fails("fk --state 0,0", "--spec <SPEC>");
+        fails("fk --spec s.yaml --state", "--state");
+        fails("simulate --scenario fly", "`--scenario` is `reach`, not `fly`");
+        for bad in [
+            "--tol 0",
+            "--tol -1",
+            "--tol nan",
+            "--tol inf",
+            "--max-iter 0",
+            "--time-limit 0",
+            "--time-limit -1",
+            "--time-limit nan",
+        ] {
+            let flag = bad.split(' ').next().unwrap();
+            fails(&format!("solve --spec s.yaml --instance i.json {bad}"), &format!("`{flag}` must be"));
+        }
+        for flag in ["--tol 1e-8", "--max-iter 5", "--time-limit 1"] {
+            fails(&format!("simulate {flag}"), "unexpected argument");
+            fails(&format!("check s.yaml {flag}"), "unexpected argument");
+        }
+        fails("solve --spec s.yaml --instance i.json --tl 1e-8", "'--tol', '--time-limit'");
+        fails("bench --horizon 40", "'--horizons'");
+        fails("fk --spec s.yaml --jsn", "'--json'");
+        fails("chek s.yaml", "similar subcommand exists: 'check'");
+    }
+
+    #[test]
+    fn edit_distances() {
+        for (a, b, d) in
+            [("tl", "tol", 1), ("tol", "tol", 0), ("otl", "tol", 1), ("", "ab", 2), ("jsn", "json", 1)]
+        {
+            assert_eq!(edits(a, b), d, "{a} {b}");
+        }
+        assert_eq!(edits("time-limti", "time-limit"), 1);
+    }
+
+    #[test]
+    fn help_and_version_are_not_errors() {
+        for s in ["--help", "--version", "solve --help", "help solve", "-V"] {
+            let e = parse(s.split_whitespace()).err().unwrap_or_else(|| panic!("`{s}` ran a command"));
+            assert_eq!(e.exit_code(), 0, "{s}");
+        }
+        assert_eq!(parse(Vec::<String>::new()).err().map(|e| e.exit_code()), Some(2));
+    }
+
+    #[test]
+    fn completions_name_every_command() {
+        let bash = String::from_utf8(completions(Shell::Bash)).unwrap();
+        for c in ["check", "generate", "solve", "simulate", "bench", "fk", "--mu-strategy", "adaptive"] {
+            assert!(bash.contains(c), "{c}");
+        }
+    }
+}
