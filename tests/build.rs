@@ -1,5 +1,7 @@
 //! Compiles the test-only specs in `specs/` (an omnidirectional base, exact dynamics, a fixed
-//! arm, bounds that contradict) into `$OUT_DIR/mpc/`, as a firmware crate would: the solver tests run on them. Also the
+//! arm, bounds that contradict, the safe demo's formulation on an omnidirectional base, a base
+//! footprint as circles and as corner points) into
+//! `$OUT_DIR/mpc/`, as a firmware crate would: the solver tests run on them. Also the
 //! TIAGo whole-body spec at N = 40 and 80, for the closed-loop benchmark's sweep over N; and
 //! modules with their weights, d_safe and gamma baked in as constants (`runtime_tuning(false)`).
 
@@ -13,6 +15,7 @@ fn main() {
         "specs/contradicting_bounds.yaml",
         "specs/footprint_circles.yaml",
         "specs/footprint_corners.yaml",
+        "specs/omni_detour.yaml",
     ] {
         mpc_codegen::compile(spec);
     }

@@ -11,6 +11,8 @@
 //! - [`plan`]: a time-parameterized whole-body reference, as a motion planner outputs;
 //! - [`run`]: the closed loop, perception at 5 Hz beside control at 10 Hz through the runtime's
 //!   obstacle pipeline and exchange, generic over the problem;
+//! - [`detour`]: the CBF deadlock of a straight reference through an obstacle, and its
+//!   remedies (a via point, an omnidirectional base), with exact perception;
 //! - [`metrics`]: solve times, statuses, tracking RMS, clearance, goal time, `summary.json`;
 //! - [`plot`]: SVG plots;
 //! - [`reach`]: the whole-body reach scenario (depth camera, 3-D voxels, whole-body against
@@ -28,6 +30,7 @@
 
 pub mod camera;
 pub mod candidates;
+pub mod detour;
 pub mod lidar;
 pub mod metrics;
 pub mod plan;

@@ -6,12 +6,14 @@ pub mod wholebody;
 /// Test-only problems compiled by this crate's `build.rs` from `specs/`: an omnidirectional base
 /// with dynamics slacks and obstacles, the seed's robot with exact dynamics, and a fixed arm with
 /// no soft rows, which cover solver component shapes the reference robots do not; and a spec
-/// whose hard bounds contradict (an infeasible problem).
+/// whose hard bounds contradict (an infeasible problem); and the safe demo's formulation on an
+/// omnidirectional base (`specs/omni_detour.yaml`, for `tests/deadlock.rs`).
 pub mod variants {
     include!(concat!(env!("OUT_DIR"), "/mpc/omni_arm.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/fetch_no_slack.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/fixed_arm.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/contradicting_bounds.rs"));
+    include!(concat!(env!("OUT_DIR"), "/mpc/omni_detour.rs"));
 }
 
 /// A 0.8 x 0.5 m base footprint declared two ways: as two circles that cover it

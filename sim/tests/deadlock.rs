@@ -1,0 +1,96 @@
+//! The CBF deadlock of `docs/porting.md`, measured on the safe demo's differential base
+//! (`mpc_generated::FetchSafe`: d_safe 0.45 m, gamma 0.3, 10 CBF stages, alpha2 1e5): a post
+//! 0.2 m square, its centre 0.1 m left of a straight 6 m reference, exact perception (the 10
+//! nearest points of its outline, every step).
+//!
+//! - With the straight reference the base stops short of the post and stays there, every solve
+//!   converging: the CBF keeps h from shrinking faster than (1 - gamma) per step, the tracking
+//!   cost pulls straight through the post, and a differential base cannot step sideways.
+//! - With a via point beside the post (the reference heading along the path) it gets past and
+//!   reaches the goal.
+//!
+//! The omnidirectional base is in `tests/tests/deadlock.rs` (its problem is compiled there). The
+//! figures the guide states are printed here; the bounds below carry the stated margins.
+
+use mpc_generated::FetchSafe;
+use mpc_runtime::solver::Status;
+use mpc_sim::detour::{run, trace, DetourConfig, DetourRun, Route};
+
+const DT: f64 = mpc_generated::fetch_safe::DT;
+const D_SAFE: f64 = 0.45;
+
+/// The first time (s) from which the base stays within 1 cm of where the run ends.
+fn settled_at(r: &DetourRun) -> f64 {
+    let end = &r.steps.last().unwrap().x;
+    let moved = |s: &mpc_sim::detour::DetourStep| (s.x[0] - end[0]).hypot(s.x[1] - end[1]) > 0.01;
+    r.steps.iter().rposition(moved).map_or(0.0, |i| r.steps[i + 1].t)
+}
+
+fn newton_steps(r: &DetourRun, from: f64) -> (usize, usize) {
+    let mut it: Vec<usize> = r.steps.iter().filter(|s| s.t >= from).map(|s| s.iterations).collect();
+    it.sort_unstable();
+    (it[it.len() / 2], *it.last().unwrap())
+}
+
+fn report(name: &str, r: &DetourRun) {
+    println!("== {name} ({})\n{}", r.problem, trace(r, DT));
+    let end = &r.steps.last().unwrap().x;
+    let (median, max) = newton_steps(r, settled_at(r));
+    println!(
+        "{name}: final base ({:.3}, {:.3}), {:.3} m from the goal, passed {}, settled from t = {:.1} s, \
+         moved {:.2e} m over the last 10 s, min clearance {:.3} m, statuses {:?}, Newton steps once settled median {median} max {max}",
+        end[0],
+        end[1],
+        r.final_goal_distance(),
+        r.passed(),
+        settled_at(r),
+        r.motion_over_last(10.0, DT),
+        r.min_clearance(),
+        r.statuses()
+    );
+}
+
+#[test]
+fn a_straight_reference_through_an_obstacle_stalls_the_differential_base() {
+    let config = DetourConfig::default();
+    let r = run::<FetchSafe>(&config).unwrap();
+    report("straight", &r);
+    // Every solve converged: the stall is the problem's answer, not a solver failure.
+    assert!(r.steps.iter().all(|s| s.status == Status::Converged), "{:?}", r.statuses());
+    // Measured: the base ends at x = 2.454 m, 3.546 m short of the goal (bound: 3.0 m, a margin
+    // of 0.5 m), never past the post ...
+    assert!(!r.passed());
+    assert!(r.final_goal_distance() > 3.0, "{}", r.final_goal_distance());
+    // ... and stays: settled from t = 5.5 s (bound 8 s), motion over the last 10 s 0 to the
+    // printed digits (bound 1 mm), while the reference reached the goal at t = 10 s.
+    assert!(settled_at(&r) < 8.0, "settled at {}", settled_at(&r));
+    assert!(r.motion_over_last(10.0, DT) < 1e-3, "{}", r.motion_over_last(10.0, DT));
+    // It stops at the CBF's distance: clearance 0.446 m, d_safe 0.45 (bound: 2 cm either way).
+    let last = r.steps.last().unwrap();
+    assert!((last.clearance - D_SAFE).abs() < 0.02, "clearance {}", last.clearance);
+    // Sideways it has not moved: 1 mm (bound 1 cm), heading 0.
+    assert!(last.x[1].abs() < 0.01 && last.x[2].abs() < 0.01, "{:?}", &last.x[..3]);
+}
+
+#[test]
+fn a_via_point_beside_the_obstacle_gets_the_differential_base_past() {
+    let config = DetourConfig { route: Route::Via([3.0, -0.9]), ..DetourConfig::default() };
+    let r = run::<FetchSafe>(&config).unwrap();
+    report("via point", &r);
+    assert!(r.steps.iter().all(|s| s.status == Status::Converged), "{:?}", r.statuses());
+    // Measured: past the post, 3 mm from the goal at the end (bound 2 cm), smallest clearance
+    // 0.756 m (bound: d_safe), settled by t = 9.6 s (bound 12 s).
+    assert!(r.passed());
+    assert!(r.final_goal_distance() < 0.02, "{}", r.final_goal_distance());
+    assert!(r.min_clearance() > D_SAFE, "{}", r.min_clearance());
+    assert!(settled_at(&r) < 12.0, "settled at {}", settled_at(&r));
+}
+
+/// Only the position goes round: the reference heading stays 0 (not along the path).
+#[test]
+fn a_via_point_without_the_heading_explore() {
+    let config = DetourConfig { route: Route::Via([3.0, -0.9]), heading_aware: false, ..DetourConfig::default() };
+    let r = run::<FetchSafe>(&config).unwrap();
+    report("via point, heading 0", &r);
+    // A heading-aware straight reference: the position runs through, the heading toward the gap.
+}
