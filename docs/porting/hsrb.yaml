@@ -7,6 +7,8 @@ urdf: ../../generated/robots/hsrb/hsrb.urdf   # relative to this file
 base:
   type: omnidirectional         # x, y, theta; controls vx, vy (body frame), omega
   max_linear_velocity: 0.3      # m/s: not in the URDF (its base joints are the drive unit's)
+  max_vx: 0.3                   # m/s forward and back (the default: max_linear_velocity)
+  max_vy: 0.2                   # m/s sideways: slower, a choice; take your base controller's limits
   max_angular_velocity: 1.0     # rad/s
 
 joints:
@@ -37,11 +39,13 @@ collision_spheres:               # centres in the link frames (m)
 obstacles:
   dimension: 3
   count: 10
-  d_safe: 0.33          # the base centre: HSR's base radius (about 0.215 m) plus 0.115 m
+  d_safe: 0.33          # unused: the base circle below carries its own radius
   sphere_margin: 0.02
   gamma: 0.3
   cbf_stages: 5
   slack_weight: 1.0e4
   voxel_size: 0.2
+  points:               # the round base: one circle, HSR's radius (about 0.215 m) plus 0.115 m
+    - { name: base, x: 0.0, y: 0.0, radius: 0.33 }
 
 solver: { tolerance: 1.0e-6, max_iterations: 100, time_limit: 0.05 }

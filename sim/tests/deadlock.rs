@@ -61,8 +61,8 @@ fn a_straight_reference_through_an_obstacle_stalls_the_differential_base() {
     // of 0.5 m), never past the post ...
     assert!(!r.passed());
     assert!(r.final_goal_distance() > 3.0, "{}", r.final_goal_distance());
-    // ... and stays: settled from t = 5.5 s (bound 8 s), motion over the last 10 s 0 to the
-    // printed digits (bound 1 mm), while the reference reached the goal at t = 10 s.
+    // ... and stays: settled from t = 5.4 s (bound 8 s), moving 3.3e-6 m over the last 10 s
+    // (bound 1 mm), while the reference reached the goal at t = 10 s.
     assert!(settled_at(&r) < 8.0, "settled at {}", settled_at(&r));
     assert!(r.motion_over_last(10.0, DT) < 1e-3, "{}", r.motion_over_last(10.0, DT));
     // It stops at the CBF's distance: clearance 0.446 m, d_safe 0.45 (bound: 2 cm either way).
@@ -79,18 +79,26 @@ fn a_via_point_beside_the_obstacle_gets_the_differential_base_past() {
     report("via point", &r);
     assert!(r.steps.iter().all(|s| s.status == Status::Converged), "{:?}", r.statuses());
     // Measured: past the post, 3 mm from the goal at the end (bound 2 cm), smallest clearance
-    // 0.756 m (bound: d_safe), settled by t = 9.6 s (bound 12 s).
+    // 0.756 m (bound: d_safe), settled from t = 9.5 s (bound 12 s).
     assert!(r.passed());
     assert!(r.final_goal_distance() < 0.02, "{}", r.final_goal_distance());
     assert!(r.min_clearance() > D_SAFE, "{}", r.min_clearance());
     assert!(settled_at(&r) < 12.0, "settled at {}", settled_at(&r));
 }
 
-/// Only the position goes round: the reference heading stays 0 (not along the path).
+/// The via point with the reference heading held at 0: the position goes round, the heading
+/// does not. The base gets past but is left beside the goal, creeping: a differential base needs
+/// a heading error for every sideways correction.
 #[test]
-fn a_via_point_without_the_heading_explore() {
-    let config = DetourConfig { route: Route::Via([3.0, -0.9]), heading_aware: false, ..DetourConfig::default() };
+fn a_via_point_needs_a_heading_along_the_path() {
+    let config =
+        DetourConfig { route: Route::Via([3.0, -0.9]), heading_aware: false, ..DetourConfig::default() };
     let r = run::<FetchSafe>(&config).unwrap();
     report("via point, heading 0", &r);
-    // A heading-aware straight reference: the position runs through, the heading toward the gap.
+    assert!(r.steps.iter().all(|s| s.status == Status::Converged), "{:?}", r.statuses());
+    // Measured: past, smallest clearance 0.663 m, but 0.111 m from the goal at 20 s (bound:
+    // more than 5 cm) and still moving, 2.9 cm over the last 10 s (bound: more than 1 cm).
+    assert!(r.passed() && r.min_clearance() > D_SAFE, "{}", r.min_clearance());
+    assert!(r.final_goal_distance() > 0.05, "{}", r.final_goal_distance());
+    assert!(r.motion_over_last(10.0, DT) > 0.01, "{}", r.motion_over_last(10.0, DT));
 }

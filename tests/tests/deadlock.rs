@@ -1,16 +1,82 @@
-//! explore
-use mpc_sim::detour::{run, trace, DetourConfig, Route};
-use mpc_tests::variants::omni_detour::OmniDetour;
+//! The CBF deadlock of `docs/porting.md`, its omnidirectional half: the safe demo's formulation
+//! on an omnidirectional base (`specs/omni_detour.yaml`: fetch_safe's weights, dynamics slacks
+//! and CBF, d_safe 0.45 m) driven by the same straight reference at the same post as the
+//! differential base of `sim/tests/deadlock.rs` (`mpc_sim::detour`, exact perception). The
+//! differential base stalls there; the omnidirectional one moves sideways at no heading cost
+//! and gets past, also with the post centred on the path. The figures the guide states are
+//! printed here; the bounds below carry the stated margins.
+
+use mpc_runtime::solver::Status;
+use mpc_sim::detour::{run, trace, DetourConfig, DetourRun};
+use mpc_sim::world::Aabb;
+use mpc_tests::variants::omni_detour::{self, OmniDetour};
+
+const DT: f64 = omni_detour::DT;
+const D_SAFE: f64 = 0.45;
+
+/// The first time (s) from which the base stays within 1 cm of where the run ends.
+fn settled_at(r: &DetourRun) -> f64 {
+    let end = &r.steps.last().unwrap().x;
+    let moved = |s: &mpc_sim::detour::DetourStep| (s.x[0] - end[0]).hypot(s.x[1] - end[1]) > 0.01;
+    r.steps.iter().rposition(moved).map_or(0.0, |i| r.steps[i + 1].t)
+}
+
+/// The largest sideways excursion (m) of the base from the straight path y = 0.
+fn largest_sideways(r: &DetourRun) -> f64 {
+    r.steps.iter().map(|s| s.x[1]).fold(0.0, |m: f64, y| if y.abs() > m.abs() { y } else { m })
+}
+
+fn report(name: &str, r: &DetourRun) {
+    println!("== {name} ({})\n{}", r.problem, trace(r, DT));
+    let end = &r.steps.last().unwrap().x;
+    println!(
+        "{name}: final base ({:.4}, {:.4}), {:.4} m from the goal, passed {}, largest sideways {:.3} m, settled from t = {:.1} s, \
+         min clearance {:.3} m, statuses {:?}",
+        end[0],
+        end[1],
+        r.final_goal_distance(),
+        r.passed(),
+        largest_sideways(r),
+        settled_at(r),
+        r.min_clearance(),
+        r.statuses()
+    );
+}
+
+fn check(r: &DetourRun) {
+    // Every solve converged; past the post and at the goal (measured: 0.0000 m to the printed
+    // digits; bound 2 cm), never inside d_safe (measured 0.471 and 0.466 m; bound d_safe), and
+    // at rest from t = 9.5 s (bound 12 s, the straight reference ends at 10 s).
+    assert!(r.steps.iter().all(|s| s.status == Status::Converged), "{:?}", r.statuses());
+    assert!(r.passed());
+    assert!(r.final_goal_distance() < 0.02, "{}", r.final_goal_distance());
+    assert!(r.min_clearance() > D_SAFE, "{}", r.min_clearance());
+    assert!(settled_at(r) < 12.0, "settled at {}", settled_at(r));
+}
 
 #[test]
-fn explore() {
-    for (name, cfg) in [
-        ("omni straight", DetourConfig { heading_aware: false, ..DetourConfig::default() }),
-        ("omni centred", DetourConfig { heading_aware: false, obstacle: mpc_sim::world::Aabb::floor(2.9, 3.1, -0.1, 0.1), ..DetourConfig::default() }),
-        ("omni via", DetourConfig { heading_aware: false, route: Route::Via([3.0, -0.9]), ..DetourConfig::default() }),
-    ] {
-        let r = run::<OmniDetour>(&cfg).unwrap();
-        println!("== {name}\n{}", trace(&r, 0.1));
-        println!("final {:.3} min clearance {:.3} passed {} last5 {:.4} {:?}", r.final_goal_distance(), r.min_clearance(), r.passed(), r.motion_over_last(5.0, 0.1), r.statuses());
-    }
+fn an_omnidirectional_base_gets_past_on_the_straight_reference() {
+    // The reference heading stays 0: an omnidirectional base need not face its path.
+    let config = DetourConfig { heading_aware: false, ..DetourConfig::default() };
+    let r = run::<OmniDetour>(&config).unwrap();
+    report("omni, straight", &r);
+    check(&r);
+    // It went round on the post's free side (the post is left of the path): measured -0.511 m
+    // (bound: more than d_safe - 0.1 m to the right).
+    assert!(largest_sideways(&r) < -(D_SAFE - 0.1), "{}", largest_sideways(&r));
+}
+
+#[test]
+fn an_omnidirectional_base_gets_past_a_post_centred_on_the_path() {
+    let config = DetourConfig {
+        heading_aware: false,
+        obstacle: Aabb::floor(2.9, 3.1, -0.1, 0.1),
+        ..DetourConfig::default()
+    };
+    let r = run::<OmniDetour>(&config).unwrap();
+    report("omni, straight, post centred", &r);
+    check(&r);
+    // Measured: round to the left, 0.612 m at most; no side is preferred by the problem, so
+    // only the size is bounded (more than d_safe).
+    assert!(largest_sideways(&r).abs() > D_SAFE, "{}", largest_sideways(&r));
 }
