@@ -265,7 +265,7 @@ fn stretch_coupled_arm_moves_all_four_segments() {
             ]
         );
         let n = check_links_with(&json, urdf, "base_link", &state_of(state), &coupled);
-        assert_eq!(n, 4, "link_grasp_center and the three sphere links");
+        assert_eq!(n, 3, "link_grasp_center and the two other sphere links");
     }
     // Extending the leader by 0.1 m moves the arm's tip segment by 0.4 m along the arm.
     let (a, b) =
@@ -285,7 +285,7 @@ fn hsrb_link_poses_match_an_independent_fk() {
     let names = state_names(&json);
     assert_eq!(&names[..4], ["x", "y", "theta", "arm_lift_joint"]);
     let n = check_links(&json, "generated/robots/hsrb/hsrb.urdf", "base_footprint", &state_of(state));
-    assert_eq!(n, 3, "hand_palm_link and the two other sphere links");
+    assert_eq!(n, 3, "hand_palm_link and the two other sphere links (two spheres on arm_flex_link)");
 }
 
 #[test]

@@ -1,6 +1,6 @@
-# Franka Panda, fixed base: the same whole-body machinery on an arm alone. The hand's tool
-# centre point tracks a target pose; spheres on the links keep the arm clear of 3-D obstacle
-# points (no base, so no base clearance point).
+# Franka Panda from its URDF (docs/porting.md, case 5): a fixed-base arm, the spec of
+# generated/specs/panda.yaml with the URDF path seen from docs/porting/. No base: no x, y, theta,
+# no base velocity limits, no base clearance points; the spheres alone keep the arm clear.
 robot: panda
 urdf: ../robots/panda/panda.urdf   # relative to this file
 

@@ -162,3 +162,21 @@ fn every_porting_spec_is_named_in_the_guide() {
         );
     }
 }
+
+/// The guide's HSR-B, Stretch and Panda specs are the reference specs of `generated/specs/`
+/// (compiled into `mpc-generated` and cross-checked against the generic solver there): the same
+/// file but for the URDF path, which each gives relative to itself.
+#[test]
+fn the_guides_robots_are_the_reference_specs() {
+    let generated = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/specs");
+    for robot in ["hsrb", "stretch", "panda"] {
+        let guide = std::fs::read_to_string(porting_dir().join(format!("{robot}.yaml"))).expect("guide spec");
+        let reference =
+            std::fs::read_to_string(generated.join(format!("{robot}.yaml"))).expect("reference spec");
+        let seen_from_generated = guide.replace("urdf: ../../generated/robots/", "urdf: ../robots/");
+        assert_eq!(
+            seen_from_generated, reference,
+            "docs/porting/{robot}.yaml and generated/specs/{robot}.yaml differ beyond the URDF path: copy one over the other"
+        );
+    }
+}
