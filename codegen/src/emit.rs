@@ -80,21 +80,10 @@ impl std::fmt::Display for OpCount {
 }
 
 /// The module's Rust names: module (snake case) and type (camel case).
+///
+/// Both come from [`mpc_spec::names`], which the spec's checks use too.
 pub fn names(problem: &Problem) -> (String, String) {
-    let module = problem.name.to_lowercase();
-    let ty: String = problem
-        .name
-        .split('_')
-        .filter(|p| !p.is_empty())
-        .map(|p| {
-            let mut c = p.chars();
-            match c.next() {
-                Some(first) => first.to_ascii_uppercase().to_string() + c.as_str(),
-                None => String::new(),
-            }
-        })
-        .collect();
-    (module, ty)
+    (mpc_spec::names::module_name(&problem.name), mpc_spec::names::type_name(&problem.name))
 }
 
 /// Emits the module for `problem` and returns its formatted source with statistics.
@@ -105,6 +94,9 @@ pub fn emit(
     funcs: &StageFunctions,
     spec_label: &str,
 ) -> Result<(String, EmitStats), EmitError> {
+    if let Some(v) = funcs.graph.non_finite() {
+        return Err(EmitError::NonFinite(format!("a constant of the stage functions folds to {v}")));
+    }
     let sz = funcs.sizes;
     let (module, ty) = names(problem);
     let module_ident = ident(&module)?;
@@ -759,17 +751,7 @@ fn fk_module(
 
 /// A snake-case function name for a link (`arm_tool_link`), unique within the module.
 fn fn_ident(name: &str, seen: &mut BTreeMap<String, String>) -> Result<String, EmitError> {
-    let mut s: String =
-        name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
-    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
-        s.insert_str(0, "link_");
-    }
-    if syn::parse_str::<Ident>(&s).is_err() {
-        s.insert_str(0, "link_");
-    }
-    if ["end_effector", "end_effector_matrix", "sphere_centers"].contains(&s.as_str()) {
-        s.insert_str(0, "link_");
-    }
+    let s = mpc_spec::names::link_fn(name);
     // Each link takes two names: its pose function and the `_matrix` kernel under it.
     for taken in [s.clone(), format!("{s}_matrix")] {
         if let Some(prev) = seen.insert(taken.clone(), name.to_string()) {
@@ -1186,7 +1168,7 @@ fn ident(s: &str) -> Result<Ident, EmitError> {
 }
 
 fn const_ident(name: &str, seen: &mut BTreeMap<String, String>, what: &str) -> Result<Ident, EmitError> {
-    let upper = name.to_uppercase();
+    let upper = mpc_spec::names::const_name(name);
     if let Some(prev) = seen.insert(upper.clone(), name.to_string()) {
         return Err(EmitError::NameCollision(format!("{what}s `{prev}` and `{name}` both become `{upper}`")));
     }

@@ -215,6 +215,12 @@ impl Builder {
                     "Builder::name(`{name}`): expected ASCII letters, digits and `_`, not starting with a digit"
                 )));
             }
+            if let Some(
+                mpc_spec::names::NameProblem::Invalid(why) | mpc_spec::names::NameProblem::Collision(why),
+            ) = mpc_spec::names::robot_problem(name)
+            {
+                return Err(Error::Config(format!("Builder::name(`{name}`): {why}")));
+            }
             problem.name = name.clone();
         }
         if let Some(n) = self.horizon {

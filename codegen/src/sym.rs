@@ -73,6 +73,8 @@ pub enum Node {
 pub struct Graph {
     nodes: Vec<Node>,
     lookup: HashMap<Node, Id>,
+    /// The first constant that was not finite (given, or folded from finite ones).
+    non_finite: Option<f64>,
 }
 
 impl Graph {
@@ -117,12 +119,21 @@ impl Graph {
 
     /// A constant. Negative zero is stored as zero so `0.0` and `-0.0` share one node.
     ///
-    /// # Panics
-    /// If `value` is not finite: the generator checks spec numbers before building graphs.
+    /// A non-finite `value` (given, or folded from finite constants that overflow, as
+    /// `d_safe: 1e155` squared did before the spec bounded its numbers) is kept and recorded:
+    /// [`Graph::non_finite`] reports it, and emission fails with an error instead of panicking.
     pub fn constant(&mut self, value: f64) -> Id {
-        assert!(value.is_finite(), "non-finite constant {value} in an expression graph");
+        if !value.is_finite() {
+            self.non_finite.get_or_insert(value);
+        }
         let value = if value == 0.0 { 0.0 } else { value };
         self.intern(Node::Const(value.to_bits()))
+    }
+
+    /// The first non-finite constant created in this graph, if any: a graph that has one cannot
+    /// be emitted ([`crate::emit::emit`] returns [`crate::EmitError::NonFinite`]).
+    pub fn non_finite(&self) -> Option<f64> {
+        self.non_finite
     }
 
     /// The value of a constant node, if `id` is one.
@@ -480,6 +491,21 @@ mod tests {
         let mut memo = HashMap::new();
         let d2 = g.diff(dth, w(0), &mut memo);
         assert!(g.is_zero(d2), "structural zero propagates");
+    }
+
+    /// Issue 13: `d_safe: 1e155` squared panicked here (`non-finite constant inf`); now the
+    /// overflow is recorded and emission reports it.
+    #[test]
+    fn overflowing_constants_are_recorded_not_panics() {
+        let mut g = Graph::new();
+        let d = g.constant(1e155);
+        let d2 = g.square(d);
+        assert_eq!(g.as_const(d2), Some(f64::INFINITY));
+        assert_eq!(g.non_finite(), Some(f64::INFINITY));
+        let mut fine = Graph::new();
+        let one = fine.constant(1e150);
+        let _ = fine.mul(one, one);
+        assert_eq!(fine.non_finite(), None);
     }
 
     #[test]

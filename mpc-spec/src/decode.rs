@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 
 use crate::diagnostics::{Diagnostic, ErrorKind as K};
 use crate::model::*;
+use crate::names;
+use crate::source::Lines;
 use crate::suggest;
 use crate::urdf::{self, Urdf};
 use crate::yaml::{Node, Scalar, Span};
@@ -102,6 +104,13 @@ pub const SPEC_KEYS: &[(&str, &[&str])] = &[
 /// Names of base states and controls: joints may not use them.
 const BASE_NAMES: &[&str] = &["x", "y", "theta", "v", "omega", "vx", "vy"];
 const MAX_STEPS: i64 = 1000;
+/// At most this many joints are decision variables (`joints.list` entries, or movable chain
+/// joints that follow no other). The generator's work grows with the square of the stage vector
+/// (its Hessian is dense in the joints): at 2,000 joints `check` took 104 s and 7 GB (issue 13);
+/// at this cap it takes well under a second. The reference robots have 4 to 12 joints.
+pub const MAX_JOINTS: usize = 64;
+/// At most this many base clearance points (`obstacles.points`).
+const MAX_POINTS: usize = 32;
 const MAX_OBSTACLES: i64 = 64;
 const MAX_ITERATIONS: i64 = 1_000_000;
 
@@ -110,21 +119,64 @@ const MAX_ITERATIONS: i64 = 1_000_000;
 struct Check {
     ok: fn(f64) -> bool,
     text: &'static str,
+    /// The largest magnitude allowed: a number beyond it gets the hint on why numbers are bounded.
+    max: f64,
 }
 
-const ANY: Check = Check { ok: |_| true, text: "" };
-const POSITIVE: Check = Check { ok: |v| v > 0.0, text: "> 0" };
-const NON_NEGATIVE: Check = Check { ok: |v| v >= 0.0, text: ">= 0" };
-const NON_ZERO: Check = Check { ok: |v| v != 0.0, text: "!= 0" };
-const GAMMA: Check = Check { ok: |v| v > 0.0 && v <= 1.0, text: "in (0, 1]" };
+// The ranges of the spec's numbers (docs/spec.md, "Limits"). Finite is not enough: the generator
+// multiplies them (d_safe², weights times squared errors, dt times velocities), and `dt: 1e154`
+// or `d_safe: 1e155` overflowed to infinity there (issue 13). Within these ranges every product
+// the generated code forms stays below 1e40, far from f64's 1.8e308.
+
+/// Largest weight (`cost.*`, slack weights, end-effector weights).
+pub(crate) const MAX_WEIGHT: f64 = 1e12;
+/// Largest velocity limit (m/s or rad/s): base and joints.
+pub(crate) const MAX_VELOCITY: f64 = 1e3;
+/// Largest magnitude of a joint position limit, a slack bound or a coupling offset (m or rad).
+pub(crate) const MAX_POSITION: f64 = 1e4;
+/// Largest distance (m): d_safe, radii, margins, voxel size, and offsets of points, spheres and
+/// the end effector from their link.
+pub(crate) const MAX_DISTANCE: f64 = 1e3;
+/// Largest time step (s).
+pub(crate) const MAX_DT: f64 = 10.0;
+/// Largest magnitude of a coupling multiplier.
+pub(crate) const MAX_MULTIPLIER: f64 = 1e3;
+/// Largest solver time limit (s).
+pub(crate) const MAX_TIME_LIMIT: f64 = 3600.0;
+
+const VELOCITY: Check =
+    Check { ok: |v| v > 0.0 && v <= MAX_VELOCITY, text: "in (0, 1e3]", max: MAX_VELOCITY };
+const DT: Check = Check { ok: |v| v > 0.0 && v <= MAX_DT, text: "in (0, 10]", max: MAX_DT };
+const WEIGHT: Check =
+    Check { ok: |v| (0.0..=MAX_WEIGHT).contains(&v), text: "in [0, 1e12]", max: MAX_WEIGHT };
+const POSITIVE_WEIGHT: Check =
+    Check { ok: |v| v > 0.0 && v <= MAX_WEIGHT, text: "in (0, 1e12]", max: MAX_WEIGHT };
+/// `cost.R`: zero and negative weights have an error of their own (`zero-control-weight`).
+const CONTROL_WEIGHT: Check = Check { ok: |v| v <= MAX_WEIGHT, text: "in (0, 1e12]", max: MAX_WEIGHT };
+const POSITION: Check = Check { ok: |v| v.abs() <= MAX_POSITION, text: "in [-1e4, 1e4]", max: MAX_POSITION };
+const DISTANCE: Check =
+    Check { ok: |v| v > 0.0 && v <= MAX_DISTANCE, text: "in (0, 1e3]", max: MAX_DISTANCE };
+const MARGIN: Check =
+    Check { ok: |v| (0.0..=MAX_DISTANCE).contains(&v), text: "in [0, 1e3]", max: MAX_DISTANCE };
+const COORDINATE: Check =
+    Check { ok: |v| v.abs() <= MAX_DISTANCE, text: "in [-1e3, 1e3]", max: MAX_DISTANCE };
+const MULTIPLIER: Check = Check {
+    ok: |v| v != 0.0 && v.abs() <= MAX_MULTIPLIER,
+    text: "in [-1e3, 1e3] and != 0",
+    max: MAX_MULTIPLIER,
+};
+const GAMMA: Check = Check { ok: |v| v > 0.0 && v <= 1.0, text: "in (0, 1]", max: f64::MAX };
+const TOLERANCE: Check = Check { ok: |v| v > 0.0 && v <= 1.0, text: "in (0, 1]", max: f64::MAX };
+const TIME_LIMIT: Check =
+    Check { ok: |v| v > 0.0 && v <= MAX_TIME_LIMIT, text: "in (0, 3600]", max: MAX_TIME_LIMIT };
+
+/// The hint of an `out-of-range` number.
+const RANGE_HINT: &str =
+    "the ranges keep every number of the generated code finite; see \"Limits\" in docs/spec.md";
 
 impl Check {
     fn expected(self) -> String {
-        if self.text.is_empty() {
-            "a finite number".to_string()
-        } else {
-            format!("a number {}", self.text)
-        }
+        format!("a number {}", self.text)
     }
 }
 
@@ -146,7 +198,7 @@ impl<'n> Fields<'n> {
 /// Collects diagnostics while decoding one spec.
 struct Ctx<'a> {
     file: &'a Path,
-    lines: Vec<&'a str>,
+    lines: Lines<'a>,
     diags: Vec<Diagnostic>,
 }
 
@@ -160,9 +212,10 @@ fn quoted_list(names: &[impl AsRef<str>]) -> String {
 
 impl<'a> Ctx<'a> {
     fn at_span(&self, kind: K, span: Span, path: &str, message: String, expected: String) -> Diagnostic {
-        let line = span.line.checked_sub(1).and_then(|i| self.lines.get(i)).copied();
+        let line = self.lines.text(span.line);
+        let byte = self.lines.byte(span.line, span.column.saturating_sub(1));
         Diagnostic::new(kind, self.file, message, expected)
-            .at(span.line, span.column, span.width, line)
+            .at_byte(span.line, span.column, span.width, line, byte)
             .path(path)
     }
 
@@ -220,7 +273,8 @@ impl<'a> Ctx<'a> {
             return None;
         };
         let mut out: Vec<(&'n str, &'n Node, &'n Node)> = Vec::new();
-        let mut seen: Vec<(&'n str, &'n Node)> = Vec::new();
+        // A map of a 1 MiB spec may hold 100k keys: look duplicates up by hash, not by scan.
+        let mut seen: std::collections::HashMap<&'n str, &'n Node> = std::collections::HashMap::new();
         for (k, v) in entries {
             let Some(name) = k.text().filter(|_| k.as_map().is_none() && k.as_seq().is_none()) else {
                 self.err(
@@ -232,7 +286,7 @@ impl<'a> Ctx<'a> {
                 );
                 continue;
             };
-            if let Some((_, first)) = seen.iter().find(|(n, _)| *n == name) {
+            if let Some(first) = seen.get(name) {
                 let first_line = first.span.line;
                 self.err(
                     k,
@@ -243,7 +297,7 @@ impl<'a> Ctx<'a> {
                 );
                 continue;
             }
-            seen.push((name, k));
+            seen.insert(name, k);
             if let Some(keys) = allowed {
                 if !keys.contains(&name) {
                     self.err(
@@ -302,7 +356,7 @@ impl<'a> Ctx<'a> {
                 K::OutOfRange,
                 format!("`{}` must be {}, found {}", node.path, check.text, node.text().unwrap_or("")),
                 check.expected(),
-                None,
+                (value.abs() > check.max).then(|| RANGE_HINT.to_string()),
             );
             return None;
         }
@@ -513,11 +567,7 @@ pub(crate) fn decode(
     root: &Node,
     opts: &LoadOptions,
 ) -> (Result<Problem, Vec<Diagnostic>>, Vec<PathBuf>) {
-    let ctx = Ctx {
-        file,
-        lines: source.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).collect(),
-        diags: Vec::new(),
-    };
+    let ctx = Ctx { file, lines: Lines::new(source), diags: Vec::new() };
     let mut d = Decoder { ctx, opts, inputs: Vec::new(), top: None };
     let problem = d.run(file, root);
     let inputs = d.inputs;
@@ -714,6 +764,22 @@ impl<'a, 'n> Decoder<'a, 'n> {
     fn robot(&mut self, top: &Fields<'n>) -> Option<String> {
         let name = self.ctx.req_str(top, "robot", "a robot name")?;
         let node = top.get("robot")?;
+        let derived = match names::robot_problem(name) {
+            Some(names::NameProblem::Invalid(why)) => Some((K::InvalidName, why)),
+            Some(names::NameProblem::Collision(why)) => Some((K::NameCollision, why)),
+            None => None,
+        };
+        if let (None, Some((kind, why))) = (suggest::identifier_problem(name, true), derived) {
+            let hint = format!("try `{}`", suggest::sanitize(&format!("{name}_robot")));
+            self.ctx.err(
+                node,
+                kind,
+                format!("robot name `{name}` cannot name the generated code: {why}"),
+                "a name whose module (lower case) and type (CamelCase) are Rust identifiers that no generated item or keyword takes".into(),
+                Some(hint),
+            );
+            return None;
+        }
         match suggest::identifier_problem(name, true) {
             None => Some(name.to_string()),
             Some(why) => {
@@ -790,14 +856,14 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     }
                 }
                 let (vx, vy) = if omni {
-                    (self.ctx.opt_num(&f, "max_vx", POSITIVE), self.ctx.opt_num(&f, "max_vy", POSITIVE))
+                    (self.ctx.opt_num(&f, "max_vx", VELOCITY), self.ctx.opt_num(&f, "max_vy", VELOCITY))
                 } else {
                     (Some(None), Some(None))
                 };
                 // An omnidirectional base given both axes needs no `max_linear_velocity`.
                 let both_axes = matches!((vx, vy), (Some(Some(_)), Some(Some(_))));
                 let lin = if both_axes {
-                    self.ctx.opt_num(&f, "max_linear_velocity", POSITIVE).map(|v| v.unwrap_or(0.0))
+                    self.ctx.opt_num(&f, "max_linear_velocity", VELOCITY).map(|v| v.unwrap_or(0.0))
                 } else if omni && f.get("max_linear_velocity").is_none() {
                     self.ctx.missing(
                         node,
@@ -807,9 +873,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     );
                     None
                 } else {
-                    self.ctx.req_num(&f, "max_linear_velocity", POSITIVE)
+                    self.ctx.req_num(&f, "max_linear_velocity", VELOCITY)
                 };
-                let ang = self.ctx.req_num(&f, "max_angular_velocity", POSITIVE);
+                let ang = self.ctx.req_num(&f, "max_angular_velocity", VELOCITY);
                 // On an invalid limit (already reported) keep the kind: it names the base's
                 // states and controls for the checks of the other sections.
                 let lin = lin.unwrap_or(0.0);
@@ -825,7 +891,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             None => {
                 // Still check what is there.
                 for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy"] {
-                    let _ = self.ctx.opt_num(&f, key, POSITIVE);
+                    let _ = self.ctx.opt_num(&f, key, VELOCITY);
                 }
                 None
             }
@@ -841,7 +907,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 None
             }
         };
-        let dt = self.ctx.req_num(&f, "dt", POSITIVE);
+        let dt = self.ctx.req_num(&f, "dt", DT);
         (steps, dt)
     }
 
@@ -966,7 +1032,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 }
             };
             let (lower, upper, max_velocity) =
-                (num("lower", ANY), num("upper", ANY), num("max_velocity", POSITIVE));
+                (num("lower", POSITION), num("upper", POSITION), num("max_velocity", VELOCITY));
             let continuous = match of.get("type") {
                 None => Some(None),
                 Some(t) => match self.ctx.string(t, "a joint type") {
@@ -1065,7 +1131,22 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     j.upper = v;
                 }
                 let (name, lo, hi) = (j.name.clone(), j.lower, j.upper);
-                if let (Some(urdf), false, true) = (urdf, overridden, lo == hi) {
+                let huge = |v: f64| v.is_finite() && v.abs() > MAX_POSITION;
+                // Overrides are range-checked where they are read: a huge limit is the URDF's.
+                if let (Some(urdf), true) = (urdf, huge(lo) || huge(hi)) {
+                    self.ctx.err_urdf(
+                        urdf,
+                        "joint",
+                        &name,
+                        "joints.chain",
+                        K::OutOfRange,
+                        format!(
+                            "joint `{name}`: the URDF limits [{lo:?}, {hi:?}] are beyond ±{MAX_POSITION:e}"
+                        ),
+                        format!("joint position limits in [-{MAX_POSITION:e}, {MAX_POSITION:e}] (m or rad)"),
+                        Some(format!("override the limits in `{yaml_path}`; {RANGE_HINT}")),
+                    );
+                } else if let (Some(urdf), false, true) = (urdf, overridden, lo == hi) {
                     self.ctx.err_urdf(
                         urdf,
                         "joint",
@@ -1117,6 +1198,23 @@ impl<'a, 'n> Decoder<'a, 'n> {
                         "a positive `velocity` in the joint's `<limit>`, or a `max_velocity` override".into(),
                         Some(format!(
                             "add `{name}: {{ max_velocity: ... }}` under `joints.overrides` in the spec"
+                        )),
+                    );
+                } else if j.velocity > MAX_VELOCITY {
+                    let name = j.name.clone();
+                    self.ctx.err_urdf(
+                        urdf,
+                        "joint",
+                        &name,
+                        "joints.chain",
+                        K::OutOfRange,
+                        format!(
+                            "joint `{name}`: the URDF velocity limit {:?} is above {MAX_VELOCITY:e}",
+                            j.velocity
+                        ),
+                        format!("a velocity limit in (0, {MAX_VELOCITY:e}] (m/s or rad/s)"),
+                        Some(format!(
+                            "add `{name}: {{ max_velocity: ... }}` under `joints.overrides`; {RANGE_HINT}"
                         )),
                     );
                 }
@@ -1354,6 +1452,10 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 );
             }
         }
+        if joints.len() > MAX_JOINTS {
+            self.too_many_joints(chain, joints.len(), &format!("{describe} has"));
+            return None;
+        }
         let skip = skip.iter().map(|s| s.to_string()).collect();
         Some(Joints {
             joints,
@@ -1409,8 +1511,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
             let what = format!("`joints.couplings.{name}`");
             let Some(cf) = self.ctx.fields(value, Some(COUPLING_KEYS), &what) else { continue };
             let leader = self.ctx.req_str(&cf, "follows", "the name of the joint it follows");
-            let multiplier = self.ctx.opt_num(&cf, "multiplier", NON_ZERO);
-            let offset = self.ctx.opt_num(&cf, "offset", ANY);
+            let multiplier = self.ctx.opt_num(&cf, "multiplier", MULTIPLIER);
+            let offset = self.ctx.opt_num(&cf, "offset", POSITION);
             let (Some(leader), Some(multiplier), Some(offset), Some(at)) =
                 (leader, multiplier, offset, cf.get("follows"))
             else {
@@ -1440,6 +1542,10 @@ impl<'a, 'n> Decoder<'a, 'n> {
 
     fn list(&mut self, node: &'n Node, f: &Fields<'n>) -> Option<Joints<'n>> {
         let items = self.ctx.seq(node, "`joints.list`")?;
+        if items.len() > MAX_JOINTS {
+            self.too_many_joints(node, items.len(), "`joints.list` has");
+            return None;
+        }
         let mut joints: Vec<JointSpec<'n>> = Vec::new();
         let mut complete = true;
         for item in items {
@@ -1476,7 +1582,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     None => None,
                 },
             };
-            let velocity = self.ctx.req_num(&e, "max_velocity", POSITIVE);
+            let velocity = self.ctx.req_num(&e, "max_velocity", VELOCITY);
             let limits = match ty {
                 Some(JointType::Continuous) => {
                     for key in ["lower", "upper"] {
@@ -1497,8 +1603,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
                         .then_some((f64::NEG_INFINITY, f64::INFINITY))
                 }
                 Some(_) => {
-                    let lower = self.ctx.req_num(&e, "lower", ANY);
-                    let upper = self.ctx.req_num(&e, "upper", ANY);
+                    let lower = self.ctx.req_num(&e, "lower", POSITION);
+                    let upper = self.ctx.req_num(&e, "upper", POSITION);
                     match (lower, upper) {
                         (Some(lo), Some(hi)) if lo < hi => Some((lo, hi)),
                         (Some(lo), Some(hi)) => {
@@ -1520,8 +1626,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     }
                 }
                 None => {
-                    let _ = self.ctx.opt_num(&e, "lower", ANY);
-                    let _ = self.ctx.opt_num(&e, "upper", ANY);
+                    let _ = self.ctx.opt_num(&e, "lower", POSITION);
+                    let _ = self.ctx.opt_num(&e, "upper", POSITION);
                     None
                 }
             };
@@ -1570,6 +1676,17 @@ impl<'a, 'n> Decoder<'a, 'n> {
         })
     }
 
+    /// Reports more than [`MAX_JOINTS`] joints at the key of `node`.
+    fn too_many_joints(&mut self, node: &Node, count: usize, what: &str) {
+        self.ctx.err_key(
+            node,
+            K::OutOfRange,
+            format!("{what} {count} joints, more than {MAX_JOINTS}"),
+            format!("at most {MAX_JOINTS} joints as decision variables"),
+            Some("hold joints that need no control fixed (`joints.skip`), couple them (`joints.couplings`), or split the robot into several problems".into()),
+        );
+    }
+
     /// Joint names are Rust identifiers downstream: check them, and that they are unique and do
     /// not collide with the base's names.
     fn check_names(&mut self, joints: &Joints<'n>) {
@@ -1587,6 +1704,30 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     K::NameCollision,
                     format!("joint name `{name}` collides with a base state or control name"),
                     format!("a joint name other than {}", list(BASE_NAMES)),
+                ))
+            } else if let Some(base) =
+                BASE_NAMES.iter().find(|b| names::const_name(b) == names::const_name(name))
+            {
+                let c = names::const_name(name);
+                Some((
+                    K::NameCollision,
+                    format!(
+                        "joint name `{name}` becomes the index constant `{c}`, as the base's `{base}` does"
+                    ),
+                    format!("a joint name that is not {} in any letter case", list(BASE_NAMES)),
+                ))
+            } else if let Some(other) = joints.joints[..i]
+                .iter()
+                .find(|o| o.name != name && names::const_name(&o.name) == names::const_name(name))
+            {
+                let c = names::const_name(name);
+                Some((
+                    K::NameCollision,
+                    format!(
+                        "joints `{}` and `{name}` both become the index constant `state::{c}`",
+                        other.name
+                    ),
+                    "joint names that differ in more than letter case".into(),
                 ))
             } else if joints.joints[..i].iter().any(|o| o.name == name) && matches!(j.origin, Origin::Urdf) {
                 Some((
@@ -1639,7 +1780,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
         let f = self.ctx.fields(node, None, &what)?;
         let (noun, other_noun, other_map) =
             if control { ("control", "state", "cost.Q") } else { ("state", "control", "cost.R") };
-        let check = if control { ANY } else { NON_NEGATIVE };
+        let check = if control { CONTROL_WEIGHT } else { WEIGHT };
         let mut ok = true;
         let mut values: Vec<(&str, f64)> = Vec::new();
         for (key, key_node, value) in &f.entries {
@@ -1753,9 +1894,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
 
     fn slack(&mut self, node: &'n Node) -> Option<DynamicsSlack> {
         let f = self.ctx.fields(node, Some(SLACK_KEYS), "`dynamics_slack`")?;
-        let lower = self.ctx.req_num(&f, "lower", ANY);
-        let upper = self.ctx.req_num(&f, "upper", ANY);
-        let weight = self.ctx.req_num(&f, "weight", POSITIVE);
+        let lower = self.ctx.req_num(&f, "lower", POSITION);
+        let upper = self.ctx.req_num(&f, "upper", POSITION);
+        let weight = self.ctx.req_num(&f, "weight", POSITIVE_WEIGHT);
         let (lower, upper) = (lower?, upper?);
         if lower >= upper {
             let at = f.get("upper")?;
@@ -1796,7 +1937,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 None
             }
         };
-        let d_safe = self.ctx.req_num(&f, "d_safe", POSITIVE);
+        let d_safe = self.ctx.req_num(&f, "d_safe", DISTANCE);
         let gamma = self.ctx.req_num(&f, "gamma", GAMMA);
         let max_stages = steps.map_or(MAX_STEPS, |s| s as i64);
         let stages = match f.get("cbf_stages") {
@@ -1815,8 +1956,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 None
             }
         };
-        let slack_weight = self.ctx.req_num(&f, "slack_weight", POSITIVE);
-        let voxel_size = self.ctx.opt_num(&f, "voxel_size", POSITIVE).map(|v| v.unwrap_or(0.2));
+        let slack_weight = self.ctx.req_num(&f, "slack_weight", POSITIVE_WEIGHT);
+        let voxel_size = self.ctx.opt_num(&f, "voxel_size", DISTANCE).map(|v| v.unwrap_or(0.2));
         let points = match f.get("points") {
             None if fixed => Some(Vec::new()),
             None => Some(vec![ClearancePoint {
@@ -1845,7 +1986,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             ),
             None => Some(2),
         };
-        let sphere_margin = self.ctx.opt_num(&f, "sphere_margin", NON_NEGATIVE).map(|v| v.unwrap_or(0.0));
+        let sphere_margin = self.ctx.opt_num(&f, "sphere_margin", MARGIN).map(|v| v.unwrap_or(0.0));
         Some(Obstacles {
             count: count? as usize,
             d_safe: d_safe?,
@@ -1861,6 +2002,18 @@ impl<'a, 'n> Decoder<'a, 'n> {
 
     fn points(&mut self, node: &'n Node) -> Option<Vec<ClearancePoint>> {
         let items = self.ctx.seq(node, "`obstacles.points`")?;
+        if items.len() > MAX_POINTS {
+            self.ctx.err(
+                node,
+                K::InvalidValue,
+                format!("`obstacles.points` has {} entries", items.len()),
+                format!("1 to {MAX_POINTS} `{{ name, x, y }}` points"),
+                Some(
+                    "cover the footprint with a few points; each adds `count` soft rows per CBF stage".into(),
+                ),
+            );
+            return None;
+        }
         if items.is_empty() {
             self.ctx.err(
                 node,
@@ -1879,9 +2032,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 continue;
             };
             let name = self.ctx.req_str(&p, "name", "a point name");
-            let x = self.ctx.req_num(&p, "x", ANY);
-            let y = self.ctx.req_num(&p, "y", ANY);
-            let radius = self.ctx.opt_num(&p, "radius", POSITIVE);
+            let x = self.ctx.req_num(&p, "x", COORDINATE);
+            let y = self.ctx.req_num(&p, "y", COORDINATE);
+            let radius = self.ctx.opt_num(&p, "radius", DISTANCE);
             let (Some(name), Some(x), Some(y), Some(radius), Some(name_node)) =
                 (name, x, y, radius, p.get("name"))
             else {
@@ -1925,7 +2078,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             );
             return None;
         }
-        let v: Vec<Option<f64>> = items.iter().map(|i| self.ctx.number(i, ANY)).collect();
+        let v: Vec<Option<f64>> = items.iter().map(|i| self.ctx.number(i, COORDINATE)).collect();
         Some([v[0]?, v[1]?, v[2]?])
     }
 
@@ -1980,6 +2133,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
         };
         let link_names = urdf.link_names();
         let mut links: Vec<LinkPath> = Vec::new();
+        // The `fk` functions of the links so far: (function, link).
+        let mut taken: Vec<(String, String)> = Vec::new();
         let mut resolve = |ctx: &mut Ctx<'_>, node: &'n Node, name: &str| -> Option<usize> {
             if let Some(i) = links.iter().position(|l| l.link == name) {
                 return Some(i);
@@ -1996,6 +2151,21 @@ impl<'a, 'n> Decoder<'a, 'n> {
             }
             match crate::kinematics::link_path(urdf, root, name, &motion) {
                 Ok(p) => {
+                    let f = names::link_fn(name);
+                    let fns = [f.clone(), format!("{f}_matrix")];
+                    if let Some((fun, other)) = taken.iter().find(|(t, _)| fns.contains(t)) {
+                        ctx.err(
+                            node,
+                            K::NameCollision,
+                            format!("links `{other}` and `{name}` both need the function `fk::{fun}`"),
+                            "links whose snake-case names (and `<name>_matrix`) differ".into(),
+                            Some(format!(
+                                "use a link near `{name}` with another name, or rename the link in the URDF"
+                            )),
+                        );
+                        return None;
+                    }
+                    taken.extend(fns.into_iter().map(|t| (t, name.to_string())));
                     links.push(p);
                     Some(links.len() - 1)
                 }
@@ -2055,10 +2225,10 @@ impl<'a, 'n> Decoder<'a, 'n> {
             Some(n) => self.vec3(n, "`end_effector.offset`"),
             None => Some([0.0; 3]),
         };
-        let wp = self.ctx.req_num(&f, "position_weight", NON_NEGATIVE);
-        let wo = self.ctx.opt_num(&f, "orientation_weight", NON_NEGATIVE);
-        let tp = self.ctx.opt_num(&f, "terminal_position_weight", NON_NEGATIVE);
-        let to = self.ctx.opt_num(&f, "terminal_orientation_weight", NON_NEGATIVE);
+        let wp = self.ctx.req_num(&f, "position_weight", WEIGHT);
+        let wo = self.ctx.opt_num(&f, "orientation_weight", WEIGHT);
+        let tp = self.ctx.opt_num(&f, "terminal_position_weight", WEIGHT);
+        let to = self.ctx.opt_num(&f, "terminal_orientation_weight", WEIGHT);
         let (link, offset, wp, wo, tp, to) = (link?, offset?, wp?, wo?, tp?, to?);
         let e = EndEffector {
             link: 0,
@@ -2112,7 +2282,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 Some(n) => self.vec3(n, "a sphere's `center`"),
                 None => Some([0.0; 3]),
             };
-            let radius = self.ctx.req_num(&f, "radius", POSITIVE);
+            let radius = self.ctx.req_num(&f, "radius", DISTANCE);
             match (link, center, radius, f.get("link")) {
                 (Some(link), Some(center), Some(radius), Some(n)) => {
                     out.push((n, link.to_string(), CollisionSphere { link: 0, center, radius }))
@@ -2126,13 +2296,13 @@ impl<'a, 'n> Decoder<'a, 'n> {
     fn solver(&mut self, node: &'n Node) -> Option<SolverSettings> {
         let f = self.ctx.fields(node, Some(SOLVER_KEYS), "`solver`")?;
         let d = SolverSettings::default();
-        let tolerance = self.ctx.opt_num(&f, "tolerance", POSITIVE).map(|v| v.unwrap_or(d.tolerance));
-        let acceptable = self.ctx.opt_num(&f, "acceptable_tolerance", POSITIVE);
+        let tolerance = self.ctx.opt_num(&f, "tolerance", TOLERANCE).map(|v| v.unwrap_or(d.tolerance));
+        let acceptable = self.ctx.opt_num(&f, "acceptable_tolerance", TOLERANCE);
         let max_iterations = match f.get("max_iterations") {
             Some(n) => self.ctx.integer(n, 1, MAX_ITERATIONS, None).map(|v| v as usize),
             None => Some(d.max_iterations),
         };
-        let time_limit = self.ctx.opt_num(&f, "time_limit", POSITIVE).map(|v| v.unwrap_or(d.time_limit));
+        let time_limit = self.ctx.opt_num(&f, "time_limit", TIME_LIMIT).map(|v| v.unwrap_or(d.time_limit));
         let tolerance = tolerance?;
         let acceptable = acceptable?;
         let acceptable_tolerance = acceptable.unwrap_or(d.acceptable_tolerance.max(tolerance));

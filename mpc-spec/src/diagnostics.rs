@@ -48,7 +48,8 @@ error_kinds! {
     InvalidValue => "invalid-value",
     /// A name that cannot be used as a Rust identifier downstream.
     InvalidName => "invalid-name",
-    /// A joint name that collides with a base state or control name.
+    /// A name that collides with a base state or control name, or whose generated identifier
+    /// collides with another item of the generated code.
     NameCollision => "name-collision",
     /// The same joint (or clearance point) name given twice.
     DuplicateName => "duplicate-name",
@@ -121,8 +122,13 @@ pub struct Diagnostic {
     pub expected: String,
     /// How to fix it, when there is something useful to say.
     pub hint: Option<String>,
-    /// The source line at `line` (without its line break), used to render the snippet.
+    /// The source line at `line` (without its line break), used to render the snippet. A line
+    /// longer than [`Diagnostic::SHOWN_LINE`] bytes is cut to about [`Diagnostic::CONTEXT`]
+    /// characters either side of `column`, each cut end marked `…`.
     pub source_line: Option<String>,
+    /// Where `source_line` starts in the full line: the caret under `column` goes under
+    /// character `column - 1 - source_offset` of `source_line` (0 when the line is whole).
+    pub source_offset: usize,
     /// How many characters the caret underline spans (at least 1).
     pub width: usize,
 }
@@ -145,16 +151,76 @@ impl Diagnostic {
             expected: expected.into(),
             hint: None,
             source_line: None,
+            source_offset: 0,
             width: 1,
         }
     }
 
-    /// Sets the location (1-based line and column, underline width) and the source line shown.
-    pub fn at(mut self, line: usize, column: usize, width: usize, source_line: Option<&str>) -> Self {
+    /// Lines longer than this many bytes are shown cut around the column.
+    pub const SHOWN_LINE: usize = 200;
+    /// Characters shown either side of the column (and of the underline) in a cut line.
+    pub const CONTEXT: usize = 60;
+
+    /// Sets the location (1-based line and column, underline width) and the source line shown
+    /// (cut around the column when it is long).
+    pub fn at(self, line: usize, column: usize, width: usize, source_line: Option<&str>) -> Self {
+        let text = source_line.map(|s| s.trim_end_matches(['\r', '\n']));
+        let byte = text.map_or(0, |t| {
+            if t.len() <= Self::SHOWN_LINE {
+                0 // not cut: the byte offset is not needed
+            } else {
+                t.char_indices().nth(column.saturating_sub(1)).map_or(t.len(), |(b, _)| b)
+            }
+        });
+        self.at_byte(line, column, width, text, byte)
+    }
+
+    /// [`Diagnostic::at`] given the byte offset of `column` in `source_line`, so that cutting a
+    /// long line costs O([`Diagnostic::CONTEXT`]) rather than O(line).
+    pub(crate) fn at_byte(
+        mut self,
+        line: usize,
+        column: usize,
+        width: usize,
+        source_line: Option<&str>,
+        column_byte: usize,
+    ) -> Self {
         self.line = Some(line);
         self.column = Some(column);
         self.width = width.max(1);
-        self.source_line = source_line.map(|s| s.trim_end_matches(['\r', '\n']).to_string());
+        let Some(text) = source_line.map(|s| s.trim_end_matches(['\r', '\n'])) else {
+            self.source_line = None;
+            return self;
+        };
+        if text.len() <= Self::SHOWN_LINE {
+            self.source_line = Some(text.to_string());
+            self.source_offset = 0;
+            return self;
+        }
+        let mut at = column_byte.min(text.len());
+        while !text.is_char_boundary(at) {
+            at -= 1;
+        }
+        // Up to CONTEXT characters before the column, the underline (at most CONTEXT of it) and
+        // CONTEXT characters after it.
+        let (mut start, mut before) = (at, 0);
+        for (b, _) in text[..at].char_indices().rev().take(Self::CONTEXT) {
+            (start, before) = (b, before + 1);
+        }
+        let after = self.width.min(Self::CONTEXT) + Self::CONTEXT;
+        let end = text[at..].char_indices().nth(after).map_or(text.len(), |(b, _)| at + b);
+        let mut shown = String::new();
+        let left_cut = start > 0;
+        if left_cut {
+            shown.push('…');
+        }
+        shown.push_str(&text[start..end]);
+        if end < text.len() {
+            shown.push('…');
+        }
+        // Character `column - 1` of the line is character `before (+ 1 for the mark)` here.
+        self.source_offset = (column.saturating_sub(1)).saturating_sub(before + usize::from(left_cut));
+        self.source_line = Some(shown);
         self
     }
 
@@ -196,10 +262,11 @@ impl fmt::Display for Diagnostic {
         if let (Some(line), Some(source)) = (self.line, &self.source_line) {
             writeln!(f, "{pad} |")?;
             writeln!(f, "{line} | {source}")?;
-            let col = self.column.unwrap_or(1).max(1);
+            let col = self.column.unwrap_or(1).max(1) - 1;
+            let col = col.saturating_sub(self.source_offset);
             let prefix: String =
-                source.chars().take(col - 1).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
-            let available = source.chars().count().saturating_sub(col - 1).max(1);
+                source.chars().take(col).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
+            let available = source.chars().count().saturating_sub(col).max(1);
             let carets = "^".repeat(self.width.clamp(1, available));
             writeln!(f, "{pad} | {prefix}{carets}")?;
         }

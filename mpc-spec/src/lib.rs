@@ -47,13 +47,15 @@ use std::path::{Path, PathBuf};
 pub mod diagnostics;
 pub mod kinematics;
 pub mod model;
+pub mod names;
 
 mod decode;
+mod source;
 mod suggest;
 mod urdf;
 mod yaml;
 
-pub use decode::SPEC_KEYS;
+pub use decode::{MAX_JOINTS, SPEC_KEYS};
 pub use diagnostics::{Diagnostic, ErrorKind, Report};
 pub use model::*;
 
@@ -69,31 +71,109 @@ pub fn load(spec: impl AsRef<Path>) -> Result<Problem, Report> {
     load_with(spec, &LoadOptions::default())
 }
 
+/// The largest spec file read, in bytes (1 MiB; the reference specs are under 10 KB).
+pub const MAX_SPEC_BYTES: usize = 1 << 20;
+/// The longest line of a spec, in bytes (64 KiB).
+pub const MAX_LINE_BYTES: usize = 1 << 16;
+
 /// Loads and validates the spec at `spec`.
 ///
 /// Paths are kept as given: a relative spec path gives relative paths in [`Problem::inputs`],
 /// in diagnostics and in [`Problem::spec_path`].
+///
+/// Only a regular file (or a link to one) is read, and at most [`MAX_SPEC_BYTES`] of it: a
+/// device (`/dev/zero`), a FIFO or a directory is a `spec-unreadable` error without being read,
+/// as is a larger file or one that is not UTF-8 (located at its first invalid byte).
 pub fn load_with(spec: impl AsRef<Path>, opts: &LoadOptions) -> Result<Problem, Report> {
     let spec = spec.as_ref();
-    match std::fs::read_to_string(spec) {
+    match read_spec(spec) {
         Ok(source) => load_str(spec, &source, opts),
-        Err(e) => {
-            let d = Diagnostic::new(
-                ErrorKind::SpecUnreadable,
-                spec,
-                format!("cannot read the spec `{}`: {e}", spec.display()),
-                "a readable YAML spec file (UTF-8)",
-            );
-            Err(Report::new(spec, vec![d], vec![spec.to_path_buf()]))
-        }
+        Err(d) => Err(Report::new(spec, vec![*d], vec![spec.to_path_buf()])),
     }
+}
+
+/// Reads the spec file within the caps of [`load_with`].
+fn read_spec(spec: &Path) -> Result<String, Box<Diagnostic>> {
+    use std::io::Read;
+    let unreadable = |message: String| {
+        Box::new(Diagnostic::new(
+            ErrorKind::SpecUnreadable,
+            spec,
+            message,
+            format!("a readable YAML spec file (UTF-8, at most {MAX_SPEC_BYTES} bytes)"),
+        ))
+    };
+    let shown = spec.display();
+    // Opening a FIFO blocks until a writer comes, and a device may never end: look first.
+    let meta =
+        std::fs::metadata(spec).map_err(|e| unreadable(format!("cannot read the spec `{shown}`: {e}")))?;
+    if !meta.is_file() {
+        let what =
+            if meta.is_dir() { "a directory" } else { "not a regular file (a device, FIFO or socket)" };
+        return Err(unreadable(format!("cannot read the spec `{shown}`: it is {what}")));
+    }
+    let file =
+        std::fs::File::open(spec).map_err(|e| unreadable(format!("cannot read the spec `{shown}`: {e}")))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SPEC_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| unreadable(format!("cannot read the spec `{shown}`: {e}")))?;
+    if bytes.len() > MAX_SPEC_BYTES {
+        return Err(Box::new(too_large(spec)));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let offset = e.utf8_error().valid_up_to();
+        let line_start = bytes[..offset].iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let line = 1 + bytes[..offset].iter().filter(|&&b| b == b'\n').count();
+        // The line up to the bad byte is valid UTF-8; the rest of it is shown lossily.
+        let before = std::str::from_utf8(&bytes[line_start..offset]).unwrap_or("");
+        let column = before.chars().count() + 1;
+        let line_end = bytes[offset..].iter().position(|&b| b == b'\n').map_or(bytes.len(), |i| offset + i);
+        let text = String::from_utf8_lossy(&bytes[line_start..line_end]);
+        let mut d = unreadable(format!(
+            "the spec `{shown}` is not valid UTF-8: byte 0x{:02x} at byte offset {offset} (line {line}, column {column})",
+            bytes[offset]
+        ));
+        d.expected = "a UTF-8 text file".to_string();
+        let d = d.at(line, column, 1, Some(&text)).hint("save the spec as UTF-8");
+        Box::new(d)
+    })
+}
+
+fn too_large(spec: &Path) -> Diagnostic {
+    Diagnostic::new(
+        ErrorKind::SpecUnreadable,
+        spec,
+        format!("the spec `{}` is larger than {MAX_SPEC_BYTES} bytes", spec.display()),
+        format!("a spec of at most {MAX_SPEC_BYTES} bytes (1 MiB)"),
+    )
+    .hint("a spec describes one robot in a few kilobytes: is this the right file?")
 }
 
 /// Validates spec text. `spec_name` names it in diagnostics and [`Problem::spec_path`], and a
 /// relative `urdf:` path is resolved against its parent directory.
+///
+/// Text over [`MAX_SPEC_BYTES`] is a `spec-unreadable` error, a line over [`MAX_LINE_BYTES`] a
+/// `yaml-syntax` error at that line; the work is linear in the text's length.
 pub fn load_str(spec_name: &Path, source: &str, opts: &LoadOptions) -> Result<Problem, Report> {
     let mut inputs = vec![spec_name.to_path_buf()];
-    let line_text = |line: usize| line.checked_sub(1).and_then(|i| source.lines().nth(i));
+    if source.len() > MAX_SPEC_BYTES {
+        return Err(Report::new(spec_name, vec![too_large(spec_name)], inputs));
+    }
+    let lines = source::Lines::new(source);
+    let line_text = |line: usize| lines.text(line);
+    if let Some((i, long)) = source.split('\n').enumerate().find(|(_, l)| l.len() > MAX_LINE_BYTES) {
+        let d = Diagnostic::new(
+            ErrorKind::YamlSyntax,
+            spec_name,
+            format!("line {} is {} bytes long, more than {MAX_LINE_BYTES}", i + 1, long.len()),
+            format!("lines of at most {MAX_LINE_BYTES} bytes"),
+        )
+        .at(i + 1, 1, 1, Some(long))
+        .hint("break long flow lists and maps over several lines");
+        return Err(Report::new(spec_name, vec![d], inputs));
+    }
     let docs = match yaml::parse(source) {
         Ok(docs) => docs,
         Err(e) => {

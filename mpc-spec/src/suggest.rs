@@ -34,17 +34,26 @@ fn char_gap(a: &str, b: &str) -> u32 {
     a.chars().zip(b.chars()).map(|(x, y)| (x as u32).abs_diff(y as u32)).sum()
 }
 
+/// Words longer than this (in characters) get no suggestion.
+const MAX_SUGGESTED: usize = 200;
+
 /// Candidates close enough to `word` to suggest, best first (at most `limit`).
 pub(crate) fn close_matches<'a, I>(word: &str, candidates: I, limit: usize) -> Vec<&'a str>
 where
     I: IntoIterator<Item = &'a str>,
 {
     let len = word.chars().count();
+    // Edit distance is quadratic in the lengths: a 500 KB key must not be compared. No name a
+    // spec suggests is this long.
+    if len > MAX_SUGGESTED {
+        return Vec::new();
+    }
     let threshold = (len / 3).max(1);
     let lower = word.to_lowercase();
     let mut scored: Vec<(usize, u32, usize, &'a str)> = Vec::new();
     for (i, c) in candidates.into_iter().enumerate() {
-        if c == word || scored.iter().any(|s| s.3 == c) {
+        // The distance is at least the difference in length.
+        if c == word || c.chars().count().abs_diff(len) > threshold || scored.iter().any(|s| s.3 == c) {
             continue;
         }
         let d = if c.to_lowercase() == lower { 0 } else { edit_distance(word, c) };

@@ -11,6 +11,8 @@ use std::collections::HashMap;
 use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
 use yaml_rust2::scanner::{Marker, TScalarStyle};
 
+use crate::source::Lines;
+
 /// Where a node sits in the source: 1-based line and column (in characters) and how many
 /// characters of that line to underline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -170,15 +172,28 @@ fn classify(v: &str) -> Scalar<'_> {
 }
 
 /// Parses YAML text into its documents (an empty stream gives none).
+///
+/// Nesting deeper than [`MAX_DEPTH`] and more than [`MAX_NODES`] nodes are syntax errors (at the
+/// node that crosses the cap), so that no input builds an unbounded tree.
 pub(crate) fn parse(source: &str) -> Result<Vec<Node>, SyntaxError> {
-    let lines: Vec<&str> = source.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).collect();
-    let mut builder =
-        Builder { lines: &lines, stack: Vec::new(), docs: Vec::new(), anchors: HashMap::new(), expanded: 0 };
+    let lines = Lines::new(source);
+    let mut builder = Builder {
+        lines: &lines,
+        stack: Vec::new(),
+        docs: Vec::new(),
+        anchors: HashMap::new(),
+        expanded: 0,
+        nodes: 0,
+        failed: None,
+    };
     let mut parser = Parser::new_from_str(source);
     parser.load(&mut builder, true).map_err(|e| {
         let m = e.marker();
         SyntaxError { message: e.info().to_string(), line: m.line().max(1), column: m.col() + 1 }
     })?;
+    if let Some(e) = builder.failed {
+        return Err(e);
+    }
     if builder.expanded > MAX_EXPANDED {
         return Err(SyntaxError {
             message: format!("aliases expand to more than {MAX_EXPANDED} nodes"),
@@ -206,16 +221,25 @@ enum FrameKind {
 }
 
 struct Builder<'s> {
-    lines: &'s [&'s str],
+    lines: &'s Lines<'s>,
     stack: Vec<Frame>,
     docs: Vec<Node>,
     anchors: HashMap<usize, (Node, usize)>,
     /// Nodes copied by alias expansion so far (bounded against "billion laughs" inputs).
     expanded: usize,
+    /// Nodes of the source so far (scalars, maps, lists, aliases).
+    nodes: usize,
+    /// The first cap crossed: the tree is no longer built.
+    failed: Option<SyntaxError>,
 }
 
 /// At most this many nodes are copied by aliases.
 const MAX_EXPANDED: usize = 100_000;
+/// At most this many nodes in a spec (the reference specs have fewer than 500).
+pub(crate) const MAX_NODES: usize = 100_000;
+/// At most this many nested maps and lists (the reference specs nest 4 deep). Deeper trees are
+/// refused before they are built: dropping or walking a tree recurses once per level.
+pub(crate) const MAX_DEPTH: usize = 64;
 
 /// Number of nodes in a tree.
 fn size(node: &Node) -> usize {
@@ -243,10 +267,6 @@ struct Slot {
 }
 
 impl Builder<'_> {
-    fn line(&self, line: usize) -> &str {
-        line.checked_sub(1).and_then(|i| self.lines.get(i)).copied().unwrap_or("")
-    }
-
     fn slot(&self) -> Slot {
         match self.stack.last() {
             None => Slot { path: String::new(), key_span: None, is_key: false },
@@ -267,42 +287,44 @@ impl Builder<'_> {
 
     /// The span of something starting at `m` and `chars` characters long (clipped to its line);
     /// `None` spans the rest of the line.
+    /// Work per call: O(1) for the rest of a line, O(`chars`) otherwise (see [`Lines`]).
     fn span(&self, m: Marker, chars: Option<usize>) -> Span {
         let line = m.line().max(1);
         let column = m.col() + 1;
-        let rest: String = self.line(line).chars().skip(m.col()).collect();
         let width = match chars {
-            Some(w) => w.min(rest.chars().count()),
-            None => rest_of_line(&rest),
+            Some(w) => w.min(self.lines.chars(line).saturating_sub(m.col())),
+            None => self.lines.rest_width(line, m.col()),
         };
         Span { line, column, width: width.max(1) }
     }
 
     fn rest_span(&self, line: usize, column: usize) -> Span {
-        let rest: String = self.line(line).chars().skip(column.saturating_sub(1)).collect();
-        Span { line, column, width: rest_of_line(&rest).max(1) }
+        Span { line, column, width: self.lines.rest_width(line, column.saturating_sub(1)).max(1) }
     }
 
+    /// The scalar's width on its line; reads no further than its closing quote.
     fn scalar_width(&self, m: Marker, value: &str, style: TScalarStyle) -> Option<usize> {
-        let rest: Vec<char> = self.line(m.line().max(1)).chars().skip(m.col()).collect();
         match style {
             TScalarStyle::Plain if !value.contains('\n') => Some(value.chars().count()),
             TScalarStyle::SingleQuoted | TScalarStyle::DoubleQuoted => {
-                let q = *rest.first()?;
+                let mut rest = self.lines.rest(m.line().max(1), m.col()).chars().peekable();
+                let q = rest.next()?;
                 let mut i = 1;
-                while i < rest.len() {
-                    if q == '"' && rest[i] == '\\' {
-                        i += 2;
+                while let Some(c) = rest.next() {
+                    i += 1;
+                    if q == '"' && c == '\\' {
+                        rest.next();
+                        i += 1;
                         continue;
                     }
-                    if rest[i] == q {
-                        if q == '\'' && rest.get(i + 1) == Some(&'\'') {
-                            i += 2;
+                    if c == q {
+                        if q == '\'' && rest.peek() == Some(&'\'') {
+                            rest.next();
+                            i += 1;
                             continue;
                         }
-                        return Some(i + 1);
+                        return Some(i);
                     }
-                    i += 1;
                 }
                 None
             }
@@ -312,7 +334,7 @@ impl Builder<'_> {
 
     fn push_frame(&mut self, mark: Marker, anchor: usize, kind: FrameKind) {
         let slot = self.slot();
-        let flow = matches!(self.line(mark.line().max(1)).chars().nth(mark.col()), Some('{' | '['));
+        let flow = self.lines.rest(mark.line().max(1), mark.col()).starts_with(['{', '[']);
         let span = self.span(mark, None);
         let path = if slot.is_key { join(&slot.path, "?") } else { slot.path };
         self.stack.push(Frame { span, anchor, path, key_span: slot.key_span, flow, kind });
@@ -383,17 +405,33 @@ impl Builder<'_> {
     }
 }
 
-/// Underline width for the rest of a line: up to a trailing comment, trailing blanks trimmed.
-fn rest_of_line(rest: &str) -> usize {
-    let without_comment = match rest.find(" #") {
-        Some(i) => &rest[..i],
-        None => rest,
-    };
-    without_comment.trim_end().chars().count()
+impl Builder<'_> {
+    /// Counts a node starting at `mark` and checks the caps; `false` once one is crossed.
+    fn admit(&mut self, ev: &Event, mark: Marker) -> bool {
+        if self.failed.is_some() {
+            return false;
+        }
+        let opens = matches!(ev, Event::MappingStart(..) | Event::SequenceStart(..));
+        let node = opens || matches!(ev, Event::Scalar(..) | Event::Alias(_));
+        self.nodes += usize::from(node);
+        let message = if opens && self.stack.len() >= MAX_DEPTH {
+            format!("maps and lists nest more than {MAX_DEPTH} levels deep")
+        } else if self.nodes > MAX_NODES {
+            format!("the spec has more than {MAX_NODES} YAML nodes")
+        } else {
+            return true;
+        };
+        self.failed = Some(SyntaxError { message, line: mark.line().max(1), column: mark.col() + 1 });
+        self.stack.clear();
+        false
+    }
 }
 
 impl MarkedEventReceiver for Builder<'_> {
     fn on_event(&mut self, ev: Event, mark: Marker) {
+        if !self.admit(&ev, mark) {
+            return;
+        }
         match ev {
             Event::MappingStart(anchor, _) => {
                 self.push_frame(mark, anchor, FrameKind::Map { entries: Vec::new(), key: None })
@@ -441,9 +479,9 @@ impl MarkedEventReceiver for Builder<'_> {
                 };
                 // An alias reads `*name`: underline just that.
                 let len = self
-                    .line(span.line)
+                    .lines
+                    .rest(span.line, span.column - 1)
                     .chars()
-                    .skip(span.column - 1)
                     .take_while(|c| !c.is_whitespace() && !matches!(c, ',' | ']' | '}'))
                     .count();
                 node.span = Span { width: len.max(1), ..span };

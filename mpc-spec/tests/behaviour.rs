@@ -278,7 +278,7 @@ fn report_rendering() {
     let text = r.to_string();
     assert_eq!(
         text,
-        "error[out-of-range]: `horizon.dt` must be > 0, found 0\n --> tests/ui/inline.yaml:7:27 (horizon.dt)\n  |\n7 | horizon: { steps: 10, dt: 0 }\n  |                           ^\n  = expected: a number > 0\n\nerror: 1 error in tests/ui/inline.yaml"
+        "error[out-of-range]: `horizon.dt` must be in (0, 10], found 0\n --> tests/ui/inline.yaml:7:27 (horizon.dt)\n  |\n7 | horizon: { steps: 10, dt: 0 }\n  |                           ^\n  = expected: a number in (0, 10]\n\nerror: 1 error in tests/ui/inline.yaml"
     );
     let e: &dyn std::error::Error = &r;
     assert!(e.to_string().contains("out-of-range"));
