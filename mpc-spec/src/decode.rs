@@ -868,7 +868,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     self.ctx.missing(
                         node,
                         "max_linear_velocity",
-                        "a number > 0 (m/s): the limit of `vx` and `vy`".into(),
+                        "a number in (0, 1e3] (m/s): the limit of `vx` and `vy`".into(),
                         Some("give `max_linear_velocity`, or both `max_vx` and `max_vy`".into()),
                     );
                     None
