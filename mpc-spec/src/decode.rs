@@ -1158,16 +1158,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 }
                 None
             }
-            Err(urdf::ReadError::Parse(e)) => {
-                self.ctx.diags.push(
-                    Diagnostic::new(
-                        K::UrdfParse,
-                        &path,
-                        format!("`{}` is not a valid URDF: {e}", path.display()),
-                        "a well-formed URDF `<robot>` document".to_string(),
-                    )
-                    .path("urdf"),
-                );
+            Err(urdf::ReadError::Invalid(diags)) => {
+                self.ctx.diags.extend(diags.into_iter().map(|d| d.path("urdf")));
                 None
             }
         }

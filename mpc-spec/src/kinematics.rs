@@ -97,10 +97,7 @@ pub struct Tree {
 /// Reads a URDF and builds its [`Tree`]. Floating and planar joints are errors.
 pub fn tree(path: impl AsRef<Path>) -> Result<Tree, String> {
     let path = path.as_ref();
-    let urdf = urdf::read(path).map_err(|e| match e {
-        urdf::ReadError::Io(e) => format!("cannot read `{}`: {e}", path.display()),
-        urdf::ReadError::Parse(e) => format!("`{}` is not a valid URDF: {e}", path.display()),
-    })?;
+    let urdf = urdf::read(path).map_err(|e| e.describe(path))?;
     let children: HashSet<&str> = urdf.robot.joints.iter().map(|j| j.child.link.as_str()).collect();
     let names = urdf.link_names();
     let roots: Vec<&str> = names.iter().copied().filter(|l| !children.contains(l)).collect();

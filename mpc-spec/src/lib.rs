@@ -51,6 +51,7 @@ pub mod model;
 mod decode;
 mod suggest;
 mod urdf;
+mod xml_scan;
 mod yaml;
 
 pub use decode::SPEC_KEYS;

@@ -1,9 +1,16 @@
 //! URDF reading (with `urdf-rs`) and kinematic chain extraction.
 
 use std::collections::{HashMap, HashSet};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
+use crate::diagnostics::{Diagnostic, ErrorKind};
+use crate::xml_scan::{self, Scan};
+
 pub(crate) use urdf_rs::{Joint, JointType, Robot};
+
+/// The largest URDF read, in bytes (16 MiB; the reference URDFs are below 100 KB).
+pub(crate) const MAX_BYTES: u64 = 16 << 20;
 
 /// A parsed URDF with its text (kept to locate elements for diagnostics).
 #[derive(Debug)]
@@ -14,31 +21,446 @@ pub(crate) struct Urdf {
     pub text: String,
     /// The parsed robot.
     pub robot: Robot,
+    /// The elements of the text, to locate them.
+    scan: Scan,
 }
 
 /// Why a URDF could not be loaded.
 #[derive(Debug)]
 pub(crate) enum ReadError {
-    /// The file could not be read.
+    /// The file could not be read: missing, not a regular file, over [`MAX_BYTES`].
     Io(std::io::Error),
-    /// urdf-rs rejected the text (its message).
-    Parse(String),
+    /// The text is not a valid URDF: located diagnostics (file set to the URDF's path).
+    Invalid(Vec<Diagnostic>),
 }
 
-/// Reads and parses a URDF file.
+impl ReadError {
+    /// One line per problem, for callers that report a string.
+    pub fn describe(&self, path: &Path) -> String {
+        match self {
+            ReadError::Io(e) => format!("cannot read `{}`: {e}", path.display()),
+            ReadError::Invalid(diags) => diags
+                .iter()
+                .map(|d| match (d.line, d.column) {
+                    (Some(l), Some(c)) => format!("{}:{l}:{c}: {}", path.display(), d.message),
+                    _ => format!("{}: {}", path.display(), d.message),
+                })
+                .collect::<Vec<_>>()
+                .join("\n"),
+        }
+    }
+}
+
+/// Reads and parses a URDF file: a regular file of at most [`MAX_BYTES`], in UTF-8.
 pub(crate) fn read(path: &Path) -> Result<Urdf, ReadError> {
-    let text = std::fs::read_to_string(path).map_err(ReadError::Io)?;
+    use std::io::Read;
+    let io = |kind, msg: String| ReadError::Io(std::io::Error::new(kind, msg));
+    let file = std::fs::File::open(path).map_err(ReadError::Io)?;
+    let meta = file.metadata().map_err(ReadError::Io)?;
+    if !meta.is_file() {
+        return Err(io(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file (a directory, FIFO or device is never read as a URDF)".into(),
+        ));
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_BYTES + 1).read_to_end(&mut bytes).map_err(ReadError::Io)?;
+    if bytes.len() as u64 > MAX_BYTES {
+        return Err(io(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than the URDF size limit of {} MiB", MAX_BYTES >> 20),
+        ));
+    }
+    let text = match String::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let valid = String::from_utf8_lossy(&e.as_bytes()[..at]).into_owned();
+            let starts = xml_scan::line_starts(&valid);
+            let (line, column) = xml_scan::line_col(&valid, &starts, at);
+            let source = valid[starts[line - 1]..].to_string();
+            let d = Diagnostic::new(
+                ErrorKind::UrdfUnreadable,
+                path,
+                format!("`{}` is not UTF-8 (invalid byte at offset {at})", path.display()),
+                "a URDF in UTF-8",
+            )
+            .at(line, column, 1, Some(&source));
+            return Err(ReadError::Invalid(vec![d]));
+        }
+    };
     parse(path, text)
 }
 
-/// Parses URDF text named `path`.
+/// Parses URDF text named `path`: a non-recursive scan first (nesting, well-formedness,
+/// numbers, required attributes), then urdf-rs, then the tree checks.
 pub(crate) fn parse(path: &Path, text: String) -> Result<Urdf, ReadError> {
+    let mut problems = Problems { path, text: &text, starts: xml_scan::line_starts(&text), diags: Vec::new() };
+    let scan = match xml_scan::scan(&text) {
+        Ok(s) => s,
+        Err(e) => {
+            problems.push(ErrorKind::UrdfParse, e.message, WELL_FORMED, e.span);
+            return Err(ReadError::Invalid(problems.diags));
+        }
+    };
+    check_values(&scan, &mut problems);
+    if !problems.diags.is_empty() {
+        return Err(ReadError::Invalid(problems.diags));
+    }
     // urdf-rs's XML layer is not ours to trust with arbitrary input: never let it take us down.
+    // (The scan above has bounded the nesting, so its recursion cannot overflow the stack.)
     let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(&text));
-    match parsed {
-        Ok(Ok(robot)) => Ok(Urdf { path: path.to_path_buf(), text, robot }),
-        Ok(Err(e)) => Err(ReadError::Parse(e.to_string())),
-        Err(_) => Err(ReadError::Parse("the URDF parser failed on this file".to_string())),
+    let robot = match parsed {
+        Ok(Ok(robot)) => robot,
+        Ok(Err(e)) => {
+            let (message, span) = locate_urdf_rs_error(&e.to_string(), &text, &problems.starts, &scan);
+            problems.push(ErrorKind::UrdfParse, message, WELL_FORMED, span);
+            return Err(ReadError::Invalid(problems.diags));
+        }
+        Err(_) => {
+            let span = scan.elements[0].start..scan.elements[0].name.end;
+            problems.push(ErrorKind::UrdfParse, "the URDF parser failed on this file".into(), WELL_FORMED, span);
+            return Err(ReadError::Invalid(problems.diags));
+        }
+    };
+    check_tree(&scan, &mut problems);
+    if !problems.diags.is_empty() {
+        return Err(ReadError::Invalid(problems.diags));
+    }
+    Ok(Urdf { path: path.to_path_buf(), text, robot, scan })
+}
+
+const WELL_FORMED: &str = "a well-formed URDF `<robot>` document";
+
+/// Diagnostics being collected for one URDF text.
+struct Problems<'a> {
+    path: &'a Path,
+    text: &'a str,
+    starts: Vec<usize>,
+    diags: Vec<Diagnostic>,
+}
+
+impl Problems<'_> {
+    fn push(&mut self, kind: ErrorKind, message: String, expected: &str, span: Range<usize>) {
+        self.push_hint(kind, message, expected, span, None);
+    }
+
+    fn push_hint(
+        &mut self,
+        kind: ErrorKind,
+        message: String,
+        expected: &str,
+        span: Range<usize>,
+        hint: Option<String>,
+    ) {
+        let (line, column) = xml_scan::line_col(self.text, &self.starts, span.start);
+        let end = span.end.clamp(span.start, self.text.len());
+        let width = self.text.get(span.start..end).map_or(1, |s| s.chars().take_while(|c| *c != '\n').count());
+        let source = self.text[self.starts[line - 1]..].split('\n').next().unwrap_or("");
+        let message = format!("`{}` is not a valid URDF: {message}", self.path.display());
+        let d = Diagnostic::new(kind, self.path, message, expected).at(line, column, width, Some(source));
+        self.diags.push(d.maybe_hint(hint));
+    }
+}
+
+/// Numeric attributes read by urdf-rs: element path (innermost first, without `robot`),
+/// attribute, how many numbers (1, or a vector of 3 or 4).
+const NUMBERS: &[(&[&str], &str, usize)] = &[
+    (&["origin", "joint"], "xyz", 3),
+    (&["origin", "joint"], "rpy", 3),
+    (&["axis", "joint"], "xyz", 3),
+    (&["limit", "joint"], "lower", 1),
+    (&["limit", "joint"], "upper", 1),
+    (&["limit", "joint"], "effort", 1),
+    (&["limit", "joint"], "velocity", 1),
+    (&["limit", "joint"], "acceleration", 1),
+    (&["limit", "joint"], "deceleration", 1),
+    (&["limit", "joint"], "jerk", 1),
+    (&["mimic", "joint"], "multiplier", 1),
+    (&["mimic", "joint"], "offset", 1),
+    (&["dynamics", "joint"], "damping", 1),
+    (&["dynamics", "joint"], "friction", 1),
+    (&["safety_controller", "joint"], "soft_lower_limit", 1),
+    (&["safety_controller", "joint"], "soft_upper_limit", 1),
+    (&["safety_controller", "joint"], "k_position", 1),
+    (&["safety_controller", "joint"], "k_velocity", 1),
+    (&["calibration", "joint"], "rising", 1),
+    (&["calibration", "joint"], "falling", 1),
+    (&["origin", "inertial", "link"], "xyz", 3),
+    (&["origin", "inertial", "link"], "rpy", 3),
+    (&["mass", "inertial", "link"], "value", 1),
+    (&["inertia", "inertial", "link"], "ixx", 1),
+    (&["inertia", "inertial", "link"], "ixy", 1),
+    (&["inertia", "inertial", "link"], "ixz", 1),
+    (&["inertia", "inertial", "link"], "iyy", 1),
+    (&["inertia", "inertial", "link"], "iyz", 1),
+    (&["inertia", "inertial", "link"], "izz", 1),
+];
+
+/// Required attributes: element path (innermost first, without `robot`) and attribute.
+const REQUIRED: &[(&[&str], &str)] = &[
+    (&["link"], "name"),
+    (&["joint"], "name"),
+    (&["joint"], "type"),
+    (&["parent", "joint"], "link"),
+    (&["child", "joint"], "link"),
+    (&["limit", "joint"], "velocity"),
+    (&["mimic", "joint"], "joint"),
+    (&["mass", "inertial", "link"], "value"),
+];
+
+const JOINT_TYPES: &[&str] = &["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
+
+/// Checks what urdf-rs would reject without a location, or accept in silence: the root is
+/// `<robot>`, required attributes are there, numbers parse (all of a vector's, where urdf-rs
+/// drops the ones that do not) and are finite, joints have a known type and one
+/// `<parent>` and `<child>`.
+fn check_values(scan: &Scan, p: &mut Problems) {
+    let text = p.text;
+    let root = &scan.elements[0];
+    if scan.str(text, &root.name) != "robot" {
+        let message = format!("the root element is `<{}>`, not `<robot>`", scan.str(text, &root.name));
+        p.push(ErrorKind::UrdfParse, message, WELL_FORMED, root.start..root.name.end);
+        return;
+    }
+    for (i, e) in scan.elements.iter().enumerate().skip(1) {
+        let path = scan.path(text, i);
+        // Only the elements urdf-rs reads: `robot/link/...` and `robot/joint/...`.
+        let Some((&"robot", inner)) = path.split_last() else { continue };
+        if !matches!(inner.last(), Some(&"link") | Some(&"joint")) {
+            continue;
+        }
+        let tag = e.start..e.name.end;
+        for (at, attr) in REQUIRED {
+            if *at == inner && scan.attr(text, i, attr).is_none() {
+                p.push(
+                    ErrorKind::UrdfParse,
+                    format!("`<{}>` has no `{attr}` attribute", inner[0]),
+                    &format!("a `{attr}=\"...\"` attribute on `<{}>`", inner[0]),
+                    tag.clone(),
+                );
+            }
+        }
+        if inner == ["joint"] {
+            if let Some((ty, span)) = scan.attr(text, i, "type") {
+                if !JOINT_TYPES.contains(&ty) {
+                    p.push(
+                        ErrorKind::UrdfParse,
+                        format!("unknown joint type `{ty}`"),
+                        &format!("one of: {}", JOINT_TYPES.join(", ")),
+                        span,
+                    );
+                }
+            }
+            for child in ["parent", "child"] {
+                let n = scan.children(text, i, child).count();
+                if n != 1 {
+                    let name = scan.attr(text, i, "name").map_or("?", |a| a.0);
+                    p.push(
+                        ErrorKind::UrdfParse,
+                        format!("joint `{name}` has {n} `<{child}>` elements"),
+                        &format!("exactly one `<{child} link=\"...\"/>` in each `<joint>`"),
+                        tag.clone(),
+                    );
+                }
+            }
+        }
+        for (at, attr, count) in NUMBERS {
+            if *at != inner {
+                continue;
+            }
+            let Some((value, span)) = scan.attr(text, i, attr) else { continue };
+            let parts: Vec<&str> = value.split_whitespace().collect();
+            let expected = if *count == 1 { "a finite number".to_string() } else { format!("{count} finite numbers") };
+            if parts.len() != *count {
+                let message = format!("`{attr}=\"{value}\"` of `<{}>` holds {} numbers, not {count}", inner[0], parts.len());
+                p.push(ErrorKind::UrdfParse, message, &expected, span);
+                continue;
+            }
+            for part in parts {
+                match part.parse::<f64>() {
+                    Ok(v) if v.is_finite() => {}
+                    Ok(_) => {
+                        let message = format!("`{attr}=\"{value}\"` of `<{}>` is not finite", inner[0]);
+                        let hint = (inner[0] == "limit").then(|| {
+                            "a joint without position limits is `type=\"continuous\"`; omit no bound in silence: give both finite".to_string()
+                        });
+                        p.push_hint(ErrorKind::NonFinite, message, &expected, span.clone(), hint);
+                        break;
+                    }
+                    Err(e) => {
+                        let message = format!("`{attr}=\"{value}\"` of `<{}>` is not a number ({e})", inner[0]);
+                        p.push(ErrorKind::UrdfParse, message, &expected, span.clone());
+                        break;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A location for an error of urdf-rs: RustyXML's `Line: L, Column: C`, else the element or
+/// attribute a serde message names, else the `<robot>` tag.
+fn locate_urdf_rs_error(message: &str, text: &str, starts: &[usize], scan: &Scan) -> (String, Range<usize>) {
+    let root = &scan.elements[0];
+    let fallback = root.start..root.name.end;
+    let number_after = |key: &str| -> Option<usize> {
+        let at = message.find(key)? + key.len();
+        message[at..].trim_start().split(|c: char| !c.is_ascii_digit()).next()?.parse().ok()
+    };
+    if let (Some(line), Some(col)) = (number_after("Line:"), number_after("Column:")) {
+        let reason = message.split("Reason:").nth(1).map_or(message, str::trim);
+        if let Some(&ls) = starts.get(line.wrapping_sub(1)) {
+            let line_text = text[ls..].split('\n').next().unwrap_or("");
+            let off = line_text.char_indices().nth(col.saturating_sub(1)).map_or(line_text.len(), |(o, _)| o);
+            return (reason.to_string(), ls + off..ls + off + 1);
+        }
+        return (reason.to_string(), fallback);
+    }
+    // `joint [name]: ...` (urdf-rs's own checks of limits, versions).
+    if let Some(rest) = message.strip_prefix("joint [") {
+        if let Some(name) = rest.split(']').next() {
+            if let Some(e) = kinematic(scan, text, "joint", name) {
+                return (message.to_string(), scan.attr_span(e, text, "name").unwrap_or(fallback));
+            }
+        }
+    }
+    // ``missing field `x` `` and the like: the first element with a `x` attribute missing is
+    // unknown to us, so point at the first element that mentions the field's name, if any.
+    if let Some(field) = message.split('`').nth(1) {
+        if let Some(e) = scan.elements.iter().find(|e| scan.str(text, &e.name) == field) {
+            return (message.to_string(), e.start..e.name.end);
+        }
+    }
+    (message.to_string(), fallback)
+}
+
+/// The element `<element name="...">` that is a direct child of `<robot>`.
+fn kinematic(scan: &Scan, text: &str, element: &str, name: &str) -> Option<usize> {
+    (1..scan.elements.len()).find(|&i| {
+        let e = &scan.elements[i];
+        e.parent == Some(0) && scan.str(text, &e.name) == element && scan.attr(text, i, "name").is_some_and(|a| a.0 == name)
+    })
+}
+
+/// The tree checks: unique link and joint names, one parent per link, no cycle, one root.
+fn check_tree(scan: &Scan, p: &mut Problems) {
+    let text = p.text;
+    let tops = |element: &'static str| {
+        (1..scan.elements.len())
+            .filter(move |&i| scan.elements[i].parent == Some(0) && scan.str(text, &scan.elements[i].name) == element)
+    };
+    let name_of = |i: usize| scan.attr(text, i, "name").map_or("", |a| a.0);
+    let name_span = |i: usize| scan.attr_span(i, text, "name").unwrap_or(scan.elements[i].start..scan.elements[i].name.end);
+    let where_ = |i: usize| {
+        let (l, c) = scan.line_col(text, scan.elements[i].start);
+        format!("line {l}, column {c}")
+    };
+    for element in ["link", "joint"] {
+        let mut first: HashMap<&str, usize> = HashMap::new();
+        for i in tops(element) {
+            let name = name_of(i);
+            if let Some(&f) = first.get(name) {
+                p.push(
+                    ErrorKind::DuplicateName,
+                    format!("a second {element} named `{name}` (the first is at {})", where_(f)),
+                    &format!("unique {element} names in a URDF"),
+                    name_span(i),
+                );
+            } else {
+                first.insert(name, i);
+            }
+        }
+    }
+    // Joints as (element index, parent link, child link).
+    let link_of = |j: usize, which: &'static str| -> Option<(&str, Range<usize>)> {
+        let c = scan.children(text, j, which).next()?;
+        let (v, _) = scan.attr(text, c, "link")?;
+        Some((v, scan.attr_span(c, text, "link").unwrap_or(scan.elements[c].start..scan.elements[c].name.end)))
+    };
+    let joints: Vec<(usize, &str, &str, Range<usize>)> = tops("joint")
+        .filter_map(|j| {
+            let (parent, _) = link_of(j, "parent")?;
+            let (child, span) = link_of(j, "child")?;
+            Some((j, parent, child, span))
+        })
+        .collect();
+    let mut parent_of: HashMap<&str, (usize, &str)> = HashMap::new();
+    for (j, parent, child, span) in &joints {
+        if parent == child {
+            p.push(
+                ErrorKind::UrdfParse,
+                format!("joint `{}` has the link `{child}` as both its parent and its child", name_of(*j)),
+                "a joint from a parent link to another, child link",
+                span.clone(),
+            );
+            continue;
+        }
+        match parent_of.get(child) {
+            Some(&(other, _)) => p.push(
+                ErrorKind::UrdfParse,
+                format!(
+                    "link `{child}` has two parents: joint `{}` makes it a child again (joint `{}` at {} is the first)",
+                    name_of(*j),
+                    name_of(other),
+                    where_(other)
+                ),
+                "each link the child of at most one joint (a URDF is a tree)",
+                span.clone(),
+            ),
+            None => {
+                parent_of.insert(child, (*j, parent));
+            }
+        }
+    }
+    // Cycles: walk up from every link; a walk that comes back to a link of its own is a cycle,
+    // reported once at its first joint in file order.
+    let mut links: Vec<&str> = tops("link").map(name_of).collect();
+    for (_, parent, child, _) in &joints {
+        for l in [*parent, *child] {
+            if !links.contains(&l) {
+                links.push(l);
+            }
+        }
+    }
+    let mut done: HashSet<&str> = HashSet::new();
+    for &start in &links {
+        let mut on_walk: Vec<&str> = Vec::new();
+        let mut at = start;
+        while !done.contains(at) {
+            if let Some(k) = on_walk.iter().position(|l| *l == at) {
+                let cycle = &on_walk[k..];
+                let j = cycle.iter().filter_map(|l| parent_of.get(l).map(|x| x.0)).min().unwrap_or(0);
+                let names: Vec<&str> = cycle.iter().rev().copied().collect();
+                p.push(
+                    ErrorKind::UrdfParse,
+                    format!("the joints form a cycle through the links {}", names.join(" → ")),
+                    "a tree of links (no link below itself)",
+                    name_span(j),
+                );
+                break;
+            }
+            on_walk.push(at);
+            match parent_of.get(at) {
+                Some(&(_, parent)) => at = parent,
+                None => break,
+            }
+        }
+        done.extend(on_walk);
+    }
+    let roots: Vec<&str> = links.iter().copied().filter(|l| !parent_of.contains_key(l)).collect();
+    if roots.len() > 1 && p.diags.is_empty() {
+        let second = roots[1];
+        let span = kinematic(scan, text, "link", second).map(name_span).or_else(|| {
+            joints.iter().find(|j| j.1 == second).and_then(|j| link_of(j.0, "parent")).map(|x| x.1)
+        });
+        p.push_hint(
+            ErrorKind::UrdfParse,
+            format!("the URDF has {} root links ({}), not one", roots.len(), roots.join(", ")),
+            "one root link: every other link the child of a joint",
+            span.unwrap_or(0..1),
+            Some(format!("connect `{second}` to the tree with a joint, or remove it")),
+        );
     }
 }
 
@@ -105,9 +527,10 @@ impl Urdf {
     }
 
     /// Location (1-based line, column, width) of the `name="..."` attribute of the `<element>`
-    /// with this name, if it can be found in the text.
+    /// with this name: the kinematic one, a direct child of `<robot>` (not a `<ros2_control>`
+    /// or `<transmission>` entry of the same name), else the first one.
     pub fn locate(&self, element: &str, name: &str) -> Option<(usize, usize, usize)> {
-        locate(&self.text, element, name)
+        locate_in(&self.scan, &self.text, element, name)
     }
 
     /// The text of a 1-based line.
@@ -117,41 +540,20 @@ impl Urdf {
 }
 
 /// See [`Urdf::locate`].
+fn locate_in(scan: &Scan, text: &str, element: &str, name: &str) -> Option<(usize, usize, usize)> {
+    let named = |i: &usize| {
+        scan.str(text, &scan.elements[*i].name) == element && scan.attr(text, *i, "name").is_some_and(|a| a.0 == name)
+    };
+    let i = kinematic(scan, text, element, name).or_else(|| (0..scan.elements.len()).find(named))?;
+    let span = scan.attr_span(i, text, "name")?;
+    let (line, column) = scan.line_col(text, span.start);
+    Some((line, column, text[span].chars().count()))
+}
+
+/// Locates in a text (see [`Urdf::locate`]); `None` when the text does not scan.
+#[cfg(test)]
 pub(crate) fn locate(text: &str, element: &str, name: &str) -> Option<(usize, usize, usize)> {
-    let open = format!("<{element}");
-    let mut from = 0;
-    while let Some(rel) = text.get(from..).and_then(|t| t.find(&open)) {
-        let start = from + rel;
-        from = start + open.len();
-        // The tag name must end here (`<joint ` not `<jointx`).
-        if !text[from..].starts_with(|c: char| c.is_whitespace()) {
-            continue;
-        }
-        let end = text[from..].find('>').map_or(text.len(), |e| from + e);
-        let tag = &text[from..end];
-        let mut search = 0;
-        while let Some(p) = tag[search..].find("name") {
-            let at = search + p;
-            search = at + 4;
-            let before_ok = tag[..at].ends_with(|c: char| c.is_whitespace());
-            let rest = tag[at + 4..].trim_start();
-            let Some(rest) = rest.strip_prefix('=') else { continue };
-            let rest = rest.trim_start();
-            let Some(q) = rest.chars().next().filter(|c| *c == '"' || *c == '\'') else { continue };
-            let value_and_more = &rest[1..];
-            let Some(close) = value_and_more.find(q) else { continue };
-            if before_ok && &value_and_more[..close] == name {
-                let abs = from + at;
-                let line_start = text[..abs].rfind('\n').map_or(0, |i| i + 1);
-                let line = text[..abs].matches('\n').count() + 1;
-                let column = text[line_start..abs].chars().count() + 1;
-                let attr_end = from + (tag.len() - value_and_more.len()) + close + 1;
-                let width = text[abs..attr_end].chars().count();
-                return Some((line, column, width));
-            }
-        }
-    }
-    None
+    locate_in(&xml_scan::scan(text).ok()?, text, element, name)
 }
 
 #[cfg(test)]

@@ -160,8 +160,9 @@ fn unknown_joint() {
 
 #[test]
 fn urdf_parse() {
-    let d = ui(ErrorKind::UrdfParse, "tests/ui/urdf-parse.yaml", "tests/ui/broken.urdf", None, false);
-    assert!(d.message.contains("Elements not properly nested"), "{}", d.message);
+    // Located at the closing tag that breaks the nesting (issue 13: every URDF error has a line).
+    let d = ui(ErrorKind::UrdfParse, "tests/ui/urdf-parse.yaml", "tests/ui/broken.urdf", Some((5, 1)), false);
+    assert!(d.message.contains("not properly nested"), "{}", d.message);
 }
 
 // URDF problems are located in the URDF, at the joint's `name="..."` attribute.

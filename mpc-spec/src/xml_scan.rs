@@ -1,0 +1,357 @@
+//! A small, non-recursive XML scanner run over a URDF before `urdf-rs` sees it.
+//!
+//! `urdf-rs` parses with recursive code (its XML tree is printed and deserialized again), so a
+//! deeply nested file overflows the stack and aborts the process, which `catch_unwind` cannot
+//! stop. This scanner walks the text once with an explicit stack: it rejects nesting deeper than
+//! [`MAX_DEPTH`], unbalanced tags, unterminated constructs and a second root element, each at
+//! its line and column, and it records every element with its attributes and parent so that
+//! diagnostics can point at the element they are about (the kinematic `<joint>`, a direct child
+//! of `<robot>`, not a `<ros2_control>` entry of the same name).
+
+use std::ops::Range;
+
+/// The deepest element nesting accepted (`<robot>` is depth 1). URDFs nest about 6 levels
+/// (`robot/link/visual/geometry/mesh`), Gazebo plugins a few more.
+pub(crate) const MAX_DEPTH: usize = 64;
+
+/// One attribute of an element: byte ranges into the text.
+#[derive(Debug, Clone)]
+pub(crate) struct Attr {
+    /// The attribute's name.
+    pub name: Range<usize>,
+    /// The raw value, without the quotes (entities are not expanded).
+    pub value: Range<usize>,
+}
+
+/// One element (start tag) of the document.
+#[derive(Debug, Clone)]
+pub(crate) struct Element {
+    /// The tag name.
+    pub name: Range<usize>,
+    /// Byte offset of the `<`.
+    pub start: usize,
+    /// The parent element's index, `None` for the root.
+    pub parent: Option<usize>,
+    /// The attributes, in order.
+    pub attrs: Vec<Attr>,
+}
+
+/// A scanned document: its elements in document order (the root first).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Scan {
+    /// Every element, in document order.
+    pub elements: Vec<Element>,
+    /// Byte offset of the start of each line.
+    line_starts: Vec<usize>,
+}
+
+/// Why the text is not a document the URDF parser may be given: a message, and the byte range
+/// it is about.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct ScanError {
+    /// What is wrong.
+    pub message: String,
+    /// The offending bytes.
+    pub span: Range<usize>,
+}
+
+/// Byte offsets of the starts of the lines of `text`.
+pub(crate) fn line_starts(text: &str) -> Vec<usize> {
+    std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect()
+}
+
+/// 1-based line and column (in characters) of byte offset `at`, given the line starts.
+pub(crate) fn line_col(text: &str, starts: &[usize], at: usize) -> (usize, usize) {
+    let at = floor_char_boundary(text, at.min(text.len()));
+    let line = starts.partition_point(|&s| s <= at).max(1);
+    let column = text[starts[line - 1]..at].chars().count() + 1;
+    (line, column)
+}
+
+fn floor_char_boundary(text: &str, mut at: usize) -> usize {
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    at
+}
+
+impl Scan {
+    /// The text of a range.
+    pub fn str<'t>(&self, text: &'t str, r: &Range<usize>) -> &'t str {
+        &text[r.clone()]
+    }
+
+    /// 1-based line and column of a byte offset.
+    pub fn line_col(&self, text: &str, at: usize) -> (usize, usize) {
+        line_col(text, &self.line_starts, at)
+    }
+
+    /// The value of attribute `name` of element `e`, with its range.
+    pub fn attr<'t>(&self, text: &'t str, e: usize, name: &str) -> Option<(&'t str, Range<usize>)> {
+        self.elements[e]
+            .attrs
+            .iter()
+            .find(|a| &text[a.name.clone()] == name)
+            .map(|a| (&text[a.value.clone()], a.value.clone()))
+    }
+
+    /// The range of the whole `name="value"` attribute of element `e`.
+    pub fn attr_span(&self, e: usize, text: &str, name: &str) -> Option<Range<usize>> {
+        self.elements[e]
+            .attrs
+            .iter()
+            .find(|a| &text[a.name.clone()] == name)
+            .map(|a| a.name.start..(a.value.end + 1).min(text.len()))
+    }
+
+    /// The children of element `e` named `name`.
+    pub fn children<'s>(&'s self, text: &'s str, e: usize, name: &'s str) -> impl Iterator<Item = usize> + 's {
+        // Children come after their parent in document order.
+        (e + 1..self.elements.len())
+            .filter(move |&c| self.elements[c].parent == Some(e) && &text[self.elements[c].name.clone()] == name)
+    }
+
+    /// The names of `e` and its ancestors, the root last.
+    pub fn path<'t>(&self, text: &'t str, e: usize) -> Vec<&'t str> {
+        let mut out = Vec::new();
+        let mut at = Some(e);
+        while let Some(i) = at {
+            out.push(&text[self.elements[i].name.clone()]);
+            at = self.elements[i].parent;
+        }
+        out
+    }
+}
+
+fn is_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | b'\r')
+}
+
+fn err<T>(message: impl Into<String>, span: Range<usize>) -> Result<T, ScanError> {
+    Err(ScanError { message: message.into(), span })
+}
+
+/// Scans `text`. Linear in the text's length, and never recursive.
+pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
+    let b = text.as_bytes();
+    let n = b.len();
+    let find = |from: usize, pat: &str| text.get(from..).and_then(|t| t.find(pat)).map(|i| from + i);
+    let mut elements: Vec<Element> = Vec::new();
+    let mut stack: Vec<usize> = Vec::new();
+    let mut had_root = false;
+    let mut i = if text.starts_with('\u{feff}') { 3 } else { 0 };
+    while i < n {
+        if b[i] != b'<' {
+            if stack.is_empty() && !is_space(b[i]) {
+                let end = text[i..].find(['<', '\n']).map_or(n, |e| i + e);
+                return err("text outside the root element", i..end.max(i + 1));
+            }
+            i += text[i..].find('<').unwrap_or(n - i);
+            continue;
+        }
+        let rest = &text[i..];
+        if rest.starts_with("<!--") {
+            let Some(end) = find(i + 4, "-->") else { return err("unterminated comment `<!--`", i..i + 4) };
+            i = end + 3;
+        } else if rest.starts_with("<![CDATA[") {
+            let Some(end) = find(i + 9, "]]>") else {
+                return err("unterminated `<![CDATA[` section", i..i + 9);
+            };
+            if stack.is_empty() {
+                return err("character data outside the root element", i..i + 9);
+            }
+            i = end + 3;
+        } else if rest.starts_with("<?") {
+            let Some(end) = find(i + 2, "?>") else {
+                return err("unterminated processing instruction `<?`", i..i + 2);
+            };
+            i = end + 2;
+        } else if rest.starts_with("<!") {
+            // A declaration (`<!DOCTYPE ...>`), possibly with an internal subset in brackets.
+            let (mut j, mut brackets, mut quote) = (i + 2, 0usize, None::<u8>);
+            loop {
+                if j >= n {
+                    return err("unterminated declaration `<!`", i..i + 2);
+                }
+                match (quote, b[j]) {
+                    (Some(q), c) if c == q => quote = None,
+                    (Some(_), _) => {}
+                    (None, c @ (b'"' | b'\'')) => quote = Some(c),
+                    (None, b'[') => brackets += 1,
+                    (None, b']') => brackets = brackets.saturating_sub(1),
+                    (None, b'>') if brackets == 0 => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            i = j + 1;
+        } else if rest.starts_with("</") {
+            let name_start = i + 2;
+            let mut j = name_start;
+            while j < n && !is_space(b[j]) && b[j] != b'>' {
+                j += 1;
+            }
+            let name = &text[name_start..j];
+            while j < n && is_space(b[j]) {
+                j += 1;
+            }
+            if j >= n || b[j] != b'>' {
+                return err(format!("unterminated closing tag `</{name}`"), i..j.min(n).max(i + 2));
+            }
+            let Some(open) = stack.pop() else {
+                return err(format!("closing tag `</{name}>` without an opening tag"), i..j + 1);
+            };
+            let open_name = &text[elements[open].name.clone()];
+            if open_name != name {
+                let (l, c) = line_col(text, &line_starts(&text[..elements[open].start]), elements[open].start);
+                return err(
+                    format!(
+                        "elements not properly nested: closing tag `</{name}>` where `<{open_name}>` \
+                         (opened at line {l}, column {c}) must be closed"
+                    ),
+                    i..j + 1,
+                );
+            }
+            i = j + 1;
+        } else {
+            // A start tag.
+            let name_start = i + 1;
+            let mut j = name_start;
+            while j < n && !is_space(b[j]) && !matches!(b[j], b'>' | b'/' | b'<' | b'=' | b'"' | b'\'') {
+                j += 1;
+            }
+            if j == name_start {
+                return err("`<` that starts no element (write `&lt;` in text)", i..i + 1);
+            }
+            let name = name_start..j;
+            let mut attrs = Vec::new();
+            let self_closing;
+            loop {
+                while j < n && is_space(b[j]) {
+                    j += 1;
+                }
+                if j >= n {
+                    return err(format!("unterminated start tag `<{}`", &text[name.clone()]), i..name.end);
+                }
+                if b[j] == b'>' {
+                    self_closing = false;
+                    j += 1;
+                    break;
+                }
+                if text[j..].starts_with("/>") {
+                    self_closing = true;
+                    j += 2;
+                    break;
+                }
+                let an_start = j;
+                while j < n && !is_space(b[j]) && !matches!(b[j], b'=' | b'>' | b'/' | b'<' | b'"' | b'\'') {
+                    j += 1;
+                }
+                if j == an_start {
+                    return err(
+                        format!("unexpected `{}` in the start tag `<{}`", char_at(text, j), &text[name.clone()]),
+                        j..j + 1,
+                    );
+                }
+                let an = an_start..j;
+                while j < n && is_space(b[j]) {
+                    j += 1;
+                }
+                if j >= n || b[j] != b'=' {
+                    return err(format!("attribute `{}` without a value", &text[an.clone()]), an);
+                }
+                j += 1;
+                while j < n && is_space(b[j]) {
+                    j += 1;
+                }
+                let q = b.get(j).copied().filter(|c| *c == b'"' || *c == b'\'');
+                let Some(q) = q else {
+                    return err(format!("the value of attribute `{}` is not quoted", &text[an.clone()]), an);
+                };
+                let v_start = j + 1;
+                let Some(v_end) = text[v_start..].find(q as char).map(|e| v_start + e) else {
+                    return err(format!("unterminated value of attribute `{}`", &text[an.clone()]), an);
+                };
+                if text[v_start..v_end].contains('<') {
+                    return err(format!("`<` in the value of attribute `{}`", &text[an.clone()]), an);
+                }
+                if attrs.iter().any(|a: &Attr| text[a.name.clone()] == text[an.clone()]) {
+                    return err(format!("attribute `{}` given twice", &text[an.clone()]), an);
+                }
+                attrs.push(Attr { name: an, value: v_start..v_end });
+                j = v_end + 1;
+            }
+            if stack.is_empty() && had_root {
+                return err(
+                    format!(
+                        "a second root element `<{}>`: a URDF holds exactly one `<robot>` element",
+                        &text[name.clone()]
+                    ),
+                    i..name.end,
+                );
+            }
+            if stack.len() >= MAX_DEPTH {
+                return err(
+                    format!("elements nested deeper than {MAX_DEPTH} levels (the URDF nesting limit)"),
+                    i..name.end,
+                );
+            }
+            had_root = true;
+            let index = elements.len();
+            elements.push(Element { name, start: i, parent: stack.last().copied(), attrs });
+            if !self_closing {
+                stack.push(index);
+            }
+            i = j;
+        }
+    }
+    if let Some(&open) = stack.last() {
+        let e = &elements[open];
+        return err(format!("element `<{}>` is never closed", &text[e.name.clone()]), e.start..e.name.end);
+    }
+    if elements.is_empty() {
+        return err("no root element: a URDF holds one `<robot>` element", 0..n.min(1));
+    }
+    Ok(Scan { elements, line_starts: line_starts(text) })
+}
+
+fn char_at(text: &str, at: usize) -> char {
+    text[at..].chars().next().unwrap_or(' ')
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scans_elements() {
+        let text = "<?xml version=\"1.0\"?>\n<!-- c -->\n<robot name=\"r\">\n  <link name='a'/>\n  <joint name=\"j\" type=\"fixed\"><parent link=\"a\"/></joint>\n</robot>\n";
+        let s = scan(text).expect("scan");
+        assert_eq!(s.elements.len(), 4);
+        assert_eq!(s.path(text, 3), ["parent", "joint", "robot"]);
+        assert_eq!(s.attr(text, 1, "name").map(|a| a.0), Some("a"));
+        assert_eq!(s.line_col(text, s.elements[2].start), (5, 3));
+    }
+
+    #[test]
+    fn rejects() {
+        let cases = [
+            ("<robot><link></robot>", "not properly nested", 14),
+            ("<robot></robot> <robot></robot>", "second root", 17),
+            ("<robot><link name=\"a></robot>", "unterminated value", 14),
+            ("<robot>", "never closed", 1),
+            ("", "no root", 1),
+            ("x<robot/>", "outside the root", 1),
+        ];
+        for (text, what, col) in cases {
+            let e = scan(text).expect_err(text);
+            assert!(e.message.contains(what), "{text}: {e:?}");
+            let (_, c) = line_col(text, &line_starts(text), e.span.start);
+            assert_eq!(c, col, "{text}: {e:?}");
+        }
+        let deep = "<a>".repeat(MAX_DEPTH + 1) + &"</a>".repeat(MAX_DEPTH + 1);
+        assert!(scan(&deep).expect_err("deep").message.contains("nested deeper"));
+        let ok = "<a>".repeat(MAX_DEPTH) + &"</a>".repeat(MAX_DEPTH);
+        assert!(scan(&ok).is_ok());
+    }
+}
