@@ -55,9 +55,16 @@ impl ReadError {
 pub(crate) fn read(path: &Path) -> Result<Urdf, ReadError> {
     use std::io::Read;
     let io = |kind, msg: String| ReadError::Io(std::io::Error::new(kind, msg));
+    // Checked before opening too: opening a FIFO blocks until a writer comes.
+    let regular = |meta: std::fs::Metadata| meta.is_file();
+    if !std::fs::metadata(path).map(regular).map_err(ReadError::Io)? {
+        return Err(io(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file (a directory, FIFO or device is never read as a URDF)".into(),
+        ));
+    }
     let file = std::fs::File::open(path).map_err(ReadError::Io)?;
-    let meta = file.metadata().map_err(ReadError::Io)?;
-    if !meta.is_file() {
+    if !file.metadata().map(regular).map_err(ReadError::Io)? {
         return Err(io(
             std::io::ErrorKind::InvalidInput,
             "not a regular file (a directory, FIFO or device is never read as a URDF)".into(),
@@ -529,8 +536,13 @@ impl Urdf {
     /// Location (1-based line, column, width) of the `name="..."` attribute of the `<element>`
     /// with this name: the kinematic one, a direct child of `<robot>` (not a `<ros2_control>`
     /// or `<transmission>` entry of the same name), else the first one.
+    /// When no element matches (a name the text spells differently), the `<robot>` tag.
     pub fn locate(&self, element: &str, name: &str) -> Option<(usize, usize, usize)> {
-        locate_in(&self.scan, &self.text, element, name)
+        locate_in(&self.scan, &self.text, element, name).or_else(|| {
+            let root = self.scan.elements.first()?;
+            let (line, column) = self.scan.line_col(&self.text, root.start);
+            Some((line, column, root.name.end - root.start))
+        })
     }
 
     /// The text of a 1-based line.
@@ -539,15 +551,55 @@ impl Urdf {
     }
 }
 
-/// See [`Urdf::locate`].
+/// See [`Urdf::locate`]. Names are compared with the five predefined entities and character
+/// references expanded, as the parser does.
 fn locate_in(scan: &Scan, text: &str, element: &str, name: &str) -> Option<(usize, usize, usize)> {
     let named = |i: &usize| {
-        scan.str(text, &scan.elements[*i].name) == element && scan.attr(text, *i, "name").is_some_and(|a| a.0 == name)
+        scan.str(text, &scan.elements[*i].name) == element
+            && scan.attr(text, *i, "name").is_some_and(|a| a.0 == name || unescape(a.0) == name)
     };
-    let i = kinematic(scan, text, element, name).or_else(|| (0..scan.elements.len()).find(named))?;
+    let top = (1..scan.elements.len()).find(|i| scan.elements[*i].parent == Some(0) && named(i));
+    let i = top.or_else(|| (0..scan.elements.len()).find(named))?;
     let span = scan.attr_span(i, text, "name")?;
     let (line, column) = scan.line_col(text, span.start);
     Some((line, column, text[span].chars().count()))
+}
+
+/// `&amp;`, `&lt;`, `&gt;`, `&quot;`, `&apos;`, `&#N;` and `&#xN;` expanded.
+fn unescape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    let mut rest = s;
+    while let Some(at) = rest.find('&') {
+        out.push_str(&rest[..at]);
+        rest = &rest[at..];
+        let Some(end) = rest.find(';') else { break };
+        let entity = &rest[1..end];
+        let c = match entity {
+            "amp" => Some('&'),
+            "lt" => Some('<'),
+            "gt" => Some('>'),
+            "quot" => Some('"'),
+            "apos" => Some('\''),
+            _ => entity
+                .strip_prefix("#x")
+                .map(|h| u32::from_str_radix(h, 16))
+                .or_else(|| entity.strip_prefix('#').map(str::parse::<u32>))
+                .and_then(Result::ok)
+                .and_then(char::from_u32),
+        };
+        match c {
+            Some(c) => {
+                out.push(c);
+                rest = &rest[end + 1..];
+            }
+            None => {
+                out.push('&');
+                rest = &rest[1..];
+            }
+        }
+    }
+    out.push_str(rest);
+    out
 }
 
 /// Locates in a text (see [`Urdf::locate`]); `None` when the text does not scan.
