@@ -102,7 +102,8 @@ pub(crate) fn read(path: &Path) -> Result<Urdf, ReadError> {
 /// Parses URDF text named `path`: a non-recursive scan first (nesting, well-formedness,
 /// numbers, required attributes), then urdf-rs, then the tree checks.
 pub(crate) fn parse(path: &Path, text: String) -> Result<Urdf, ReadError> {
-    let mut problems = Problems { path, text: &text, starts: xml_scan::line_starts(&text), diags: Vec::new() };
+    let mut problems =
+        Problems { path, text: &text, starts: xml_scan::line_starts(&text), diags: Vec::new() };
     let scan = match xml_scan::scan(&text) {
         Ok(s) => s,
         Err(e) => {
@@ -126,7 +127,12 @@ pub(crate) fn parse(path: &Path, text: String) -> Result<Urdf, ReadError> {
         }
         Err(_) => {
             let span = scan.elements[0].start..scan.elements[0].name.end;
-            problems.push(ErrorKind::UrdfParse, "the URDF parser failed on this file".into(), WELL_FORMED, span);
+            problems.push(
+                ErrorKind::UrdfParse,
+                "the URDF parser failed on this file".into(),
+                WELL_FORMED,
+                span,
+            );
             return Err(ReadError::Invalid(problems.diags));
         }
     };
@@ -162,7 +168,8 @@ impl Problems<'_> {
     ) {
         let (line, column) = xml_scan::line_col(self.text, &self.starts, span.start);
         let end = span.end.clamp(span.start, self.text.len());
-        let width = self.text.get(span.start..end).map_or(1, |s| s.chars().take_while(|c| *c != '\n').count());
+        let width =
+            self.text.get(span.start..end).map_or(1, |s| s.chars().take_while(|c| *c != '\n').count());
         let source = self.text[self.starts[line - 1]..].split('\n').next().unwrap_or("");
         let message = format!("`{}` is not a valid URDF: {message}", self.path.display());
         let d = Diagnostic::new(kind, self.path, message, expected).at(line, column, width, Some(source));
@@ -216,7 +223,8 @@ const REQUIRED: &[(&[&str], &str)] = &[
     (&["mass", "inertial", "link"], "value"),
 ];
 
-const JOINT_TYPES: &[&str] = &["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
+const JOINT_TYPES: &[&str] =
+    &["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
 
 /// Checks what urdf-rs would reject without a location, or accept in silence: the root is
 /// `<robot>`, required attributes are there, numbers parse (all of a vector's, where urdf-rs
@@ -278,9 +286,14 @@ fn check_values(scan: &Scan, p: &mut Problems) {
             }
             let Some((value, span)) = scan.attr(text, i, attr) else { continue };
             let parts: Vec<&str> = value.split_whitespace().collect();
-            let expected = if *count == 1 { "a finite number".to_string() } else { format!("{count} finite numbers") };
+            let expected =
+                if *count == 1 { "a finite number".to_string() } else { format!("{count} finite numbers") };
             if parts.len() != *count {
-                let message = format!("`{attr}=\"{value}\"` of `<{}>` holds {} numbers, not {count}", inner[0], parts.len());
+                let message = format!(
+                    "`{attr}=\"{value}\"` of `<{}>` holds {} numbers, not {count}",
+                    inner[0],
+                    parts.len()
+                );
                 p.push(ErrorKind::UrdfParse, message, &expected, span);
                 continue;
             }
@@ -296,7 +309,8 @@ fn check_values(scan: &Scan, p: &mut Problems) {
                         break;
                     }
                     Err(e) => {
-                        let message = format!("`{attr}=\"{value}\"` of `<{}>` is not a number ({e})", inner[0]);
+                        let message =
+                            format!("`{attr}=\"{value}\"` of `<{}>` is not a number ({e})", inner[0]);
                         p.push(ErrorKind::UrdfParse, message, &expected, span.clone());
                         break;
                     }
@@ -346,7 +360,9 @@ fn locate_urdf_rs_error(message: &str, text: &str, starts: &[usize], scan: &Scan
 fn kinematic(scan: &Scan, text: &str, element: &str, name: &str) -> Option<usize> {
     (1..scan.elements.len()).find(|&i| {
         let e = &scan.elements[i];
-        e.parent == Some(0) && scan.str(text, &e.name) == element && scan.attr(text, i, "name").is_some_and(|a| a.0 == name)
+        e.parent == Some(0)
+            && scan.str(text, &e.name) == element
+            && scan.attr(text, i, "name").is_some_and(|a| a.0 == name)
     })
 }
 
@@ -354,11 +370,14 @@ fn kinematic(scan: &Scan, text: &str, element: &str, name: &str) -> Option<usize
 fn check_tree(scan: &Scan, p: &mut Problems) {
     let text = p.text;
     let tops = |element: &'static str| {
-        (1..scan.elements.len())
-            .filter(move |&i| scan.elements[i].parent == Some(0) && scan.str(text, &scan.elements[i].name) == element)
+        (1..scan.elements.len()).filter(move |&i| {
+            scan.elements[i].parent == Some(0) && scan.str(text, &scan.elements[i].name) == element
+        })
     };
     let name_of = |i: usize| scan.attr(text, i, "name").map_or("", |a| a.0);
-    let name_span = |i: usize| scan.attr_span(i, text, "name").unwrap_or(scan.elements[i].start..scan.elements[i].name.end);
+    let name_span = |i: usize| {
+        scan.attr_span(i, text, "name").unwrap_or(scan.elements[i].start..scan.elements[i].name.end)
+    };
     let where_ = |i: usize| {
         let (l, c) = scan.line_col(text, scan.elements[i].start);
         format!("line {l}, column {c}")
@@ -383,7 +402,10 @@ fn check_tree(scan: &Scan, p: &mut Problems) {
     let link_of = |j: usize, which: &'static str| -> Option<(&str, Range<usize>)> {
         let c = scan.children(text, j, which).next()?;
         let (v, _) = scan.attr(text, c, "link")?;
-        Some((v, scan.attr_span(c, text, "link").unwrap_or(scan.elements[c].start..scan.elements[c].name.end)))
+        Some((
+            v,
+            scan.attr_span(c, text, "link").unwrap_or(scan.elements[c].start..scan.elements[c].name.end),
+        ))
     };
     let joints: Vec<(usize, &str, &str, Range<usize>)> = tops("joint")
         .filter_map(|j| {

@@ -105,10 +105,16 @@ impl Scan {
     }
 
     /// The children of element `e` named `name`.
-    pub fn children<'s>(&'s self, text: &'s str, e: usize, name: &'s str) -> impl Iterator<Item = usize> + 's {
+    pub fn children<'s>(
+        &'s self,
+        text: &'s str,
+        e: usize,
+        name: &'s str,
+    ) -> impl Iterator<Item = usize> + 's {
         // Children come after their parent in document order.
-        (e + 1..self.elements.len())
-            .filter(move |&c| self.elements[c].parent == Some(e) && &text[self.elements[c].name.clone()] == name)
+        (e + 1..self.elements.len()).filter(move |&c| {
+            self.elements[c].parent == Some(e) && &text[self.elements[c].name.clone()] == name
+        })
     }
 
     /// The names of `e` and its ancestors, the root last.
@@ -203,7 +209,8 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
             };
             let open_name = &text[elements[open].name.clone()];
             if open_name != name {
-                let (l, c) = line_col(text, &line_starts(&text[..elements[open].start]), elements[open].start);
+                let (l, c) =
+                    line_col(text, &line_starts(&text[..elements[open].start]), elements[open].start);
                 return err(
                     format!(
                         "elements not properly nested: closing tag `</{name}>` where `<{open_name}>` \
@@ -249,7 +256,11 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
                 }
                 if j == an_start {
                     return err(
-                        format!("unexpected `{}` in the start tag `<{}`", char_at(text, j), &text[name.clone()]),
+                        format!(
+                            "unexpected `{}` in the start tag `<{}`",
+                            char_at(text, j),
+                            &text[name.clone()]
+                        ),
                         j..j + 1,
                     );
                 }

@@ -94,7 +94,8 @@ fn the_unmodified_arm_loads() {
 #[test]
 fn defect2_deeply_nested_urdf_is_a_located_error_not_an_abort() {
     let bomb = format!("{}{}\n", "<a>".repeat(15_000), "</a>".repeat(15_000));
-    let urdf = replace_once(ARM, "<robot name=\"test_arm\">\n", &format!("<robot name=\"test_arm\">\n{bomb}"));
+    let urdf =
+        replace_once(ARM, "<robot name=\"test_arm\">\n", &format!("<robot name=\"test_arm\">\n{bomb}"));
     let (report, path) = fail("deep", ARM_SPEC, &urdf);
     let d = located(&report, ErrorKind::UrdfParse, &path);
     assert!(d.message.contains("nested deeper than 64"), "{report}");
@@ -131,7 +132,8 @@ fn defect2_non_regular_and_oversized_urdfs_are_refused() {
         let fifo = dir.join("fifo.urdf");
         let made = std::process::Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success());
         if made {
-            std::fs::write(dir.join("spec.yaml"), ARM_SPEC.replace("robot.urdf", "fifo.urdf")).expect("write");
+            std::fs::write(dir.join("spec.yaml"), ARM_SPEC.replace("robot.urdf", "fifo.urdf"))
+                .expect("write");
             // Opening a FIFO for reading blocks until a writer comes: give it one that writes
             // nothing, so a regression fails instead of hanging.
             let writer = {
@@ -164,7 +166,8 @@ fn defect2_non_regular_and_oversized_urdfs_are_refused() {
 fn defect3_non_finite_urdf_limit_is_a_located_error() {
     let limit = "<limit lower=\"-1.5\" upper=\"1.5\" effort=\"10\" velocity=\"1.2\"/>";
     let line = line_of(ARM, limit, 0);
-    for (attr, value) in [("upper", "inf"), ("upper", "1e999"), ("lower", "-inf"), ("upper", "nan"), ("velocity", "inf")]
+    for (attr, value) in
+        [("upper", "inf"), ("upper", "1e999"), ("lower", "-inf"), ("upper", "nan"), ("velocity", "inf")]
     {
         let edited = match attr {
             "upper" => limit.replace("upper=\"1.5\"", &format!("upper=\"{value}\"")),
@@ -186,8 +189,10 @@ fn defect11_urdf_joint_errors_point_at_the_kinematic_joint() {
     let spec = include_str!("../../generated/specs/tiago.yaml")
         .replace("urdf: ../robots/tiago/tiago.urdf", "urdf: robot.urdf");
     // A zero range on arm_3_joint: a joint error the decoder locates by the joint's name.
-    let limit = "<limit effort=\"26\" lower=\"-3.5342917352885173\" upper=\"1.5707963267948966\" velocity=\"2.35\"/>";
-    let urdf = replace_once(TIAGO, limit, "<limit effort=\"26\" lower=\"0.5\" upper=\"0.5\" velocity=\"2.35\"/>");
+    let limit =
+        "<limit effort=\"26\" lower=\"-3.5342917352885173\" upper=\"1.5707963267948966\" velocity=\"2.35\"/>";
+    let urdf =
+        replace_once(TIAGO, limit, "<limit effort=\"26\" lower=\"0.5\" upper=\"0.5\" velocity=\"2.35\"/>");
     let kinematic = line_of(&urdf, "<joint name=\"arm_3_joint\" type=\"revolute\">", 0);
     assert!(line_of(&urdf, "<joint name=\"arm_3_joint\"", 0) < kinematic, "the fixture lost its decoy");
     let (report, path) = fail("tiago-locate", &spec, &urdf);
@@ -205,8 +210,16 @@ fn defect11_every_urdf_parse_error_has_a_line_and_column() {
     let cases: Vec<(&str, String, usize)> = vec![
         ("invalid float literal", ARM.replace("velocity=\"1.2\"", "velocity=\"1.2x\""), limit_line),
         ("missing field", ARM.replace(" velocity=\"1.2\"", ""), limit_line),
-        ("vector with a word", ARM.replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 zero 1\"/>", 1), limit_line - 1),
-        ("no parent", ARM.replacen("<parent link=\"arm_base\"/>", "", 1), line_of(ARM, "<joint name=\"shoulder\"", 0)),
+        (
+            "vector with a word",
+            ARM.replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 zero 1\"/>", 1),
+            limit_line - 1,
+        ),
+        (
+            "no parent",
+            ARM.replacen("<parent link=\"arm_base\"/>", "", 1),
+            line_of(ARM, "<joint name=\"shoulder\"", 0),
+        ),
         (
             "not properly nested",
             ARM.replacen("</joint>", "", 1),
@@ -241,12 +254,16 @@ fn defect12_duplicate_joint_names_are_an_error() {
     let urdf = ARM.replace("</robot>", second);
     let (report, path) = fail("dup-joint", ARM_SPEC, &urdf);
     let d = located(&report, ErrorKind::DuplicateName, &path);
-    assert_eq!(d.line, Some(line_of(&urdf, "<joint name=\"elbow\"", line_of(ARM, "<joint name=\"elbow\"", 0))));
+    assert_eq!(
+        d.line,
+        Some(line_of(&urdf, "<joint name=\"elbow\"", line_of(ARM, "<joint name=\"elbow\"", 0)))
+    );
 }
 
 #[test]
 fn defect12_duplicate_link_names_are_an_error() {
-    let urdf = replace_once(ARM, "<link name=\"x_link\"/>", "<link name=\"x_link\"/>\n  <link name=\"hand\"/>");
+    let urdf =
+        replace_once(ARM, "<link name=\"x_link\"/>", "<link name=\"x_link\"/>\n  <link name=\"hand\"/>");
     let (report, path) = fail("dup-link", ARM_SPEC, &urdf);
     let d = located(&report, ErrorKind::DuplicateName, &path);
     assert_eq!(d.line, Some(line_of(ARM, "<link name=\"x_link\"/>", 0) + 1), "{report}");
@@ -290,7 +307,8 @@ fn defect12_a_second_robot_element_is_an_error() {
 
 #[test]
 fn defect12_more_than_one_root_is_an_error() {
-    let urdf = replace_once(ARM, "<link name=\"x_link\"/>", "<link name=\"x_link\"/>\n  <link name=\"orphan\"/>");
+    let urdf =
+        replace_once(ARM, "<link name=\"x_link\"/>", "<link name=\"x_link\"/>\n  <link name=\"orphan\"/>");
     let (report, path) = fail("two-roots", ARM_SPEC, &urdf);
     let d = located(&report, ErrorKind::UrdfParse, &path);
     assert!(d.message.contains("root links"), "{report}");
@@ -318,8 +336,30 @@ impl Rng {
 }
 
 const NUMBERS: &[&str] = &[
-    "inf", "-inf", "nan", "NaN", "1e999", "-1e999", "1e308", "-1e308", "1e-320", "5e-324", "0", "-0", "1e300",
-    "99999999999999999999999", "0x10", "", " ", "1 2", "1,5", "+", ".", "1e", "--1", "1.0.0",
+    "inf",
+    "-inf",
+    "nan",
+    "NaN",
+    "1e999",
+    "-1e999",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "5e-324",
+    "0",
+    "-0",
+    "1e300",
+    "99999999999999999999999",
+    "0x10",
+    "",
+    " ",
+    "1 2",
+    "1,5",
+    "+",
+    ".",
+    "1e",
+    "--1",
+    "1.0.0",
 ];
 
 /// One mutant of `text` (mutation `kind`), as bytes.
@@ -333,7 +373,8 @@ fn mutate(text: &str, rng: &mut Rng, kind: usize) -> Vec<u8> {
             let mut v = b.to_vec();
             for _ in 0..1 + rng.below(4) {
                 let i = rng.below(n);
-                v[i] = *rng.pick(&[b'<', b'>', b'"', b'\'', b'/', b'=', b'&', b' ', b'x', b'0', b'\n', 0xff, 0x00]);
+                v[i] = *rng
+                    .pick(&[b'<', b'>', b'"', b'\'', b'/', b'=', b'&', b' ', b'x', b'0', b'\n', 0xff, 0x00]);
             }
             v
         }
@@ -428,7 +469,8 @@ fn urdf_mutants_never_panic_and_every_error_is_located() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let mut sources: Vec<(String, String, String)> = Vec::new(); // (name, urdf text, spec text)
     for robot in ["tiago", "hsrb", "panda", "stretch"] {
-        let urdf = std::fs::read_to_string(root.join(format!("generated/robots/{robot}/{robot}.urdf"))).expect("urdf");
+        let urdf = std::fs::read_to_string(root.join(format!("generated/robots/{robot}/{robot}.urdf")))
+            .expect("urdf");
         let spec = std::fs::read_to_string(root.join(format!("generated/specs/{robot}.yaml"))).expect("spec");
         let spec = spec.replace(&format!("urdf: ../robots/{robot}/{robot}.urdf"), "urdf: robot.urdf");
         assert!(spec.contains("urdf: robot.urdf"), "{robot}");
@@ -464,7 +506,10 @@ fn urdf_mutants_never_panic_and_every_error_is_located() {
                     assert!(!report.diagnostics.is_empty(), "{label}: an empty report");
                     for d in &report.diagnostics {
                         assert!(!d.file.as_os_str().is_empty(), "{label}: no file:\n{report}");
-                        assert!(d.line.is_some() && d.column.is_some(), "{label}: no line and column:\n{report}");
+                        assert!(
+                            d.line.is_some() && d.column.is_some(),
+                            "{label}: no line and column:\n{report}"
+                        );
                     }
                 }
             }
