@@ -53,6 +53,7 @@ mod decode;
 mod source;
 mod suggest;
 mod urdf;
+mod xml_scan;
 mod yaml;
 
 pub use decode::{MAX_JOINTS, SPEC_KEYS};
