@@ -93,10 +93,17 @@ enum Command {
 #[derive(Debug, clap::Args)]
 struct SpecArg {
     /// The spec (YAML)
-    #[arg(value_name = "SPEC", required_unless_present = "spec_flag")]
+    #[arg(value_name = "SPEC", required_unless_present = "spec_flag", value_parser = path())]
     spec: Option<PathBuf>,
     /// The same as SPEC
-    #[arg(long = "spec", id = "spec_flag", value_name = "SPEC", conflicts_with = "spec", hide = true)]
+    #[arg(
+        long = "spec",
+        id = "spec_flag",
+        value_name = "SPEC",
+        conflicts_with = "spec",
+        hide = true,
+        value_parser = path()
+    )]
     spec_flag: Option<PathBuf>,
 }
 
@@ -111,7 +118,7 @@ impl SpecArg {
 struct Urdf {
     /// Use this URDF instead of the spec's `urdf:` (relative to the working directory, not to
     /// the spec)
-    #[arg(long, value_name = "URDF")]
+    #[arg(long, value_name = "URDF", value_parser = path())]
     urdf: Option<PathBuf>,
 }
 
@@ -144,17 +151,18 @@ struct Settings {
 #[derive(Debug, clap::Args)]
 struct Loop {
     /// The world: `walls` and `boxes` (see sim/src/world.rs) [default: the demo's room]
-    #[arg(long, value_name = "WORLD.yaml")]
+    #[arg(long, value_name = "WORLD.yaml", value_parser = path())]
     world: Option<PathBuf>,
     /// Seed of the sensor noise [default: 0; 1 for --scenario reach]
     #[arg(long, value_name = "S")]
     seed: Option<u64>,
-    /// Standard deviation of the range noise in metres [default: 0.01 for the LIDAR; 0.005 for
-    /// the depth camera of --scenario reach]
-    #[arg(long, value_name = "SIGMA")]
+    /// Standard deviation of the range noise in metres, 0 to 1 [default: 0.01 for the LIDAR;
+    /// 0.005 for the depth camera of --scenario reach]
+    #[arg(long, value_name = "SIGMA", value_parser = noise)]
     noise: Option<f64>,
-    /// Simulated time in seconds [default: 16; 15 for --scenario reach and for bench]
-    #[arg(long, value_name = "SECONDS")]
+    /// Simulated time in seconds, at least one control step and at most 3600 s (and 100,000
+    /// steps) [default: 16; 15 for --scenario reach and for bench]
+    #[arg(long, value_name = "SECONDS", value_parser = duration)]
     duration: Option<f64>,
 }
 
@@ -181,8 +189,8 @@ struct Check {
 struct Generate {
     #[command(flatten)]
     spec: SpecArg,
-    /// The Rust file to write
-    #[arg(short, long, value_name = "FILE", required = true)]
+    /// The Rust file to write (atomically; never one of the inputs)
+    #[arg(short, long, value_name = "FILE", required = true, value_parser = path())]
     out: Option<PathBuf>,
     #[command(flatten)]
     urdf: Urdf,
@@ -199,16 +207,16 @@ struct Generate {
 #[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
 struct Solve {
     /// The spec (YAML)
-    #[arg(long, value_name = "SPEC")]
+    #[arg(long, value_name = "SPEC", value_parser = path())]
     spec: PathBuf,
     /// The instance to solve: x0, xref, obstacles (docs/formats.md)
-    #[arg(long, value_name = "FILE.json")]
+    #[arg(long, value_name = "FILE.json", value_parser = path())]
     instance: PathBuf,
-    /// Write the solution file here (docs/formats.md)
-    #[arg(short, long, value_name = "OUT.json")]
+    /// Write the solution file here (docs/formats.md; atomically, never one of the inputs)
+    #[arg(short, long, value_name = "OUT.json", value_parser = path())]
     out: Option<PathBuf>,
-    /// Solve the same instance K more times and report the median solve time
-    #[arg(long, value_name = "K", default_value_t = 0)]
+    /// Solve the same instance K more times (at most 100,000) and report the median solve time
+    #[arg(long, value_name = "K", default_value_t = 0, value_parser = repeat)]
     repeat: usize,
     #[command(flatten)]
     horizon: Horizon,
@@ -237,16 +245,16 @@ struct Solve {
 #[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
 struct Simulate {
     /// The spec (YAML) [default: generated/specs/fetch_safe.yaml, next to fetch_seed.yaml]
-    #[arg(long, value_name = "SPEC")]
+    #[arg(long, value_name = "SPEC", value_parser = path())]
     spec: Option<PathBuf>,
     /// `reach`: TIAGo's whole-body reach past a table and a shelf, against drive-then-reach
     #[arg(long, value_name = "SCENARIO", value_parser = OneOf::<Scenario>::new("--scenario"))]
     scenario: Option<Scenario>,
     #[command(flatten)]
     sim: Loop,
-    /// The directory of summary.json and the plots [default: docs/demo; docs/reach for
-    /// --scenario reach]
-    #[arg(short, long, value_name = "DIR")]
+    /// The directory of summary.json and the plots (each written atomically) [default:
+    /// docs/demo; docs/reach for --scenario reach]
+    #[arg(short, long, value_name = "DIR", value_parser = path())]
     out: Option<PathBuf>,
     #[command(flatten)]
     horizon: Horizon,
@@ -264,10 +272,10 @@ struct Simulate {
 #[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
 struct Bench {
     /// The spec (YAML) [default: generated/specs/fetch_seed.yaml]
-    #[arg(long, value_name = "SPEC")]
+    #[arg(long, value_name = "SPEC", value_parser = path())]
     spec: Option<PathBuf>,
-    /// Closed-loop steps per horizon [default: 15 s of steps, or --duration]
-    #[arg(long, value_name = "K")]
+    /// Closed-loop steps per horizon, 1 to 100,000 [default: 15 s of steps, or --duration]
+    #[arg(long, value_name = "K", value_parser = steps)]
     steps: Option<usize>,
     /// The horizons to compare, comma-separated [default: 20,40,80 for the seed's spec, else
     /// the spec's own]
@@ -289,7 +297,7 @@ struct Bench {
 #[derive(Debug, clap::Args)]
 struct Fk {
     /// The spec (YAML), with end_effector or collision_spheres
-    #[arg(long, value_name = "SPEC")]
+    #[arg(long, value_name = "SPEC", value_parser = path())]
     spec: PathBuf,
     /// The state: exactly NX comma-separated numbers, in the order `mpc check` lists the states
     #[arg(long, value_name = "V1,V2,...", allow_hyphen_values = true)]
@@ -403,6 +411,58 @@ fn time_limit(v: &str) -> Result<f64, String> {
     }
 }
 
+/// A path that is not empty (`--out ""` would mean the working directory).
+fn path() -> impl TypedValueParser<Value = PathBuf> {
+    clap::builder::OsStringValueParser::new().try_map(|v| {
+        if v.is_empty() {
+            Err("a path cannot be empty")
+        } else {
+            Ok(PathBuf::from(v))
+        }
+    })
+}
+
+/// The largest `--noise` (m): a metre of range noise is already no sensor.
+pub(crate) const MAX_NOISE: f64 = 1.0;
+
+/// The largest `--duration` (s).
+pub(crate) const MAX_DURATION: f64 = 3600.0;
+
+/// The largest `bench --steps` and `solve --repeat`.
+pub(crate) const MAX_STEPS: usize = mpc_sim::run::MAX_STEPS;
+
+fn noise(v: &str) -> Result<f64, String> {
+    let n: f64 = v.parse().map_err(|_| "expected a standard deviation in metres like 0.01".to_string())?;
+    if n.is_finite() && (0.0..=MAX_NOISE).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!("`--noise` must be finite, from 0 to {MAX_NOISE} m, not `{v}`"))
+    }
+}
+
+fn duration(v: &str) -> Result<f64, String> {
+    let d: f64 = v.parse().map_err(|_| "expected a number of seconds like 16".to_string())?;
+    if d.is_finite() && d > 0.0 && d <= MAX_DURATION {
+        Ok(d)
+    } else {
+        Err(format!("`--duration` must be positive and at most {MAX_DURATION} s, not `{v}`"))
+    }
+}
+
+fn steps(v: &str) -> Result<usize, String> {
+    match v.parse::<usize>() {
+        Ok(k) if (1..=MAX_STEPS).contains(&k) => Ok(k),
+        _ => Err(format!("`--steps` must be a whole number from 1 to {MAX_STEPS}, not `{v}`")),
+    }
+}
+
+fn repeat(v: &str) -> Result<usize, String> {
+    match v.parse::<usize>() {
+        Ok(k) if k <= MAX_STEPS => Ok(k),
+        _ => Err(format!("`--repeat` must be a whole number from 0 to {MAX_STEPS}, not `{v}`")),
+    }
+}
+
 /// The `clap` command of `mpc`, for the completions and the errors of [`parse`].
 fn command() -> clap::Command {
     let mut cmd = Cli::command();
@@ -412,7 +472,7 @@ fn command() -> clap::Command {
 }
 
 /// A usage error of subcommand `name`, as clap prints its own.
-fn usage_error(name: &str, message: &str) -> clap::Error {
+pub(crate) fn usage_error(name: &str, message: &str) -> clap::Error {
     let mut cmd = command();
     match cmd.find_subcommand_mut(name) {
         Some(sub) => sub.error(ErrorKind::ArgumentConflict, message),
@@ -647,8 +707,8 @@ mod tests {
             (a.scenario.as_deref(), a.duration, a.noise, a.seed, a.out),
             (Some("reach"), Some(6.0), Some(0.0), Some(3), Some("d".into()))
         );
-        let a = args("simulate --scenario reach --noise -1").unwrap();
-        assert_eq!(a.noise, Some(-1.0), "a negative number is a value, for the command to reject");
+        let a = args("simulate --scenario reach --noise 1").unwrap();
+        assert_eq!(a.noise, Some(1.0));
         let a = args("bench --horizons 20,40 --steps 30").unwrap();
         assert_eq!((a.horizons.unwrap(), a.steps), (vec![20, 40], Some(30)));
         let a = args("fk --spec s.yaml --state 0,-1.5,2 --json").unwrap();
@@ -699,6 +759,25 @@ mod tests {
         fails("fk --state 0,0", "--spec <SPEC>");
         fails("fk --spec s.yaml --state", "--state");
         fails("simulate --scenario fly", "`--scenario` is `reach`, not `fly`");
+        for bad in ["nan", "-1", "inf", "1.5", "-0.01", "x"] {
+            fails(&format!("simulate --noise {bad}"), "--noise");
+            fails(&format!("bench --noise {bad}"), "--noise");
+        }
+        for bad in ["0", "-1", "nan", "inf", "1e9", "1e20", "3600.5", "x"] {
+            fails(&format!("simulate --duration {bad}"), "--duration");
+        }
+        for bad in ["0", "-1", "100001", "1e9", "x"] {
+            fails(&format!("bench --steps {bad}"), "--steps");
+        }
+        fails("solve --spec s.yaml --instance i.json --repeat 100001", "--repeat");
+        fails("simulate --out", "--out");
+        for flag in ["--out", "--world", "--spec", "--urdf"] {
+            let e = parse(["simulate", flag, ""]).err().expect("an empty path");
+            assert_eq!(e.exit_code(), 2);
+            assert!(e.to_string().contains("cannot be empty"), "{e}");
+        }
+        let e = parse(["generate", "s.yaml", "-o", ""]).err().expect("an empty path");
+        assert!(e.to_string().contains("cannot be empty"), "{e}");
         for bad in [
             "--tol 0",
             "--tol -1",

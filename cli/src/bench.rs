@@ -166,7 +166,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         } else if args.duration.is_none() {
             config.duration = 15.0;
         }
-        eprintln!(
+        crate::out::errln!(
             "bench: {} (N = {n}), {:.0} steps ...",
             compiled.name,
             config.duration / generated.problem.dt

@@ -79,12 +79,12 @@ pub(crate) fn hand_over(generated: &[Generated], raw: &[OsString]) -> ExitCode {
                 None => ExitCode::FAILURE,
             },
             Err(e) => {
-                eprintln!("error: cannot start the driver `{}`: {e}", bin.display());
+                crate::out::errln!("error: cannot start the driver `{}`: {e}", bin.display());
                 ExitCode::FAILURE
             }
         },
         Err(e) => {
-            eprintln!("{e}");
+            crate::out::errln!("{e}");
             ExitCode::FAILURE
         }
     }
@@ -149,7 +149,8 @@ fn write(path: &Path, text: &str) -> Result<(), String> {
     if std::fs::read_to_string(path).ok().as_deref() == Some(text) {
         return Ok(());
     }
-    std::fs::write(path, text).map_err(|e| format!("error: cannot write `{}`: {e}", path.display()))
+    mpc_codegen::write_atomic(path, text.as_bytes())
+        .map_err(|e| format!("error: cannot write `{}`: {e}", path.display()))
 }
 
 /// The driver crate's `Cargo.toml`.
@@ -239,7 +240,7 @@ fn build(generated: &[Generated]) -> Result<PathBuf, String> {
     let names: Vec<String> =
         generated.iter().map(|g| format!("{} (N = {})", g.problem.name, g.problem.horizon)).collect();
     let terminal = std::io::stderr().is_terminal();
-    eprintln!(
+    crate::out::errln!(
         "mpc: {} not compiled into this binary: building its solver in {} (release; the first build of a cache also compiles the runtime, later specs only their module)",
         names.join(", "),
         dir.display()
@@ -261,9 +262,9 @@ fn build(generated: &[Generated]) -> Result<PathBuf, String> {
             dir.display()
         ));
     }
-    std::fs::write(&stamp, format!("{}\n", bin.display()))
+    mpc_codegen::write_atomic(&stamp, format!("{}\n", bin.display()).as_bytes())
         .map_err(|e| format!("error: cannot write `{}`: {e}", stamp.display()))?;
-    eprintln!("mpc: built in {:.1} s: {}", start.elapsed().as_secs_f64(), bin.display());
+    crate::out::errln!("mpc: built in {:.1} s: {}", start.elapsed().as_secs_f64(), bin.display());
     Ok(bin)
 }
 

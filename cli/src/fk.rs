@@ -37,11 +37,11 @@ pub fn main(args: &Args) -> ExitCode {
     match run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Usage(e)) => {
-            eprintln!("{e}");
+            crate::out::errln!("{e}");
             ExitCode::from(2)
         }
         Err(Failure::Error(e)) => {
-            eprintln!("{e}");
+            crate::out::errln!("{e}");
             ExitCode::FAILURE
         }
     }

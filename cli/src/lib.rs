@@ -22,6 +22,7 @@ mod reach;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 use mpc_codegen::{Builder, Generated};
@@ -46,6 +47,53 @@ pub(crate) fn shown(spec: &Path) -> String {
         (Ok(_), Some(f)) => format!("generated/specs/{}", f.to_string_lossy()),
         _ => spec.display().to_string(),
     }
+}
+
+/// Set when the command failed on a usage error found only once its spec was loaded (a
+/// `--duration` shorter than the spec's dt): the exit code is then 2, as for clap's own.
+static USAGE: AtomicBool = AtomicBool::new(false);
+
+/// The usage error `message` of subcommand `command`, as clap prints it; the exit code will be 2.
+pub(crate) fn usage(command: &str, message: &str) -> String {
+    USAGE.store(true, Ordering::Relaxed);
+    args::usage_error(command, message).to_string().trim_end().to_string()
+}
+
+/// At most this many bytes are read from an instance file.
+pub const MAX_INSTANCE_BYTES: u64 = 16 << 20;
+
+/// Whether `a` and `b` are the same file: the same device and inode (hard and symbolic links
+/// included), or the same canonical path. A path that does not exist is no file.
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
+    let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) else { return false };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if (ma.dev(), ma.ino()) == (mb.dev(), mb.ino()) {
+            return true;
+        }
+    }
+    let _ = (ma, mb);
+    matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+}
+
+/// An error unless every output is distinct from every input of the call.
+pub(crate) fn not_an_input(outputs: &[PathBuf], inputs: &[PathBuf]) -> Result<(), String> {
+    for out in outputs {
+        if let Some(input) = inputs.iter().find(|i| same_file(out, i)) {
+            return Err(format!(
+                "error: `{}` is an input of this command (`{}`): refusing to write over it",
+                out.display(),
+                input.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The files this call reads besides the spec's own inputs: `--urdf`, `--instance`, `--world`.
+pub(crate) fn given_inputs(args: &Args) -> Vec<PathBuf> {
+    [&args.spec, &args.urdf, &args.instance, &args.world].into_iter().flatten().cloned().collect()
 }
 
 /// The problems compiled into this binary besides the reference ones (a driver's).
@@ -78,7 +126,7 @@ pub fn main_with(extra: Vec<Compiled>) -> ExitCode {
         Ok(None) => {}
         Ok(Some(generated)) => return driver::hand_over(&generated, &raw),
         Err(e) => {
-            eprintln!("{e}");
+            crate::out::errln!("{e}");
             return ExitCode::FAILURE;
         }
     }
@@ -96,8 +144,12 @@ pub fn main_with(extra: Vec<Compiled>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("{e}");
-            ExitCode::FAILURE
+            crate::out::errln!("{e}");
+            if USAGE.load(Ordering::Relaxed) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }
@@ -119,6 +171,9 @@ fn load(args: &Args, spec: Option<&Path>) -> Result<Generated, String> {
 
 fn generate(args: &Args, generated: &Generated) -> Result<(), String> {
     let out = args.out.as_ref().ok_or("error: no -o FILE")?;
+    let mut inputs = generated.problem.inputs.clone();
+    inputs.extend(given_inputs(args));
+    not_an_input(std::slice::from_ref(out), &inputs)?;
     mpc_codegen::write_if_changed(out, &generated.source).map_err(|e| e.to_string())?;
     outln!(
         "wrote {} ({} lines, module `{}`, type `{}`) in {:.1} ms",
@@ -190,9 +245,14 @@ pub(crate) fn find(generated: &Generated) -> Result<Compiled, String> {
 
 fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
     let path = args.instance.as_ref().ok_or("error: no --instance")?;
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("error: cannot read `{}`: {e}", path.display()))?;
-    let inst: InstanceFile = serde_json::from_str(&text)
+    if let Some(out) = &args.out {
+        let mut inputs = generated.problem.inputs.clone();
+        inputs.extend(given_inputs(args));
+        not_an_input(std::slice::from_ref(out), &inputs)?;
+    }
+    let bytes = mpc_sim::files::read_capped(path, MAX_INSTANCE_BYTES)
+        .map_err(|e| format!("error: cannot read `{}`: {e}", path.display()))?;
+    let inst: InstanceFile = serde_json::from_slice(&bytes)
         .map_err(|e| format!("error: `{}` is not an instance file: {e}", path.display()))?;
     let sol = match args.backend.as_deref() {
         Some("generic") => solve_generic(generated, &inst, args.repeat, &args.solve_options()),
@@ -221,7 +281,7 @@ fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
     if let Some(out) = &args.out {
         let json = serde_json::to_string_pretty(&sol)
             .map_err(|e| format!("error: cannot encode the solution: {e}"))?;
-        std::fs::write(out, json + "\n")
+        mpc_codegen::write_atomic(out, (json + "\n").as_bytes())
             .map_err(|e| format!("error: cannot write `{}`: {e}", out.display()))?;
         outln!("wrote {}", out.display());
     }
@@ -267,6 +327,17 @@ pub(crate) fn sim_config(args: &Args, problem: &mpc_spec::Problem) -> Result<Sim
         config.lidar.noise_std = n;
     }
     if let Some(d) = args.duration {
+        let dt = problem.dt;
+        if d < dt || mpc_sim::run::steps_of(d, dt).is_err() {
+            return Err(usage(
+                &args.command,
+                &format!(
+                    "`--duration` must be at least one step of `{}` (dt = {dt} s) and at most {} steps, not `{d}`",
+                    problem.name,
+                    mpc_sim::run::MAX_STEPS
+                ),
+            ));
+        }
         config.duration = d;
     }
     Ok(config)
@@ -295,6 +366,11 @@ fn simulate(args: &Args) -> Result<(), String> {
     let mut summaries = Vec::new();
     for (spec, dir) in &specs {
         let generated = load(args, Some(spec))?;
+        let mut inputs = generated.problem.inputs.clone();
+        inputs.extend(given_inputs(args));
+        let outputs: Vec<PathBuf> =
+            std::iter::once("summary.json").chain(mpc_sim::plot::FILES).map(|f| dir.join(f)).collect();
+        not_an_input(&outputs, &inputs)?;
         let compiled = find(&generated)?;
         let config = sim_config(args, &generated.problem)?;
         let run = (compiled.simulate)(&world, &config).map_err(|e| format!("error: {e}"))?;

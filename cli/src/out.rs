@@ -1,5 +1,6 @@
 //! Where `mpc` writes: results on stdout, which end quietly when their reader is gone
-//! (`mpc check SPEC | head`), and progress on stderr, on a terminal only.
+//! (`mpc check SPEC | head`), errors on stderr, which never panic when stderr is closed, and
+//! progress on stderr, on a terminal only.
 
 use std::fmt;
 use std::io::{self, IsTerminal, Write};
@@ -17,6 +18,21 @@ macro_rules! outln {
     };
 }
 pub(crate) use outln;
+
+/// `eprintln!` for errors: a line on stderr, and nothing (no panic) when stderr is closed or
+/// full; the exit code says what happened.
+macro_rules! errln {
+    ($($t:tt)*) => {
+        $crate::out::err_line(format_args!($($t)*))
+    };
+}
+pub(crate) use errln;
+
+/// Writes `args` and a newline to stderr, ignoring errors (see [`errln!`]).
+pub(crate) fn err_line(args: fmt::Arguments<'_>) {
+    let mut err = io::stderr().lock();
+    let _ = err.write_fmt(args).and_then(|()| err.write_all(b"\n"));
+}
 
 /// Writes `args` and a newline to stdout (see [`outln!`]).
 pub(crate) fn line(args: fmt::Arguments<'_>) {
@@ -38,7 +54,7 @@ fn failed(e: &io::Error) -> ! {
     if e.kind() == io::ErrorKind::BrokenPipe {
         std::process::exit(0);
     }
-    eprintln!("error: cannot write to stdout: {e}");
+    err_line(format_args!("error: cannot write to stdout: {e}"));
     std::process::exit(1);
 }
 

@@ -37,10 +37,15 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     }
     if let Some(d) = args.duration {
         let steps = d / TiagoWb::DT;
-        if !(steps.is_finite() && (1.0..=100_000.0).contains(&steps)) {
-            return Err(format!(
-                "error: `--duration` must give 1 to 100,000 steps of {} s, not {d}",
-                TiagoWb::DT
+        if d < TiagoWb::DT || !(steps.is_finite() && (1.0..=mpc_sim::run::MAX_STEPS as f64).contains(&steps))
+        {
+            return Err(crate::usage(
+                "simulate",
+                &format!(
+                    "`--duration` must give 1 to {} steps of {} s, not `{d}`",
+                    mpc_sim::run::MAX_STEPS,
+                    TiagoWb::DT
+                ),
             ));
         }
         config.steps = steps.round() as usize;
@@ -54,6 +59,9 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     drop(progress);
     outln!("{summary}");
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/reach"));
+    let outputs: Vec<PathBuf> =
+        std::iter::once("summary.json").chain(mpc_sim::reach_plot::FILES).map(|f| out.join(f)).collect();
+    crate::not_an_input(&outputs, &crate::given_inputs(args))?;
     let path = summary.write_json(&out).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
     let plots = mpc_sim::reach_plot::write_plots(&out, &world, &config, &wb, &seq, TIAGO.radii, TIAGO.margin)
         .map_err(|e| format!("error: {e}"))?;

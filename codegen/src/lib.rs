@@ -234,15 +234,67 @@ impl Builder {
     }
 }
 
-/// Writes `contents` to `path` unless the file already holds exactly these bytes.
+/// Writes `contents` to `path` unless the file already holds exactly these bytes; the write is
+/// atomic ([`write_atomic`]).
 ///
 /// # Errors
-/// [`Error::Io`] when the file cannot be written.
+/// [`Error::Io`] when the file cannot be written (the old file, if any, is then intact).
 pub fn write_if_changed(path: &Path, contents: &str) -> Result<(), Error> {
     if std::fs::read(path).is_ok_and(|old| old == contents.as_bytes()) {
         return Ok(());
     }
-    std::fs::write(path, contents).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+    write_atomic(path, contents.as_bytes()).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+}
+
+/// Writes `bytes` to `path` atomically: into a new temporary file in the same directory
+/// (`.<name>.<pid>.<n>.tmp`), flushed to disk, then renamed over `path`. A reader sees the old
+/// file or the new one, never a part; on any error the temporary file is removed and the old
+/// file is left as it was. A symbolic link at `path` is followed (its target is replaced), and
+/// the new file keeps the old one's permissions.
+///
+/// # Errors
+/// Any I/O error of creating, writing, syncing or renaming the temporary file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNT: AtomicU64 = AtomicU64::new(0);
+    if path.as_os_str().is_empty() {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "empty path"));
+    }
+    // Replace the target of a link, not the link.
+    let path = match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path)?,
+        _ => path.to_path_buf(),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"))?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let old = std::fs::metadata(&path).ok();
+    if old.as_ref().is_some_and(std::fs::Metadata::is_dir) {
+        return Err(std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"));
+    }
+    let n = COUNT.fetch_add(1, Ordering::Relaxed);
+    let tmp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));
+    let mut file = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+    let written = file
+        .write_all(bytes)
+        .and_then(|()| file.sync_all())
+        .and_then(|()| match &old {
+            Some(m) => file.set_permissions(m.permissions()),
+            None => Ok(()),
+        })
+        .and_then(|()| {
+            drop(file);
+            std::fs::rename(&tmp, &path)
+        });
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
 }
 
 /// The one-line build.rs entry: generates the module for `spec` into `$OUT_DIR/mpc/`.

@@ -13,6 +13,7 @@
 //!   obstacle pipeline and exchange, generic over the problem;
 //! - [`detour`]: the CBF deadlock of a straight reference through an obstacle, and its
 //!   remedies (a via point, an omnidirectional base), with exact perception;
+//! - [`files`]: inputs read within a size cap (regular files only), outputs written atomically;
 //! - [`metrics`]: solve times, statuses, tracking RMS, clearance, goal time, `summary.json`;
 //! - [`plot`]: SVG plots;
 //! - [`reach`]: the whole-body reach scenario (depth camera, 3-D voxels, whole-body against
@@ -31,6 +32,7 @@
 pub mod camera;
 pub mod candidates;
 pub mod detour;
+pub mod files;
 pub mod lidar;
 pub mod metrics;
 pub mod plan;

@@ -179,6 +179,9 @@ pub fn run_reach<P: Ocp>(
             config.home.len()
         ));
     }
+    if !(1..=crate::run::MAX_STEPS).contains(&config.steps) {
+        return Err(format!("steps must be 1 to {}, not {}", crate::run::MAX_STEPS, config.steps));
+    }
     let nsphere = kin.radii.len();
     let mut solver = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
     let mut camera = DepthCamera::new(config.camera, config.seed);

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
-use crate::plot::PlotError;
+use crate::plot::{svg, write_svg, PlotError};
 use crate::reach::{ReachConfig, ReachRun};
 use crate::world::World;
 
@@ -24,19 +24,16 @@ const WB: RGBColor = RGBColor(200, 30, 30);
 const SEQ: RGBColor = RGBColor(30, 80, 200);
 
 fn range(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    if lo.is_finite() && hi > lo {
-        (lo - pad)..(hi + pad)
-    } else {
-        -1.0..1.0
-    }
+    crate::plot::axis(values, pad)
 }
+
+type Root<'b> = DrawingArea<SVGBackend<'b>, plotters::coord::Shift>;
 
 type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// A chart with the plots' common layout, its mesh and axis labels drawn.
 fn chart<'a, 'b>(
-    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    root: &'a Root<'b>,
     caption: &str,
     x: std::ops::Range<f64>,
     y: std::ops::Range<f64>,
@@ -58,23 +55,15 @@ fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), PlotError> {
     chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(pe)
 }
 
-fn top(path: &Path, world: &World, c: &ReachConfig, runs: [&ReachRun; 2]) -> Result<(), PlotError> {
-    let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(pe)?;
-    let xs = world
-        .boxes
-        .iter()
-        .flat_map(|b| [b.x0, b.x1])
-        .chain(runs.iter().flat_map(|r| r.steps.iter().map(|s| s.x[0])));
-    let ys = world
-        .boxes
-        .iter()
-        .flat_map(|b| [b.y0, b.y1])
-        .chain(runs.iter().flat_map(|r| r.steps.iter().map(|s| s.x[1])));
+fn top(root: &Root<'_>, world: &World, c: &ReachConfig, runs: [&ReachRun; 2]) -> Result<(), PlotError> {
+    // The boxes near the paths, clipped (the walls are not drawn here).
+    let path: Vec<(f64, f64)> = runs.iter().flat_map(|r| r.steps.iter().map(|s| (s.x[0], s.x[1]))).collect();
+    let boxes_only = World { walls: Vec::new(), ..world.clone() };
+    let (_, boxes, xs, ys) = crate::plot::map_view(&boxes_only, &path, 0.3);
     let caption = "Top view: base (thick) and end-effector (thin) paths";
-    let mut chart = chart(&root, caption, range(xs, 0.3), range(ys, 0.3), ("x (m)", "y (m)"))?;
+    let mut chart = chart(root, caption, xs, ys, ("x (m)", "y (m)"))?;
     chart
-        .draw_series(world.boxes.iter().map(|b| {
+        .draw_series(boxes.iter().map(|b| {
             let shade = if b.z0 > 0.5 { 0.2 } else { 0.4 };
             Rectangle::new([(b.x0, b.y0), (b.x1, b.y1)], BLACK.mix(shade).filled())
         }))
@@ -91,26 +80,30 @@ fn top(path: &Path, world: &World, c: &ReachConfig, runs: [&ReachRun; 2]) -> Res
     }
     chart.draw_series([Cross::new((c.target[0], c.target[1]), 8, BLACK.stroke_width(2))]).map_err(pe)?;
     legend(&mut chart)?;
-    root.present().map_err(pe)
+    Ok(())
 }
 
-fn side(path: &Path, world: &World, c: &ReachConfig, run: &ReachRun, radii: &[f64]) -> Result<(), PlotError> {
-    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(pe)?;
-    let xs = world.boxes.iter().flat_map(|b| [b.x0, b.x1]).chain(run.steps.iter().map(|s| s.x[0]));
+fn side(
+    root: &Root<'_>,
+    world: &World,
+    c: &ReachConfig,
+    run: &ReachRun,
+    radii: &[f64],
+) -> Result<(), PlotError> {
+    let path: Vec<(f64, f64)> = run.steps.iter().map(|s| (s.x[0], s.x[1])).collect();
+    let boxes_only = World { walls: Vec::new(), ..world.clone() };
+    let (_, boxes, _, _) = crate::plot::map_view(&boxes_only, &path, 0.3);
+    let xs = boxes.iter().flat_map(|b| [b.x0, b.x1]).chain(run.steps.iter().map(|s| s.x[0]));
     let caption = "Side view (x-z, y dropped): the arm's spheres to scale, start to reach (whole-body)";
-    let mut chart = chart(&root, caption, range(xs, 0.3), 0.0..1.6, ("x (m)", "z (m)"))?;
+    let mut chart = chart(root, caption, range(xs, 0.3), 0.0..1.6, ("x (m)", "z (m)"))?;
     chart
         .draw_series(
-            world
-                .boxes
-                .iter()
-                .map(|b| Rectangle::new([(b.x0, b.z0), (b.x1, b.z1)], BLACK.mix(0.35).filled())),
+            boxes.iter().map(|b| Rectangle::new([(b.x0, b.z0), (b.x1, b.z1)], BLACK.mix(0.35).filled())),
         )
         .map_err(pe)?;
     // The view drops y: each box says where it lies across the path.
     chart
-        .draw_series(world.boxes.iter().map(|b| {
+        .draw_series(boxes.iter().map(|b| {
             Text::new(
                 format!("y {:.2} to {:.2} m", b.y0, b.y1),
                 (b.x0, b.z1 + 0.07),
@@ -145,22 +138,20 @@ fn side(path: &Path, world: &World, c: &ReachConfig, run: &ReachRun, radii: &[f6
             .map_err(pe)?;
     }
     chart.draw_series([Cross::new((c.target[0], c.target[2]), 8, BLACK.stroke_width(2))]).map_err(pe)?;
-    root.present().map_err(pe)
+    Ok(())
 }
 
 fn over_time(
-    path: &Path,
+    root: &Root<'_>,
     caption: &str,
     y_desc: &str,
     runs: [&ReachRun; 2],
     value: impl Fn(&crate::reach::ReachStep) -> Vec<f64>,
     lines: &[(f64, &str)],
 ) -> Result<(), PlotError> {
-    let root = SVGBackend::new(path, (900, 450)).into_drawing_area();
-    root.fill(&WHITE).map_err(pe)?;
     let t_end = runs.iter().map(|r| r.steps.len() as f64 * r.dt).fold(1.0, f64::max);
     let all = runs.iter().flat_map(|r| r.steps.iter().flat_map(&value)).chain(lines.iter().map(|l| l.0));
-    let mut chart = chart(&root, caption, 0.0..t_end, range(all, 0.01), ("t (s)", y_desc))?;
+    let mut chart = chart(root, caption, 0.0..t_end, range(all, 0.01), ("t (s)", y_desc))?;
     for &(y, name) in lines {
         chart
             .draw_series(LineSeries::new([(0.0, y), (t_end, y)], BLACK.mix(0.6)))
@@ -182,10 +173,14 @@ fn over_time(
         }
     }
     legend(&mut chart)?;
-    root.present().map_err(pe)
+    Ok(())
 }
 
-/// Writes the reach plots into `dir` (created if needed); returns their paths.
+/// The files [`write_plots`] writes.
+pub const FILES: [&str; 5] =
+    ["reach_top.svg", "reach_side.svg", "reach_clearance.svg", "reach_ee_error.svg", "reach_solve_time.svg"];
+
+/// Writes the reach plots into `dir` (created if needed), each atomically; returns their paths.
 ///
 /// # Errors
 /// When a plot cannot be drawn or written.
@@ -204,27 +199,29 @@ pub fn write_plots(
         return Err(PlotError("nothing to plot: a run has no steps".into()));
     }
     let runs = [whole_body, sequential];
-    let paths: Vec<PathBuf> = [
-        "reach_top.svg",
-        "reach_side.svg",
-        "reach_clearance.svg",
-        "reach_ee_error.svg",
-        "reach_solve_time.svg",
-    ]
-    .iter()
-    .map(|f| dir.join(f))
-    .collect();
-    top(&paths[0], world, config, runs)?;
-    side(&paths[1], world, config, whole_body, radii)?;
-    over_time(
-        &paths[2],
-        "True clearance of every body (base first, then the spheres)",
-        "clearance (m)",
-        runs,
-        |s| s.clearance.clone(),
-        &[(margin, "sphere margin"), (0.0, "contact")],
-    )?;
-    over_time(&paths[3], "End-effector error", "error (m)", runs, |s| vec![s.ee_error], &[(0.02, "2 cm")])?;
-    over_time(&paths[4], "Solve time per step", "solve time (ms)", runs, |s| vec![s.solve_time * 1e3], &[])?;
+    let paths: Vec<PathBuf> = FILES.iter().map(|f| dir.join(f)).collect();
+    let texts = [
+        svg((900, 600), |r| top(r, world, config, runs))?,
+        svg((900, 500), |r| side(r, world, config, whole_body, radii))?,
+        svg((900, 450), |r| {
+            over_time(
+                r,
+                "True clearance of every body (base first, then the spheres)",
+                "clearance (m)",
+                runs,
+                |s| s.clearance.clone(),
+                &[(margin, "sphere margin"), (0.0, "contact")],
+            )
+        })?,
+        svg((900, 450), |r| {
+            over_time(r, "End-effector error", "error (m)", runs, |s| vec![s.ee_error], &[(0.02, "2 cm")])
+        })?,
+        svg((900, 450), |r| {
+            over_time(r, "Solve time per step", "solve time (ms)", runs, |s| vec![s.solve_time * 1e3], &[])
+        })?,
+    ];
+    for (path, text) in paths.iter().zip(&texts) {
+        write_svg(path, text)?;
+    }
     Ok(paths)
 }

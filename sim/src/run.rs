@@ -143,6 +143,24 @@ impl std::fmt::Display for SimError {
 
 impl std::error::Error for SimError {}
 
+/// At most this many control steps in a run (the log of one step is about 1 KB).
+pub const MAX_STEPS: usize = 100_000;
+
+/// The control steps of `duration` seconds at period `dt`: from 1 to [`MAX_STEPS`].
+///
+/// # Errors
+/// A duration that is not finite, or rounds to no step or to more than [`MAX_STEPS`].
+pub fn steps_of(duration: f64, dt: f64) -> Result<usize, SimError> {
+    let steps = (duration / dt).round();
+    if steps.is_finite() && (1.0..=MAX_STEPS as f64).contains(&steps) {
+        Ok(steps as usize)
+    } else {
+        Err(SimError(format!(
+            "the duration {duration} s is {steps} steps of {dt} s: it must be 1 to {MAX_STEPS} steps"
+        )))
+    }
+}
+
 /// Runs the closed loop of problem `P` in `world`.
 ///
 /// `P` must have the differential-base layout: states `[x, y, theta, joints...]` and controls
@@ -201,7 +219,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
         Some(x0) => return Err(SimError(format!("x0 has {} values, expected {nx}", x0.len()))),
         None => config.plan.state(0.0, &mut x),
     }
-    let steps = (config.duration / P::DT).round() as usize;
+    let steps = steps_of(config.duration, P::DT)?;
     let mut logs = Vec::with_capacity(steps);
     let mut stamp = Stamp { seq: 0, tag: 0 };
     for step in 0..steps {

@@ -19,7 +19,7 @@
 
 use std::path::Path;
 
-use yaml_rust2::{Yaml, YamlLoader};
+use yaml_rust2::Yaml;
 
 /// The built-in world: a 11 m x 5 m room and the two boxes that the default plan passes 0.35 m
 /// and 0.38 m from (closer than the seed's d_safe = 0.45 m).
@@ -49,26 +49,74 @@ pub struct Segment {
 }
 
 impl Segment {
+    /// The segment as its midpoint, unit direction and half-length, computed without overflow
+    /// for any finite end points (a wall from -1e308 to 1e308 has a length of inf in `f64`, its
+    /// midpoint and direction are exact). `None` for a point.
+    fn frame(&self) -> Option<([f64; 2], [f64; 2], f64)> {
+        let mid = [0.5 * self.x0 + 0.5 * self.x1, 0.5 * self.y0 + 0.5 * self.y1];
+        let half = [0.5 * self.x1 - 0.5 * self.x0, 0.5 * self.y1 - 0.5 * self.y0];
+        let m = half[0].abs().max(half[1].abs());
+        if !(m > 0.0 && m.is_finite()) {
+            return None;
+        }
+        let (ux, uy) = (half[0] / m, half[1] / m);
+        let n = ux.hypot(uy);
+        // The half-length m n, inf if it overflows: then every point of the line is on it.
+        Some((mid, [ux / n, uy / n], m * n))
+    }
+
     /// Distance from a point to the segment.
     pub fn distance(&self, x: f64, y: f64) -> f64 {
-        let (dx, dy) = (self.x1 - self.x0, self.y1 - self.y0);
-        let len2 = dx * dx + dy * dy;
-        let s =
-            if len2 > 0.0 { (((x - self.x0) * dx + (y - self.y0) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        (self.x0 + s * dx - x).hypot(self.y0 + s * dy - y)
+        let Some((mid, e, half)) = self.frame() else {
+            return (self.x0 - x).hypot(self.y0 - y);
+        };
+        let (wx, wy) = (x - mid[0], y - mid[1]);
+        let t = (wx * e[0] + wy * e[1]).clamp(-half, half);
+        (mid[0] + t * e[0] - x).hypot(mid[1] + t * e[1] - y)
     }
 
     /// Distance along the ray `(ox, oy) + r (c, s)` (unit direction) to the segment, if hit.
+    ///
+    /// Solved about the segment's midpoint with its unit direction ([`Segment::frame`]), so that
+    /// walls of any finite length are seen, however far their end points.
     pub fn ray(&self, ox: f64, oy: f64, c: f64, s: f64) -> Option<f64> {
-        let (ex, ey) = (self.x1 - self.x0, self.y1 - self.y0);
-        let den = c * ey - s * ex;
+        let (mid, e, half) = self.frame()?;
+        // o + r d = mid + t e: with q = mid - o, r = (q x e) / (d x e), t = (q x d) / (d x e).
+        let den = c * e[1] - s * e[0];
         if den.abs() < 1e-15 {
             return None;
         }
-        let (wx, wy) = (self.x0 - ox, self.y0 - oy);
-        let r = (wx * ey - wy * ex) / den;
-        let u = (wx * s - wy * c) / den;
-        (r >= 0.0 && (0.0..=1.0).contains(&u)).then_some(r)
+        let (qx, qy) = (mid[0] - ox, mid[1] - oy);
+        let r = (qx * e[1] - qy * e[0]) / den;
+        let t = (qx * s - qy * c) / den;
+        (r >= 0.0 && r.is_finite() && t.abs() <= half).then_some(r)
+    }
+
+    /// The part of the segment inside the rectangle `[x0, x1] x [y0, y1]` (for drawing a wall of
+    /// any length), if any.
+    pub fn clip(&self, x0: f64, x1: f64, y0: f64, y1: f64) -> Option<Segment> {
+        let inside = |x: f64, y: f64| (x0..=x1).contains(&x) && (y0..=y1).contains(&y);
+        let Some((mid, e, half)) = self.frame() else {
+            return inside(self.x0, self.y0).then_some(*self);
+        };
+        let (mut lo, mut hi) = (-half, half);
+        for (m, e, a, b) in [(mid[0], e[0], x0, x1), (mid[1], e[1], y0, y1)] {
+            if e == 0.0 {
+                if !(a..=b).contains(&m) {
+                    return None;
+                }
+                continue;
+            }
+            let (p, q) = ((a - m) / e, (b - m) / e);
+            lo = lo.max(p.min(q));
+            hi = hi.min(p.max(q));
+        }
+        (lo <= hi && lo.is_finite() && hi.is_finite()).then(|| Segment {
+            x0: mid[0] + lo * e[0],
+            y0: mid[1] + lo * e[1],
+            x1: mid[0] + hi * e[0],
+            y1: mid[1] + hi * e[1],
+        })
     }
 }
 
@@ -180,21 +228,236 @@ impl std::fmt::Display for WorldError {
 
 impl std::error::Error for WorldError {}
 
-fn num(y: &Yaml, what: &str) -> Result<f64, WorldError> {
-    match y {
-        Yaml::Real(_) => y.as_f64().ok_or_else(|| WorldError(format!("{what}: not a number"))),
-        Yaml::Integer(i) => Ok(*i as f64),
-        _ => Err(WorldError(format!("{what}: expected a number, got {y:?}"))),
-    }
-    .and_then(|v| if v.is_finite() { Ok(v) } else { Err(WorldError(format!("{what}: not finite"))) })
+/// At most this many bytes are read from a world file.
+pub const MAX_WORLD_BYTES: u64 = 1 << 20;
+
+/// At most this many YAML nodes in a world, counting every node that an alias copies (a
+/// "billion laughs" file stops here, as the spec's YAML does at 100,000).
+pub const MAX_WORLD_NODES: usize = 100_000;
+
+/// At most this deep a nesting of YAML lists and maps (a world needs 3).
+pub const MAX_WORLD_DEPTH: usize = 32;
+
+/// At most this many walls, and at most this many boxes (every LIDAR beam tests them all).
+pub const MAX_WALLS: usize = 1_000;
+
+/// See [`MAX_WALLS`].
+pub const MAX_BOXES: usize = 1_000;
+
+/// A YAML node of a world file with its 1-based line and column.
+#[derive(Debug, Clone)]
+struct Node {
+    kind: Kind,
+    line: usize,
+    col: usize,
 }
 
-fn nums(y: &Yaml, n: usize, what: &str) -> Result<Vec<f64>, WorldError> {
-    let list = y.as_vec().ok_or_else(|| WorldError(format!("{what}: expected a list of {n} numbers")))?;
+#[derive(Debug, Clone)]
+enum Kind {
+    /// A scalar; `plain` unless quoted, tagged or a block scalar.
+    Scalar {
+        value: String,
+        plain: bool,
+    },
+    Seq(Vec<Node>),
+    Map(Vec<(Node, Node)>),
+}
+
+impl Node {
+    fn at(&self, message: impl std::fmt::Display) -> WorldError {
+        WorldError(format!("{}:{}: {message}", self.line, self.col))
+    }
+
+    fn size(&self) -> usize {
+        1 + match &self.kind {
+            Kind::Scalar { .. } => 0,
+            Kind::Seq(items) => items.iter().map(Node::size).sum(),
+            Kind::Map(entries) => entries.iter().map(|(k, v)| k.size() + v.size()).sum(),
+        }
+    }
+
+    fn describe(&self) -> String {
+        match &self.kind {
+            Kind::Scalar { value, .. } => {
+                let short: String = value.chars().take(40).collect();
+                if short.len() < value.len() {
+                    format!("`{short}...`")
+                } else {
+                    format!("`{short}`")
+                }
+            }
+            Kind::Seq(_) => "a list".into(),
+            Kind::Map(_) => "a mapping".into(),
+        }
+    }
+
+    fn is_null(&self) -> bool {
+        matches!(&self.kind, Kind::Scalar { value, plain: true } if matches!(value.as_str(), "" | "~" | "null" | "Null" | "NULL"))
+    }
+}
+
+/// Builds the [`Node`] tree from the parser's events, with the caps on nodes and depth.
+struct Builder {
+    stack: Vec<(Node, usize, Option<Node>)>,
+    docs: Vec<Node>,
+    anchors: std::collections::HashMap<usize, Node>,
+    nodes: usize,
+    /// The first cap exceeded, where.
+    over: Option<WorldError>,
+}
+
+impl Builder {
+    fn count(&mut self, n: usize, line: usize, col: usize) -> bool {
+        if self.over.is_some() {
+            return false;
+        }
+        self.nodes = self.nodes.saturating_add(n);
+        if self.nodes > MAX_WORLD_NODES {
+            self.over = Some(WorldError(format!(
+                "{line}:{col}: more than {MAX_WORLD_NODES} YAML nodes (with what aliases copy)"
+            )));
+            self.stack.clear();
+            return false;
+        }
+        true
+    }
+
+    fn insert(&mut self, node: Node, anchor: usize) {
+        if anchor > 0 {
+            self.anchors.insert(anchor, node.clone());
+        }
+        match self.stack.last_mut() {
+            None => self.docs.push(node),
+            Some((parent, _, key)) => match &mut parent.kind {
+                Kind::Seq(items) => items.push(node),
+                Kind::Map(entries) => match key.take() {
+                    None => *key = Some(node),
+                    Some(k) => entries.push((k, node)),
+                },
+                Kind::Scalar { .. } => {}
+            },
+        }
+    }
+}
+
+impl yaml_rust2::parser::MarkedEventReceiver for Builder {
+    fn on_event(&mut self, ev: yaml_rust2::parser::Event, mark: yaml_rust2::scanner::Marker) {
+        use yaml_rust2::parser::Event;
+        let (line, col) = (mark.line().max(1), mark.col() + 1);
+        match ev {
+            Event::MappingStart(anchor, _) | Event::SequenceStart(anchor, _) => {
+                if !self.count(1, line, col) {
+                    return;
+                }
+                if self.stack.len() >= MAX_WORLD_DEPTH {
+                    self.over = Some(WorldError(format!(
+                        "{line}:{col}: lists and mappings nested deeper than {MAX_WORLD_DEPTH}"
+                    )));
+                    self.stack.clear();
+                    return;
+                }
+                let kind = if matches!(ev, Event::MappingStart(..)) {
+                    Kind::Map(Vec::new())
+                } else {
+                    Kind::Seq(Vec::new())
+                };
+                self.stack.push((Node { kind, line, col }, anchor, None));
+            }
+            Event::MappingEnd | Event::SequenceEnd => {
+                if self.over.is_some() {
+                    return;
+                }
+                if let Some((node, anchor, _)) = self.stack.pop() {
+                    self.insert(node, anchor);
+                }
+            }
+            Event::Scalar(value, style, anchor, tag) => {
+                if !self.count(1, line, col) {
+                    return;
+                }
+                let plain = style == yaml_rust2::scanner::TScalarStyle::Plain && tag.is_none();
+                self.insert(Node { kind: Kind::Scalar { value, plain }, line, col }, anchor);
+            }
+            Event::Alias(id) => {
+                if self.over.is_some() {
+                    return;
+                }
+                let size = self.anchors.get(&id).map(Node::size);
+                let copy = match size {
+                    Some(size) => {
+                        if !self.count(size, line, col) {
+                            return;
+                        }
+                        let Some(mut n) = self.anchors.get(&id).cloned() else { return };
+                        (n.line, n.col) = (line, col);
+                        n
+                    }
+                    None => Node { kind: Kind::Scalar { value: String::new(), plain: true }, line, col },
+                };
+                self.insert(copy, 0);
+            }
+            Event::Nothing
+            | Event::StreamStart
+            | Event::StreamEnd
+            | Event::DocumentStart
+            | Event::DocumentEnd => {}
+        }
+    }
+}
+
+/// Parses YAML text into its documents' trees, within [`MAX_WORLD_NODES`] and
+/// [`MAX_WORLD_DEPTH`].
+fn parse(text: &str) -> Result<Vec<Node>, WorldError> {
+    let mut b = Builder {
+        stack: Vec::new(),
+        docs: Vec::new(),
+        anchors: std::collections::HashMap::new(),
+        nodes: 0,
+        over: None,
+    };
+    let mut parser = yaml_rust2::parser::Parser::new_from_str(text);
+    parser.load(&mut b, false).map_err(|e| {
+        let m = e.marker();
+        WorldError(format!("{}:{}: {}", m.line().max(1), m.col() + 1, e.info()))
+    })?;
+    match b.over {
+        Some(e) => Err(e),
+        None => Ok(b.docs),
+    }
+}
+
+fn num(y: &Node, what: &str) -> Result<f64, WorldError> {
+    let v = match &y.kind {
+        Kind::Scalar { value, plain: true } => match Yaml::from_str(value) {
+            Yaml::Integer(i) => Ok(i as f64),
+            r @ Yaml::Real(_) => r.as_f64().ok_or_else(|| y.at(format!("{what}: not a number"))),
+            _ => Err(y.at(format!("{what}: expected a number, got {}", y.describe()))),
+        },
+        _ => Err(y.at(format!("{what}: expected a number, got {}", y.describe()))),
+    }?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(y.at(format!("{what}: not finite")))
+    }
+}
+
+fn nums(y: &Node, n: usize, what: &str) -> Result<Vec<f64>, WorldError> {
+    let Kind::Seq(list) = &y.kind else {
+        return Err(y.at(format!("{what}: expected a list of {n} numbers, got {}", y.describe())));
+    };
     if list.len() != n {
-        return Err(WorldError(format!("{what}: expected {n} numbers, got {}", list.len())));
+        return Err(y.at(format!("{what}: expected {n} numbers, got {}", list.len())));
     }
     list.iter().enumerate().map(|(i, v)| num(v, &format!("{what}[{i}]"))).collect()
+}
+
+/// The text of a plain or quoted scalar key.
+fn key_text(k: &Node) -> Option<&str> {
+    match &k.kind {
+        Kind::Scalar { value, .. } => Some(value),
+        _ => None,
+    }
 }
 
 impl World {
@@ -203,83 +466,134 @@ impl World {
         Self::from_yaml(DEFAULT_WORLD_YAML).expect("the built-in world parses")
     }
 
-    /// Reads a world file.
+    /// Reads a world file: a regular file of at most [`MAX_WORLD_BYTES`], UTF-8, within the
+    /// caps of [`World::from_yaml`]. Errors read `` `path`:line:column: what ``.
+    ///
+    /// # Errors
+    /// When the file cannot be read or is not a world.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, WorldError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
+        let bytes = crate::files::read_capped(path, MAX_WORLD_BYTES)
             .map_err(|e| WorldError(format!("cannot read `{}`: {e}", path.display())))?;
-        Self::from_yaml(&text).map_err(|e| WorldError(format!("`{}`: {}", path.display(), e.0)))
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            let good = &e.as_bytes()[..at];
+            let line = 1 + good.iter().filter(|&&b| b == b'\n').count();
+            let col = 1 + good.iter().rev().take_while(|&&b| b != b'\n').count();
+            WorldError(format!("`{}`:{line}:{col}: not UTF-8 (byte {at})", path.display()))
+        })?;
+        Self::from_yaml(&text).map_err(|e| WorldError(format!("`{}`:{}", path.display(), e.0)))
     }
 
-    /// Parses world YAML (see the module docs).
+    /// Parses world YAML (see the module docs): at most [`MAX_WORLD_NODES`] nodes (alias copies
+    /// included), [`MAX_WORLD_DEPTH`] levels, [`MAX_WALLS`] walls and [`MAX_BOXES`] boxes, every
+    /// number finite. Errors start with `line:column: `.
+    ///
+    /// # Errors
+    /// When the text is not a world.
     pub fn from_yaml(text: &str) -> Result<Self, WorldError> {
-        let docs = YamlLoader::load_from_str(text).map_err(|e| WorldError(e.to_string()))?;
+        let docs = parse(text)?;
         let mut world = World::default();
         let Some(doc) = docs.first() else { return Ok(world) };
-        let map = match doc {
-            Yaml::Hash(h) => h,
-            Yaml::Null => return Ok(world),
-            _ => return Err(WorldError("expected a mapping with `walls` and `boxes`".into())),
+        if let Some(second) = docs.get(1) {
+            return Err(second.at("a second YAML document (a world file has one)"));
+        }
+        let map = match &doc.kind {
+            Kind::Map(h) => h,
+            _ if doc.is_null() => return Ok(world),
+            _ => return Err(doc.at("expected a mapping with `walls` and `boxes`")),
         };
+        let mut seen: Vec<&str> = Vec::new();
         for (k, v) in map {
-            let key = k.as_str().unwrap_or("");
+            let key = key_text(k).unwrap_or("");
+            if seen.contains(&key) {
+                return Err(k.at(format!("duplicate key `{key}`")));
+            }
+            seen.push(key);
             if key == "wall_height" {
                 let h = num(v, "wall_height")?;
                 if h <= 0.0 {
-                    return Err(WorldError("wall_height: must be positive".into()));
+                    return Err(v.at("wall_height: must be positive"));
                 }
                 world.wall_height = h;
                 continue;
             }
-            let items = match v {
-                Yaml::Array(a) => a.as_slice(),
-                Yaml::Null => &[],
-                _ => return Err(WorldError(format!("`{key}` must be a list"))),
+            let items: &[Node] = match &v.kind {
+                Kind::Seq(a) => a,
+                _ if v.is_null() => &[],
+                _ if matches!(key, "walls" | "boxes") => {
+                    return Err(v.at(format!("`{key}` must be a list, not {}", v.describe())))
+                }
+                _ => &[],
             };
             match key {
                 "walls" => {
+                    if items.len() > MAX_WALLS {
+                        return Err(v.at(format!("walls: {} walls, more than {MAX_WALLS}", items.len())));
+                    }
                     for (i, w) in items.iter().enumerate() {
                         let c = nums(w, 4, &format!("walls[{i}]"))?;
                         world.walls.push(Segment { x0: c[0], y0: c[1], x1: c[2], y1: c[3] });
                     }
                 }
                 "boxes" => {
+                    if items.len() > MAX_BOXES {
+                        return Err(v.at(format!("boxes: {} boxes, more than {MAX_BOXES}", items.len())));
+                    }
                     for (i, b) in items.iter().enumerate() {
                         let what = format!("boxes[{i}]");
-                        let h = b.as_hash().ok_or_else(|| {
-                            WorldError(format!(
+                        let Kind::Map(h) = &b.kind else {
+                            return Err(b.at(format!(
                                 "{what}: expected {{ x: [min, max], y: [min, max], z: [min, max] }}"
-                            ))
-                        })?;
-                        for k in h.keys() {
-                            if !matches!(k.as_str(), Some("x" | "y" | "z")) {
-                                return Err(WorldError(format!(
-                                    "{what}: unknown key {k:?} (expected x, y, z)"
-                                )));
-                            }
-                        }
-                        let x = nums(&b["x"], 2, &format!("{what}.x"))?;
-                        let y = nums(&b["y"], 2, &format!("{what}.y"))?;
-                        let z = if b["z"].is_badvalue() {
-                            vec![0.0, DEFAULT_BOX_HEIGHT]
-                        } else {
-                            nums(&b["z"], 2, &format!("{what}.z"))?
-                        };
-                        if x[0] >= x[1] || y[0] >= y[1] || z[0] >= z[1] {
-                            return Err(WorldError(format!(
-                                "{what}: each range must be [min, max] with min < max"
                             )));
+                        };
+                        let (mut x, mut y, mut z) = (None, None, None);
+                        for (k, v) in h {
+                            let slot = match key_text(k) {
+                                Some("x") => &mut x,
+                                Some("y") => &mut y,
+                                Some("z") => &mut z,
+                                _ => {
+                                    return Err(k.at(format!(
+                                        "{what}: unknown key {} (expected x, y, z)",
+                                        k.describe()
+                                    )))
+                                }
+                            };
+                            if slot.is_some() {
+                                return Err(k.at(format!("{what}: duplicate key {}", k.describe())));
+                            }
+                            *slot = Some(v);
                         }
-                        if z[0] < 0.0 {
-                            return Err(WorldError(format!("{what}.z: below the floor (z < 0)")));
+                        let range = |r: Option<&Node>, axis: &str| match r {
+                            Some(r) => nums(r, 2, &format!("{what}.{axis}")),
+                            None => Err(b.at(format!("{what}.{axis}: missing (expected [min, max])"))),
+                        };
+                        let (xs, ys) = (range(x, "x")?, range(y, "y")?);
+                        let zs = match z {
+                            None => vec![0.0, DEFAULT_BOX_HEIGHT],
+                            Some(_) => range(z, "z")?,
+                        };
+                        if xs[0] >= xs[1] || ys[0] >= ys[1] || zs[0] >= zs[1] {
+                            return Err(b.at(format!("{what}: each range must be [min, max] with min < max")));
                         }
-                        world.boxes.push(Aabb { x0: x[0], x1: x[1], y0: y[0], y1: y[1], z0: z[0], z1: z[1] });
+                        if zs[0] < 0.0 {
+                            return Err(b.at(format!("{what}.z: below the floor (z < 0)")));
+                        }
+                        world.boxes.push(Aabb {
+                            x0: xs[0],
+                            x1: xs[1],
+                            y0: ys[0],
+                            y1: ys[1],
+                            z0: zs[0],
+                            z1: zs[1],
+                        });
                     }
                 }
                 _ => {
-                    return Err(WorldError(format!(
-                        "unknown key `{key}` (expected walls, wall_height, boxes)"
-                    )))
+                    return Err(
+                        k.at(format!("unknown key {} (expected walls, wall_height, boxes)", k.describe()))
+                    )
                 }
             }
         }
