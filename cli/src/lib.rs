@@ -118,6 +118,14 @@ pub fn main_with(extra: Vec<Compiled>) -> ExitCode {
         out::bytes(&args::completions(shell));
         return ExitCode::SUCCESS;
     }
+    // The spec and the URDF are read whole: never a device or a FIFO (`/dev/zero` runs until
+    // memory is exhausted, a FIFO blocks forever). A missing file is reported by the loader.
+    for p in [&args.spec, &args.urdf].into_iter().flatten() {
+        if std::fs::metadata(p).is_ok_and(|m| !m.is_file()) {
+            crate::out::errln!("error: cannot read `{}`: not a regular file", p.display());
+            return ExitCode::FAILURE;
+        }
+    }
     if args.command == "fk" {
         return fk::main(&args);
     }

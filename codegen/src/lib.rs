@@ -250,7 +250,8 @@ pub fn write_if_changed(path: &Path, contents: &str) -> Result<(), Error> {
 /// (`.<name>.<pid>.<n>.tmp`), flushed to disk, then renamed over `path`. A reader sees the old
 /// file or the new one, never a part; on any error the temporary file is removed and the old
 /// file is left as it was. A symbolic link at `path` is followed (its target is replaced), and
-/// the new file keeps the old one's permissions.
+/// the new file keeps the old one's permissions; an existing `path` that is not a regular file
+/// (a directory, a device, a FIFO) is an error.
 ///
 /// # Errors
 /// Any I/O error of creating, writing, syncing or renaming the temporary file.
@@ -276,6 +277,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let old = std::fs::metadata(&path).ok();
     if old.as_ref().is_some_and(std::fs::Metadata::is_dir) {
         return Err(std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"));
+    }
+    // Never rename over a device, a FIFO or a socket (`-o /dev/null` as root would replace it).
+    if old.as_ref().is_some_and(|m| !m.is_file()) {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file"));
     }
     let n = COUNT.fetch_add(1, Ordering::Relaxed);
     let tmp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));

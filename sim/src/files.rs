@@ -54,6 +54,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     if old.as_ref().is_some_and(std::fs::Metadata::is_dir) {
         return Err(std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"));
     }
+    // Never rename over a device, a FIFO or a socket (`-o /dev/null` as root would replace it).
+    if old.as_ref().is_some_and(|m| !m.is_file()) {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file"));
+    }
     let n = COUNT.fetch_add(1, Ordering::Relaxed);
     let tmp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));
     let mut file = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;

@@ -107,8 +107,7 @@ fn world_files_are_capped_in_size_kind_and_count() {
 /// Defect 7: "A wall from -1e308 to 1e308 ... the LIDAR cannot see that wall."
 #[test]
 fn a_wall_of_any_length_is_seen_by_the_lidar() {
-    let w = World::from_yaml("walls:\n  - [-1e308, 2.0, 1e308, 2.0]\n")
-        .unwrap();
+    let w = World::from_yaml("walls:\n  - [-1e308, 2.0, 1e308, 2.0]\n").unwrap();
     let up = w.ray_cast(0.0, 0.0, std::f64::consts::FRAC_PI_2).unwrap();
     assert!((up - 2.0).abs() < 1e-12, "{up}");
     assert!((w.ray_cast(5.0, 1.0, std::f64::consts::FRAC_PI_2).unwrap() - 1.0).abs() < 1e-12);
