@@ -772,11 +772,11 @@ mod tests {
         fails("solve --spec s.yaml --instance i.json --repeat 100001", "--repeat");
         fails("simulate --out", "--out");
         for flag in ["--out", "--world", "--spec", "--urdf"] {
-            let e = parse(["simulate", flag, ""]).err().expect("an empty path");
+            let e = parse(["simulate", flag, ""]).expect_err("an empty path");
             assert_eq!(e.exit_code(), 2);
             assert!(e.to_string().contains("cannot be empty"), "{e}");
         }
-        let e = parse(["generate", "s.yaml", "-o", ""]).err().expect("an empty path");
+        let e = parse(["generate", "s.yaml", "-o", ""]).expect_err("an empty path");
         assert!(e.to_string().contains("cannot be empty"), "{e}");
         for bad in [
             "--tol 0",

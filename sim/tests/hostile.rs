@@ -312,13 +312,12 @@ fn world_mutations_never_panic() {
         let t = text.clone();
         let start = Instant::now();
         let result = std::panic::catch_unwind(move || {
-            World::from_yaml(&t).map(|w| {
+            World::from_yaml(&t).inspect(|w| {
                 let probes = [(0.0, 0.0), (2.3, 0.1), (1e6, -1e6)];
                 for (x, y) in probes {
                     let _ = (w.ray_cast(x, y, 0.7), w.clearance(x, y), w.clearance3([x, y, 0.5]), w.bounds());
                     let _ = w.ray_cast3([x, y, 1.0], [0.6, 0.0, -0.8]);
                 }
-                w
             })
         });
         let took = start.elapsed();
