@@ -189,3 +189,32 @@ fn defect_01_overflowing_constants_are_an_emit_error() {
         other => panic!("expected a non-finite error, got {:?}", other.map(|_| ())),
     }
 }
+
+/// A spec file whose name holds newlines: the generated header names the file, and the name's
+/// second line used to become code of the module (`fn injected() {}` after the header comment,
+/// its third line a syntax error).
+/// Escaped, the whole name stays in the comment.
+#[cfg(unix)]
+#[test]
+fn a_newline_in_the_spec_file_name_stays_in_the_header_comment() {
+    let dir = temp_dir("name");
+    let spec = dir.join("robot\nfn injected() {}\n.yaml");
+    let text = format!(
+        "robot: named\n{BASE}\njoints:\n  list:\n    - {{ name: lift, type: prismatic, lower: 0.0, upper: 0.3, max_velocity: 0.1 }}\nhorizon: {{ steps: 5, dt: 0.1 }}\ncost:\n  Q: {{ \"*\": 1.0 }}\n  R: {{ \"*\": 0.1 }}\n"
+    );
+    std::fs::write(&spec, text).unwrap_or_else(|e| panic!("{e}"));
+    let g = Builder::new().spec(&spec).cargo_directives(false).generate().unwrap_or_else(|e| panic!("{e}"));
+    let header = g.source.lines().next().unwrap_or_default();
+    assert!(
+        header.starts_with("// @generated") && header.contains("robot\\nfn injected() {}\\n.yaml"),
+        "{header}"
+    );
+    let file: syn::File = syn::parse_str(&g.source).unwrap_or_else(|e| panic!("{e}"));
+    let injected = file.items.iter().any(|i| matches!(i, syn::Item::Fn(f) if f.sig.ident == "injected"));
+    assert!(!injected, "the file name's second line became code");
+    assert!(
+        !g.source.lines().any(|l| l.trim_start().starts_with("fn injected")),
+        "the file name's second line became code"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -171,6 +171,11 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
             let Some(end) = find(i + 2, "?>") else {
                 return err("unterminated processing instruction `<?`", i..i + 2);
             };
+            // The XML declaration may name an encoding: the text was read as UTF-8, so any other
+            // (`encoding="EBCDIC"`) would be decoded wrongly in silence.
+            if rest.starts_with("<?xml") && rest.as_bytes().get(5).is_some_and(|&c| is_space(c)) {
+                check_encoding(text, i, end)?;
+            }
             i = end + 2;
         } else if rest.starts_with("<!") {
             // A declaration (`<!DOCTYPE ...>`), possibly with an internal subset in brackets.
@@ -324,6 +329,24 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
         return err("no root element: a URDF holds one `<robot>` element", 0..n.min(1));
     }
     Ok(Scan { elements, line_starts: line_starts(text) })
+}
+
+/// The `encoding` pseudo-attribute of the XML declaration `text[start..end]`, if any, must name
+/// UTF-8 (or its subset US-ASCII).
+fn check_encoding(text: &str, start: usize, end: usize) -> Result<(), ScanError> {
+    let decl = &text[start..end];
+    let Some(at) = decl.find("encoding") else { return Ok(()) };
+    let after = decl[at + 8..].trim_start();
+    let Some(after) = after.strip_prefix('=') else { return Ok(()) };
+    let after = after.trim_start();
+    let Some(q) = after.chars().next().filter(|c| *c == '"' || *c == '\'') else { return Ok(()) };
+    let value = after[1..].split(q).next().unwrap_or("");
+    let ok = ["utf-8", "utf8", "us-ascii", "ascii"].contains(&value.to_ascii_lowercase().as_str());
+    if ok {
+        return Ok(());
+    }
+    let span = start + at..start + at + 8;
+    err(format!("the XML declaration names encoding `{value}`: only UTF-8 URDFs are read (convert the file with iconv, and write encoding=\"UTF-8\")"), span)
 }
 
 fn char_at(text: &str, at: usize) -> char {

@@ -315,6 +315,25 @@ fn defect12_more_than_one_root_is_an_error() {
     assert_eq!(d.line, Some(line_of(&urdf, "orphan", 0)), "{report}");
 }
 
+/// Defect 12, last case: `encoding="EBCDIC"` in the XML declaration was accepted, the bytes read
+/// as UTF-8 whatever the declaration said. Any encoding but UTF-8 (or ASCII) is now an error at
+/// the declaration; `UTF-8` in any case is still read.
+#[test]
+fn defect12_a_declared_encoding_other_than_utf8_is_an_error() {
+    let body = ARM.trim_start_matches(|c| c != '<');
+    let body = if body.starts_with("<?xml") { &body[body.find("?>").map_or(0, |e| e + 2)..] } else { body };
+    let urdf = format!("<?xml version=\"1.0\" encoding=\"EBCDIC\"?>{body}");
+    let (report, path) = fail("ebcdic", ARM_SPEC, &urdf);
+    let d = located(&report, ErrorKind::UrdfParse, &path);
+    assert!(d.message.contains("encoding `EBCDIC`"), "{report}");
+    assert_eq!((d.line, d.column), (Some(1), Some(21)), "{report}");
+    for ok in ["UTF-8", "utf-8"] {
+        let urdf = format!("<?xml version='1.0' encoding='{ok}'?>{body}");
+        let (loaded, _) = load_bytes(&format!("encoding-{ok}"), ARM_SPEC, urdf.as_bytes());
+        assert!(loaded.is_ok(), "encoding {ok}: {:?}", loaded.err().map(|r| r.to_string()));
+    }
+}
+
 /// xorshift64*: a tiny deterministic generator (mpc-spec cannot depend on the tests crate's).
 struct Rng(u64);
 
