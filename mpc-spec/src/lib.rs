@@ -211,7 +211,9 @@ pub fn load_str(spec_name: &Path, source: &str, opts: &LoadOptions) -> Result<Pr
                 spec_name,
                 "the spec is empty",
                 "a map with `robot`, `base`, `joints`, `horizon` and `cost`",
-            );
+            )
+            // The document would start at the top of the file (which holds at most comments).
+            .at(1, 1, 1, line_text(1));
             return Err(Report::new(spec_name, vec![d], inputs));
         }
         [_, second, ..] => {
