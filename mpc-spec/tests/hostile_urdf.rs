@@ -9,6 +9,10 @@ use std::time::{Duration, Instant};
 
 use mpc_spec::{Diagnostic, ErrorKind, Report};
 
+#[path = "common/rng.rs"]
+mod rng;
+use rng::Rng;
+
 const ARM: &str = include_str!("ui/arm.urdf");
 const TIAGO: &str = include_str!("../../generated/robots/tiago/tiago.urdf");
 
@@ -331,26 +335,6 @@ fn defect12_a_declared_encoding_other_than_utf8_is_an_error() {
         let urdf = format!("<?xml version='1.0' encoding='{ok}'?>{body}");
         let (loaded, _) = load_bytes(&format!("encoding-{ok}"), ARM_SPEC, urdf.as_bytes());
         assert!(loaded.is_ok(), "encoding {ok}: {:?}", loaded.err().map(|r| r.to_string()));
-    }
-}
-
-/// xorshift64*: a tiny deterministic generator (mpc-spec cannot depend on the tests crate's).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-
-    fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
-        &items[self.below(items.len())]
     }
 }
 

@@ -271,24 +271,14 @@ pub fn run<P: Ocp>(config: &DetourConfig) -> Result<DetourRun, SimError> {
         });
         let u: Vec<f64> =
             (0..nu).map(|j| solver.u0()[j].clamp(P::W_LOWER[nx + j], P::W_UPPER[nx + j])).collect();
-        let h = P::DT / config.substeps.max(1) as f64;
-        let f = |th: f64| {
+        crate::plant::base_rk4(&mut x, P::DT, config.substeps, |th: f64| {
             if omni {
                 let (s, c) = th.sin_cos();
                 [c * u[0] - s * u[1], s * u[0] + c * u[1], u[2]]
             } else {
                 [u[0] * th.cos(), u[0] * th.sin(), u[1]]
             }
-        };
-        for _ in 0..config.substeps.max(1) {
-            let k1 = f(x[2]);
-            let k2 = f(x[2] + 0.5 * h * k1[2]);
-            let k3 = f(x[2] + 0.5 * h * k2[2]);
-            let k4 = f(x[2] + h * k3[2]);
-            for i in 0..3 {
-                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-            }
-        }
+        });
         for j in 3..nx {
             x[j] += P::DT * u[j - 3 + nbase];
         }

@@ -11,9 +11,18 @@ use mpc_runtime::Ocp;
 pub fn step<P: Ocp>(x: &mut [f64], u: &[f64], dt: f64, substeps: usize) {
     let clamp = |k: usize| u[k].clamp(P::W_LOWER[P::NX + k], P::W_UPPER[P::NX + k]);
     let (v, w) = (clamp(0), clamp(1));
+    base_rk4(x, dt, substeps, |th| [v * th.cos(), v * th.sin(), w]);
+    for j in 3..P::NX {
+        x[j] += dt * clamp(j - 1);
+    }
+}
+
+/// Integrates the base pose `x[0..3] = (x, y, theta)` over `dt` with `substeps` (at least one)
+/// RK4 steps of `[xdot, ydot, thetadot] = f(theta)` (the velocity depends on the heading only: the
+/// controls are held over the step).
+pub fn base_rk4(x: &mut [f64], dt: f64, substeps: usize, f: impl Fn(f64) -> [f64; 3]) {
     let substeps = substeps.max(1);
     let h = dt / substeps as f64;
-    let f = |th: f64| [v * th.cos(), v * th.sin(), w];
     for _ in 0..substeps {
         let k1 = f(x[2]);
         let k2 = f(x[2] + 0.5 * h * k1[2]);
@@ -22,8 +31,5 @@ pub fn step<P: Ocp>(x: &mut [f64], u: &[f64], dt: f64, substeps: usize) {
         for i in 0..3 {
             x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
-    }
-    for j in 3..P::NX {
-        x[j] += dt * clamp(j - 1);
     }
 }
