@@ -1,6 +1,6 @@
 //! Compiles the test-only specs in `specs/` (an omnidirectional base, exact dynamics, a fixed
 //! arm, bounds that contradict, the safe demo's formulation on an omnidirectional base, a base
-//! footprint as circles and as corner points) into
+//! footprint as circles and as corner points, an omnidirectional base with a speed-norm limit) into
 //! `$OUT_DIR/mpc/`, as a firmware crate would: the solver tests run on them. Also the
 //! TIAGo whole-body spec at N = 40 and 80, for the closed-loop benchmark's sweep over N; and
 //! modules with their weights, d_safe and gamma baked in as constants (`runtime_tuning(false)`).
@@ -16,6 +16,7 @@ fn main() {
         "specs/footprint_circles.yaml",
         "specs/footprint_corners.yaml",
         "specs/omni_detour.yaml",
+        "specs/omni_speed_norm.yaml",
     ] {
         mpc_codegen::compile(spec);
     }

@@ -125,6 +125,9 @@ pub fn print_check(g: &Generated, shown: &str) {
         })
         .collect();
     table(&["#", "name", "kind", "R", "bound"], &rows, &[true, false, false, true, false]);
+    if let Some(v) = p.max_speed {
+        outln!("speed norm: sqrt(vx^2 + vy^2) <= {} m/s on every stage", short(v));
+    }
     if !p.mimics.is_empty() {
         outln!();
         outln!("mimic joints (not decision variables):");

@@ -170,6 +170,18 @@ pub fn emit(
     let (w_lower, w_upper) = (bound_tokens(&lower), bound_tokens(&upper));
     let (xn_lower, xn_upper) = (bound_tokens(&xn_lower), bound_tokens(&xn_upper));
     let g_soft = float(problem.obstacles.as_ref().map_or(0.0, |o| o.slack_weight), "obstacles.slack_weight")?;
+    // The omnidirectional base's speed-norm limit, on `w`'s indices of `vx` and `vy`.
+    let speed_norm = match (
+        problem.max_speed,
+        problem.control_index(ControlKind::BaseVx),
+        problem.control_index(ControlKind::BaseVy),
+    ) {
+        (Some(max), Some(ix), Some(iy)) => {
+            let (vx, vy, max) = (usize_lit(sz.nx + ix), usize_lit(sz.nx + iy), float(max, "base.max_speed")?);
+            quote!(Some(::mpc_runtime::SpeedNorm { vx: #vx, vy: #vy, max: #max }))
+        }
+        _ => quote!(None),
+    };
     // Run-time problem data (none when baked in).
     let tuning = if sz.ntune > 0 { crate::ocp::tuning_layout(problem) } else { Vec::new() };
     let (ntune, p_tune) = (usize_lit(tuning.len()), usize_lit(sz.p_tune));
@@ -497,6 +509,8 @@ pub fn emit(
             pub const STATE_RATE_UPPER: [f64; NX] = [#(#rate_upper),*];
             /// Weight alpha2 of the CBF slacks (`alpha2 * sigma^2` per row).
             pub const G_SOFT_WEIGHT: f64 = #g_soft;
+            /// The limit on the base's speed norm `sqrt(vx^2 + vy^2)` (`base.max_speed`), if any.
+            pub const SPEED_NORM: Option<::mpc_runtime::SpeedNorm> = #speed_norm;
 
             /// Structural nonzeros `(row, col)` of `d phi / d w`.
             pub const PHI_JAC_NZ: [(u16, u16); #n_phi_jac] = [#(#phi_jac_tokens),*];
@@ -552,6 +566,7 @@ pub fn emit(
                 const STATE_RATE_UPPER: &'static [f64] = &STATE_RATE_UPPER;
                 const XN_UPPER: &'static [f64] = &XN_UPPER;
                 const G_SOFT_WEIGHT: f64 = G_SOFT_WEIGHT;
+                const SPEED_NORM: Option<::mpc_runtime::SpeedNorm> = SPEED_NORM;
                 const DEFAULTS: ::mpc_runtime::SolverDefaults = ::mpc_runtime::SolverDefaults {
                     tolerance: #tol,
                     acceptable_tolerance: #acc,

@@ -9,6 +9,7 @@ base:
   max_linear_velocity: 0.3      # m/s: not in the URDF (its base joints are the drive unit's)
   max_vx: 0.3                   # m/s forward and back (the default: max_linear_velocity)
   max_vy: 0.2                   # m/s sideways: slower, a choice; take your base controller's limits
+  max_speed: 0.3                # m/s: the norm sqrt(vx^2 + vy^2); without it a diagonal reaches 0.36
   max_angular_velocity: 1.0     # rad/s
 
 joints:

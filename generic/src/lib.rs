@@ -331,6 +331,9 @@ pub struct GenericSolver {
     nvar: usize,
     n_eq: usize,
     n_rows: usize,
+    /// The speed-norm limit `(index of vx in w, of vy, V)` of an omnidirectional base: one row
+    /// `c = (vx^2 + vy^2 - V^2) / (2 V) <= 0` per stage, the last `N` rows.
+    norm: Option<(usize, usize, f64)>,
     a: Csc,
     p: Csc,
     /// End-effector targets `(N + 1) x NT` ([`GenericSolver::set_targets`]).
@@ -423,7 +426,16 @@ impl GenericSolver {
 
         let nvar = sz.n * sz.nw + sz.nx + sz.m * sz.ng;
         let n_eq = (sz.n + 1) * sz.nx;
-        let n_rows = n_eq + boxes.len() + sz.m * sz.ng;
+        let norm = match (
+            problem.max_speed,
+            problem.control_index(mpc_spec::ControlKind::BaseVx),
+            problem.control_index(mpc_spec::ControlKind::BaseVy),
+        ) {
+            (Some(v), Some(ix), Some(iy)) => Some((sz.nx + ix, sz.nx + iy, v)),
+            _ => None,
+        };
+        let n_norm = if norm.is_some() { sz.n } else { 0 };
+        let n_rows = n_eq + boxes.len() + sz.m * sz.ng + n_norm;
         let alpha2 = problem.obstacles.as_ref().map_or(0.0, |o| o.slack_weight);
 
         let tmp_len = [&k.values, &k.jacobians, &k.hessian, &k.terminal, &k.terminal_hessian]
@@ -443,6 +455,7 @@ impl GenericSolver {
             nvar,
             n_eq,
             n_rows,
+            norm,
             a: Csc::new(0, 0, &[], &[]),
             p: Csc::new(0, 0, &[], &[]),
             targets: (0..(sz.n + 1) * sz.nt).map(|i| if i % 7 == 3 { 1.0 } else { 0.0 }).collect(),
@@ -498,7 +511,8 @@ impl GenericSolver {
         self.nvar
     }
 
-    /// Number of constraint rows: `(N+1) NX` equalities, the finite box bounds, `M NG` soft rows.
+    /// Number of constraint rows: `(N+1) NX` equalities, the finite box bounds, `M NG` soft rows,
+    /// and `N` speed-norm rows when the base has `max_speed`.
     pub fn num_rows(&self) -> usize {
         self.n_rows
     }
@@ -525,8 +539,9 @@ impl GenericSolver {
 
     /// Multipliers of the last solution, in row order: `x_0` rows (NX), dynamics rows (N x NX),
     /// box rows (finite bounds of each `w_k`, lower before upper, then of `x_N`), soft rows
-    /// (M x NG). Box and soft multipliers are `>= 0`; the Lagrangian is `f + y' c` with every
-    /// constraint written `c = 0` or `c <= 0`.
+    /// (M x NG), speed-norm rows (N, when the base has `max_speed`). Box, soft and speed-norm
+    /// multipliers are `>= 0`; the Lagrangian is `f + y' c` with every constraint written
+    /// `c = 0` or `c <= 0`.
     pub fn duals(&self) -> &[f64] {
         &self.y
     }
@@ -534,6 +549,11 @@ impl GenericSolver {
     /// Whether a previous solve left a solution to warm start from.
     pub fn has_solution(&self) -> bool {
         self.has_solution
+    }
+
+    /// The first speed-norm row.
+    fn norm_off(&self) -> usize {
+        self.n_eq + self.boxes.len() + self.sz.m * self.sz.ng
     }
 
     fn sig_off(&self) -> usize {
@@ -574,6 +594,15 @@ impl GenericSolver {
             }
             for j in 0..sz.ng {
                 f(r0 + k * sz.ng + j, so + k * sz.ng + j, -1.0);
+            }
+        }
+        if let Some((ix, iy, v)) = self.norm {
+            // d c / d (vx, vy) = (vx, vy) / V at `self.z`.
+            let r0 = self.norm_off();
+            for k in 0..sz.n {
+                let w = k * sz.nw;
+                f(r0 + k, w + ix, self.z[w + ix] / v);
+                f(r0 + k, w + iy, self.z[w + iy] / v);
             }
         }
     }
@@ -687,6 +716,13 @@ impl GenericSolver {
         for (b, row) in self.boxes.iter().enumerate() {
             c[self.n_eq + b] = if row.upper { z[row.var] - row.bound } else { row.bound - z[row.var] };
         }
+        if let Some((ix, iy, v)) = self.norm {
+            let r0 = self.norm_off();
+            for k in 0..sz.n {
+                let (a, b) = (z[k * sz.nw + ix], z[k * sz.nw + iy]);
+                c[r0 + k] = (a * a + b * b - v * v) / (2.0 * v);
+            }
+        }
         f
     }
 
@@ -761,6 +797,12 @@ impl GenericSolver {
             for (t, &(r, c)) in self.k.hess_nz.iter().enumerate() {
                 h[r * nw + c] = out[t];
                 h[c * nw + r] = out[t];
+            }
+            if let Some((ix, iy, v)) = self.norm {
+                // The speed-norm row's curvature `y / V` in vx and vy.
+                let y = self.y[self.norm_off() + k] / v;
+                h[ix * nw + ix] += y;
+                h[iy * nw + iy] += y;
             }
             worst = worst.min(self.stage_proj.project(h));
         }
@@ -910,6 +952,10 @@ impl GenericSolver {
         let s0 = self.n_eq + self.boxes.len();
         if sz.m > 1 {
             self.y.copy_within(s0 + sz.ng..s0 + sz.m * sz.ng, s0);
+        }
+        if self.norm.is_some() && sz.n > 1 {
+            let r0 = self.norm_off();
+            self.y.copy_within(r0 + 1..r0 + sz.n, r0);
         }
     }
 

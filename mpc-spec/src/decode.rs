@@ -38,9 +38,10 @@ const EE_KEYS: &[&str] = &[
 const SPHERE_KEYS: &[&str] = &["link", "center", "radius"];
 /// At most this many collision spheres (each adds `count` soft rows per CBF stage).
 const MAX_SPHERES: usize = 32;
-const BASE_KEYS: &[&str] = &["type", "max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy"];
+const BASE_KEYS: &[&str] =
+    &["type", "max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed"];
 /// Base keys that only an omnidirectional base reads.
-const OMNI_KEYS: &[&str] = &["max_vx", "max_vy"];
+const OMNI_KEYS: &[&str] = &["max_vx", "max_vy", "max_speed"];
 const BASE_TYPES: &[&str] = &["differential", "omnidirectional", "fixed"];
 const JOINTS_KEYS: &[&str] = &["chain", "list", "overrides", "position_bounds", "skip", "couplings"];
 const COUPLING_KEYS: &[&str] = &["follows", "multiplier", "offset"];
@@ -499,6 +500,8 @@ struct BaseSpec {
     /// Omnidirectional per-axis limits (`max_vx`, `max_vy`), `max_linear` where not given.
     max_vx: f64,
     max_vy: f64,
+    /// Omnidirectional speed-norm limit (`max_speed`), if given.
+    max_speed: Option<f64>,
 }
 
 /// Where a joint came from, for diagnostics.
@@ -747,6 +750,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             name,
             spec_path: file.to_path_buf(),
             base: base.kind,
+            max_speed: base.max_speed,
             states,
             controls,
             mimics: joints.mimics,
@@ -821,7 +825,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
         };
         match kind {
             Some(BaseKind::Fixed) => {
-                for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy"] {
+                for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed"] {
                     if let Some(k) = f.key(key) {
                         self.ctx.err(
                             k,
@@ -838,6 +842,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     max_angular: 0.0,
                     max_vx: 0.0,
                     max_vy: 0.0,
+                    max_speed: None,
                 })
             }
             Some(kind) => {
@@ -855,10 +860,14 @@ impl<'a, 'n> Decoder<'a, 'n> {
                         }
                     }
                 }
-                let (vx, vy) = if omni {
-                    (self.ctx.opt_num(&f, "max_vx", VELOCITY), self.ctx.opt_num(&f, "max_vy", VELOCITY))
+                let (vx, vy, speed) = if omni {
+                    (
+                        self.ctx.opt_num(&f, "max_vx", VELOCITY),
+                        self.ctx.opt_num(&f, "max_vy", VELOCITY),
+                        self.ctx.opt_num(&f, "max_speed", VELOCITY),
+                    )
                 } else {
-                    (Some(None), Some(None))
+                    (Some(None), Some(None), Some(None))
                 };
                 // An omnidirectional base given both axes needs no `max_linear_velocity`.
                 let both_axes = matches!((vx, vy), (Some(Some(_)), Some(Some(_))));
@@ -886,11 +895,12 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     max_angular: ang.unwrap_or(0.0),
                     max_vx: axis(vx),
                     max_vy: axis(vy),
+                    max_speed: speed.flatten(),
                 })
             }
             None => {
                 // Still check what is there.
-                for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy"] {
+                for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed"] {
                     let _ = self.ctx.opt_num(&f, key, VELOCITY);
                 }
                 None

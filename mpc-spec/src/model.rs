@@ -309,6 +309,9 @@ pub struct Problem {
     pub spec_path: PathBuf,
     /// The base model.
     pub base: BaseKind,
+    /// The limit on the speed norm `sqrt(vx^2 + vy^2)` of an omnidirectional base (m/s), on top
+    /// of the per-axis box `|vx| <= max_vx`, `|vy| <= max_vy`; `None` when the spec has none.
+    pub max_speed: Option<f64>,
     /// States in order (base first, then joints root to tip).
     pub states: Vec<State>,
     /// Controls in order.

@@ -47,6 +47,7 @@ pub const MODULE_ITEMS: &[&str] = &[
     "STATE_RATE_LOWER",
     "STATE_RATE_UPPER",
     "G_SOFT_WEIGHT",
+    "SPEED_NORM",
     "PHI_JAC_NZ",
     "G_JAC_NZ",
     "COST_GRAD_NZ",

@@ -551,6 +551,32 @@ fn omnidirectional_limits_per_axis() {
     assert_eq!(r.kinds(), [ErrorKind::ForbiddenKey], "{r}");
 }
 
+/// `max_speed` limits the omnidirectional base's speed norm; no other base reads it.
+#[test]
+fn omnidirectional_speed_norm() {
+    let joints = "joints:\n  list:\n    - { name: lift, type: prismatic, lower: 0.0, upper: 0.3, max_velocity: 0.1 }\n";
+    let with_base = |base: &str| format!("robot: demo\nbase: {base}\n{joints}{TAIL}");
+    let omni =
+        "{ type: omnidirectional, max_vx: 0.4, max_vy: 0.2, max_speed: 0.35, max_angular_velocity: 1.0 }";
+    let p = ok(&with_base(omni));
+    assert_eq!(p.max_speed, Some(0.35));
+    // The box is unchanged by it.
+    assert_eq!((p.controls[0].upper, p.controls[1].upper), (0.4, 0.2));
+    let p = ok(&with_base(&omni.replace("max_speed: 0.35, ", "")));
+    assert_eq!(p.max_speed, None);
+    let r = err(&with_base(&omni.replace("0.35", "0.0")));
+    assert_eq!(r.kinds(), [ErrorKind::OutOfRange], "{r}");
+    let r = err(&with_base(&omni.replace("0.35", "fast")));
+    assert_eq!(r.kinds(), [ErrorKind::WrongType], "{r}");
+    let r = err(&with_base(
+        "{ type: differential, max_linear_velocity: 0.5, max_speed: 0.4, max_angular_velocity: 1.0 }",
+    ));
+    assert_eq!(r.kinds(), [ErrorKind::ForbiddenKey], "{r}");
+    assert!(r.to_string().contains("`max_speed` is only read for an omnidirectional base"), "{r}");
+    let r = err(&with_base("{ type: fixed, max_speed: 0.4 }"));
+    assert!(r.kinds().contains(&ErrorKind::ForbiddenKey), "{r}");
+}
+
 /// A clearance point with a radius is a footprint circle: it keeps clear at its radius.
 #[test]
 fn footprint_circles_carry_their_radius() {

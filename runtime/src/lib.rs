@@ -14,5 +14,5 @@ pub mod problem;
 pub mod solver;
 mod voxel;
 
-pub use problem::{Ocp, SolverDefaults, TuningKind};
+pub use problem::{Ocp, SolverDefaults, SpeedNorm, TuningKind};
 pub use solver::{Settings, Solver, Status};

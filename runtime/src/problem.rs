@@ -10,6 +10,7 @@
 //!             W_LOWER <= w_k <= W_UPPER               k < N   (box bounds)
 //!             XN_LOWER <= x_N <= XN_UPPER                     (terminal box bounds)
 //!             g(w_k, p_k) + sigma_k >= 0              k < M   (soft rows, sigma_k free)
+//!             V^2 - w_k[vx]^2 - w_k[vy]^2 >= 0        k < N   (speed norm, if SPEED_NORM)
 //! ```
 //!
 //! with the stage vector `w_k = [x_k (NX), u_k (NU), s_k (NS)]`: state, control and dynamics
@@ -56,6 +57,19 @@ pub struct SolverDefaults {
     pub max_iterations: usize,
     /// Wall-time limit of one solve (s).
     pub time_limit: f64,
+}
+
+/// The limit on the speed norm of an omnidirectional base, `sqrt(vx^2 + vy^2) <= max`, on top
+/// of the box bounds of each axis ([`Ocp::SPEED_NORM`]). The solver keeps it as a hard
+/// inequality of every stage `k < N`, with its own barrier term and multiplier.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedNorm {
+    /// Index in `w` of the body-frame x speed `vx`.
+    pub vx: usize,
+    /// Index in `w` of the body-frame y speed `vy`.
+    pub vy: usize,
+    /// The limit `V` (m/s), finite and `> 0`.
+    pub max: f64,
 }
 
 /// What a run-time problem value is (see [`Ocp::TUNING_NAMES`]), for its validation.
@@ -169,6 +183,8 @@ pub trait Ocp {
     const STATE_RATE_UPPER: &'static [f64];
     /// Weight alpha2 of the soft-row slacks: the cost adds `alpha2 * sigma^2` per row.
     const G_SOFT_WEIGHT: f64;
+    /// The limit on the base's speed norm (`base.max_speed` of an omnidirectional base), if any.
+    const SPEED_NORM: Option<SpeedNorm> = None;
     /// Solver settings from the spec.
     const DEFAULTS: SolverDefaults;
     /// Structural nonzeros `(row, col)` of the dynamics Jacobian `d phi / d w` (NX x NW).

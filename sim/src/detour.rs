@@ -88,6 +88,8 @@ pub struct DetourStep {
     pub iterations: usize,
     /// True distance from the base centre to the obstacle (m).
     pub clearance: f64,
+    /// The command applied over the step: the solver's `U[0]` within its box bounds.
+    pub u: Vec<f64>,
 }
 
 /// A finished detour run.
@@ -261,6 +263,8 @@ pub fn run<P: Ocp>(config: &DetourConfig) -> Result<DetourRun, SimError> {
         let params = Params { x0: &x, xref: &xref, obstacles: &obstacles, targets: &[] };
         let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
         let report = solver.solve(&params, warm);
+        let u: Vec<f64> =
+            (0..nu).map(|j| solver.u0()[j].clamp(P::W_LOWER[nx + j], P::W_UPPER[nx + j])).collect();
         out.push(DetourStep {
             t,
             x: x.clone(),
@@ -268,9 +272,8 @@ pub fn run<P: Ocp>(config: &DetourConfig) -> Result<DetourRun, SimError> {
             status: report.status,
             iterations: report.iterations,
             clearance: config.obstacle.distance(x[0], x[1]),
+            u: u.clone(),
         });
-        let u: Vec<f64> =
-            (0..nu).map(|j| solver.u0()[j].clamp(P::W_LOWER[nx + j], P::W_UPPER[nx + j])).collect();
         crate::plant::base_rk4(&mut x, P::DT, config.substeps, |th: f64| {
             if omni {
                 let (s, c) = th.sin_cos();

@@ -11,7 +11,7 @@
 pub mod fetch_seed {
     /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
     /// generated code, so a tool can tell whether a spec matches a compiled problem.
-    pub const FINGERPRINT: u64 = 18290730334327167;
+    pub const FINGERPRINT: u64 = 30210648806508056;
     /// Horizon length (control intervals).
     pub const N: usize = 20;
     /// States per stage.
@@ -356,6 +356,8 @@ pub mod fetch_seed {
     ];
     /// Weight alpha2 of the CBF slacks (`alpha2 * sigma^2` per row).
     pub const G_SOFT_WEIGHT: f64 = 1000.0;
+    /// The limit on the base's speed norm `sqrt(vx^2 + vy^2)` (`base.max_speed`), if any.
+    pub const SPEED_NORM: Option<::mpc_runtime::SpeedNorm> = None;
     /// Structural nonzeros `(row, col)` of `d phi / d w`.
     pub const PHI_JAC_NZ: [(u16, u16); 35] = [
         (0, 0),
@@ -586,6 +588,7 @@ pub mod fetch_seed {
         const STATE_RATE_UPPER: &'static [f64] = &STATE_RATE_UPPER;
         const XN_UPPER: &'static [f64] = &XN_UPPER;
         const G_SOFT_WEIGHT: f64 = G_SOFT_WEIGHT;
+        const SPEED_NORM: Option<::mpc_runtime::SpeedNorm> = SPEED_NORM;
         const DEFAULTS: ::mpc_runtime::SolverDefaults = ::mpc_runtime::SolverDefaults {
             tolerance: 0.000001,
             acceptable_tolerance: 0.0001,

@@ -7,13 +7,15 @@ pub mod wholebody;
 /// with dynamics slacks and obstacles, the seed's robot with exact dynamics, and a fixed arm with
 /// no soft rows, which cover solver component shapes the reference robots do not; and a spec
 /// whose hard bounds contradict (an infeasible problem); and the safe demo's formulation on an
-/// omnidirectional base (`specs/omni_detour.yaml`, for `tests/deadlock.rs`).
+/// omnidirectional base (`specs/omni_detour.yaml`, for `tests/deadlock.rs`), and with a limit on
+/// its speed norm (`specs/omni_speed_norm.yaml`, for `tests/speed_norm.rs`).
 pub mod variants {
     include!(concat!(env!("OUT_DIR"), "/mpc/omni_arm.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/fetch_no_slack.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/fixed_arm.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/contradicting_bounds.rs"));
     include!(concat!(env!("OUT_DIR"), "/mpc/omni_detour.rs"));
+    include!(concat!(env!("OUT_DIR"), "/mpc/omni_speed_norm.rs"));
 }
 
 /// A 0.8 x 0.5 m base footprint declared two ways: as two circles that cover it

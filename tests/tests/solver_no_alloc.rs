@@ -112,6 +112,6 @@ fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
     }
     // The figures the runtime's docs state (runtime/src/solver/mod.rs, "Memory"): update them
     // together.
-    assert_eq!(held_by_new::<FetchSeed>().1, 262_734);
-    assert_eq!(held_by_new::<TiagoWb>().1, 472_598);
+    assert_eq!(held_by_new::<FetchSeed>().1, 263_118);
+    assert_eq!(held_by_new::<TiagoWb>().1, 472_694);
 }

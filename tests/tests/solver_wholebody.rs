@@ -195,18 +195,24 @@ fn stretch_matches_the_generic_solver() {
     crosscheck::<Stretch>("../generated/specs/stretch.yaml", &instances);
 }
 
-/// HSR-B: the omnidirectional base with its per-axis limits, the hand reaching ahead.
+/// HSR-B: the omnidirectional base with its per-axis limits and its speed-norm limit, the hand
+/// reaching ahead; in case 3 diagonally and far, so that the norm limit (in the generic solver a
+/// row `(vx^2 + vy^2 - V^2) / (2 V) <= 0` of its SQP, with its curvature) is active on every stage (`speed_norm.rs` checks that it is).
 #[test]
 fn hsrb_matches_the_generic_solver() {
     let x0 = [0.0, 0.0, 0.0, 0.1, -0.5, 0.0, -1.0, 0.0];
-    let instances: Vec<(String, Instance)> =
-        [([0.8, 0.3, 0.7], 0.5, 0.5), ([0.6, -0.4, 0.5], 0.3, -0.55), ([1.0, 0.0, 0.9], 0.8, 0.6)]
-            .iter()
-            .enumerate()
-            .map(|(i, &(goal, advance, wall))| {
-                mobile_instance::<Hsrb>(format!("hsrb case {i}"), &x0, advance, goal, wall)
-            })
-            .collect();
+    let instances: Vec<(String, Instance)> = [
+        ([0.8, 0.3, 0.7], 0.5, 0.5),
+        ([0.6, -0.4, 0.5], 0.3, -0.55),
+        ([1.0, 0.0, 0.9], 0.8, 0.6),
+        ([1.3, 0.8, 0.7], 0.0, -0.5),
+    ]
+    .iter()
+    .enumerate()
+    .map(|(i, &(goal, advance, wall))| {
+        mobile_instance::<Hsrb>(format!("hsrb case {i}"), &x0, advance, goal, wall)
+    })
+    .collect();
     crosscheck::<Hsrb>("../generated/specs/hsrb.yaml", &instances);
 }
 

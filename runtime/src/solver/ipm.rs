@@ -5,7 +5,52 @@ use std::time::Instant;
 use super::linalg::{backward_multi, cholesky, cholesky_solve_multi, dot, forward_multi};
 use super::structure::Run;
 use super::{all_finite, soft_row_weight, Errors, Kkt, MuStrategy, Report, Solver, Status};
-use crate::problem::Ocp;
+use crate::problem::{Ocp, SpeedNorm};
+
+/// The speed-norm row of a stage vector `w`: `(c, vx, vy)` with
+/// `c = (V^2 - vx^2 - vy^2) / (2 V)`, the slack of the disk `|v| <= V`: close to `V - |v|` near
+/// its edge (in m/s, like the box bounds' slacks) and smooth everywhere, unlike `V - |v|` at 0.
+/// Its gradient in `(vx, vy)` is `-(vx, vy) / V`, its Hessian `-I / V`.
+#[inline(always)]
+pub(super) fn speed_slack(sn: SpeedNorm, w: &[f64]) -> (f64, f64, f64) {
+    let (a, b) = (w[sn.vx], w[sn.vy]);
+    ((sn.max * sn.max - a * a - b * b) / (2.0 * sn.max), a, b)
+}
+
+/// Scales `(vx, vy)` of `w` towards 0 onto the radius `V (1 - push)` where it lies beyond it, so
+/// that the point is strictly inside the disk (and stays inside its box bounds, which contain 0).
+pub(super) fn push_into_disk(sn: SpeedNorm, w: &mut [f64], push: f64) {
+    // (`push` is a validated setting in (0, 0.5); the comparisons also absorb a NaN.)
+    let push = if push > 1e-8 { push } else { 1e-8 };
+    let push = if push < 0.5 { push } else { 0.5 };
+    let rmax = sn.max * (1.0 - push);
+    let (a, b) = (w[sn.vx], w[sn.vy]);
+    let r = (a * a + b * b).sqrt();
+    if r > rmax {
+        let f = rmax / r;
+        w[sn.vx] = a * f;
+        w[sn.vy] = b * f;
+    }
+}
+
+/// Largest step in (0, `alpha`] keeping the speed-norm slack `c(v + a d) >= (1 - tau) c(v)`,
+/// from its slack `c` at `(a, b)` and the step `(da, db)`: `c` is a concave quadratic along the
+/// step, so the set of such steps is `[0, root]`, with the root in its cancellation-free form.
+#[inline]
+fn ftb_disk(alpha: f64, sn: SpeedNorm, c: f64, (a, b): (f64, f64), (da, db): (f64, f64), tau: f64) -> f64 {
+    let dd = da * da + db * db;
+    if dd.is_nan() || dd == 0.0 {
+        return alpha;
+    }
+    let bd = a * da + b * db;
+    let q = 2.0 * sn.max * tau * c;
+    let root = q / (bd + (bd * bd + dd * q).sqrt());
+    if root < alpha {
+        root
+    } else {
+        alpha
+    }
+}
 
 /// `x` limited to `[lo, hi]` without `f64::clamp`'s panic when `lo > hi` or a bound is NaN
 /// (possible after rounding with hostile inputs): two comparisons (one `maxsd`, one `minsd`),
@@ -428,7 +473,11 @@ impl<P: Ocp> Solver<P> {
             }
             if self.start_duals {
                 for v in
-                    it.y.iter_mut().chain(it.zt.iter_mut()).chain(it.zl.iter_mut()).chain(it.zu.iter_mut())
+                    it.y.iter_mut()
+                        .chain(it.zt.iter_mut())
+                        .chain(it.zl.iter_mut())
+                        .chain(it.zu.iter_mut())
+                        .chain(it.zn.iter_mut())
                 {
                     *v *= f;
                 }
@@ -561,6 +610,20 @@ impl<P: Ocp> Solver<P> {
             }
         }
         self.inv_current = true;
+        // The speed-norm rows: `z (-Hess c) + (z / c) grad c grad c'`, i.e.
+        // `(z / V) I + z / (c V^2) v v'` in `(vx, vy)`.
+        if let Some(sn) = Self::SPEED {
+            let (nw, vinv) = (P::NW, 1.0 / sn.max);
+            for k in 0..P::N {
+                let (c, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
+                let z = self.it.zn[k];
+                let d = z / c * vinv * vinv;
+                let h = &mut self.nhess[3 * k..3 * k + 3];
+                h[0] = z * vinv + d * a * a;
+                h[1] = d * a * b;
+                h[2] = z * vinv + d * b * b;
+            }
+        }
     }
 
     /// The barrier gradient `tgt_hi / s_u - tgt_lo / s_l` of every bounded variable into
@@ -572,6 +635,18 @@ impl<P: Ocp> Solver<P> {
             let bg = &mut self.bgrad[a..b];
             for i in 0..b - a {
                 bg[i] = tu[i] * iu[i] - tl[i] * il[i];
+            }
+        }
+        // The speed-norm rows: `-(tgt / c) grad c = tgt / (c V) (vx, vy)`, on top of the box
+        // bounds' part (zero for an unbounded side: its inverse slack is zero).
+        if let Some(sn) = Self::SPEED {
+            let nw = P::NW;
+            for k in 0..P::N {
+                let (c, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
+                let g = self.tgt_n[k] / (c * sn.max);
+                for (i, v) in [(k * nw + sn.vx, a), (k * nw + sn.vy, b)] {
+                    self.bgrad[i] = self.tgt_hi[i] * self.inv_su[i] - self.tgt_lo[i] * self.inv_sl[i] + g * v;
+                }
             }
         }
     }
@@ -594,6 +669,12 @@ impl<P: Ocp> Solver<P> {
         for (t, z) in self.it.t.iter().zip(&self.it.zt) {
             sum += t * z;
             count += 1;
+        }
+        if let Some(sn) = Self::SPEED {
+            for k in 0..P::N {
+                sum += self.it.zn[k] * speed_slack(sn, &self.it.v[k * P::NW..(k + 1) * P::NW]).0;
+                count += 1;
+            }
         }
         sum / count.max(1) as f64
     }
@@ -625,6 +706,17 @@ impl<P: Ocp> Solver<P> {
             then += (t + ap * self.dt[r]) * (z + ad * self.dzt[r]);
             count += 1;
         }
+        if let Some(sn) = Self::SPEED {
+            let nw = P::NW;
+            for k in 0..P::N {
+                let (c, a, b) = speed_slack(sn, &it.v[k * nw..(k + 1) * nw]);
+                let (a1, b1) = (a + ap * self.dv[k * nw + sn.vx], b + ap * self.dv[k * nw + sn.vy]);
+                let c1 = (sn.max * sn.max - a1 * a1 - b1 * b1) / (2.0 * sn.max);
+                now += c * it.zn[k];
+                then += c1 * (it.zn[k] + ad * self.dzn[k]);
+                count += 1;
+            }
+        }
         let c = count.max(1) as f64;
         (now / c, then / c)
     }
@@ -641,6 +733,14 @@ impl<P: Ocp> Solver<P> {
         for r in 0..Self::NSOFT {
             self.tgt_t[r] = mu - self.dt[r] * self.dzt[r];
         }
+        if let Some(sn) = Self::SPEED {
+            let nw = P::NW;
+            for k in 0..P::N {
+                let (_, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
+                let dc = -(a * self.dv[k * nw + sn.vx] + b * self.dv[k * nw + sn.vy]) / sn.max;
+                self.tgt_n[k] = mu - dc * self.dzn[k];
+            }
+        }
     }
 
     /// Every complementarity target `mu` (a plain barrier step).
@@ -648,6 +748,7 @@ impl<P: Ocp> Solver<P> {
         self.tgt_lo.fill(mu);
         self.tgt_hi.fill(mu);
         self.tgt_t.fill(mu);
+        self.tgt_n.fill(mu);
     }
 
     /// The complementarity of `self.it` over the soft-row slacks and the bounds:
@@ -674,6 +775,14 @@ impl<P: Ocp> Solver<P> {
                 let mh = if hh[i] { (cu - mu).abs() } else { 0.0 };
                 cmu = fmax(cmu, fmax(ml, mh));
                 z1 += zl[i].abs() + zu[i].abs();
+            }
+        }
+        if let Some(sn) = Self::SPEED {
+            for k in 0..P::N {
+                let c = it.zn[k] * speed_slack(sn, &it.v[k * P::NW..(k + 1) * P::NW]).0;
+                c0 = fmax(c0, c.abs());
+                cmu = fmax(cmu, (c - mu).abs());
+                z1 += it.zn[k].abs();
             }
         }
         (c0, cmu, z1)
@@ -735,6 +844,13 @@ impl<P: Ocp> Solver<P> {
                     *r -= l;
                 }
             }
+            if let (Some(sn), true) = (Self::SPEED, k < n) {
+                // `-z grad c = (z / V) (vx, vy)`.
+                let (_, a, b) = speed_slack(sn, &it.v[base..base + nw]);
+                let zv = it.zn[k] / sn.max;
+                res[sn.vx] += zv * a;
+                res[sn.vy] += zv * b;
+            }
             if k < n {
                 for ri in 0..self.structure.runs.len() {
                     let run = self.structure.runs[ri];
@@ -756,7 +872,7 @@ impl<P: Ocp> Solver<P> {
         let it = &self.it;
         let lam1: f64 =
             it.lam.iter().map(|v| v.abs()).sum::<f64>() + it.y.iter().map(|v| v.abs()).sum::<f64>();
-        let nvar = (Self::NV - nx + 2 * Self::NSOFT) as f64;
+        let nvar = (Self::NV - nx + 2 * Self::NSOFT + Self::NNORM) as f64;
         let ncon = (n * nx + Self::NSOFT) as f64;
         let smax = self.settings.s_max;
         let s_d = smax.max((lam1 + z1) / (ncon + nvar)) / smax;
@@ -839,6 +955,14 @@ impl<P: Ocp> Solver<P> {
                 let j = base + i;
                 self.res[i] =
                     if i < nx { self.grad[j] - self.it.zl[j] + self.it.zu[j] } else { self.grad[j] };
+            }
+            if let Some(sn) = Self::SPEED {
+                // The speed-norm multiplier centred, its term in the rows of vx and vy.
+                let (c, a, b) = speed_slack(sn, &self.it.v[base..base + nw]);
+                let z = mu / c;
+                self.it.zn[k] = z;
+                self.res[sn.vx] += z / sn.max * a;
+                self.res[sn.vy] += z / sn.max * b;
             }
             for ri in 0..self.structure.runs.len() {
                 let run = self.structure.runs[ri];
@@ -923,6 +1047,7 @@ impl<P: Ocp> Solver<P> {
         let xnext = &self.it.v[(k + 1) * nw..(k + 1) * nw + nx];
         let (gc, tvec, ztvec, gvals) = (&self.gc, &self.it.t, &self.it.zt, &self.g);
         let tgt = &self.tgt_t;
+        let nhess = &self.nhess;
         let lm_all = &mut self.lmat[k * st.l_len + run.l_off..][..cnt * r * r];
         shape.with_blocks(&mut self.scratch, |b| {
             let z = &mut b.z[..nl * nl];
@@ -941,8 +1066,16 @@ impl<P: Ocp> Solver<P> {
                     z[a * nl + a] += bsig[i] + delta;
                     gz[a] = grad[i] + bgrad[i];
                 }
-                // Soft rows, condensed: Z += D J' J, gz += J' e.
                 let c = &st.components[run.first + s];
+                // The speed-norm row's barrier Hessian (its gradient is in `bgrad`).
+                if let Some((ax, ay)) = c.norm {
+                    let h = &nhess[3 * k..3 * k + 3];
+                    z[ax * nl + ax] += h[0];
+                    z[ay * nl + ay] += h[2];
+                    z[ax * nl + ay] += h[1];
+                    z[ay * nl + ax] += h[1];
+                }
+                // Soft rows, condensed: Z += D J' J, gz += J' e.
                 if k < P::M && shape.sparse() {
                     // Z += J' D J, gz += J' e, one group of rows with one pattern at a time:
                     // gather the group's columns (u = D J, v = J, transposed), then each entry
@@ -1309,6 +1442,20 @@ impl<P: Ocp> Solver<P> {
             ap = ftb(ap, self.it.t[r], self.dt[r], tau);
             ad = ftb(ad, self.it.zt[r], self.dzt[r], tau);
         }
+        // Speed-norm multipliers: dz = (tgt - z dc) / c - z with dc = grad c' dv, and the exact
+        // fraction to the boundary of the disk.
+        if let Some(sn) = Self::SPEED {
+            for k in 0..n {
+                let (c, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
+                let (da, db) = (self.dv[k * nw + sn.vx], self.dv[k * nw + sn.vy]);
+                let dc = -(a * da + b * db) / sn.max;
+                let z = self.it.zn[k];
+                let dz = (self.tgt_n[k] - z * dc) / c - z;
+                self.dzn[k] = dz;
+                ap = ftb_disk(ap, sn, c, (a, b), (da, db), tau);
+                ad = ftb(ad, z, dz, tau);
+            }
+        }
         (ap, ad)
     }
 
@@ -1450,6 +1597,14 @@ impl<P: Ocp> Solver<P> {
             let t = |k: usize| c.get(k).copied().unwrap_or(1.0);
             logs.push4(t(0), t(1), t(2), t(3));
         }
+        // The speed-norm slacks (1 past the last stage, or without the row).
+        let cn = |k: usize| match Self::SPEED {
+            Some(sn) if k < n => speed_slack(sn, &v[k * nw..(k + 1) * nw]).0,
+            _ => 1.0,
+        };
+        for k in (0..Self::NNORM).step_by(4) {
+            logs.push4(cn(k), cn(k + 1), cn(k + 2), cn(k + 3));
+        }
         let a2 = self.a2();
         for sg in &tr.sigma {
             magnitude += a2 * sg * sg;
@@ -1459,7 +1614,8 @@ impl<P: Ocp> Solver<P> {
             // negative one, as the barrier should say).
             let (mut sum, mut abs) = (0.0, 0.0);
             let bounded = self.spans.iter().flat_map(|&(a, b)| a..b);
-            for x in bounded.flat_map(|i| [sl(i), su(i)]).chain(ts.iter().copied()) {
+            let norms = (0..Self::NNORM).map(cn);
+            for x in bounded.flat_map(|i| [sl(i), su(i)]).chain(ts.iter().copied()).chain(norms) {
                 let l = x.ln();
                 sum += l;
                 abs += l.abs();
@@ -1658,6 +1814,15 @@ impl<P: Ocp> Solver<P> {
             let bounds = self.inv_sl.iter().zip(&self.inv_su);
             for ((g, (il, iu)), dv) in self.grad.iter().zip(bounds).zip(&self.dv).skip(P::NX) {
                 dphi += (g + mu * (iu - il)) * dv;
+            }
+            // `-mu dc / c` of the speed-norm rows.
+            if let Some(sn) = Self::SPEED {
+                let nw = P::NW;
+                for k in 0..P::N {
+                    let (c, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
+                    let (da, db) = (self.dv[k * nw + sn.vx], self.dv[k * nw + sn.vy]);
+                    dphi += mu * (a * da + b * db) / (c * sn.max);
+                }
             }
             let tol_phi = 10.0 * f64::EPSILON * mag0.max(1.0);
             let tol_theta = 10.0 * f64::EPSILON * cmag0.max(1.0);
@@ -1944,6 +2109,14 @@ impl<P: Ocp> Solver<P> {
             let z = old.zt[r] + ad * self.dzt[r];
             self.it.zt[r] = clamp_no_panic(z, mu / (kappa * t), kappa * mu / t);
         }
+        if let Some(sn) = Self::SPEED {
+            let nw = P::NW;
+            for k in 0..P::N {
+                let c = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]).0;
+                let z = old.zn[k] + ad * self.dzn[k];
+                self.it.zn[k] = clamp_no_panic(z, mu / (kappa * c), kappa * mu / c);
+            }
+        }
     }
 
     /// The point `v` pushed into the interior of its bounds `[l, h]` by the relative push
@@ -1992,6 +2165,11 @@ impl<P: Ocp> Solver<P> {
             let first = if k == 0 { nx } else { 0 };
             for i in a + first..a + nw {
                 self.trial.v[i] = Self::pushed(self.trial.v[i], self.lo[i], self.hi[i], push);
+            }
+            if let Some(sn) = Self::SPEED {
+                push_into_disk(sn, &mut self.trial.v[a..a + nw], push);
+                let c = speed_slack(sn, &self.trial.v[a..a + nw]).0;
+                self.trial.zn[k] = mu_r / c;
             }
             let w = &self.trial.v[a..a + nw];
             let pk = &self.p[k * np..(k + 1) * np];

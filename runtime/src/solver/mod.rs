@@ -42,7 +42,7 @@
 //! the barrier terms), the stages' Jacobians and Hessians packed per component (only the
 //! components' blocks, not dense `NW x NW` matrices: 136 instead of 1,024 Hessian entries per
 //! stage for the seed's robot), and one stage's dense kernel outputs; [`Solver::workspace_bytes`]
-//! gives the exact heap figure: 262,734 bytes for the seed's problem at N = 20, 472,598 for the
+//! gives the exact heap figure: 263,118 bytes for the seed's problem at N = 20, 472,694 for the
 //! TIAGo whole-body problem (`tests/tests/solver_no_alloc.rs` checks it against the allocator).
 //! [`Solver::solve`] and [`Solver::shift`] allocate nothing and do not panic.
 
@@ -81,10 +81,12 @@ struct Iterate {
     zl: Vec<f64>,
     zu: Vec<f64>,
     lam: Vec<f64>,
+    /// The speed-norm rows' multipliers, one per stage (none without [`Ocp::SPEED_NORM`]).
+    zn: Vec<f64>,
 }
 
 impl Iterate {
-    fn new(nv: usize, nsoft: usize, nlam: usize) -> Self {
+    fn new(nv: usize, nsoft: usize, nlam: usize, nnorm: usize) -> Self {
         Self {
             v: vec![0.0; nv],
             sigma: vec![0.0; nsoft],
@@ -94,11 +96,12 @@ impl Iterate {
             zl: vec![0.0; nv],
             zu: vec![0.0; nv],
             lam: vec![0.0; nlam],
+            zn: vec![0.0; nnorm],
         }
     }
 
     fn is_finite(&self) -> bool {
-        [&self.v, &self.sigma, &self.t, &self.y, &self.zt, &self.zl, &self.zu, &self.lam]
+        [&self.v, &self.sigma, &self.t, &self.y, &self.zt, &self.zl, &self.zu, &self.lam, &self.zn]
             .iter()
             .all(|a| all_finite(a))
     }
@@ -213,6 +216,11 @@ pub struct Solver<P: Ocp> {
     tgt_lo: Vec<f64>,
     tgt_hi: Vec<f64>,
     tgt_t: Vec<f64>,
+    /// The speed-norm rows' targets (`z_n c -> tgt_n`), their multipliers' step, and the lower
+    /// triangle `(h_xx, h_yx, h_yy)` of each one's barrier Hessian in `(vx, vy)`.
+    tgt_n: Vec<f64>,
+    dzn: Vec<f64>,
+    nhess: Vec<f64>,
     dx: Vec<f64>,
     dxn: Vec<f64>,
     /// A real-time iteration's `x0 - x_0` (the measured minus the predicted initial state).
@@ -283,6 +291,24 @@ impl<P: Ocp> Default for Solver<P> {
 impl<P: Ocp> Solver<P> {
     const NV: usize = P::N * P::NW + P::NX;
     const NSOFT: usize = P::M * P::NG;
+    /// Speed-norm rows: one per stage with [`Ocp::SPEED_NORM`], else none.
+    const NNORM: usize = if Self::SPEED.is_some() { P::N } else { 0 };
+    /// [`Ocp::SPEED_NORM`] when it names two distinct controls of `w` and a finite positive limit
+    /// (as generated code always does); a malformed one is ignored rather than trusted.
+    const SPEED: Option<crate::problem::SpeedNorm> = match P::SPEED_NORM {
+        Some(sn)
+            if sn.vx >= P::NX
+                && sn.vy >= P::NX
+                && sn.vx < P::NX + P::NU
+                && sn.vy < P::NX + P::NU
+                && sn.vx != sn.vy
+                && sn.max > 0.0
+                && sn.max < f64::INFINITY =>
+        {
+            Some(sn)
+        }
+        _ => None,
+    };
 
     /// Allocates the solver for `P` with `settings` (checked by [`Settings::validate`]).
     pub fn new(settings: Settings) -> Result<Self, SettingsError> {
@@ -387,7 +413,7 @@ impl<P: Ocp> Solver<P> {
                 _ => spans.push((i, i + 1)),
             }
         }
-        let it = Iterate::new(nv, Self::NSOFT, n * nx);
+        let it = Iterate::new(nv, Self::NSOFT, n * nx, Self::NNORM);
         let structure = Structure::of::<P>();
         debug_assert_eq!(structure.q_len, nq);
         let ml = structure.max_len.max(1);
@@ -434,6 +460,9 @@ impl<P: Ocp> Solver<P> {
             tgt_lo: vec![0.0; nv],
             tgt_hi: vec![0.0; nv],
             tgt_t: vec![0.0; Self::NSOFT],
+            tgt_n: vec![0.0; Self::NNORM],
+            dzn: vec![0.0; Self::NNORM],
+            nhess: vec![0.0; 3 * Self::NNORM],
             scratch: ipm::Scratch::new(ml, structure.max_group, structure.max_group_rows),
             structure,
             dx: vec![0.0; nx],
@@ -504,6 +533,7 @@ impl<P: Ocp> Solver<P> {
                 + bytes(&i.zl)
                 + bytes(&i.zu)
                 + bytes(&i.lam)
+                + bytes(&i.zn)
         };
         let f64s = [
             &self.lo,
@@ -537,6 +567,9 @@ impl<P: Ocp> Solver<P> {
             &self.tgt_lo,
             &self.tgt_hi,
             &self.tgt_t,
+            &self.tgt_n,
+            &self.dzn,
+            &self.nhess,
             &self.dx,
             &self.dxn,
             &self.dx0,
@@ -619,6 +652,7 @@ impl<P: Ocp> Solver<P> {
             a.copy_within(n * nw..n * nw + nx, (n - 1) * nw);
         }
         shift_blocks(&mut w.lam, nx, n);
+        shift_blocks(&mut w.zn, 1, Self::NNORM);
         for a in [&mut w.sigma, &mut w.t, &mut w.y, &mut w.zt] {
             shift_blocks(a, P::NG, P::M);
         }
@@ -843,6 +877,13 @@ impl<P: Ocp> Solver<P> {
         self.start_duals = from_previous;
         let mu0 = if warm_started { s.warm_mu_init } else { s.mu_init };
         let push = if warm_started { s.warm_bound_push } else { s.bound_push };
+        // Speed norm: each stage's (vx, vy) pulled strictly inside the disk by the relative push
+        // (towards 0, so that it stays inside its box bounds too).
+        if let Some(sn) = Self::SPEED {
+            for k in 0..n {
+                ipm::push_into_disk(sn, &mut self.it.v[k * nw..(k + 1) * nw], push);
+            }
+        }
         // Push into the bounds; centre or keep the bound multipliers. Only the bounded variables:
         // the others have zero multipliers in every buffer, always.
         let mx = |a: f64, b: f64| if a > b { a } else { b };
@@ -892,6 +933,14 @@ impl<P: Ocp> Solver<P> {
                     self.it.zt[r] = centred.max(2.0 * self.soft_weight * self.it.sigma[r]);
                 }
                 self.it.y[r] = self.it.zt[r];
+            }
+        }
+        // Speed norm: each stage's multiplier centred or kept.
+        if let Some(sn) = Self::SPEED {
+            for k in 0..n {
+                let c = ipm::speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]).0;
+                let centred = mu0 / c;
+                self.it.zn[k] = if from_previous { mx(self.it.zn[k], 1e-2 * centred) } else { centred };
             }
         }
         warm_started

@@ -51,6 +51,9 @@ pub(crate) struct Component {
     pub(crate) g_group_cols: Vec<usize>,
     /// The groups' rows as positions in `rows` (ascending), concatenated.
     pub(crate) g_group_rows: Vec<usize>,
+    /// The local indices of `vx` and `vy` when this component holds the speed-norm row
+    /// ([`Ocp::SPEED_NORM`]), whose barrier couples them.
+    pub(crate) norm: Option<(usize, usize)>,
 }
 
 /// Soft rows with one pattern of nonzeros: `cols` and `rows` are ranges of
@@ -194,6 +197,12 @@ impl Structure {
                 union(&mut parent, r, c);
             }
         }
+        // The speed-norm row couples `vx` and `vy`.
+        if let Some(sn) = P::SPEED_NORM {
+            if ok(sn.vx) && ok(sn.vy) {
+                union(&mut parent, sn.vx, sn.vy);
+            }
+        }
         let mut first_in_row: Vec<Option<usize>> = vec![None; ng];
         for &(r, c) in P::G_JAC_NZ {
             let (r, c) = (r as usize, c as usize);
@@ -217,6 +226,8 @@ impl Structure {
             let states: Vec<usize> = (0..nx).filter(|&i| roots[i] == root).collect();
             let inputs: Vec<usize> = (nx..nw).filter(|&i| roots[i] == root).collect();
             let (m, r) = (states.len(), inputs.len());
+            let local = |i: usize| states.iter().chain(&inputs).position(|&v| v == i);
+            let norm = P::SPEED_NORM.and_then(|sn| Some((local(sn.vx)?, local(sn.vy)?)));
             let rows: Vec<usize> =
                 (0..ng).filter(|&j| first_in_row[j].is_some_and(|c| roots[c] == root)).collect();
             let nrows = rows.len();
@@ -236,6 +247,7 @@ impl Structure {
                 g_groups: Vec::new(),
                 g_group_cols: Vec::new(),
                 g_group_rows: Vec::new(),
+                norm,
             });
             p_len += m * m;
             k_len += r * m;
