@@ -23,10 +23,12 @@ use mpc_tests::variants::omni_speed_norm::{self, OmniSpeedNorm};
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
 
-/// The largest relative excess of a command's speed norm over the limit that the test accepts:
-/// the solver keeps `c = (V^2 - |v|^2) / (2 V) > 0` strictly (an interior point), so the norm is
-/// below `V` up to rounding; 1e-9 is a margin of about 1e7 ulps.
-const NORM_SLACK: f64 = 1e-9;
+/// The largest relative excess of a command's speed norm over the limit that the test accepts.
+/// The solver keeps the row as `c(w) - tn = 0` with the slack `tn > 0` (as IPOPT keeps a
+/// nonlinear inequality), so `c = (V^2 - |v|^2) / (2 V)`, about `V - |v|`, is met to the
+/// primal tolerance (1e-6 here): `|v|` may pass `V` by about that much. Measured: at most
+/// 3.5e-10 m/s past it (the hostile starts), 0.599999999421 m/s in the closed loop.
+const NORM_SLACK: f64 = 2e-6;
 
 /// A diagonal drive from (0, 0) to (6, 6), 8.5 m in 6 s of minimum-jerk reference (a peak of
 /// about 2.7 m/s, far beyond both limits), an obstacle out of the way, the heading held at 0 (so
@@ -60,7 +62,7 @@ fn a_closed_loop_holds_the_speed_norm_where_the_box_alone_does_not() {
     let box_max = boxed.steps.iter().map(|s| speed(&s.u)).fold(0.0, f64::max);
     let newton = limited.steps.iter().map(|s| s.iterations).max().unwrap_or(0);
     println!(
-        "speed norm: max {max:.9} m/s (limit {v}), {on_limit} of {} steps within 1% of it; box only: max {box_max:.3} m/s; statuses {:?}, at most {newton} Newton steps; final distance {:.4} m",
+        "speed norm: max {max:.12} m/s (limit {v}), {on_limit} of {} steps within 1% of it; box only: max {box_max:.3} m/s; statuses {:?}, at most {newton} Newton steps; final distance {:.4} m",
         norms.len(),
         limited.statuses(),
         limited.final_goal_distance()
@@ -156,4 +158,34 @@ fn solving_with_the_speed_norm_allocates_nothing() {
         x0[1] += OmniSpeedNorm::DT * u[1];
     }
     assert_eq!(counted, 0, "solve + shift allocated {counted} times");
+}
+
+/// Hostile starts on the norm-limited base: a guess with every speed at 1e6 m/s (far outside the
+/// disk and the box), an `x0` 1e4 m from the reference, a heading many turns away. Every solve
+/// ends converged (the guess is pulled into the disk first) and holds the limit.
+#[test]
+fn hostile_starts_are_pulled_into_the_disk() {
+    use mpc_runtime::solver::Guess;
+    let (n, nx, nu) = (OmniSpeedNorm::N, OmniSpeedNorm::NX, OmniSpeedNorm::NU);
+    let v = omni_speed_norm::SPEED_NORM.expect("max_speed").max;
+    let obstacles: Vec<f64> =
+        (0..OmniSpeedNorm::NOBS * (n + 1)).flat_map(|j| [50.0 + j as f64, 50.0]).collect();
+    let xref = vec![0.0; (n + 1) * nx];
+    let mut solver =
+        Solver::<OmniSpeedNorm>::new(Settings::for_problem::<OmniSpeedNorm>()).expect("settings");
+    for (case, (x0, vguess)) in
+        [([3.0, -2.0, 40.0, 0.1], 1e6), ([1e4, 1e4, 0.0, 0.2], 0.0), ([-5.0, 0.0, -1e3, 0.0], -1e6)]
+            .iter()
+            .enumerate()
+    {
+        let gx: Vec<f64> = x0.iter().copied().cycle().take((n + 1) * nx).collect();
+        let gu: Vec<f64> = (0..n * nu).map(|i| if i % nu < 2 { *vguess } else { 0.0 }).collect();
+        let guess = Guess { x: &gx, u: &gu, slack: &[], sigma: &[], lam: &[] };
+        let params = Params { x0, xref: &xref, obstacles: &obstacles, targets: &[] };
+        let r = solver.solve(&params, WarmStart::Guess(guess));
+        let max = solver.solution().u.chunks_exact(nu).map(speed).fold(0.0, f64::max);
+        println!("case {case}: {:?} after {} iterations, max |v| {max:.12}", r.status, r.iterations);
+        assert!(matches!(r.status, Status::Converged | Status::Acceptable), "case {case}: {r:?}");
+        assert!(max <= v * (1.0 + NORM_SLACK), "case {case}: |v| = {max}");
+    }
 }

@@ -8,9 +8,15 @@ use super::{all_finite, soft_row_weight, Errors, Kkt, MuStrategy, Report, Solver
 use crate::problem::{Ocp, SpeedNorm};
 
 /// The speed-norm row of a stage vector `w`: `(c, vx, vy)` with
-/// `c = (V^2 - vx^2 - vy^2) / (2 V)`, the slack of the disk `|v| <= V`: close to `V - |v|` near
-/// its edge (in m/s, like the box bounds' slacks) and smooth everywhere, unlike `V - |v|` at 0.
-/// Its gradient in `(vx, vy)` is `-(vx, vy) / V`, its Hessian `-I / V`.
+/// `c = (V^2 - vx^2 - vy^2) / (2 V)`, which is `>= 0` on the disk `|v| <= V`: close to `V - |v|`
+/// near its edge (in m/s, like the box bounds' slacks) and smooth everywhere, unlike `V - |v|`
+/// at 0. Its gradient in `(vx, vy)` is `-(vx, vy) / V`, its Hessian `-I / V`.
+///
+/// The solver keeps the row as IPOPT keeps a nonlinear inequality: `c(w) - tn = 0` with a slack
+/// `tn >= 0` under the barrier, so that the fraction to the boundary acts on `tn`, linearly, and
+/// the curved row is met to first order by each step (the filter sees `|c - tn|`). Requiring
+/// `c > 0` of every trial point instead traps the iterates on the disk's edge: a step along the
+/// edge leaves the disk at second order, and the fraction to the boundary cuts it to nothing.
 #[inline(always)]
 pub(super) fn speed_slack(sn: SpeedNorm, w: &[f64]) -> (f64, f64, f64) {
     let (a, b) = (w[sn.vx], w[sn.vy]);
@@ -30,25 +36,6 @@ pub(super) fn push_into_disk(sn: SpeedNorm, w: &mut [f64], push: f64) {
         let f = rmax / r;
         w[sn.vx] = a * f;
         w[sn.vy] = b * f;
-    }
-}
-
-/// Largest step in (0, `alpha`] keeping the speed-norm slack `c(v + a d) >= (1 - tau) c(v)`,
-/// from its slack `c` at `(a, b)` and the step `(da, db)`: `c` is a concave quadratic along the
-/// step, so the set of such steps is `[0, root]`, with the root in its cancellation-free form.
-#[inline]
-fn ftb_disk(alpha: f64, sn: SpeedNorm, c: f64, (a, b): (f64, f64), (da, db): (f64, f64), tau: f64) -> f64 {
-    let dd = da * da + db * db;
-    if dd.is_nan() || dd == 0.0 {
-        return alpha;
-    }
-    let bd = a * da + b * db;
-    let q = 2.0 * sn.max * tau * c;
-    let root = q / (bd + (bd * bd + dd * q).sqrt());
-    if root < alpha {
-        root
-    } else {
-        alpha
     }
 }
 
@@ -478,6 +465,7 @@ impl<P: Ocp> Solver<P> {
                         .chain(it.zl.iter_mut())
                         .chain(it.zu.iter_mut())
                         .chain(it.zn.iter_mut())
+                        .chain(it.yn.iter_mut())
                 {
                     *v *= f;
                 }
@@ -610,18 +598,17 @@ impl<P: Ocp> Solver<P> {
             }
         }
         self.inv_current = true;
-        // The speed-norm rows: `z (-Hess c) + (z / c) grad c grad c'`, i.e.
-        // `(z / V) I + z / (c V^2) v v'` in `(vx, vy)`.
+        // The speed-norm rows, condensed: `yn (-Hess c) + (zn / tn) grad c grad c'`, i.e.
+        // `(yn / V) I + zn / (tn V^2) v v'` in `(vx, vy)`.
         if let Some(sn) = Self::SPEED {
             let (nw, vinv) = (P::NW, 1.0 / sn.max);
             for k in 0..P::N {
-                let (c, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
-                let z = self.it.zn[k];
-                let d = z / c * vinv * vinv;
+                let (_, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
+                let (y, d) = (self.it.yn[k] * vinv, self.it.zn[k] / self.it.tn[k] * vinv * vinv);
                 let h = &mut self.nhess[3 * k..3 * k + 3];
-                h[0] = z * vinv + d * a * a;
+                h[0] = y + d * a * a;
                 h[1] = d * a * b;
-                h[2] = z * vinv + d * b * b;
+                h[2] = y + d * b * b;
             }
         }
     }
@@ -637,13 +624,14 @@ impl<P: Ocp> Solver<P> {
                 bg[i] = tu[i] * iu[i] - tl[i] * il[i];
             }
         }
-        // The speed-norm rows: `-(tgt / c) grad c = tgt / (c V) (vx, vy)`, on top of the box
-        // bounds' part (zero for an unbounded side: its inverse slack is zero).
+        // The speed-norm rows: `-grad c (tgt / tn - (zn / tn) (c - tn))`, with `-grad c = v / V`,
+        // on top of the box bounds' part (zero for an unbounded side: its inverse slack is zero).
         if let Some(sn) = Self::SPEED {
             let nw = P::NW;
             for k in 0..P::N {
                 let (c, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
-                let g = self.tgt_n[k] / (c * sn.max);
+                let (t, z) = (self.it.tn[k], self.it.zn[k]);
+                let g = (self.tgt_n[k] / t - z / t * (c - t)) / sn.max;
                 for (i, v) in [(k * nw + sn.vx, a), (k * nw + sn.vy, b)] {
                     self.bgrad[i] = self.tgt_hi[i] * self.inv_su[i] - self.tgt_lo[i] * self.inv_sl[i] + g * v;
                 }
@@ -670,11 +658,9 @@ impl<P: Ocp> Solver<P> {
             sum += t * z;
             count += 1;
         }
-        if let Some(sn) = Self::SPEED {
-            for k in 0..P::N {
-                sum += self.it.zn[k] * speed_slack(sn, &self.it.v[k * P::NW..(k + 1) * P::NW]).0;
-                count += 1;
-            }
+        for (t, z) in self.it.tn.iter().zip(&self.it.zn) {
+            sum += t * z;
+            count += 1;
         }
         sum / count.max(1) as f64
     }
@@ -706,16 +692,11 @@ impl<P: Ocp> Solver<P> {
             then += (t + ap * self.dt[r]) * (z + ad * self.dzt[r]);
             count += 1;
         }
-        if let Some(sn) = Self::SPEED {
-            let nw = P::NW;
-            for k in 0..P::N {
-                let (c, a, b) = speed_slack(sn, &it.v[k * nw..(k + 1) * nw]);
-                let (a1, b1) = (a + ap * self.dv[k * nw + sn.vx], b + ap * self.dv[k * nw + sn.vy]);
-                let c1 = (sn.max * sn.max - a1 * a1 - b1 * b1) / (2.0 * sn.max);
-                now += c * it.zn[k];
-                then += c1 * (it.zn[k] + ad * self.dzn[k]);
-                count += 1;
-            }
+        for k in 0..Self::NNORM {
+            let (t, z) = (it.tn[k], it.zn[k]);
+            now += t * z;
+            then += (t + ap * self.dtn[k]) * (z + ad * self.dzn[k]);
+            count += 1;
         }
         let c = count.max(1) as f64;
         (now / c, then / c)
@@ -733,13 +714,8 @@ impl<P: Ocp> Solver<P> {
         for r in 0..Self::NSOFT {
             self.tgt_t[r] = mu - self.dt[r] * self.dzt[r];
         }
-        if let Some(sn) = Self::SPEED {
-            let nw = P::NW;
-            for k in 0..P::N {
-                let (_, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
-                let dc = -(a * self.dv[k * nw + sn.vx] + b * self.dv[k * nw + sn.vy]) / sn.max;
-                self.tgt_n[k] = mu - dc * self.dzn[k];
-            }
+        for k in 0..Self::NNORM {
+            self.tgt_n[k] = mu - self.dtn[k] * self.dzn[k];
         }
     }
 
@@ -777,13 +753,11 @@ impl<P: Ocp> Solver<P> {
                 z1 += zl[i].abs() + zu[i].abs();
             }
         }
-        if let Some(sn) = Self::SPEED {
-            for k in 0..P::N {
-                let c = it.zn[k] * speed_slack(sn, &it.v[k * P::NW..(k + 1) * P::NW]).0;
-                c0 = fmax(c0, c.abs());
-                cmu = fmax(cmu, (c - mu).abs());
-                z1 += it.zn[k].abs();
-            }
+        for (t, z) in it.tn.iter().zip(&it.zn) {
+            let c = t * z;
+            c0 = fmax(c0, c.abs());
+            cmu = fmax(cmu, (c - mu).abs());
+            z1 += z.abs();
         }
         (c0, cmu, z1)
     }
@@ -828,6 +802,16 @@ impl<P: Ocp> Solver<P> {
             dual = fmax(dual, rd);
             guard += 0.0 * (rp + rd);
         }
+        // Speed-norm rows `c - tn = 0` and their slacks' stationarity `yn - zn = 0`.
+        if let Some(sn) = Self::SPEED {
+            for k in 0..n {
+                let c = speed_slack(sn, &it.v[k * nw..(k + 1) * nw]).0;
+                let (rp, rd) = ((c - it.tn[k]).abs(), (it.yn[k] - it.zn[k]).abs());
+                primal = fmax(primal, rp);
+                dual = fmax(dual, rd);
+                guard += 0.0 * (rp + rd);
+            }
+        }
         // Stationarity in w_k and x_N, over the packed Jacobian blocks.
         for k in 0..=n {
             let it = &self.it;
@@ -845,9 +829,9 @@ impl<P: Ocp> Solver<P> {
                 }
             }
             if let (Some(sn), true) = (Self::SPEED, k < n) {
-                // `-z grad c = (z / V) (vx, vy)`.
+                // `-yn grad c = (yn / V) (vx, vy)`.
                 let (_, a, b) = speed_slack(sn, &it.v[base..base + nw]);
-                let zv = it.zn[k] / sn.max;
+                let zv = it.yn[k] / sn.max;
                 res[sn.vx] += zv * a;
                 res[sn.vy] += zv * b;
             }
@@ -870,10 +854,11 @@ impl<P: Ocp> Solver<P> {
         }
         let (compl0, complmu, z1) = self.complementarity(mu);
         let it = &self.it;
-        let lam1: f64 =
-            it.lam.iter().map(|v| v.abs()).sum::<f64>() + it.y.iter().map(|v| v.abs()).sum::<f64>();
-        let nvar = (Self::NV - nx + 2 * Self::NSOFT + Self::NNORM) as f64;
-        let ncon = (n * nx + Self::NSOFT) as f64;
+        let lam1: f64 = it.lam.iter().map(|v| v.abs()).sum::<f64>()
+            + it.y.iter().map(|v| v.abs()).sum::<f64>()
+            + it.yn.iter().map(|v| v.abs()).sum::<f64>();
+        let nvar = (Self::NV - nx + 2 * Self::NSOFT + 2 * Self::NNORM) as f64;
+        let ncon = (n * nx + Self::NSOFT + Self::NNORM) as f64;
         let smax = self.settings.s_max;
         let s_d = smax.max((lam1 + z1) / (ncon + nvar)) / smax;
         let s_c = smax.max(z1 / nvar) / smax;
@@ -956,20 +941,25 @@ impl<P: Ocp> Solver<P> {
                 self.res[i] =
                     if i < nx { self.grad[j] - self.it.zl[j] + self.it.zu[j] } else { self.grad[j] };
             }
-            if let Some(sn) = Self::SPEED {
-                // The speed-norm multiplier centred, its term in the rows of vx and vy.
-                let (c, a, b) = speed_slack(sn, &self.it.v[base..base + nw]);
-                let z = mu / c;
-                self.it.zn[k] = z;
-                self.res[sn.vx] += z / sn.max * a;
-                self.res[sn.vy] += z / sn.max * b;
-            }
             for ri in 0..self.structure.runs.len() {
                 let run = self.structure.runs[ri];
                 with_shape!(run.m, run.nl, |shape| self.run_stationarity(k, run, shape));
             }
             if k > 0 {
                 self.it.lam[(k - 1) * nx..k * nx].copy_from_slice(&self.res[..nx]);
+            }
+            if let Some(sn) = Self::SPEED {
+                // The speed-norm multipliers as the bounds' below: centred on the slack, plus what
+                // the stationarity rows of vx and vy push outwards along v (`-r . v / |v|`, taken
+                // by the row's gradient `v / V`); its term then leaves the rows for the box bounds.
+                let (_, a, b) = speed_slack(sn, &self.it.v[base..base + nw]);
+                let r = a.hypot(b);
+                let out = if r > 0.0 { -(self.res[sn.vx] * a + self.res[sn.vy] * b) / r } else { 0.0 };
+                let z = mu / self.it.tn[k] + if out > 0.0 && r > 0.0 { out * sn.max / r } else { 0.0 };
+                self.it.zn[k] = z;
+                self.it.yn[k] = z;
+                self.res[sn.vx] += z / sn.max * a;
+                self.res[sn.vy] += z / sn.max * b;
             }
             for i in nx..nw {
                 let j = base + i;
@@ -1442,17 +1432,20 @@ impl<P: Ocp> Solver<P> {
             ap = ftb(ap, self.it.t[r], self.dt[r], tau);
             ad = ftb(ad, self.it.zt[r], self.dzt[r], tau);
         }
-        // Speed-norm multipliers: dz = (tgt - z dc) / c - z with dc = grad c' dv, and the exact
-        // fraction to the boundary of the disk.
+        // Speed-norm rows: the slack's step from the linearized row, `dtn = grad c' dv + c - tn`,
+        // then `dzn = (tgt - zn tn - zn dtn) / tn` and `dyn = tgt / tn - yn - (zn / tn) dtn`; the
+        // fraction to the boundary on the slack and its multiplier.
         if let Some(sn) = Self::SPEED {
             for k in 0..n {
                 let (c, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
                 let (da, db) = (self.dv[k * nw + sn.vx], self.dv[k * nw + sn.vy]);
-                let dc = -(a * da + b * db) / sn.max;
-                let z = self.it.zn[k];
-                let dz = (self.tgt_n[k] - z * dc) / c - z;
+                let (t, z, y, tgt) = (self.it.tn[k], self.it.zn[k], self.it.yn[k], self.tgt_n[k]);
+                let dt = -(a * da + b * db) / sn.max + c - t;
+                let dz = (tgt - z * t - z * dt) / t;
+                self.dtn[k] = dt;
                 self.dzn[k] = dz;
-                ap = ftb_disk(ap, sn, c, (a, b), (da, db), tau);
+                self.dyn_[k] = tgt / t - y - z / t * dt;
+                ap = ftb(ap, t, dt, tau);
                 ad = ftb(ad, z, dz, tau);
             }
         }
@@ -1597,13 +1590,11 @@ impl<P: Ocp> Solver<P> {
             let t = |k: usize| c.get(k).copied().unwrap_or(1.0);
             logs.push4(t(0), t(1), t(2), t(3));
         }
-        // The speed-norm slacks (1 past the last stage, or without the row).
-        let cn = |k: usize| match Self::SPEED {
-            Some(sn) if k < n => speed_slack(sn, &v[k * nw..(k + 1) * nw]).0,
-            _ => 1.0,
-        };
-        for k in (0..Self::NNORM).step_by(4) {
-            logs.push4(cn(k), cn(k + 1), cn(k + 2), cn(k + 3));
+        // The speed-norm slacks (1 past the last one).
+        let tn = &tr.tn[..Self::NNORM];
+        for c in tn.chunks(4) {
+            let t = |k: usize| c.get(k).copied().unwrap_or(1.0);
+            logs.push4(t(0), t(1), t(2), t(3));
         }
         let a2 = self.a2();
         for sg in &tr.sigma {
@@ -1614,8 +1605,8 @@ impl<P: Ocp> Solver<P> {
             // negative one, as the barrier should say).
             let (mut sum, mut abs) = (0.0, 0.0);
             let bounded = self.spans.iter().flat_map(|&(a, b)| a..b);
-            let norms = (0..Self::NNORM).map(cn);
-            for x in bounded.flat_map(|i| [sl(i), su(i)]).chain(ts.iter().copied()).chain(norms) {
+            for x in bounded.flat_map(|i| [sl(i), su(i)]).chain(ts.iter().copied()).chain(tn.iter().copied())
+            {
                 let l = x.ln();
                 sum += l;
                 abs += l.abs();
@@ -1627,6 +1618,13 @@ impl<P: Ocp> Solver<P> {
         for r in 0..Self::NSOFT {
             theta += (self.g[r] + tr.sigma[r] - tr.t[r]).abs();
             theta_magnitude += self.g[r].abs() + tr.sigma[r].abs() + tr.t[r].abs();
+        }
+        if let Some(sn) = Self::SPEED {
+            for k in 0..n {
+                let c = speed_slack(sn, &v[k * nw..(k + 1) * nw]).0;
+                theta += (c - tn[k]).abs();
+                theta_magnitude += c.abs() + tn[k].abs();
+            }
         }
         for k in 0..n {
             let phi = &self.phi[k * nx..(k + 1) * nx];
@@ -1815,14 +1813,9 @@ impl<P: Ocp> Solver<P> {
             for ((g, (il, iu)), dv) in self.grad.iter().zip(bounds).zip(&self.dv).skip(P::NX) {
                 dphi += (g + mu * (iu - il)) * dv;
             }
-            // `-mu dc / c` of the speed-norm rows.
-            if let Some(sn) = Self::SPEED {
-                let nw = P::NW;
-                for k in 0..P::N {
-                    let (c, a, b) = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]);
-                    let (da, db) = (self.dv[k * nw + sn.vx], self.dv[k * nw + sn.vy]);
-                    dphi += mu * (a * da + b * db) / (c * sn.max);
-                }
+            // `-mu dtn / tn` of the speed-norm slacks.
+            for k in 0..Self::NNORM {
+                dphi -= mu / self.it.tn[k] * self.dtn[k];
             }
             let tol_phi = 10.0 * f64::EPSILON * mag0.max(1.0);
             let tol_theta = 10.0 * f64::EPSILON * cmag0.max(1.0);
@@ -2109,13 +2102,11 @@ impl<P: Ocp> Solver<P> {
             let z = old.zt[r] + ad * self.dzt[r];
             self.it.zt[r] = clamp_no_panic(z, mu / (kappa * t), kappa * mu / t);
         }
-        if let Some(sn) = Self::SPEED {
-            let nw = P::NW;
-            for k in 0..P::N {
-                let c = speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]).0;
-                let z = old.zn[k] + ad * self.dzn[k];
-                self.it.zn[k] = clamp_no_panic(z, mu / (kappa * c), kappa * mu / c);
-            }
+        for k in 0..Self::NNORM {
+            self.it.yn[k] = old.yn[k] + alpha * self.dyn_[k];
+            let t = self.it.tn[k];
+            let z = old.zn[k] + ad * self.dzn[k];
+            self.it.zn[k] = clamp_no_panic(z, mu / (kappa * t), kappa * mu / t);
         }
     }
 
@@ -2167,9 +2158,15 @@ impl<P: Ocp> Solver<P> {
                 self.trial.v[i] = Self::pushed(self.trial.v[i], self.lo[i], self.hi[i], push);
             }
             if let Some(sn) = Self::SPEED {
+                // Inside the disk, the slack on the row: feasible.
                 push_into_disk(sn, &mut self.trial.v[a..a + nw], push);
                 let c = speed_slack(sn, &self.trial.v[a..a + nw]).0;
-                self.trial.zn[k] = mu_r / c;
+                let t = if c > 0.0 { c } else { push };
+                self.trial.tn[k] = t;
+                self.trial.zn[k] = mu_r / t;
+                self.trial.yn[k] = mu_r / t;
+                theta += (c - t).abs();
+                magnitude += c.abs() + t;
             }
             let w = &self.trial.v[a..a + nw];
             let pk = &self.p[k * np..(k + 1) * np];
@@ -2220,6 +2217,23 @@ impl<P: Ocp> Solver<P> {
         for r in 0..Self::NSOFT {
             self.trial.sigma[r] = self.it.sigma[r] + alpha * self.dsigma[r];
             self.trial.t[r] = self.it.t[r] + alpha * self.dt[r];
+        }
+        // The speed-norm slacks with the row's exact curvature: `c` is quadratic in v, so
+        // `c(v + a d) = c + a grad c' d - a^2 |d|^2 / (2 V)`, and the slack `tn + a dtn` of the
+        // linearized row less the last term keeps `c - tn` at `(1 - a)` times its value (a
+        // second-order correction in closed form: a step along the disk's edge, a chord, then
+        // neither violates the row nor gets cut). The correction stops where it would take the
+        // slack below a hundredth of its linear update: the rest stays a violation of the row,
+        // which the filter weighs.
+        if let Some(sn) = Self::SPEED {
+            let nw = P::NW;
+            for k in 0..P::N {
+                let (da, db) = (self.dv[k * nw + sn.vx], self.dv[k * nw + sn.vy]);
+                let lin = self.it.tn[k] + alpha * self.dtn[k];
+                let curved = lin - alpha * alpha * (da * da + db * db) / (2.0 * sn.max);
+                let floor = 0.01 * lin;
+                self.trial.tn[k] = if curved > floor { curved } else { floor };
+            }
         }
     }
 

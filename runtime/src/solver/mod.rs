@@ -81,8 +81,12 @@ struct Iterate {
     zl: Vec<f64>,
     zu: Vec<f64>,
     lam: Vec<f64>,
-    /// The speed-norm rows' multipliers, one per stage (none without [`Ocp::SPEED_NORM`]).
+    /// The speed-norm rows `c(w_k) - tn_k = 0`, one per stage (none without
+    /// [`Ocp::SPEED_NORM`]): the slacks `tn >= 0`, their multipliers `zn` and the rows'
+    /// multipliers `yn`.
+    tn: Vec<f64>,
     zn: Vec<f64>,
+    yn: Vec<f64>,
 }
 
 impl Iterate {
@@ -96,14 +100,28 @@ impl Iterate {
             zl: vec![0.0; nv],
             zu: vec![0.0; nv],
             lam: vec![0.0; nlam],
+            tn: vec![0.0; nnorm],
             zn: vec![0.0; nnorm],
+            yn: vec![0.0; nnorm],
         }
     }
 
     fn is_finite(&self) -> bool {
-        [&self.v, &self.sigma, &self.t, &self.y, &self.zt, &self.zl, &self.zu, &self.lam, &self.zn]
-            .iter()
-            .all(|a| all_finite(a))
+        [
+            &self.v,
+            &self.sigma,
+            &self.t,
+            &self.y,
+            &self.zt,
+            &self.zl,
+            &self.zu,
+            &self.lam,
+            &self.tn,
+            &self.zn,
+            &self.yn,
+        ]
+        .iter()
+        .all(|a| all_finite(a))
     }
 }
 
@@ -216,10 +234,12 @@ pub struct Solver<P: Ocp> {
     tgt_lo: Vec<f64>,
     tgt_hi: Vec<f64>,
     tgt_t: Vec<f64>,
-    /// The speed-norm rows' targets (`z_n c -> tgt_n`), their multipliers' step, and the lower
-    /// triangle `(h_xx, h_yx, h_yy)` of each one's barrier Hessian in `(vx, vy)`.
+    /// The speed-norm rows' targets (`zn tn -> tgt_n`), their step (`dtn`, `dzn`, `dyn_`), and
+    /// the lower triangle `(h_xx, h_yx, h_yy)` in `(vx, vy)` of each row's condensed Hessian.
     tgt_n: Vec<f64>,
+    dtn: Vec<f64>,
     dzn: Vec<f64>,
+    dyn_: Vec<f64>,
     nhess: Vec<f64>,
     dx: Vec<f64>,
     dxn: Vec<f64>,
@@ -461,7 +481,9 @@ impl<P: Ocp> Solver<P> {
             tgt_hi: vec![0.0; nv],
             tgt_t: vec![0.0; Self::NSOFT],
             tgt_n: vec![0.0; Self::NNORM],
+            dtn: vec![0.0; Self::NNORM],
             dzn: vec![0.0; Self::NNORM],
+            dyn_: vec![0.0; Self::NNORM],
             nhess: vec![0.0; 3 * Self::NNORM],
             scratch: ipm::Scratch::new(ml, structure.max_group, structure.max_group_rows),
             structure,
@@ -533,7 +555,9 @@ impl<P: Ocp> Solver<P> {
                 + bytes(&i.zl)
                 + bytes(&i.zu)
                 + bytes(&i.lam)
+                + bytes(&i.tn)
                 + bytes(&i.zn)
+                + bytes(&i.yn)
         };
         let f64s = [
             &self.lo,
@@ -568,7 +592,9 @@ impl<P: Ocp> Solver<P> {
             &self.tgt_hi,
             &self.tgt_t,
             &self.tgt_n,
+            &self.dtn,
             &self.dzn,
+            &self.dyn_,
             &self.nhess,
             &self.dx,
             &self.dxn,
@@ -652,7 +678,9 @@ impl<P: Ocp> Solver<P> {
             a.copy_within(n * nw..n * nw + nx, (n - 1) * nw);
         }
         shift_blocks(&mut w.lam, nx, n);
-        shift_blocks(&mut w.zn, 1, Self::NNORM);
+        for a in [&mut w.tn, &mut w.zn, &mut w.yn] {
+            shift_blocks(a, 1, Self::NNORM);
+        }
         for a in [&mut w.sigma, &mut w.t, &mut w.y, &mut w.zt] {
             shift_blocks(a, P::NG, P::M);
         }
@@ -935,12 +963,17 @@ impl<P: Ocp> Solver<P> {
                 self.it.y[r] = self.it.zt[r];
             }
         }
-        // Speed norm: each stage's multiplier centred or kept.
+        // Speed norm: the slack on the row (`tn = c`: the point is inside the disk), its
+        // multipliers centred or kept.
         if let Some(sn) = Self::SPEED {
+            let tpush = push.max(1e-8);
             for k in 0..n {
                 let c = ipm::speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]).0;
-                let centred = mu0 / c;
+                let t = if c > 0.0 { c } else { tpush };
+                self.it.tn[k] = t;
+                let centred = mu0 / t;
                 self.it.zn[k] = if from_previous { mx(self.it.zn[k], 1e-2 * centred) } else { centred };
+                self.it.yn[k] = self.it.zn[k];
             }
         }
         warm_started
