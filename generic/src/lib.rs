@@ -23,7 +23,8 @@
 //!   Each block is projected onto the PSD cone by clipping its negative eigenvalues to zero. The
 //!   projection is done per connected component of the block's structural sparsity (for the seed:
 //!   the base states and controls form one component, each arm joint its own), so the pattern of
-//!   `P` is fixed and the Clarabel solver is created once per solve and updated in place. Where
+//!   `P` is fixed and the Clarabel solver is updated in place: created once per solve
+//!   ([`GenericConfig::Baseline`]) or once for all solves ([`GenericConfig::Tuned`]). Where
 //!   the exact blocks are PSD (a Cholesky test), the step is the exact-Hessian SQP step.
 //! - **Globalization.** An l1 merit `f + nu (sum |c_eq| + sum max(c_ineq, 0))` with Armijo
 //!   backtracking. `nu` only grows, to at least `1.1 max |y_qp|`. A rejected full step first tries
@@ -64,6 +65,30 @@ use crate::tape::{Inputs, Tape};
 /// The IPOPT scaling constant of the dual and complementarity residuals.
 pub const S_MAX: f64 = 100.0;
 
+/// How the generic solver drives Clarabel (see [`GenericSettings::config`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GenericConfig {
+    /// The original configuration: a new Clarabel solver (with its symbolic KKT factorization
+    /// and its equilibration) at the start of every solve, updated in place across that solve's
+    /// SQP iterations; QPs solved to [`GenericSettings::qp_tolerance`] (1e-10 by default).
+    #[default]
+    Baseline,
+    /// The generic solver at its best: one Clarabel solver kept across SQP iterations *and*
+    /// solves, its data replaced through `update_P`, `update_A`, `update_q`, `update_b` (the
+    /// pattern is fixed: structural zeros stay explicit, presolve is off, zeros are not dropped,
+    /// as Clarabel's documentation requires for updates), so the symbolic factorization and the
+    /// allocations happen once; QPs solved to [`TUNED_QP_RATIO`] times the outer tolerance
+    /// (`qp_tolerance` is not used). Equilibration is off: Clarabel reapplies the scaling of
+    /// the first QP to every update, and that stale scaling stalled the SQP (stationarity stuck
+    /// at 5e-8 on the `27_random_1` fixture at tolerance 1e-8, after 26 solves on one solver).
+    /// A reused solver whose QP fails is replaced by a fresh one, once per QP.
+    Tuned,
+}
+
+/// The QP tolerance of [`GenericConfig::Tuned`] as a fraction of the outer tolerance (a tenth
+/// took 162 SQP iterations instead of 55 on the `29_random_3` fixture at tolerance 1e-8).
+pub const TUNED_QP_RATIO: f64 = 0.01;
+
 /// Settings of the generic solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GenericSettings {
@@ -71,7 +96,10 @@ pub struct GenericSettings {
     pub tolerance: f64,
     /// SQP iteration limit (QP solves, not counting second-order corrections).
     pub max_iterations: usize,
-    /// Absolute and relative gap and feasibility tolerance of the Clarabel QPs.
+    /// How Clarabel is set up and reused.
+    pub config: GenericConfig,
+    /// Absolute and relative gap and feasibility tolerance of the Clarabel QPs
+    /// ([`GenericConfig::Baseline`] only).
     pub qp_tolerance: f64,
     /// Clarabel's iteration limit per QP.
     pub qp_max_iterations: u32,
@@ -80,14 +108,26 @@ pub struct GenericSettings {
 }
 
 impl GenericSettings {
-    /// The defaults for a problem: the spec's tolerance and iteration limit.
+    /// The defaults for a problem: the spec's tolerance and iteration limit,
+    /// [`GenericConfig::Baseline`].
     pub fn of(problem: &Problem) -> GenericSettings {
         GenericSettings {
             tolerance: problem.solver.tolerance,
             max_iterations: problem.solver.max_iterations.max(1),
+            config: GenericConfig::Baseline,
             qp_tolerance: 1e-10,
             qp_max_iterations: 200,
             second_order_correction: true,
+        }
+    }
+
+    /// The QP tolerance a solve uses: [`GenericSettings::qp_tolerance`] for
+    /// [`GenericConfig::Baseline`], [`TUNED_QP_RATIO`] times the tolerance for
+    /// [`GenericConfig::Tuned`].
+    pub fn effective_qp_tolerance(&self) -> f64 {
+        match self.config {
+            GenericConfig::Baseline => self.qp_tolerance,
+            GenericConfig::Tuned => TUNED_QP_RATIO * self.tolerance,
         }
     }
 }
@@ -136,6 +176,8 @@ pub struct GenericReport {
     pub iterations: usize,
     /// Clarabel iterations over all QPs of the solve.
     pub qp_iterations: usize,
+    /// QPs solved (SQP steps, second-order corrections tried, retries on a fresh solver).
+    pub qp_solves: usize,
     /// Second-order corrections accepted.
     pub second_order_corrections: usize,
     /// Final KKT residuals.
@@ -144,6 +186,12 @@ pub struct GenericReport {
     pub objective: f64,
     /// Wall time of the solve (s).
     pub solve_time: f64,
+    /// Part of `solve_time` spent evaluating the stage functions through the tapes (values,
+    /// Jacobians, Hessians, with their scatter into the QP data), s.
+    pub eval_time: f64,
+    /// Clarabel solvers created in this solve (with their symbolic factorization): 1 for
+    /// [`GenericConfig::Baseline`]; 0 for [`GenericConfig::Tuned`] after its first solve.
+    pub qp_setups: usize,
 }
 
 /// A primal (and optionally dual) initial guess. Empty slices mean the cold-start default for
@@ -259,9 +307,13 @@ fn nonzero_dense(graph: &Graph, j: &[Id], ncols: usize) -> Vec<(usize, usize)> {
     (0..j.len()).filter(|&e| !graph.is_zero(j[e])).map(|e| (e / ncols, e % ncols)).collect()
 }
 
-/// The stage functions compiled into tapes, with their sparsity.
+/// The stage functions of a problem compiled into [`Tape`]s, with their sparsity: what the
+/// generic path evaluates where the generated one calls its kernels (`mpc_runtime::Ocp`). The
+/// same outputs as the generated `stage_values`, `stage_jacobians` and `stage_hessian`, written
+/// compressed (one entry per structural nonzero, in the order of the `*_nz` lists) instead of
+/// into dense blocks; `tests/tests/kernels.rs` checks that both agree.
 #[derive(Debug, Clone)]
-struct Kernels {
+pub struct StageKernels {
     /// `[phi (nx), g (ng), l]`.
     values: Tape,
     /// `[grad l at grad_nz, phi_jac at phi_nz, g_jac at g_nz]`.
@@ -278,10 +330,16 @@ struct Kernels {
     hess_nz: Vec<(usize, usize)>,
     tgrad_nz: Vec<usize>,
     thess_nz: Vec<(usize, usize)>,
+    sizes: Sizes,
 }
 
-impl Kernels {
-    fn new(f: &StageFunctions) -> Kernels {
+impl StageKernels {
+    /// The tapes of a validated problem's stage functions ([`mpc_codegen::ocp::build`]).
+    pub fn new(problem: &Problem) -> StageKernels {
+        StageKernels::of(&ocp::build(problem))
+    }
+
+    fn of(f: &StageFunctions) -> StageKernels {
         let sz = f.sizes;
         let g = &f.graph;
         let grad_nz: Vec<usize> = (0..sz.nw).filter(|&i| !g.is_zero(f.cost_grad[i])).collect();
@@ -300,7 +358,7 @@ impl Kernels {
         let mut term = vec![f.terminal];
         term.extend(tgrad_nz.iter().map(|&i| f.terminal_grad[i]));
         let thess: Vec<Id> = thess_nz.iter().map(|&(r, c)| f.terminal_hess[r * sz.nx + c]).collect();
-        Kernels {
+        StageKernels {
             values: Tape::new(g, &vals),
             jacobians: Tape::new(g, &jac),
             hessian: Tape::new(g, &hess),
@@ -312,8 +370,84 @@ impl Kernels {
             hess_nz,
             tgrad_nz,
             thess_nz,
+            sizes: sz,
         }
     }
+
+    /// The problem sizes.
+    pub fn sizes(&self) -> Sizes {
+        self.sizes
+    }
+
+    /// Stage values at `w` (NW) with parameters `p` (NP) into `out` (`NX + NG + 1`):
+    /// `[phi(w), g(w, p), l(w, p)]`.
+    pub fn values(&mut self, w: &[f64], p: &[f64], out: &mut [f64]) {
+        self.values.eval(&Inputs { w, p, ..Default::default() }, out);
+    }
+
+    /// Number of outputs of [`StageKernels::values`].
+    pub fn values_len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Stage first derivatives into `out` ([`StageKernels::jacobians_len`]): the cost gradient
+    /// at [`StageKernels::grad_nz`], then `d phi / d w` at [`StageKernels::phi_jac_nz`], then
+    /// `d g / d w` at [`StageKernels::g_jac_nz`].
+    pub fn jacobians(&mut self, w: &[f64], p: &[f64], out: &mut [f64]) {
+        self.jacobians.eval(&Inputs { w, p, ..Default::default() }, out);
+    }
+
+    /// Number of outputs of [`StageKernels::jacobians`].
+    pub fn jacobians_len(&self) -> usize {
+        self.jacobians.len()
+    }
+
+    /// Hessian of the stage Lagrangian `l + lam_phi' phi + lam_g' g` at
+    /// [`StageKernels::hess_nz`] (lower triangle) into `out` ([`StageKernels::hessian_len`]).
+    pub fn hessian(&mut self, w: &[f64], p: &[f64], lam_phi: &[f64], lam_g: &[f64], out: &mut [f64]) {
+        self.hessian.eval(&Inputs { w, p, lam_phi, lam_g }, out);
+    }
+
+    /// Number of outputs of [`StageKernels::hessian`].
+    pub fn hessian_len(&self) -> usize {
+        self.hessian.len()
+    }
+
+    /// Operations evaluated by one call of the values, Jacobian and Hessian tapes.
+    pub fn ops(&self) -> [usize; 3] {
+        [self.values.ops(), self.jacobians.ops(), self.hessian.ops()]
+    }
+
+    /// Structural nonzeros of the stage cost gradient.
+    pub fn grad_nz(&self) -> &[usize] {
+        &self.grad_nz
+    }
+
+    /// Structural nonzeros `(row, col)` of `d phi / d w`.
+    pub fn phi_jac_nz(&self) -> &[(usize, usize)] {
+        &self.phi_nz
+    }
+
+    /// Structural nonzeros `(row, col)` of `d g / d w`.
+    pub fn g_jac_nz(&self) -> &[(usize, usize)] {
+        &self.g_nz
+    }
+
+    /// Structural nonzeros `(row, col)` (lower triangle) of the stage Lagrangian Hessian.
+    pub fn hess_nz(&self) -> &[(usize, usize)] {
+        &self.hess_nz
+    }
+}
+
+/// The SQP loop's work vectors.
+#[derive(Debug, Clone, Default)]
+struct SqpBuffers {
+    b: Vec<f64>,
+    ad: Vec<f64>,
+    ztrial: Vec<f64>,
+    ctrial: Vec<f64>,
+    yqp: Vec<f64>,
+    d: Vec<f64>,
 }
 
 /// The generic SQP + Clarabel solver of one problem.
@@ -322,7 +456,7 @@ pub struct GenericSolver {
     alpha2: f64,
     /// Solver settings; may be changed between solves.
     pub settings: GenericSettings,
-    k: Kernels,
+    k: StageKernels,
     stage_proj: PsdProjector,
     term_proj: PsdProjector,
     boxes: Vec<BoxRow>,
@@ -347,6 +481,17 @@ pub struct GenericSolver {
     tmp: Vec<f64>,
     a_vals: Vec<f64>,
     p_vals: Vec<f64>,
+    /// The SQP loop's vectors, kept across solves.
+    bufs: SqpBuffers,
+    /// The stationarity residual and one stage's multipliers.
+    resid: Vec<f64>,
+    lam_phi: Vec<f64>,
+    lam_g: Vec<f64>,
+    /// Time spent in the tapes during the current solve (s).
+    eval_time: f64,
+    /// [`GenericConfig::Tuned`]: the Clarabel solver kept across solves, with the QP tolerance
+    /// and iteration limit it was set up with.
+    qp: Option<(DefaultSolver<f64>, f64, u32)>,
     has_solution: bool,
     sol_x: Vec<f64>,
     sol_u: Vec<f64>,
@@ -377,9 +522,8 @@ impl GenericSolver {
 
     /// Builds the solver of a validated problem with [`GenericSettings::of`] the problem.
     pub fn new(problem: &Problem) -> GenericSolver {
-        let funcs = ocp::build(problem);
-        let sz = funcs.sizes;
-        let k = Kernels::new(&funcs);
+        let k = StageKernels::new(problem);
+        let sz = k.sizes;
         let stage_proj = PsdProjector::new(sz.nw, &k.hess_nz);
         let term_proj = PsdProjector::new(sz.nx, &k.thess_nz);
 
@@ -467,6 +611,19 @@ impl GenericSolver {
             tmp: vec![0.0; tmp_len],
             a_vals: Vec::new(),
             p_vals: Vec::new(),
+            bufs: SqpBuffers {
+                b: vec![0.0; n_rows],
+                ad: vec![0.0; n_rows],
+                ztrial: vec![0.0; nvar],
+                ctrial: vec![0.0; n_rows],
+                yqp: vec![0.0; n_rows],
+                d: vec![0.0; nvar],
+            },
+            resid: vec![0.0; nvar],
+            lam_phi: vec![0.0; sz.nx],
+            lam_g: vec![0.0; sz.ng],
+            eval_time: 0.0,
+            qp: None,
             has_solution: false,
             sol_x: vec![0.0; (sz.n + 1) * sz.nx],
             sol_u: vec![0.0; sz.n * sz.nu],
@@ -654,6 +811,7 @@ impl GenericSolver {
 
     /// Objective and constraint values `c` (all rows) at `z`, with `x0`.
     fn values(&mut self, z: &[f64], x0: &[f64], c: &mut [f64]) -> f64 {
+        let start = Instant::now();
         let sz = self.sz;
         let mut f = 0.0;
         for i in 0..sz.nx {
@@ -687,11 +845,13 @@ impl GenericSolver {
         for (b, row) in self.boxes.iter().enumerate() {
             c[self.n_eq + b] = if row.upper { z[row.var] - row.bound } else { row.bound - z[row.var] };
         }
+        self.eval_time += start.elapsed().as_secs_f64();
         f
     }
 
     /// Gradient of `f` and the Jacobian blocks at `self.z`.
     fn derivatives(&mut self) {
+        let start = Instant::now();
         let sz = self.sz;
         let nj = self.k.jacobians.len();
         let ng_ = self.k.grad_nz.len();
@@ -727,6 +887,7 @@ impl GenericSolver {
         for j in 0..sz.m * sz.ng {
             self.grad[so + j] = 2.0 * self.alpha2 * self.z[so + j];
         }
+        self.eval_time += start.elapsed().as_secs_f64();
         let mut vals = std::mem::take(&mut self.a_vals);
         vals.clear();
         self.a_triplets(&mut |_, _, v| vals.push(v));
@@ -742,8 +903,8 @@ impl GenericSolver {
         let mut blocks = std::mem::take(&mut self.hbuf);
         blocks.iter_mut().for_each(|v| *v = 0.0);
         let mut worst = 0.0f64;
-        let mut lam_phi = vec![0.0; sz.nx];
-        let mut lam_g = vec![0.0; sz.ng];
+        let mut lam_phi = std::mem::take(&mut self.lam_phi);
+        let mut lam_g = std::mem::take(&mut self.lam_g);
         let soft0 = self.n_eq + self.boxes.len();
         let nh = self.k.hessian.len();
         for k in 0..sz.n {
@@ -753,6 +914,7 @@ impl GenericSolver {
             for j in 0..sz.ng {
                 lam_g[j] = if k < sz.m { -self.y[soft0 + k * sz.ng + j] } else { 0.0 };
             }
+            let start = Instant::now();
             let w = &self.z[k * nw..(k + 1) * nw];
             let p = &self.params[k * sz.np..(k + 1) * sz.np];
             let out = &mut self.tmp[..nh];
@@ -762,8 +924,12 @@ impl GenericSolver {
                 h[r * nw + c] = out[t];
                 h[c * nw + r] = out[t];
             }
+            self.eval_time += start.elapsed().as_secs_f64();
             worst = worst.min(self.stage_proj.project(h));
         }
+        self.lam_phi = lam_phi;
+        self.lam_g = lam_g;
+        let start = Instant::now();
         let x_n = sz.n * nw;
         let p = &self.params[sz.n * sz.np..(sz.n + 1) * sz.np];
         let nt = self.k.terminal_hessian.len();
@@ -774,6 +940,7 @@ impl GenericSolver {
             h[r * sz.nx + c] = out[t];
             h[c * sz.nx + r] = out[t];
         }
+        self.eval_time += start.elapsed().as_secs_f64();
         worst = worst.min(self.term_proj.project(h));
         let mut vals = std::mem::take(&mut self.p_vals);
         vals.clear();
@@ -784,10 +951,12 @@ impl GenericSolver {
         worst
     }
 
-    fn kkt(&self) -> Kkt {
-        let mut r = self.grad.clone();
+    fn kkt(&mut self) -> Kkt {
+        let mut r = std::mem::take(&mut self.resid);
+        r.copy_from_slice(&self.grad);
         self.a.mul_t_add(&self.y, &mut r);
         let stat = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        self.resid = r;
         let mut primal = 0.0f64;
         for (i, &c) in self.c.iter().enumerate() {
             primal = primal.max(if i < self.n_eq { c.abs() } else { c.max(0.0) });
@@ -929,10 +1098,13 @@ impl GenericSolver {
     }
 
     fn qp_settings(&self) -> DefaultSettings<f64> {
-        let t = self.settings.qp_tolerance;
+        let t = self.settings.effective_qp_tolerance();
+        // Data updates need the problem's structure untouched: no presolve, no dropped zeros.
         DefaultSettingsBuilder::default()
             .verbose(false)
             .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .equilibrate_enable(self.settings.config == GenericConfig::Baseline)
             .tol_gap_abs(t)
             .tol_gap_rel(t)
             .tol_feas(t)
@@ -956,10 +1128,13 @@ impl GenericSolver {
             status: GenericStatus::InvalidInput,
             iterations: 0,
             qp_iterations: 0,
+            qp_solves: 0,
             second_order_corrections: 0,
             kkt: Kkt::default(),
             objective: f64::NAN,
             solve_time: 0.0,
+            eval_time: 0.0,
+            qp_setups: 0,
         };
         if !self.check_inputs(x0, xref, obstacles, &warm) {
             report.solve_time = start.elapsed().as_secs_f64();
@@ -967,30 +1142,43 @@ impl GenericSolver {
         }
         self.fill_params(xref, obstacles);
         self.initial_point(x0, warm);
-        report.status = self.sqp(x0, &mut report);
+        self.eval_time = 0.0;
+        let mut bufs = std::mem::take(&mut self.bufs);
+        // Tuned: the solver of the previous solves, if it was set up with today's QP settings.
+        let key = (self.settings.effective_qp_tolerance(), self.settings.qp_max_iterations);
+        let mut qp = match self.qp.take() {
+            Some((s, t, m)) if self.settings.config == GenericConfig::Tuned && (t, m) == key => Some(s),
+            _ => None,
+        };
+        report.status = self.sqp(x0, &mut report, &mut bufs, &mut qp);
+        if self.settings.config == GenericConfig::Tuned {
+            self.qp = qp.map(|s| (s, key.0, key.1));
+        }
+        self.bufs = bufs;
         self.store_solution();
+        report.eval_time = self.eval_time;
         report.solve_time = start.elapsed().as_secs_f64();
         report
     }
 
-    fn sqp(&mut self, x0: &[f64], report: &mut GenericReport) -> GenericStatus {
+    fn sqp(
+        &mut self,
+        x0: &[f64],
+        report: &mut GenericReport,
+        bufs: &mut SqpBuffers,
+        qp: &mut Option<DefaultSolver<f64>>,
+    ) -> GenericStatus {
         let nvar = self.nvar;
         let n_rows = self.n_rows;
         let cones =
             [SupportedConeT::ZeroConeT(self.n_eq), SupportedConeT::NonnegativeConeT(n_rows - self.n_eq)];
-        let mut qp: Option<DefaultSolver<f64>> = None;
         let mut nu = 1.0f64;
         let z = std::mem::take(&mut self.z);
         let mut c = std::mem::take(&mut self.c);
         let mut f = self.values(&z, x0, &mut c);
         self.z = z;
         self.c = c;
-        let mut b = vec![0.0; n_rows];
-        let mut ad = vec![0.0; n_rows];
-        let mut ztrial = vec![0.0; nvar];
-        let mut ctrial = vec![0.0; n_rows];
-        let mut yqp = vec![0.0; n_rows];
-        let mut d = vec![0.0; nvar];
+        let SqpBuffers { b, ad, ztrial, ctrial, yqp, d, .. } = bufs;
         let tol = self.settings.tolerance;
         loop {
             if !f.is_finite() {
@@ -1014,27 +1202,40 @@ impl GenericSolver {
             for i in 0..n_rows {
                 b[i] = -self.c[i];
             }
-            // Build or update the QP.
-            let updated = match qp.as_mut() {
-                Some(s) => {
-                    s.update_P(&self.p.nzval).is_ok()
-                        && s.update_A(&self.a.nzval).is_ok()
-                        && s.update_q(&self.grad).is_ok()
-                        && s.update_b(&b).is_ok()
+            // Update the QP in place (its pattern is fixed), or set it up; a reused solver whose
+            // QP fails is replaced by a fresh one once (its equilibration may be stale).
+            let mut fresh = false;
+            loop {
+                let updated = match qp.as_mut() {
+                    Some(s) => {
+                        s.update_P(&self.p.nzval).is_ok()
+                            && s.update_A(&self.a.nzval).is_ok()
+                            && s.update_q(&self.grad).is_ok()
+                            && s.update_b(&*b).is_ok()
+                    }
+                    None => false,
+                };
+                if !updated {
+                    let p = self.p.matrix();
+                    let a = self.a.matrix();
+                    match DefaultSolver::new(&p, &self.grad, &a, b, &cones, self.qp_settings()) {
+                        Ok(s) => *qp = Some(s),
+                        Err(_) => return GenericStatus::NumericalError,
+                    }
+                    report.qp_setups += 1;
+                    fresh = true;
                 }
-                None => false,
-            };
-            if !updated {
-                let p = self.p.matrix();
-                let a = self.a.matrix();
-                match DefaultSolver::new(&p, &self.grad, &a, &b, &cones, self.qp_settings()) {
-                    Ok(s) => qp = Some(s),
-                    Err(_) => return GenericStatus::NumericalError,
+                let Some(s) = qp.as_mut() else { return GenericStatus::NumericalError };
+                s.solve();
+                report.qp_solves += 1;
+                report.qp_iterations += s.solution.iterations as usize;
+                let solved = matches!(s.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved);
+                if solved || fresh {
+                    break;
                 }
+                *qp = None;
             }
             let Some(s) = qp.as_mut() else { return GenericStatus::NumericalError };
-            s.solve();
-            report.qp_iterations += s.solution.iterations as usize;
             match s.solution.status {
                 SolverStatus::Solved | SolverStatus::AlmostSolved => {}
                 SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
@@ -1044,7 +1245,7 @@ impl GenericSolver {
             }
             d.copy_from_slice(&s.solution.x);
             yqp.copy_from_slice(&s.solution.z);
-            if d.iter().chain(&yqp).any(|v| !v.is_finite()) {
+            if d.iter().chain(yqp.iter()).any(|v| !v.is_finite()) {
                 return GenericStatus::NumericalError;
             }
             let ymax = yqp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -1053,7 +1254,7 @@ impl GenericSolver {
             }
             let viol0 = self.viol(&self.c);
             let phi0 = f + nu * viol0;
-            let gd: f64 = self.grad.iter().zip(&d).map(|(g, d)| g * d).sum();
+            let gd: f64 = self.grad.iter().zip(d.iter()).map(|(g, d)| g * d).sum();
             let deriv = (gd - nu * viol0).min(0.0);
             let armijo = 1e-4;
             let mut alpha = 1.0;
@@ -1063,8 +1264,8 @@ impl GenericSolver {
                 for i in 0..nvar {
                     ztrial[i] = self.z[i] + alpha * d[i];
                 }
-                let ft = self.values(&ztrial, x0, &mut ctrial);
-                let phit = ft + nu * self.viol(&ctrial);
+                let ft = self.values(ztrial, x0, ctrial);
+                let phit = ft + nu * self.viol(ctrial);
                 let tiny = 1e-12 * (1.0 + phi0.abs());
                 if ft.is_finite() && phit <= phi0 + armijo * alpha * deriv + tiny {
                     accepted = true;
@@ -1073,12 +1274,13 @@ impl GenericSolver {
                 }
                 if trial == 0 && self.settings.second_order_correction && ft.is_finite() {
                     // b_soc = A d - c(z + d).
-                    self.a.mul(&d, &mut ad);
+                    self.a.mul(d, ad);
                     for i in 0..n_rows {
                         ad[i] -= ctrial[i];
                     }
-                    if s.update_b(&ad).is_ok() {
+                    if s.update_b(&*ad).is_ok() {
                         s.solve();
+                        report.qp_solves += 1;
                         report.qp_iterations += s.solution.iterations as usize;
                         if matches!(s.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved)
                             && s.solution.x.iter().all(|v| v.is_finite())
@@ -1086,8 +1288,8 @@ impl GenericSolver {
                             for i in 0..nvar {
                                 ztrial[i] = self.z[i] + s.solution.x[i];
                             }
-                            let ft = self.values(&ztrial, x0, &mut ctrial);
-                            let phit = ft + nu * self.viol(&ctrial);
+                            let ft = self.values(ztrial, x0, ctrial);
+                            let phit = ft + nu * self.viol(ctrial);
                             if ft.is_finite() && phit <= phi0 + armijo * deriv + tiny {
                                 accepted = true;
                                 soc_taken = true;
@@ -1106,8 +1308,8 @@ impl GenericSolver {
             if soc_taken {
                 report.second_order_corrections += 1;
             }
-            self.z.copy_from_slice(&ztrial);
-            self.c.copy_from_slice(&ctrial);
+            self.z.copy_from_slice(ztrial);
+            self.c.copy_from_slice(ctrial);
             for i in 0..n_rows {
                 self.y[i] += alpha * (yqp[i] - self.y[i]);
             }

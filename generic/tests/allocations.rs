@@ -1,73 +1,89 @@
-//! The heap allocations of one generic solve, counted by a counting allocator, against the model
-//! the README's "allocations per solve" column reflects: the generic path allocates on every
-//! solve (a Clarabel solver and its KKT factorization per SQP iteration, the QP data), unlike the
-//! generated one (zero, `tests/tests/solver_no_alloc.rs`). Measured on the first eight fixtures:
-//! 120 + 4 per SQP iteration (plus 20 on the solver's first solve), 7 for a warm start that is
-//! already converged; the bounds below add a margin of 10 and 2 per iteration.
-#![allow(unsafe_code)]
+//! The heap allocations of one generic solve, counted by `mpc_runtime::alloc_count` (per thread),
+//! for both configurations, on the first eight cross-check fixtures, each solved cold and then
+//! warm-started from its own solution (`WarmStart::Previous`, already converged: no SQP
+//! iteration), one after the other on one solver per configuration.
+//!
+//! Measured (clarabel 0.11.1, the version of `Cargo.lock`): every QP solve allocates once, inside
+//! Clarabel's `solve` (counted around the call), and a Clarabel set-up allocates 113 times (133
+//! on the first set-up of the process).
+//! - [`GenericConfig::Baseline`] sets a Clarabel solver up at every solve that iterates: 114 to
+//!   129 allocations for 1 to 16 SQP iterations (140 on the very first solve), 0 for a warm start
+//!   that is already converged.
+//! - [`GenericConfig::Tuned`] keeps one Clarabel solver for all solves: after the first solve,
+//!   one allocation per QP (1 to 16), none of its own.
+//!
+//! The bounds: a set-up costs 113 to 123 allocations (113 to 143 for the first: a margin of 10
+//! for another allocator or libstd), each QP at most one more; a tuned solve after the first
+//! allocates at most once per QP and never sets Clarabel up again.
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-use mpc_generic::{GenericSolver, GenericStatus, WarmStart};
-
-struct Counting;
-static COUNT: AtomicUsize = AtomicUsize::new(0);
-static BYTES: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
-        BYTES.fetch_add(l.size(), Ordering::Relaxed);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::Relaxed);
-        BYTES.fetch_add(n, Ordering::Relaxed);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+use mpc_generic::{GenericConfig, GenericSolver, GenericStatus, WarmStart};
+use mpc_runtime::alloc_count::allocations;
 
 #[global_allocator]
-static A: Counting = Counting;
+static ALLOCATOR: mpc_runtime::alloc_count::CountingAllocator = mpc_runtime::alloc_count::CountingAllocator;
 
-#[test]
-fn allocations_per_solve_follow_the_sqp_iterations() {
+/// Allocations per solve: `(fixture, warm, QP solves, Clarabel set-ups, allocations)`.
+fn measure(config: GenericConfig) -> Vec<(String, bool, usize, usize, u64)> {
     let problem = common::load("fetch_seed.yaml");
     let mut solver = GenericSolver::new(&problem);
-    let mut first = true;
+    solver.settings.config = config;
+    let mut rows = Vec::new();
     for f in common::fixtures().iter().take(8) {
         let x0 = common::flat(&f.instance["x0"]);
         let xref = common::flat(&f.instance["xref"]);
         let obs = common::flat(&f.instance["obstacles"]);
         for warm in [None, Some(WarmStart::Previous)] {
-            let (c0, b0) = (COUNT.load(Ordering::Relaxed), BYTES.load(Ordering::Relaxed));
+            let before = allocations();
             let r = solver.solve(&x0, &xref, &obs, warm);
-            let (c1, b1) = (COUNT.load(Ordering::Relaxed), BYTES.load(Ordering::Relaxed));
-            assert_eq!(r.status, GenericStatus::Converged, "{}", f.name);
-            let count = c1 - c0;
+            let count = allocations() - before;
+            assert_eq!(r.status, GenericStatus::Converged, "{config:?} {}", f.name);
             println!(
-                "{:32} warm {:5} it {:2}: {:6} allocations ({:.1} per SQP iteration), {:.2} MB",
+                "{config:?} {:32} warm {:5} it {:2} QPs {:2} set-ups {}: {count} allocations",
                 f.name,
                 warm.is_some(),
                 r.iterations,
-                count,
-                count as f64 / r.iterations.max(1) as f64,
-                (b1 - b0) as f64 / 1e6
+                r.qp_solves,
+                r.qp_setups
             );
-            let it = r.iterations;
-            let bound = if it == 0 { 10 } else { 130 + 6 * it + if first { 20 } else { 0 } };
-            assert!(count >= 1, "{}: the generic path allocates on every solve", f.name);
-            assert!(count <= bound, "{}: {count} allocations in {it} iterations (bound {bound})", f.name);
-            if it > 0 {
-                assert!(count >= 120, "{}: {count} allocations in {it} iterations", f.name);
-            }
-            first = false;
+            rows.push((f.name.clone(), warm.is_some(), r.qp_solves, r.qp_setups, count));
+        }
+    }
+    rows
+}
+
+#[test]
+fn baseline_allocates_a_clarabel_solver_per_solve() {
+    let rows = measure(GenericConfig::Baseline);
+    for (i, (name, warm, qps, setups, count)) in rows.into_iter().enumerate() {
+        if qps == 0 {
+            assert_eq!(setups, 0, "{name}");
+            assert_eq!(count, 0, "{name} (warm {warm}): a converged start allocates nothing");
+            continue;
+        }
+        assert_eq!(setups, 1, "{name}: one Clarabel set-up per solve");
+        let setup = if i == 0 { 113..=143 } else { 113..=123 };
+        let rest = count.checked_sub(qps as u64).unwrap_or_else(|| panic!("{name}: {count} < {qps}"));
+        assert!(setup.contains(&rest), "{name}: {count} allocations for a set-up and {qps} QPs");
+    }
+}
+
+#[test]
+fn tuned_allocates_only_inside_clarabel_after_its_first_solve() {
+    let rows = measure(GenericConfig::Tuned);
+    let iterated = rows.iter().filter(|r| r.2 > 0).count();
+    assert!(iterated >= 8, "the cold solves iterate ({iterated})");
+    for (i, (name, warm, qps, setups, count)) in rows.into_iter().enumerate() {
+        if i == 0 {
+            assert_eq!(setups, 1, "{name}: the first solve sets Clarabel up");
+            assert!(
+                (113..=143).contains(&(count - qps as u64)),
+                "{name}: {count} allocations on the first solve"
+            );
+        } else {
+            assert_eq!(setups, 0, "{name} (warm {warm}): the solver is reused");
+            assert!(count <= qps as u64, "{name} (warm {warm}): {count} allocations for {qps} QPs");
         }
     }
 }

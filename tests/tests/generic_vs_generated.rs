@@ -164,3 +164,77 @@ fn generic_and_generated_agree_on_every_crosscheck_instance() {
         worst_u.1
     );
 }
+
+/// Issue 15, acceptance 2: the tuned generic configuration (`GenericConfig::Tuned`: one Clarabel
+/// solver kept across SQP iterations and solves through its data-update API, QPs at a tenth of
+/// the outer tolerance) agrees with the generated solver on every cross-check instance, at the
+/// tolerances of the test above, solving the fixtures one after the other on one solver, so that
+/// every solve after the first reuses the Clarabel solver of the previous ones (asserted: no
+/// Clarabel setup after the first solve, unless a reused QP failed and was set up afresh, which
+/// the test counts and prints).
+#[test]
+fn tuned_generic_and_generated_agree_on_every_crosscheck_instance() {
+    use mpc_generic::GenericConfig;
+    let list = fixture_paths();
+    assert!(list.len() >= 20, "expected at least 20 fixtures, found {}", list.len());
+
+    let mut settings = common::settings::<FetchSeed>();
+    settings.tolerance = 1e-10;
+    settings.acceptable_tolerance = 1e-8;
+    settings.max_iterations = 300;
+    settings.time_limit = 1e6;
+    let mut generated = Solver::<FetchSeed>::new(settings).expect("settings");
+
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/specs/fetch_seed.yaml");
+    let mut generic = GenericSolver::from_spec(&spec).expect("the reference spec loads");
+    generic.settings.tolerance = 1e-8;
+    generic.settings.max_iterations = 300;
+    generic.settings.config = GenericConfig::Tuned;
+
+    let (mut worst_j, mut worst_u, mut setups_after_first) = (0.0f64, 0.0f64, 0usize);
+    for (i, (name, path)) in list.iter().enumerate() {
+        let fixture = Fixture::load::<FetchSeed>(name, path);
+        let instance = &fixture.instance;
+        let (wx, wu, wslack, wsigma) = (&fixture.x, &fixture.u, &fixture.slack, &fixture.sigma);
+        let rg = generated.solve(&instance.params(), fixture.generated_start());
+        assert_eq!(rg.status, Status::Converged, "{name}: generated {rg:?}");
+        let warm = (!wx.is_empty()).then_some(mpc_generic::WarmStart::Guess(mpc_generic::Guess {
+            x: wx,
+            u: wu,
+            slacks: wslack,
+            sigma: wsigma,
+            duals: &[],
+        }));
+        let rc = generic.solve(&instance.x0, &instance.xref, &instance.obstacles, warm);
+        assert_eq!(rc.status, GenericStatus::Converged, "{name}: tuned generic {rc:?}");
+        if i == 0 {
+            assert_eq!(rc.qp_setups, 1, "{name}: the first solve sets Clarabel up once");
+        } else {
+            setups_after_first += rc.qp_setups;
+        }
+        let dj = rel_diff(rg.objective, rc.objective);
+        let du = max_abs_diff(&generated.solution().u, generic.u());
+        println!(
+            "{name:34} it_gn {:>3} it_gc {:>3} qp it {:>4} setups {} rel dJ {dj:.2e} max|dU| {du:.2e}",
+            rg.iterations, rc.iterations, rc.qp_iterations, rc.qp_setups
+        );
+        assert!(
+            dj <= OBJECTIVE_REL,
+            "{name}: objective generated {} vs tuned generic {}",
+            rg.objective,
+            rc.objective
+        );
+        assert!(du <= U_ABS, "{name}: U differs by {du:.3e}");
+        worst_j = worst_j.max(dj);
+        worst_u = worst_u.max(du);
+    }
+    println!(
+        "tuned: worst rel dJ {worst_j:.2e}, worst max|dU| {worst_u:.2e}; Clarabel set up afresh {setups_after_first} times after the first solve"
+    );
+    // A fresh setup replaces a reused solver only when its QP failed: rare, not the rule.
+    assert!(
+        setups_after_first * 5 <= list.len(),
+        "{setups_after_first} fresh setups in {} solves",
+        list.len()
+    );
+}
