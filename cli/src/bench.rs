@@ -1,9 +1,28 @@
 //! `mpc bench`: the generated solver and the generic one (Clarabel SQP, sizes known only at run
-//! time) on the same closed loop, interleaved step by step: at every step of the demo's closed
-//! loop (driven by the generated solver), both solve exactly the same instance, each warm-started
-//! from its own previous solution shifted by one stage. One table: solve-time median / p90 / max,
-//! iterations, objective and U agreement, allocations per solve, and the speedup ratio measured
-//! in the same run.
+//! time) on the same instances, interleaved step by step, and the decomposition of their ratio
+//! into what code generation buys and what the algorithm buys (issue 15).
+//!
+//! # Instances
+//! - A spec with the demo's layout (differential base `[x, y, theta, joints]`, 2-D obstacle
+//!   points, no end-effector task): the demo's closed loop (`mpc_sim::simulate_observed`, driven
+//!   by the generated solver; LIDAR, voxel pipeline).
+//! - Any other spec (3-D obstacles, an end-effector task, another base): the **model loop**
+//!   ([`model_loop`]): the plant is the spec's own discrete dynamics `phi` driven by the generated
+//!   solver's first control; the base reference runs along +x, the joints are held at a home
+//!   posture inside their bounds; the end-effector target circles around the grasp point of the
+//!   reference posture (15 cm, a period of about 10 s); the obstacle points stand beside the path.
+//!
+//! # Per step (same instance for every solver, in the same run)
+//! - the generated solver, warm-started from its previous solution;
+//! - the generic solver in today's configuration (`GenericConfig::Baseline`) and in the tuned one
+//!   (`GenericConfig::Tuned`), each warm-started from its own previous solution shifted by one
+//!   stage, in alternating order;
+//! - the kernels: at the generated solution's stage points (its multipliers in the Lagrangian
+//!   Hessian), the generated `stage_values`, `stage_jacobians` and `stage_hessian` and the
+//!   generic path's tapes of the same functions (`mpc_generic::StageKernels`; equal outputs,
+//!   `tests/tests/kernels.rs`), in interleaved passes over all stages: ns per stage evaluation.
+//!
+//! Every ratio is taken per step (same instance) and reported as its median and p10–p90.
 
 use std::path::Path;
 
@@ -26,6 +45,12 @@ pub struct Series {
     pub allocations: Vec<f64>,
     /// Solves that did not converge.
     pub not_converged: usize,
+    /// Generic solvers: fraction of each solve's time spent in the tapes.
+    pub eval_share: Vec<f64>,
+    /// Relative objective difference to the generated solver, per step (generic solvers).
+    pub objective_rel: Vec<f64>,
+    /// Largest |U_generated - U| per step (generic solvers).
+    pub u_diff: Vec<f64>,
 }
 
 /// One horizon's comparison.
@@ -35,14 +60,18 @@ pub struct Row {
     pub name: &'static str,
     /// Horizon.
     pub n: usize,
+    /// Where the instances come from.
+    pub instances: &'static str,
     /// The generated solver.
     pub generated: Series,
-    /// The generic solver.
+    /// The generic solver, today's configuration.
     pub generic: Series,
-    /// Relative objective differences per step.
-    pub objective_rel: Vec<f64>,
-    /// Largest |U_generated - U_generic| per step.
-    pub u_diff: Vec<f64>,
+    /// The generic solver, tuned configuration.
+    pub tuned: Series,
+    /// Generated kernels: ns per stage evaluation (values, Jacobians, Lagrangian Hessian), per step.
+    pub kernel_generated: Vec<f64>,
+    /// The tapes of the same functions, ns per stage evaluation, per step.
+    pub kernel_tape: Vec<f64>,
 }
 
 /// [`row`] of one problem: the world, the loop's settings, the spec's problem (for the generic
@@ -55,8 +84,211 @@ pub(crate) type RowFn = fn(
     &str,
 ) -> Result<Row, String>;
 
-/// Runs the closed loop of `P` and, when `problem` is given (the same spec), the generic solver
-/// beside it; `label` names it on the progress line (a terminal only).
+/// The demo's closed loop runs `P`: the differential-base layout, 2-D obstacle points, no
+/// end-effector task.
+fn fits_demo_loop<P: Ocp>() -> bool {
+    P::NX >= 3
+        && P::NU + 1 == P::NX
+        && P::STATE_NAMES.get(..3) == Some(&["x", "y", "theta"][..])
+        && P::OBS_DIM == 2
+        && P::NT == 0
+        && P::NOBS > 0
+}
+
+/// Stage `k`'s parameters (see `mpc_runtime::problem`): `[xref_k, o_k, o_{k+1}, target_k,
+/// tuning]`.
+fn stage_params<P: Ocp>(params: &Params<'_>, tuning: &[f64], k: usize, p: &mut [f64]) {
+    let (n, nx, d) = (P::N, P::NX, P::OBS_DIM);
+    p.iter_mut().for_each(|v| *v = 0.0);
+    p[P::P_XREF..P::P_XREF + nx].copy_from_slice(&params.xref[k * nx..(k + 1) * nx]);
+    let kn = (k + 1).min(n);
+    for j in 0..P::NOBS {
+        let o = j * (n + 1) * d;
+        for c in 0..d {
+            p[P::P_OBS + d * j + c] = params.obstacles[o + d * k + c];
+            p[P::P_OBS_NEXT + d * j + c] = params.obstacles[o + d * kn + c];
+        }
+    }
+    if P::NT > 0 {
+        p[P::P_TARGET..P::P_TARGET + P::NT].copy_from_slice(&params.targets[k * P::NT..(k + 1) * P::NT]);
+    }
+    p[P::P_TUNE..P::P_TUNE + P::NTUNE].copy_from_slice(tuning);
+}
+
+/// The generic side of the comparison: both configurations and the tapes.
+#[cfg(feature = "generic")]
+struct GenericSide {
+    /// Today's configuration, then the tuned one.
+    solvers: [mpc_generic::GenericSolver; 2],
+    kernels: mpc_generic::StageKernels,
+    /// Stage points of the kernel comparison: `N x NW`, `N x NP`, `N x NX`, `N x NG`.
+    w: Vec<f64>,
+    p: Vec<f64>,
+    lam_phi: Vec<f64>,
+    lam_g: Vec<f64>,
+    /// Kernel outputs (dense for the generated kernels, compressed for the tapes).
+    phi: Vec<f64>,
+    g: Vec<f64>,
+    grad: Vec<f64>,
+    jphi: Vec<f64>,
+    jg: Vec<f64>,
+    hess: Vec<f64>,
+    out: Vec<f64>,
+}
+
+/// Passes over all stages per step and evaluator in the kernel comparison.
+#[cfg(feature = "generic")]
+const KERNEL_PASSES: usize = 6;
+
+#[cfg(feature = "generic")]
+impl GenericSide {
+    fn new<P: Ocp>(problem: &mpc_spec::Problem, options: &crate::instance::SolveOptions) -> GenericSide {
+        let make = |config| {
+            let mut g = mpc_generic::GenericSolver::new(problem);
+            options.apply_generic(&mut g.settings);
+            g.settings.config = config;
+            g
+        };
+        let kernels = mpc_generic::StageKernels::new(problem);
+        let len = kernels.values_len().max(kernels.jacobians_len()).max(kernels.hessian_len());
+        let (n, nx, nw, ng) = (P::N, P::NX, P::NW, P::NG);
+        GenericSide {
+            solvers: [make(mpc_generic::GenericConfig::Baseline), make(mpc_generic::GenericConfig::Tuned)],
+            kernels,
+            w: vec![0.0; n * nw],
+            p: vec![0.0; n * P::NP],
+            lam_phi: vec![0.0; n * nx],
+            lam_g: vec![0.0; n * ng],
+            phi: vec![0.0; nx],
+            g: vec![0.0; ng],
+            grad: vec![0.0; nw],
+            jphi: vec![0.0; nx * nw],
+            jg: vec![0.0; ng * nw],
+            hess: vec![0.0; nw * nw],
+            out: vec![0.0; len],
+        }
+    }
+
+    /// Both generic configurations on the step's instance, then the kernel comparison.
+    fn step<P: Ocp>(&mut self, step: usize, params: &Params<'_>, generated: &Solver<P>, row: &mut Row) {
+        let objective = generated.solution().report.objective;
+        // Alternate which configuration runs first (caches, the machine's load).
+        let order = if step % 2 == 0 { [0, 1] } else { [1, 0] };
+        for which in order {
+            let g = &mut self.solvers[which];
+            if P::NT > 0 && !g.set_targets(params.targets) {
+                continue;
+            }
+            let before = allocations();
+            let warm = (step > 0).then_some(mpc_generic::WarmStart::Shifted);
+            let r = g.solve(params.x0, params.xref, params.obstacles, warm);
+            let allocs = (allocations() - before) as f64;
+            let s = if which == 0 { &mut row.generic } else { &mut row.tuned };
+            s.allocations.push(allocs);
+            s.times.push(r.solve_time);
+            s.iterations.push(r.iterations as f64);
+            s.eval_share.push(r.eval_time / r.solve_time.max(1e-12));
+            s.not_converged += usize::from(r.status != mpc_generic::GenericStatus::Converged);
+            s.objective_rel.push((objective - r.objective).abs() / objective.abs().max(1e-12));
+            let du = generated.solution().u.iter().zip(g.u()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            s.u_diff.push(du);
+        }
+        self.kernels::<P>(params, generated, row);
+    }
+
+    /// ns per stage evaluation of the generated kernels and of the tapes, at the generated
+    /// solution's stage points.
+    fn kernels<P: Ocp>(&mut self, params: &Params<'_>, generated: &Solver<P>, row: &mut Row) {
+        use std::hint::black_box;
+        use std::time::Instant;
+        let (n, nx, nu, ns, nw, np, ng) = (P::N, P::NX, P::NU, P::NS, P::NW, P::NP, P::NG);
+        if n == 0 {
+            return;
+        }
+        let sol = generated.solution();
+        for k in 0..n {
+            let w = &mut self.w[k * nw..(k + 1) * nw];
+            w[..nx].copy_from_slice(&sol.x[k * nx..(k + 1) * nx]);
+            w[nx..nx + nu].copy_from_slice(&sol.u[k * nu..(k + 1) * nu]);
+            w[nx + nu..].copy_from_slice(&sol.slack[k * ns..(k + 1) * ns]);
+            stage_params::<P>(params, generated.tuning(), k, &mut self.p[k * np..(k + 1) * np]);
+            self.lam_phi[k * nx..(k + 1) * nx].copy_from_slice(&sol.lam[k * nx..(k + 1) * nx]);
+            for j in 0..ng {
+                self.lam_g[k * ng + j] = if k < P::M { -sol.y[k * ng + j] } else { 0.0 };
+            }
+        }
+        let (mut t_gen, mut t_tape) = (0.0, 0.0);
+        for pass in 0..2 * KERNEL_PASSES {
+            let start = Instant::now();
+            // Generated first on even passes of each pair, the tapes first on odd ones.
+            let tape = (pass % 2 == 0) == (pass / 2 % 2 == 0);
+            for k in 0..n {
+                let (w, p) = (&self.w[k * nw..(k + 1) * nw], &self.p[k * np..(k + 1) * np]);
+                let (lp, lg) = (&self.lam_phi[k * nx..(k + 1) * nx], &self.lam_g[k * ng..(k + 1) * ng]);
+                if tape {
+                    let kr = &mut self.kernels;
+                    kr.values(w, p, &mut self.out);
+                    black_box(&mut self.out);
+                    kr.jacobians(w, p, &mut self.out);
+                    black_box(&mut self.out);
+                    kr.hessian(w, p, lp, lg, &mut self.out);
+                    black_box(&mut self.out);
+                } else {
+                    black_box(P::stage_values(w, p, &mut self.phi, &mut self.g));
+                    P::stage_jacobians(w, p, &mut self.grad, &mut self.jphi, &mut self.jg);
+                    black_box((&mut self.grad, &mut self.jphi, &mut self.jg));
+                    P::stage_hessian(w, p, lp, lg, &mut self.hess);
+                    black_box(&mut self.hess);
+                }
+            }
+            let t = start.elapsed().as_secs_f64();
+            if tape {
+                t_tape += t;
+            } else {
+                t_gen += t;
+            }
+        }
+        let per = 1e9 / (KERNEL_PASSES * n) as f64;
+        row.kernel_generated.push(t_gen * per);
+        row.kernel_tape.push(t_tape * per);
+    }
+}
+
+/// Without the generic backend: the generated solver alone.
+#[cfg(not(feature = "generic"))]
+struct GenericSide;
+
+#[cfg(not(feature = "generic"))]
+impl GenericSide {
+    fn new<P: Ocp>(_: &mpc_spec::Problem, _: &crate::instance::SolveOptions) -> GenericSide {
+        GenericSide
+    }
+
+    fn step<P: Ocp>(&mut self, _: usize, _: &Params<'_>, _: &Solver<P>, _: &mut Row) {}
+}
+
+/// One step of the comparison: the generated solve, then the generic side's.
+fn step<P: Ocp>(
+    step: usize,
+    params: &Params<'_>,
+    generated: &mut Solver<P>,
+    generic: &mut Option<GenericSide>,
+    row: &mut Row,
+) {
+    let before = allocations();
+    let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
+    let report = generated.solve(params, warm);
+    row.generated.allocations.push((allocations() - before) as f64);
+    row.generated.times.push(report.solve_time);
+    row.generated.iterations.push(report.iterations as f64);
+    row.generated.not_converged += usize::from(report.status != Status::Converged);
+    if let Some(g) = generic.as_mut() {
+        g.step::<P>(step, params, generated, row);
+    }
+}
+
+/// Runs the instances of `P` (see the module docs) and, when `problem` is given (the same spec),
+/// the generic solver beside it; `label` names it on the progress line (a terminal only).
 ///
 /// # Errors
 /// When the simulation cannot run.
@@ -75,41 +307,120 @@ pub fn row<P: Ocp>(
     settings.time_limit = f64::INFINITY;
     let settings = options.apply(settings);
     let mut generated = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
-    #[cfg(feature = "generic")]
-    let mut generic = problem.map(|p| {
-        let mut g = mpc_generic::GenericSolver::new(p);
-        options.apply_generic(&mut g.settings);
-        g
-    });
-    #[cfg(not(feature = "generic"))]
-    let _ = problem;
-    let mut observe = |step: usize, params: &Params<'_>, _: &mpc_runtime::solver::Report| {
-        let before = allocations();
-        let warm = if step == 0 { WarmStart::Cold } else { WarmStart::Previous };
-        let report = generated.solve(params, warm);
-        row.generated.allocations.push((allocations() - before) as f64);
-        row.generated.times.push(report.solve_time);
-        row.generated.iterations.push(report.iterations as f64);
-        row.generated.not_converged += usize::from(report.status != Status::Converged);
-        #[cfg(feature = "generic")]
-        if let Some(g) = generic.as_mut() {
-            let before = allocations();
-            let warm = (step > 0).then_some(mpc_generic::WarmStart::Shifted);
-            let r = g.solve(params.x0, params.xref, params.obstacles, warm);
-            row.generic.allocations.push((allocations() - before) as f64);
-            row.generic.times.push(r.solve_time);
-            row.generic.iterations.push(r.iterations as f64);
-            row.generic.not_converged += usize::from(r.status != mpc_generic::GenericStatus::Converged);
-            row.objective_rel
-                .push((report.objective - r.objective).abs() / report.objective.abs().max(1e-12));
-            let du = generated.solution().u.iter().zip(g.u()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            row.u_diff.push(du);
-        }
-        generated.shift();
-        progress.set(step + 1);
-    };
-    mpc_sim::simulate_observed::<P, _>(world, config, &mut observe).map_err(|e| format!("error: {e}"))?;
+    let mut generic = problem.map(|p| GenericSide::new::<P>(p, options));
+    if fits_demo_loop::<P>() {
+        row.instances = "the demo's closed loop";
+        let mut observe = |k: usize, params: &Params<'_>, _: &mpc_runtime::solver::Report| {
+            step(k, params, &mut generated, &mut generic, &mut row);
+            generated.shift();
+            progress.set(k + 1);
+        };
+        mpc_sim::simulate_observed::<P, _>(world, config, &mut observe).map_err(|e| format!("error: {e}"))?;
+    } else {
+        row.instances = "the model loop";
+        let problem = problem.ok_or("error: the model loop needs the spec")?;
+        model_loop::<P>(problem, steps, |k, params, u0| {
+            step(k, params, &mut generated, &mut generic, &mut row);
+            u0.copy_from_slice(&generated.u0()[..P::NU]);
+            generated.shift();
+            progress.set(k + 1);
+        })?;
+    }
     Ok(row)
+}
+
+/// The model loop (see the module docs): `steps` instances of `P`, each handed to
+/// `observe(step, params, u0)`, which writes the control the plant applies.
+///
+/// # Errors
+/// A spec with an end-effector task whose kinematics do not evaluate, or a plant state that is not
+/// finite.
+pub(crate) fn model_loop<P: Ocp>(
+    problem: &mpc_spec::Problem,
+    steps: usize,
+    mut observe: impl FnMut(usize, &Params<'_>, &mut [f64]),
+) -> Result<(), String> {
+    let (n, nx, nu, nw, d) = (P::N, P::NX, P::NU, P::NW, P::OBS_DIM);
+    let dt = P::DT;
+    // Home posture: 0 for each state, inside its bounds by a tenth of their range.
+    let home: Vec<f64> = (0..nx)
+        .map(|i| {
+            let (lo, hi) = (P::W_LOWER[i], P::W_UPPER[i]);
+            match (lo.is_finite(), hi.is_finite()) {
+                (true, true) => 0.0f64.clamp(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)),
+                (true, false) => lo.max(0.0) + 0.1,
+                (false, true) => hi.min(0.0) - 0.1,
+                (false, false) => 0.0,
+            }
+        })
+        .collect();
+    let mobile = P::STATE_NAMES.get(..2) == Some(&["x", "y"][..]);
+    // Base reference speed: 0.3 m/s, or half the first control's limit if it is lower.
+    let limit = P::W_UPPER.get(nx).copied().filter(|v| v.is_finite() && *v > 0.0).unwrap_or(f64::INFINITY);
+    let speed = 0.3f64.min(0.5 * limit);
+    let ee = match P::NT {
+        0 => None,
+        _ => Some(
+            crate::fk::EndEffector::new(problem).ok_or("error: the spec's end-effector does not evaluate")?,
+        ),
+    };
+    // Obstacle points: beside the base's path, alternately left and right, at 0.6 m (a mobile
+    // base), or on a ring of 0.6 m around the origin (a fixed one); 0.5 m up for 3-D points.
+    let mut obstacles = vec![0.0; P::NOBS * (n + 1) * d];
+    for j in 0..P::NOBS {
+        let (x, y) = if mobile {
+            (0.6 + 0.4 * j as f64, if j % 2 == 0 { 0.6 } else { -0.6 })
+        } else {
+            let a = std::f64::consts::TAU * j as f64 / P::NOBS as f64;
+            (0.6 * a.cos(), 0.6 * a.sin())
+        };
+        for k in 0..=n {
+            let o = &mut obstacles[(j * (n + 1) + k) * d..(j * (n + 1) + k + 1) * d];
+            o[0] = x;
+            o[1] = y;
+            if d == 3 {
+                o[2] = 0.5;
+            }
+        }
+    }
+    let mut x = home.clone();
+    let mut xref = vec![0.0; (n + 1) * nx];
+    let mut targets = vec![0.0; (n + 1) * P::NT];
+    let (mut u0, mut w, mut p) = (vec![0.0; nu], vec![0.0; nw], vec![0.0; P::NP]);
+    let (mut phi, mut g) = (vec![0.0; nx], vec![0.0; P::NG]);
+    for step in 0..steps {
+        let t = step as f64 * dt;
+        for k in 0..=n {
+            let tk = t + k as f64 * dt;
+            let r = &mut xref[k * nx..(k + 1) * nx];
+            r.copy_from_slice(&home);
+            if mobile {
+                r[0] = speed * tk;
+            }
+            if let Some(ee) = &ee {
+                let e = ee.pose(r);
+                let off = [1.0 - (0.6 * tk).cos(), (0.6 * tk).sin(), 0.5 * (0.4 * tk).sin()];
+                let tg = &mut targets[k * 7..(k + 1) * 7];
+                for c in 0..3 {
+                    tg[c] = e[c] + 0.15 * off[c];
+                }
+                tg[3..].copy_from_slice(&e[3..]);
+            }
+        }
+        let params = Params { x0: &x, xref: &xref, obstacles: &obstacles, targets: &targets };
+        observe(step, &params, &mut u0);
+        // The plant: the model's own dynamics, without slack.
+        w[..nx].copy_from_slice(&x);
+        w[nx..nx + nu].copy_from_slice(&u0);
+        w[nx + nu..].iter_mut().for_each(|v| *v = 0.0);
+        stage_params::<P>(&params, P::TUNING_DEFAULTS, 0, &mut p);
+        P::stage_values(&w, &p, &mut phi, &mut g);
+        if !phi.iter().all(|v| v.is_finite()) {
+            return Err(format!("error: the model loop's state is not finite at step {step}"));
+        }
+        x.copy_from_slice(&phi);
+    }
+    Ok(())
 }
 
 fn sorted(v: &[f64]) -> Vec<f64> {
@@ -124,6 +435,16 @@ fn pct(v: &[f64], q: f64) -> f64 {
 
 fn max(v: &[f64]) -> f64 {
     v.iter().copied().fold(f64::NAN, f64::max)
+}
+
+/// `a[i] / b[i]` per step.
+fn ratios(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(a, b)| a / b).collect()
+}
+
+/// A ratio's median and p10–p90.
+fn spread(r: &[f64]) -> String {
+    format!("{:.1}x (p10 {:.1}x, p90 {:.1}x)", pct(r, 50.0), pct(r, 10.0), pct(r, 90.0))
 }
 
 /// The horizons `bench` runs: `--horizons`, else 20, 40 and 80 for the default spec (the
@@ -180,12 +501,13 @@ pub fn run(args: &Args) -> Result<(), String> {
             &label,
         )?);
     }
+    let instances = rows.first().map_or("", |r| r.instances);
     outln!(
-        "generated vs generic solver, same closed loop ({}), interleaved step by step; 2-core machine, shared and noisy",
+        "generated vs generic solver ({}), on {instances}, every solver on the same instance, interleaved step by step; 2-core machine, shared and noisy",
         crate::shown(&spec)
     );
     outln!(
-        "{:<15} {:>3} {:<9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>15} {:>15}",
+        "{:<15} {:>3} {:<13} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>15} {:>15}",
         "problem",
         "N",
         "solver",
@@ -199,23 +521,24 @@ pub fn run(args: &Args) -> Result<(), String> {
         "|dU| med/max"
     );
     for r in &rows {
-        for (label, s) in [("generated", &r.generated), ("generic", &r.generic)] {
+        for (label, s) in [("generated", &r.generated), ("generic", &r.generic), ("generic tuned", &r.tuned)]
+        {
             if s.times.is_empty() {
                 continue;
             }
-            let agreement = if label == "generic" {
+            let agreement = if s.objective_rel.is_empty() {
+                String::new()
+            } else {
                 format!(
                     "{:>7.1e}/{:<7.1e} {:>7.1e}/{:<7.1e}",
-                    pct(&r.objective_rel, 50.0),
-                    max(&r.objective_rel),
-                    pct(&r.u_diff, 50.0),
-                    max(&r.u_diff)
+                    pct(&s.objective_rel, 50.0),
+                    max(&s.objective_rel),
+                    pct(&s.u_diff, 50.0),
+                    max(&s.u_diff)
                 )
-            } else {
-                String::new()
             };
             outln!(
-                "{:<15} {:>3} {:<9} {:>10.3} {:>10.3} {:>10.3} {:>9} {:>9} {:>9.1} {}{}",
+                "{:<15} {:>3} {:<13} {:>10.3} {:>10.3} {:>10.3} {:>9} {:>9} {:>9.1} {}{}",
                 r.name,
                 r.n,
                 label,
@@ -233,25 +556,68 @@ pub fn run(args: &Args) -> Result<(), String> {
                 }
             );
         }
-        if !r.generic.times.is_empty() {
-            // Speedup per step (same instance, same run), then its median and spread.
-            let ratios: Vec<f64> =
-                r.generic.times.iter().zip(&r.generated.times).map(|(g, c)| g / c).collect();
-            outln!(
-                "{:<15} {:>3} speedup generic/generated per step: median {:.0}x (p10 {:.0}x, p90 {:.0}x)",
-                r.name,
-                r.n,
-                pct(&ratios, 50.0),
-                pct(&ratios, 10.0),
-                pct(&ratios, 90.0)
-            );
-        }
     }
+    for r in &rows {
+        if r.generic.times.is_empty() {
+            continue;
+        }
+        let gen = &r.generated.times;
+        let (base, tuned) = (&r.generic.times, &r.tuned.times);
+        let kernel = ratios(&r.kernel_tape, &r.kernel_generated);
+        // The tuned generic solve with its tape time divided by the kernel ratio of the step:
+        // what generated kernels alone would leave of it (an estimate from measured parts).
+        let with_generated_kernels: Vec<f64> = (0..tuned.len())
+            .map(|i| tuned[i] * (1.0 - r.tuned.eval_share[i] * (1.0 - 1.0 / kernel[i])) / gen[i])
+            .collect();
+        outln!();
+        outln!("{} (N = {}): the ratio decomposed, per step (same instance), median (p10, p90)", r.name, r.n);
+        outln!(
+            "  kernels, ns per stage evaluation (values + Jacobians + Lagrangian Hessian): generated {:.0} ({:.0}, {:.0}), tape {:.0} ({:.0}, {:.0})",
+            pct(&r.kernel_generated, 50.0),
+            pct(&r.kernel_generated, 10.0),
+            pct(&r.kernel_generated, 90.0),
+            pct(&r.kernel_tape, 50.0),
+            pct(&r.kernel_tape, 10.0),
+            pct(&r.kernel_tape, 90.0)
+        );
+        outln!("  kernel ratio tape/generated (code generation, same functions):  {}", spread(&kernel));
+        outln!(
+            "  generic solver, today's / tuned configuration (Clarabel set-up): {}",
+            spread(&ratios(base, tuned))
+        );
+        outln!(
+            "  generic tuned: share of its solve time in the tapes:             {:.1}% (p10 {:.1}%, p90 {:.1}%)",
+            100.0 * pct(&r.tuned.eval_share, 50.0),
+            100.0 * pct(&r.tuned.eval_share, 10.0),
+            100.0 * pct(&r.tuned.eval_share, 90.0)
+        );
+        outln!(
+            "  whole solve, generic tuned / generated:                          {}",
+            spread(&ratios(tuned, gen))
+        );
+        outln!(
+            "  whole solve, generic today's / generated:                        {}",
+            spread(&ratios(base, gen))
+        );
+        outln!(
+            "  estimate, generic tuned with generated kernels / generated (the algorithm's share): {}",
+            spread(&with_generated_kernels)
+        );
+        outln!(
+            "{:<15} {:>3} speedup generic/generated per step: median {:.0}x (p10 {:.0}x, p90 {:.0}x), today's configuration",
+            r.name,
+            r.n,
+            pct(&ratios(base, gen), 50.0),
+            pct(&ratios(base, gen), 10.0),
+            pct(&ratios(base, gen), 90.0)
+        );
+    }
+    outln!();
     outln!(
-        "allocs: allocations per solve, median (the generated solver's must be 0); dJ/J and |dU|: the two"
+        "allocs: allocations per solve, median (the generated solver's must be 0); dJ/J and |dU|: each generic"
     );
     outln!(
-        "solvers' objectives (relative) and controls on the same instance, at the spec's tolerance (1e-6)"
+        "configuration against the generated solver on the same instance, at the spec's tolerance (objective relative, U absolute)"
     );
     Ok(())
 }

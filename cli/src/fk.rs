@@ -282,3 +282,36 @@ fn print_table(problem: &Problem, spec: &std::path::Path, state: &[f64], poses: 
         }
     }
 }
+
+/// The end-effector pose `[x, y, z, qw, qx, qy, qz]` of a spec's states, from the problem's own
+/// expression graph, built once (for `bench`'s whole-body instances).
+pub(crate) struct EndEffector {
+    graph: Graph,
+    outputs: Vec<Id>,
+}
+
+impl EndEffector {
+    /// `None` when the spec has no end-effector task.
+    pub(crate) fn new(problem: &Problem) -> Option<EndEffector> {
+        let k = problem.kinematics.as_ref().filter(|k| k.end_effector.is_some())?;
+        let mut g = Graph::new();
+        let x: Vec<Id> = (0..problem.nx()).map(|i| g.input(Arg::W, i)).collect();
+        let geo = Geometry::new(&mut g, problem, k, &x);
+        let (p, r) = geo.end_effector(&mut g, k)?;
+        let mut outputs: Vec<Id> = r.iter().flatten().copied().collect();
+        outputs.extend(p);
+        Some(EndEffector { graph: g, outputs })
+    }
+
+    /// The pose at `state`.
+    pub(crate) fn pose(&self, state: &[f64]) -> [f64; 7] {
+        let input = |i: mpc_codegen::sym::Input| match (i.arg, state.get(i.index as usize)) {
+            (Arg::W, Some(&v)) => v,
+            _ => 0.0,
+        };
+        let v = self.graph.eval(&self.outputs, &input);
+        let mut m = [0.0; 12];
+        m.copy_from_slice(&v[..12]);
+        pose_from_matrix(&m)
+    }
+}

@@ -26,7 +26,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 use mpc_codegen::{Builder, Generated};
-use mpc_generated::{FetchSafe, FetchSeed, FetchSeedN40, FetchSeedN80, Tiago};
+use mpc_generated::{FetchSafe, FetchSeed, FetchSeedN40, FetchSeedN80, Tiago, TiagoWb};
 use mpc_runtime::Ocp;
 use mpc_sim::{Run, SimConfig, SimError, Summary, World};
 
@@ -231,6 +231,9 @@ pub(crate) fn compiled() -> Vec<Compiled> {
         entry::<Tiago>(mpc_generated::tiago::FINGERPRINT),
         entry::<FetchSeedN40>(mpc_generated::fetch_seed_n40::FINGERPRINT),
         entry::<FetchSeedN80>(mpc_generated::fetch_seed_n80::FINGERPRINT),
+        // The whole-body spec, so that `bench --spec generated/specs/tiago_wb.yaml` (and `solve`)
+        // need no driver build.
+        entry::<TiagoWb>(mpc_generated::tiago_wb::FINGERPRINT),
     ];
     all.extend(EXTRA.get().into_iter().flatten().copied());
     all
