@@ -20,7 +20,8 @@
 //! - the kernels: at the generated solution's stage points (its multipliers in the Lagrangian
 //!   Hessian), the generated `stage_values`, `stage_jacobians` and `stage_hessian` and the
 //!   generic path's tapes of the same functions (`mpc_generic::StageKernels`; equal outputs,
-//!   `tests/tests/kernels.rs`), in interleaved passes over all stages: ns per stage evaluation.
+//!   `tests/tests/kernels.rs`), in 6 interleaved passes each over all stages: ns per stage
+//!   evaluation of the fastest pass of each (a pass the machine preempted measures the machine).
 //!
 //! Every ratio is taken per step (same instance) and reported as its median and p10–p90.
 
@@ -217,7 +218,8 @@ impl GenericSide {
                 self.lam_g[k * ng + j] = if k < P::M { -sol.y[k * ng + j] } else { 0.0 };
             }
         }
-        let (mut t_gen, mut t_tape) = (0.0, 0.0);
+        // The fastest pass of each: a pass the machine preempted says nothing about the kernels.
+        let (mut t_gen, mut t_tape) = (f64::INFINITY, f64::INFINITY);
         for pass in 0..2 * KERNEL_PASSES {
             let start = Instant::now();
             // Generated first on even passes of each pair, the tapes first on odd ones.
@@ -243,12 +245,12 @@ impl GenericSide {
             }
             let t = start.elapsed().as_secs_f64();
             if tape {
-                t_tape += t;
+                t_tape = t_tape.min(t);
             } else {
-                t_gen += t;
+                t_gen = t_gen.min(t);
             }
         }
-        let per = 1e9 / (KERNEL_PASSES * n) as f64;
+        let per = 1e9 / n as f64;
         row.kernel_generated.push(t_gen * per);
         row.kernel_tape.push(t_tape * per);
     }
