@@ -113,3 +113,11 @@ fn invalid_input_is_rejected_and_the_next_solve_works() {
     assert_eq!(again.status, GenericStatus::Converged);
     assert!((again.objective - good.objective).abs() <= 1e-12 * good.objective.abs().max(1.0));
 }
+
+/// The solver keeps a Clarabel solver across solves (`GenericConfig::Tuned`) and stays `Send`,
+/// so it can still be moved to a control thread.
+#[test]
+fn the_solver_is_send() {
+    fn send<T: Send>() {}
+    send::<mpc_generic::GenericSolver>();
+}

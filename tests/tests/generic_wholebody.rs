@@ -7,7 +7,9 @@
 //! several local optima); started from IPOPT's solution, which the generated solver reaches from
 //! every fixture's start, it must stay there (the objective within 1e-6). The test fails on a
 //! solve that does not converge, on a common-start disagreement, or when fewer than two thirds
-//! of the fixtures match IPOPT from their own start.
+//! of the fixtures match IPOPT from their own start. Both configurations (`GenericConfig::Baseline`
+//! and `Tuned`) are checked; measured alike: 14 of 18 from the fixture's start, the other four
+//! from IPOPT's solution.
 
 #[path = "solver_common.rs"]
 mod common;
@@ -20,12 +22,24 @@ use mpc_generic::{GenericSolver, GenericStatus, Guess, WarmStart};
 
 #[test]
 fn generic_converges_on_every_whole_body_fixture() {
+    whole_body_fixtures(mpc_generic::GenericConfig::Baseline);
+}
+
+/// The same with the tuned configuration (issue 15): one Clarabel solver for all 18 fixtures
+/// and their second solves.
+#[test]
+fn tuned_generic_converges_on_every_whole_body_fixture() {
+    whole_body_fixtures(mpc_generic::GenericConfig::Tuned);
+}
+
+fn whole_body_fixtures(config: mpc_generic::GenericConfig) {
     let list = fixture_paths_in("wholebody");
     assert!(list.len() >= 10, "expected at least 10 fixtures, found {}", list.len());
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/specs/tiago_wb.yaml");
     let mut generic = GenericSolver::from_spec(&spec).expect("the reference spec loads");
     generic.settings.tolerance = 1e-8;
     generic.settings.max_iterations = 500;
+    generic.settings.config = config;
     let (mut matched, mut common_start, mut other) = (0usize, 0usize, Vec::new());
     for (name, path) in &list {
         let f = Fixture::load::<TiagoWb>(name, path);
