@@ -811,7 +811,6 @@ impl GenericSolver {
 
     /// Objective and constraint values `c` (all rows) at `z`, with `x0`.
     fn values(&mut self, z: &[f64], x0: &[f64], c: &mut [f64]) -> f64 {
-        let start = Instant::now();
         let sz = self.sz;
         let mut f = 0.0;
         for i in 0..sz.nx {
@@ -845,7 +844,6 @@ impl GenericSolver {
         for (b, row) in self.boxes.iter().enumerate() {
             c[self.n_eq + b] = if row.upper { z[row.var] - row.bound } else { row.bound - z[row.var] };
         }
-        self.eval_time += start.elapsed().as_secs_f64();
         f
     }
 
@@ -914,17 +912,17 @@ impl GenericSolver {
             for j in 0..sz.ng {
                 lam_g[j] = if k < sz.m { -self.y[soft0 + k * sz.ng + j] } else { 0.0 };
             }
-            let start = Instant::now();
             let w = &self.z[k * nw..(k + 1) * nw];
             let p = &self.params[k * sz.np..(k + 1) * sz.np];
             let out = &mut self.tmp[..nh];
+            let start = Instant::now();
             self.k.hessian.eval(&Inputs { w, p, lam_phi: &lam_phi, lam_g: &lam_g }, out);
+            self.eval_time += start.elapsed().as_secs_f64();
             let h = &mut blocks[k * nw * nw..(k + 1) * nw * nw];
             for (t, &(r, c)) in self.k.hess_nz.iter().enumerate() {
                 h[r * nw + c] = out[t];
                 h[c * nw + r] = out[t];
             }
-            self.eval_time += start.elapsed().as_secs_f64();
             worst = worst.min(self.stage_proj.project(h));
         }
         self.lam_phi = lam_phi;
@@ -1161,6 +1159,14 @@ impl GenericSolver {
         report
     }
 
+    /// [`GenericSolver::values`], its time added to the solve's evaluation time.
+    fn timed_values(&mut self, z: &[f64], x0: &[f64], c: &mut [f64]) -> f64 {
+        let start = Instant::now();
+        let f = self.values(z, x0, c);
+        self.eval_time += start.elapsed().as_secs_f64();
+        f
+    }
+
     fn sqp(
         &mut self,
         x0: &[f64],
@@ -1175,7 +1181,7 @@ impl GenericSolver {
         let mut nu = 1.0f64;
         let z = std::mem::take(&mut self.z);
         let mut c = std::mem::take(&mut self.c);
-        let mut f = self.values(&z, x0, &mut c);
+        let mut f = self.timed_values(&z, x0, &mut c);
         self.z = z;
         self.c = c;
         let SqpBuffers { b, ad, ztrial, ctrial, yqp, d, .. } = bufs;
@@ -1264,7 +1270,7 @@ impl GenericSolver {
                 for i in 0..nvar {
                     ztrial[i] = self.z[i] + alpha * d[i];
                 }
-                let ft = self.values(ztrial, x0, ctrial);
+                let ft = self.timed_values(ztrial, x0, ctrial);
                 let phit = ft + nu * self.viol(ctrial);
                 let tiny = 1e-12 * (1.0 + phi0.abs());
                 if ft.is_finite() && phit <= phi0 + armijo * alpha * deriv + tiny {
@@ -1288,7 +1294,7 @@ impl GenericSolver {
                             for i in 0..nvar {
                                 ztrial[i] = self.z[i] + s.solution.x[i];
                             }
-                            let ft = self.values(ztrial, x0, ctrial);
+                            let ft = self.timed_values(ztrial, x0, ctrial);
                             let phit = ft + nu * self.viol(ctrial);
                             if ft.is_finite() && phit <= phi0 + armijo * deriv + tiny {
                                 accepted = true;
