@@ -2,7 +2,9 @@
 //!
 //! Kernels are straight-line code. Every graph node a kernel needs is emitted once: a node used
 //! more than once is bound to a `let`, a node used once is inlined into its user, so the code reads
-//! as formulas. `sin` and `cos` of the same argument become one `sin_cos`. Only structural
+//! as formulas. `sin` and `cos` of the same argument become one `sin_cos`; all three are
+//! `mpc_runtime::math`'s (the standard library's or `libm`'s), and nothing else the module uses
+//! needs `std`, so it compiles in a `#![no_std]` crate. Only structural
 //! nonzeros are written. Items are built as tokens with `quote`, parsed into a `syn::File` (a
 //! malformed emit fails here, not in the user's crate) and printed with `prettyplease`.
 
@@ -914,12 +916,12 @@ impl Body<'_> {
                 (quote!(-#a), PREC_UNARY)
             }
             Node::Sin(a) => {
-                let a = self.operand(a, PREC_ATOM);
-                (quote!(#a.sin()), PREC_ATOM)
+                let (a, _) = self.expr(a);
+                (quote!(::mpc_runtime::math::sin(#a)), PREC_ATOM)
             }
             Node::Cos(a) => {
-                let a = self.operand(a, PREC_ATOM);
-                (quote!(#a.cos()), PREC_ATOM)
+                let (a, _) = self.expr(a);
+                (quote!(::mpc_runtime::math::cos(#a)), PREC_ATOM)
             }
             Node::Wrap(a) => {
                 let (a, _) = self.expr(a);
@@ -1037,8 +1039,8 @@ fn kernel(g: &Graph, k: &KernelDef, names: &InputNames) -> Result<(TokenStream, 
                     let sn = format_ident!("sin_{}", temp);
                     let cs = format_ident!("cos_{}", temp);
                     temp += 1;
-                    let arg = body.operand(a, PREC_ATOM);
-                    stmts.push(quote!(let (#sn, #cs) = #arg.sin_cos();));
+                    let (arg, _) = body.expr(a);
+                    stmts.push(quote!(let (#sn, #cs) = ::mpc_runtime::math::sin_cos(#arg);));
                     body.bound.insert(s, quote!(#sn));
                     body.bound.insert(c, quote!(#cs));
                     ops.trig += 1;

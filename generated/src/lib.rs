@@ -16,7 +16,11 @@
 //!   `Builder::horizon` for the benchmarks' sweep over the horizon.
 //!
 //! Each module is what a firmware crate gets: consts for every size, index consts for the states
-//! and controls, bounds, sparsity patterns, and a type implementing [`mpc_runtime::Ocp`].
+//! and controls, bounds, sparsity patterns, and a type implementing [`mpc_runtime::Ocp`]. The
+//! crate is `#![no_std]`: the generated modules need nothing but `core` and `mpc_runtime` (whose
+//! `std` feature the `std` feature here forwards).
+
+#![no_std]
 
 include!(concat!(env!("OUT_DIR"), "/mpc/fetch_seed.rs"));
 include!(concat!(env!("OUT_DIR"), "/mpc/tiago.rs"));

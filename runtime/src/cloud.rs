@@ -29,6 +29,10 @@
 //! [`CloudPipeline::process`] and the writer allocate nothing and do not panic.
 
 pub use crate::perception::{PerceptionError, PAD_DISTANCE};
+use alloc::{vec, vec::Vec};
+
+#[cfg(not(feature = "std"))]
+use crate::math::Float as _;
 use crate::voxel::{Nearest, VoxelGrid};
 
 /// A body of the robot the obstacle points are kept clear of, in the map frame.

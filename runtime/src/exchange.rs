@@ -23,8 +23,9 @@
 //!
 //! Neither side allocates after [`channel`].
 
-use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
-use std::sync::Arc;
+use alloc::boxed::Box;
+use alloc::sync::Arc;
+use core::sync::atomic::{AtomicU64, AtomicU8, Ordering};
 
 const INDEX: u8 = 0b011;
 const FRESH: u8 = 0b100;
@@ -70,13 +71,13 @@ pub struct LengthMismatch {
     pub got: usize,
 }
 
-impl std::fmt::Display for LengthMismatch {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for LengthMismatch {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         write!(f, "the channel carries sets of {} values, got a slice of {}", self.expected, self.got)
     }
 }
 
-impl std::error::Error for LengthMismatch {}
+impl core::error::Error for LengthMismatch {}
 
 /// The writing end (perception): owns the back slot.
 #[derive(Debug)]

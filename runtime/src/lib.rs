@@ -4,7 +4,21 @@
 //! a `const`, every kernel is straight-line code writing only the structural nonzeros of dense,
 //! row-major blocks. This crate holds what does not depend on the spec: the problem interface and
 //! the small math helpers the generated kernels call.
+//!
+//! # Features
+//! - `std` (default): the solver's time limit reads [`std::time::Instant`] unless given another
+//!   clock, errors implement `std::error::Error` (through `core::error::Error`), the counting
+//!   allocator of [`alloc_count`] is there, and [`math`] calls the platform's math library.
+//!   Without it the crate is `#![no_std]`: it needs only `core` and `alloc` (the solver's buffers
+//!   are allocated once, at construction), the math is the `libm` crate's and the time limit
+//!   needs a clock from the user ([`Solver::set_clock`]); with none, only the iteration limit
+//!   stops a solve.
 
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
+
+#[cfg(feature = "std")]
 pub mod alloc_count;
 pub mod cloud;
 pub mod exchange;
@@ -15,4 +29,4 @@ pub mod solver;
 mod voxel;
 
 pub use problem::{Ocp, SolverDefaults, TuningKind};
-pub use solver::{Settings, Solver, Status};
+pub use solver::{Clock, Settings, Solver, Status};

@@ -1,6 +1,125 @@
-//! Scalar helpers shared by generated kernels and the solver.
+//! Scalar helpers shared by generated kernels and the solver, and the elementary functions they
+//! call.
+//!
+//! [`sin`], [`cos`], [`sin_cos`] (and the [`Float`] methods the solver uses) are the standard
+//! library's `f64` methods with the `std` feature, which call the platform's math library, and
+//! the `libm` crate's (a Rust port of musl's) without it. The two agree bit for bit on most inputs
+//! but not on all (`sin` and `cos` may differ in the last bit); the test
+//! `libm_and_std_agree_on_the_solver_functions` counts where, on this machine.
 
 use core::f64::consts::{PI, TAU};
+
+/// `sin(x)`: `f64::sin` with `std`, `libm::sin` without.
+#[inline]
+pub fn sin(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    return x.sin();
+    #[cfg(not(feature = "std"))]
+    return libm::sin(x);
+}
+
+/// `cos(x)`: `f64::cos` with `std`, `libm::cos` without.
+#[inline]
+pub fn cos(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    return x.cos();
+    #[cfg(not(feature = "std"))]
+    return libm::cos(x);
+}
+
+/// `(sin(x), cos(x))`: `f64::sin_cos` with `std`, `libm::sincos` without.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    #[cfg(feature = "std")]
+    return x.sin_cos();
+    #[cfg(not(feature = "std"))]
+    return libm::sincos(x);
+}
+
+/// The `f64` methods of the standard library that `core` lacks, for the `no_std` build: the
+/// solver's modules import it only without `std`, where `x.ln()` then resolves to these (the
+/// `libm` crate's functions); with `std` the inherent methods are used.
+pub trait Float: Copy {
+    /// Square root (`libm::sqrt`, correctly rounded like every IEEE square root).
+    fn sqrt(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// `e^self`.
+    fn exp(self) -> Self;
+    /// `self^e`.
+    fn powf(self, e: Self) -> Self;
+    /// `self^n` by repeated squaring: the multiplications of compiler-rt's `__powidf2`, which is
+    /// what `f64::powi` compiles to, in the same order, so the result is the same.
+    fn powi(self, n: i32) -> Self;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// Sine and cosine.
+    fn sin_cos(self) -> (Self, Self);
+    /// Nearest integer, half-way cases away from zero.
+    fn round(self) -> Self;
+    /// Largest integer not above `self`.
+    fn floor(self) -> Self;
+}
+
+impl Float for f64 {
+    #[inline]
+    fn sqrt(self) -> f64 {
+        libm::sqrt(self)
+    }
+    #[inline]
+    fn ln(self) -> f64 {
+        libm::log(self)
+    }
+    #[inline]
+    fn exp(self) -> f64 {
+        libm::exp(self)
+    }
+    #[inline]
+    fn powf(self, e: f64) -> f64 {
+        libm::pow(self, e)
+    }
+    #[inline]
+    fn powi(self, n: i32) -> f64 {
+        let (mut a, mut b, mut r) = (self, n, 1.0);
+        loop {
+            if b & 1 != 0 {
+                r *= a;
+            }
+            b /= 2;
+            if b == 0 {
+                break;
+            }
+            a *= a;
+        }
+        if n < 0 {
+            1.0 / r
+        } else {
+            r
+        }
+    }
+    #[inline]
+    fn sin(self) -> f64 {
+        libm::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> f64 {
+        libm::cos(self)
+    }
+    #[inline]
+    fn sin_cos(self) -> (f64, f64) {
+        libm::sincos(self)
+    }
+    #[inline]
+    fn round(self) -> f64 {
+        libm::round(self)
+    }
+    #[inline]
+    fn floor(self) -> f64 {
+        libm::floor(self)
+    }
+}
 
 /// Wraps an angle difference to (-pi, pi].
 ///
@@ -105,6 +224,55 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `libm` against the standard library (the platform's math library) on this machine:
+    /// inputs from a fixed xorshift stream over the solver's ranges. The correctly rounded
+    /// functions (sqrt, round, floor) and `powi` (the same multiplications) must agree bit for
+    /// bit; for sin, cos, ln, exp and powf the count of last-bit differences is printed, and no
+    /// difference may exceed one unit in the last place.
+    #[cfg(feature = "std")]
+    #[test]
+    fn libm_and_std_agree_on_the_solver_functions() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
+        let n = 200_000;
+        let mut diff = [0usize; 5];
+        for _ in 0..n {
+            // Angles over several turns, positive values over 30 orders of magnitude.
+            let angle = (next() - 0.5) * 40.0;
+            let pos = 10f64.powf(next() * 30.0 - 15.0);
+            let e = (next() - 0.5) * 4.0;
+            assert_eq!(Float::sqrt(pos).to_bits(), pos.sqrt().to_bits());
+            assert_eq!(Float::round(angle).to_bits(), angle.round().to_bits());
+            assert_eq!(Float::floor(angle).to_bits(), angle.floor().to_bits());
+            for k in [-3, 0, 1, 2, 3, 7] {
+                assert_eq!(Float::powi(angle, k).to_bits(), angle.powi(k).to_bits(), "{angle}^{k}");
+            }
+            let (s, c) = Float::sin_cos(angle);
+            assert_eq!((s, c), (Float::sin(angle), Float::cos(angle)));
+            let pairs = [
+                (s, angle.sin()),
+                (c, angle.cos()),
+                (Float::ln(pos), pos.ln()),
+                (Float::exp(angle), angle.exp()),
+                (Float::powf(pos, e), pos.powf(e)),
+            ];
+            for (d, (a, b)) in diff.iter_mut().zip(pairs) {
+                assert!(ulps(a, b) <= 1, "{angle} {pos} {e}: {a} vs {b}");
+                *d += (a != b) as usize;
+            }
+        }
+        println!(
+            "libm vs std over {n} inputs, last-bit differences: sin {}, cos {}, ln {}, exp {}, powf {}",
+            diff[0], diff[1], diff[2], diff[3], diff[4]
+        );
     }
 
     #[test]

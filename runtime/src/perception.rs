@@ -26,6 +26,10 @@
 //! [`MAX_BEAMS`]) and `K` obstacles; [`ObstaclePipeline::process`] and the writers allocate
 //! nothing and do not panic.
 
+use alloc::{vec, vec::Vec};
+
+#[cfg(not(feature = "std"))]
+use crate::math::Float as _;
 use crate::voxel::{Nearest, VoxelGrid};
 
 /// Default beam capacity of a scan: 2,048, enough for the common 270° scanners
@@ -92,8 +96,8 @@ pub enum PerceptionError {
     InvalidBodies,
 }
 
-impl std::fmt::Display for PerceptionError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for PerceptionError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {
             Self::InvalidVoxelSize => "the voxel size must be positive and finite",
             Self::InvalidCapacity => "the obstacle count K and the beam capacity must be positive",
@@ -108,7 +112,7 @@ impl std::fmt::Display for PerceptionError {
     }
 }
 
-impl std::error::Error for PerceptionError {}
+impl core::error::Error for PerceptionError {}
 
 /// The scan-to-obstacles pipeline with all buffers allocated once.
 #[derive(Debug, Clone)]

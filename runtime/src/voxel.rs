@@ -4,6 +4,8 @@
 //! Each pipeline computes its own voxel keys (the 2-D one truncates toward zero, as the seed
 //! does; the 3-D one floors) and its own distance.
 
+use alloc::{vec, vec::Vec};
+
 const EMPTY: u32 = u32::MAX;
 
 /// Voxels of `D`-dimensional points: an open-addressing table from key to voxel index, and per

@@ -11,7 +11,7 @@
 pub mod fetch_seed {
     /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
     /// generated code, so a tool can tell whether a spec matches a compiled problem.
-    pub const FINGERPRINT: u64 = 18290730334327167;
+    pub const FINGERPRINT: u64 = 9012153252873592039;
     /// Horizon length (control intervals).
     pub const N: usize = 20;
     /// States per stage.
@@ -810,7 +810,7 @@ pub mod fetch_seed {
             let o8_next_y = p[48];
             let o9_next_x = p[49];
             let o9_next_y = p[50];
-            let (sin_0, cos_0) = x_theta.sin_cos();
+            let (sin_0, cos_0) = ::mpc_runtime::math::sin_cos(x_theta);
             let t1 = x_x + 0.1 * (u_v * cos_0) + s_x;
             let t2 = x_y + 0.1 * (u_v * sin_0) + s_y;
             let t3 = x_x - xref_x;
@@ -1013,7 +1013,7 @@ pub mod fetch_seed {
             let o8_next_y = p[48];
             let o9_next_x = p[49];
             let o9_next_y = p[50];
-            let (sin_0, cos_0) = x_theta.sin_cos();
+            let (sin_0, cos_0) = ::mpc_runtime::math::sin_cos(x_theta);
             let t1 = u_v * cos_0;
             let t2 = u_v * sin_0;
             let t3 = 0.1 * t1;
@@ -1238,7 +1238,7 @@ pub mod fetch_seed {
             let o8_next_y = p[48];
             let o9_next_x = p[49];
             let o9_next_y = p[50];
-            let (sin_0, cos_0) = x_theta.sin_cos();
+            let (sin_0, cos_0) = ::mpc_runtime::math::sin_cos(x_theta);
             let t1 = u_v * cos_0;
             let t2 = u_v * sin_0;
             let t3 = x_x + 0.1 * t1 + s_x;
@@ -1444,7 +1444,7 @@ pub mod fetch_seed {
             let xref_forearm_roll_joint = p[8];
             let xref_wrist_flex_joint = p[9];
             let xref_wrist_roll_joint = p[10];
-            let (sin_0, cos_0) = x_theta.sin_cos();
+            let (sin_0, cos_0) = ::mpc_runtime::math::sin_cos(x_theta);
             let t1 = x_x - xref_x;
             let t2 = x_y - xref_y;
             let t3 = ::mpc_runtime::math::wrap_angle(x_theta - xref_theta);
@@ -1552,7 +1552,7 @@ pub mod fetch_seed {
             let xref_forearm_roll_joint = p[8];
             let xref_wrist_flex_joint = p[9];
             let xref_wrist_roll_joint = p[10];
-            let (sin_0, cos_0) = x_theta.sin_cos();
+            let (sin_0, cos_0) = ::mpc_runtime::math::sin_cos(x_theta);
             grad[0] = 2.0 * (p[51] * (x_x - xref_x));
             grad[1] = 2.0 * (p[52] * (x_y - xref_y));
             grad[2] = 2.0
@@ -1646,7 +1646,7 @@ pub mod fetch_seed {
         ) {
             let x_theta = w[2];
             let u_v = w[11];
-            let (sin_0, cos_0) = x_theta.sin_cos();
+            let (sin_0, cos_0) = ::mpc_runtime::math::sin_cos(x_theta);
             let t1 = 0.1 * (lam_phi[1] * cos_0) - 0.1 * (lam_phi[0] * sin_0);
             let t2 = 2.0 * p[72];
             hess[w_at(0, 0)] = 2.0 * p[51];

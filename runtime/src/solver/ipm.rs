@@ -1,6 +1,8 @@
 //! The interior-point iteration: evaluation, residuals, Riccati step, line search.
 
-use std::time::Instant;
+#[cfg(not(feature = "std"))]
+use crate::math::Float as _;
+use alloc::{vec, vec::Vec};
 
 use super::linalg::{backward_multi, cholesky, cholesky_solve_multi, dot, forward_multi};
 use super::structure::Run;
@@ -1484,7 +1486,7 @@ impl<P: Ocp> Solver<P> {
     }
 
     /// The main loop from `self.it`.
-    pub(super) fn iterate(&mut self, start: Instant, warm_started: bool) -> Report {
+    pub(super) fn iterate(&mut self, start: f64, warm_started: bool) -> Report {
         let s = self.settings;
         let mut mu = if warm_started { s.warm_mu_init } else { s.mu_init };
         let mut warm_mode = warm_started;
@@ -1595,7 +1597,7 @@ impl<P: Ocp> Solver<P> {
                 status = Status::IterationLimit;
                 break;
             }
-            if start.elapsed().as_secs_f64() >= s.time_limit {
+            if self.elapsed(start) >= s.time_limit {
                 status = Status::TimeLimit;
                 break;
             }

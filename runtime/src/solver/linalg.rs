@@ -1,5 +1,8 @@
 //! Small dense kernels of the Riccati recursion: row-major, no allocation, no panics on data.
 
+#[cfg(not(feature = "std"))]
+use crate::math::Float as _;
+
 /// In-place Cholesky factorization `A = L L'` of the leading `n x n` block of `a` (row-major,
 /// stride `n`); the lower triangle receives `L`. Returns `false` (leaving `a` partly overwritten)
 /// when a pivot is not positive and finite, i.e. when `A` is not numerically positive definite.

@@ -50,8 +50,9 @@ mod linalg;
 mod structure;
 mod types;
 
-use std::marker::PhantomData;
-use std::time::Instant;
+use alloc::vec;
+use alloc::vec::Vec;
+use core::marker::PhantomData;
 
 use crate::problem::Ocp;
 use structure::Structure;
@@ -65,6 +66,30 @@ pub use types::{
 pub fn soft_row_weight(sigma_t: f64, alpha2: f64) -> f64 {
     1.0 / (1.0 / sigma_t + 1.0 / (2.0 * alpha2))
 }
+
+/// A monotonic clock: seconds since a fixed origin of its choice, never decreasing. The solver
+/// reads it at the start of a solve and once per iteration for [`Settings::time_limit`], and
+/// reports the difference as [`Report::solve_time`]. A plain function pointer, so that a
+/// firmware crate can read its timer (a cycle counter, an RTOS tick) with no allocation and no
+/// trait object; see [`Solver::set_clock`].
+pub type Clock = fn() -> f64;
+
+/// The default clock with `std`: seconds since the first call in this process, from
+/// [`std::time::Instant`] (monotonic).
+#[cfg(feature = "std")]
+pub fn std_clock() -> f64 {
+    static ORIGIN: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    ORIGIN.get_or_init(std::time::Instant::now).elapsed().as_secs_f64()
+}
+
+/// The clock a new solver has: [`std_clock`] with `std`, none without.
+const DEFAULT_CLOCK: Option<Clock> = {
+    #[cfg(feature = "std")]
+    let c: Option<Clock> = Some(std_clock);
+    #[cfg(not(feature = "std"))]
+    let c: Option<Clock> = None;
+    c
+};
 
 /// Capacity of the line-search filter; the oldest entry is dropped when it is full.
 const FILTER_CAPACITY: usize = 256;
@@ -145,6 +170,8 @@ fn shift_blocks(a: &mut [f64], len: usize, count: usize) {
 #[derive(Debug, Clone)]
 pub struct Solver<P: Ocp> {
     settings: Settings,
+    /// The clock of the time limit; `None`: no time limit.
+    clock: Option<Clock>,
     // Problem data.
     lo: Vec<f64>,
     hi: Vec<f64>,
@@ -393,6 +420,7 @@ impl<P: Ocp> Solver<P> {
         let ml = structure.max_len.max(1);
         Self {
             settings,
+            clock: DEFAULT_CLOCK,
             lo,
             hi,
             has_lo,
@@ -472,6 +500,38 @@ impl<P: Ocp> Solver<P> {
             },
             _p: PhantomData,
         }
+    }
+
+    /// Sets the clock of the time limit ([`Settings::time_limit`]) and of
+    /// [`Report::solve_time`]. With `None` there is no time limit: a solve stops on convergence or
+    /// [`Settings::max_iterations`] only, and `solve_time` is 0. A new solver has [`std_clock`]
+    /// with the `std` feature and no clock without it. The clock does not change the iterates: a
+    /// solve that ends before its time limit gives the same solution with any clock.
+    pub fn set_clock(&mut self, clock: Option<Clock>) {
+        self.clock = clock;
+    }
+
+    /// The solver with `clock` ([`Solver::set_clock`]), for building in one expression.
+    #[must_use]
+    pub fn with_clock(mut self, clock: Option<Clock>) -> Self {
+        self.clock = clock;
+        self
+    }
+
+    /// The clock in use, if any.
+    pub fn clock(&self) -> Option<Clock> {
+        self.clock
+    }
+
+    /// The clock's reading (0 without a clock).
+    fn now(&self) -> f64 {
+        self.clock.map_or(0.0, |c| c())
+    }
+
+    /// Seconds since `start` (a reading of [`Solver::now`]); 0 without a clock, which is below
+    /// every valid time limit.
+    pub(crate) fn elapsed(&self, start: f64) -> f64 {
+        self.clock.map_or(0.0, |c| c() - start)
     }
 
     /// The settings in use.
@@ -655,14 +715,14 @@ impl<P: Ocp> Solver<P> {
     /// the report's status. On `InvalidInput` nothing inside changes; otherwise
     /// [`Solver::solution`] holds the returned iterate (the best one on a limit).
     pub fn solve(&mut self, params: &Params<'_>, warm: WarmStart<'_>) -> Report {
-        let start = Instant::now();
+        let start = self.now();
         let Some(warm_started) = self.begin(params, &warm) else {
             let mut r = Report::invalid();
-            r.solve_time = start.elapsed().as_secs_f64();
+            r.solve_time = self.elapsed(start);
             return r;
         };
         let mut report = self.iterate(start, warm_started);
-        report.solve_time = start.elapsed().as_secs_f64();
+        report.solve_time = self.elapsed(start);
         self.solution.report = report;
         report
     }
@@ -677,12 +737,12 @@ impl<P: Ocp> Solver<P> {
     /// point. A real-time iteration is one Newton step, not a solve: start from a converged
     /// [`Solver::solve`]. Allocates nothing, never panics.
     pub fn rti_prepare(&mut self, params: &Params<'_>, warm: WarmStart<'_>) -> Report {
-        let start = Instant::now();
+        let start = self.now();
         // Even an invalid preparation leaves none: the caller asked to replace the last one.
         self.rti_ready = false;
         if self.begin(params, &warm).is_none() {
             let mut r = Report::invalid();
-            r.solve_time = start.elapsed().as_secs_f64();
+            r.solve_time = self.elapsed(start);
             return r;
         }
         let mut report = self.rti_prepare_here();
@@ -691,7 +751,7 @@ impl<P: Ocp> Solver<P> {
         } else {
             self.has_warm = false;
         }
-        report.solve_time = start.elapsed().as_secs_f64();
+        report.solve_time = self.elapsed(start);
         self.rti_report = report;
         report
     }
@@ -703,10 +763,10 @@ impl<P: Ocp> Solver<P> {
     /// without a successful [`Solver::rti_prepare`] first, or for a wrongly sized or
     /// non-finite `x0`; `NumericalError` if the step is not finite (the warm start is reset).
     pub fn rti_feedback(&mut self, x0: &[f64]) -> Report {
-        let start = Instant::now();
+        let start = self.now();
         if !self.rti_ready || x0.len() != P::NX || !x0.iter().all(|v| v.is_finite()) {
             let mut r = Report::invalid();
-            r.solve_time = start.elapsed().as_secs_f64();
+            r.solve_time = self.elapsed(start);
             return r;
         }
         self.rti_ready = false;
@@ -726,7 +786,7 @@ impl<P: Ocp> Solver<P> {
             report.status = Status::NumericalError;
             self.has_warm = false;
         }
-        report.solve_time = start.elapsed().as_secs_f64();
+        report.solve_time = self.elapsed(start);
         self.solution.report = report;
         report
     }
@@ -1046,6 +1106,37 @@ pub(crate) mod tests {
         let bad = super::Params { x0: &[f64::NAN], xref: &[0.0, 5.0], obstacles: &[], targets: &[] };
         assert_eq!(s.solve(&bad, super::WarmStart::Previous).status, super::Status::InvalidInput);
         assert!((s.u0()[0] - 1.0).abs() < 1e-6, "an invalid call changes nothing");
+    }
+
+    /// The time limit reads the solver's clock: a clock that advances one second per reading
+    /// stops a solve with a 0.5 s limit before its first step; without a clock the same solve
+    /// converges, reports a solve time of 0, and gives the same solution as with the default
+    /// clock (the clock never changes an iterate).
+    #[test]
+    fn the_clock_sets_the_time_limit() {
+        use core::sync::atomic::{AtomicU64, Ordering};
+        static TICKS: AtomicU64 = AtomicU64::new(0);
+        fn ticking() -> f64 {
+            TICKS.fetch_add(1, Ordering::Relaxed) as f64
+        }
+        let params = super::Params { x0: &[0.0], xref: &[0.0, 5.0], obstacles: &[], targets: &[] };
+        let mut settings = Settings::for_problem::<Dummy>();
+        settings.time_limit = 0.5;
+        let mut s = super::Solver::<Dummy>::new(settings).unwrap().with_clock(Some(ticking));
+        let r = s.solve(&params, super::WarmStart::Cold);
+        assert_eq!((r.status, r.iterations), (super::Status::TimeLimit, 0), "{r:?}");
+        assert!(r.solve_time >= 1.0, "{r:?}");
+        s.set_clock(None);
+        assert!(s.clock().is_none());
+        let r = s.solve(&params, super::WarmStart::Cold);
+        assert_eq!(r.status, super::Status::Converged, "{r:?}");
+        assert_eq!(r.solve_time, 0.0);
+        let without = s.solution().u.clone();
+        s.set_clock(super::DEFAULT_CLOCK);
+        let r = s.solve(&params, super::WarmStart::Cold);
+        assert_eq!(r.status, super::Status::Converged, "{r:?}");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<alloc::vec::Vec<_>>();
+        assert_eq!(bits(&s.solution().u), bits(&without));
     }
 
     #[test]

@@ -9,6 +9,8 @@
 //! omega` and their slacks) is one component of 3 states and 5 inputs, and each of the 8 joints
 //! is one of 1 state and 2 inputs, instead of one recursion with 11 states and 21 inputs.
 
+use alloc::{vec, vec::Vec};
+
 use crate::problem::Ocp;
 
 /// One component: its states and inputs as indices into `w`, and where its blocks live.

@@ -1,5 +1,7 @@
 //! Settings, parameters, warm starts and results of the interior-point solver.
 
+use alloc::vec::Vec;
+
 use crate::problem::Ocp;
 
 /// Settings of [`Solver`](super::Solver). `Default` takes the tolerances and limits from the
@@ -196,7 +198,7 @@ impl core::fmt::Display for SettingsError {
     }
 }
 
-impl std::error::Error for SettingsError {}
+impl core::error::Error for SettingsError {}
 
 /// How the interior point moves its barrier parameter `mu` (default: `Monotone`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -419,4 +421,4 @@ impl core::fmt::Display for TuningError {
     }
 }
 
-impl std::error::Error for TuningError {}
+impl core::error::Error for TuningError {}
