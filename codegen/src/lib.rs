@@ -321,3 +321,8 @@ pub fn compile(spec: impl AsRef<Path>) -> PathBuf {
         }
     }
 }
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

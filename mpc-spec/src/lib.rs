@@ -233,3 +233,8 @@ pub fn load_str(spec_name: &Path, source: &str, opts: &LoadOptions) -> Result<Pr
     inputs.extend(read);
     result.map_err(|diagnostics| Report::new(spec_name, diagnostics, inputs))
 }
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -30,3 +30,8 @@ mod voxel;
 
 pub use problem::{Ocp, SolverDefaults, TuningKind};
 pub use solver::{Clock, Settings, Solver, Status};
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

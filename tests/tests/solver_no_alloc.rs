@@ -6,7 +6,7 @@
 mod common;
 
 use common::{put_obstacle, stage_params, straight};
-use mpc_generated::{FetchSeed, Panda, TiagoWb};
+use mpc_generated::{FetchSeed, Panda, Tiago, TiagoWb};
 use mpc_runtime::alloc_count::{allocations, live_bytes, CountingAllocator};
 use mpc_runtime::solver::{Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
@@ -104,6 +104,7 @@ fn held_by_new<P: Ocp>() -> (i64, usize) {
 fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
     for (name, (held, reported)) in [
         ("fetch_seed", held_by_new::<FetchSeed>()),
+        ("tiago", held_by_new::<Tiago>()),
         ("tiago_wb", held_by_new::<TiagoWb>()),
         ("panda", held_by_new::<Panda>()),
     ] {
@@ -114,4 +115,10 @@ fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
     // together.
     assert_eq!(held_by_new::<FetchSeed>().1, 262_734);
     assert_eq!(held_by_new::<TiagoWb>().1, 472_598);
+    // The README's memory table (issue 14): the heap above, and the `Solver` value itself (what
+    // a firmware's static holds besides it; the same with and without `std`).
+    assert_eq!(held_by_new::<Tiago>().1, 264_926);
+    let sizes = [core::mem::size_of::<Solver<FetchSeed>>(), core::mem::size_of::<Solver<Tiago>>()];
+    println!("size_of::<Solver<_>>(): fetch_seed {} bytes, tiago {} bytes", sizes[0], sizes[1]);
+    assert_eq!(sizes, [3176, 3176]);
 }
