@@ -551,8 +551,8 @@ impl<P: Ocp> Solver<P> {
     /// Heap bytes held by the solver: the capacity of every buffer it owns (iterates, step,
     /// packed blocks, the component structure, the solution), exactly what its construction left
     /// allocated (a test compares the two through a byte-counting allocator). The `Solver` value
-    /// itself (`size_of::<Solver<P>>()`, a few hundred bytes of lengths and pointers) is not
-    /// included: it lives wherever the caller puts it.
+    /// itself (`size_of::<Solver<P>>()`: 3,176 bytes of lengths, pointers and settings for the
+    /// reference problems) is not included: it lives wherever the caller puts it.
     pub fn workspace_bytes(&self) -> usize {
         let s = &self.solution;
         let it = |i: &Iterate| {
