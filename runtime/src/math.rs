@@ -48,8 +48,9 @@ pub trait Float: Copy {
     fn exp(self) -> Self;
     /// `self^e`.
     fn powf(self, e: Self) -> Self;
-    /// `self^n` by repeated squaring: the multiplications of compiler-rt's `__powidf2`, which is
-    /// what `f64::powi` compiles to, in the same order, so the result is the same.
+    /// `self^n` by repeated squaring, the multiplications of compiler-rt's `__powidf2` in its
+    /// order. `f64::powi` leaves its rounding unspecified (with a constant exponent an optimized
+    /// build may evaluate it otherwise), so the two can differ in the last bit.
     fn powi(self, n: i32) -> Self;
     /// Sine.
     fn sin(self) -> Self;
@@ -228,9 +229,9 @@ mod tests {
 
     /// `libm` against the standard library (the platform's math library) on this machine:
     /// inputs from a fixed xorshift stream over the solver's ranges. The correctly rounded
-    /// functions (sqrt, round, floor) and `powi` (the same multiplications) must agree bit for
-    /// bit; for sin, cos, ln, exp and powf the count of last-bit differences is printed, and no
-    /// difference may exceed one unit in the last place.
+    /// functions (sqrt, round, floor) must agree bit for bit; for sin, cos, ln, exp, powf and
+    /// powi (whose rounding std leaves unspecified) the count of differences is printed, and
+    /// none may exceed one unit in the last place (four for powi).
     #[cfg(feature = "std")]
     #[test]
     fn libm_and_std_agree_on_the_solver_functions() {
@@ -243,7 +244,7 @@ mod tests {
         };
         let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
         let n = 200_000;
-        let mut diff = [0usize; 5];
+        let mut diff = [0usize; 6];
         for _ in 0..n {
             // Angles over several turns, positive values over 30 orders of magnitude.
             let angle = (next() - 0.5) * 40.0;
@@ -253,7 +254,10 @@ mod tests {
             assert_eq!(Float::round(angle).to_bits(), angle.round().to_bits());
             assert_eq!(Float::floor(angle).to_bits(), angle.floor().to_bits());
             for k in [-3, 0, 1, 2, 3, 7] {
-                assert_eq!(Float::powi(angle, k).to_bits(), angle.powi(k).to_bits(), "{angle}^{k}");
+                let (a, b) = (Float::powi(angle, k), angle.powi(k));
+                // Four multiplications at most for these exponents, each rounded: a few ulps.
+                assert!(ulps(a, b) <= 4, "{angle}^{k}: {a} vs {b}");
+                diff[5] += (a != b) as usize;
             }
             let (s, c) = Float::sin_cos(angle);
             assert_eq!((s, c), (Float::sin(angle), Float::cos(angle)));
@@ -270,8 +274,8 @@ mod tests {
             }
         }
         println!(
-            "libm vs std over {n} inputs, last-bit differences: sin {}, cos {}, ln {}, exp {}, powf {}",
-            diff[0], diff[1], diff[2], diff[3], diff[4]
+            "libm vs std over {n} inputs, last-bit differences: sin {}, cos {}, ln {}, exp {}, powf {}, powi {}",
+            diff[0], diff[1], diff[2], diff[3], diff[4], diff[5]
         );
     }
 
