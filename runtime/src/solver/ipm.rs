@@ -1,6 +1,8 @@
 //! The interior-point iteration: evaluation, residuals, Riccati step, line search.
 
-use std::time::Instant;
+#[cfg(not(feature = "std"))]
+use crate::math::Float as _;
+use alloc::{vec, vec::Vec};
 
 use super::linalg::{backward_multi, cholesky, cholesky_solve_multi, dot, forward_multi};
 use super::structure::Run;
@@ -953,7 +955,7 @@ impl<P: Ocp> Solver<P> {
                 // the stationarity rows of vx and vy push outwards along v (`-r . v / |v|`, taken
                 // by the row's gradient `v / V`); its term then leaves the rows for the box bounds.
                 let (_, a, b) = speed_slack(sn, &self.it.v[base..base + nw]);
-                let r = a.hypot(b);
+                let r = (a * a + b * b).sqrt();
                 let out = if r > 0.0 { -(self.res[sn.vx] * a + self.res[sn.vy] * b) / r } else { 0.0 };
                 let z = mu / self.it.tn[k] + if out > 0.0 && r > 0.0 { out * sn.max / r } else { 0.0 };
                 self.it.zn[k] = z;
@@ -1638,7 +1640,7 @@ impl<P: Ocp> Solver<P> {
     }
 
     /// The main loop from `self.it`.
-    pub(super) fn iterate(&mut self, start: Instant, warm_started: bool) -> Report {
+    pub(super) fn iterate(&mut self, start: f64, warm_started: bool) -> Report {
         let s = self.settings;
         let mut mu = if warm_started { s.warm_mu_init } else { s.mu_init };
         let mut warm_mode = warm_started;
@@ -1749,7 +1751,7 @@ impl<P: Ocp> Solver<P> {
                 status = Status::IterationLimit;
                 break;
             }
-            if start.elapsed().as_secs_f64() >= s.time_limit {
+            if self.elapsed(start) >= s.time_limit {
                 status = Status::TimeLimit;
                 break;
             }
