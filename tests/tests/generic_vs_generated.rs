@@ -42,22 +42,29 @@ const U_ABS: f64 = 2e-6;
 /// the generated solver started from the generic solution reaches the generic solver's point.
 const OTHER_LOCAL: &[&str] = &[];
 
-#[test]
-fn generic_and_generated_agree_on_every_crosscheck_instance() {
-    let list = fixture_paths();
-    assert!(list.len() >= 20, "expected at least 20 fixtures, found {}", list.len());
-
+/// The two solvers of these tests, at their tight tolerances: the generated one at 1e-10
+/// (acceptable 1e-8), the generic one at 1e-8 in `config`, both with 300 iterations.
+fn solvers(config: mpc_generic::GenericConfig) -> (Solver<FetchSeed>, GenericSolver) {
     let mut settings = common::settings::<FetchSeed>();
     settings.tolerance = 1e-10;
     settings.acceptable_tolerance = 1e-8;
     settings.max_iterations = 300;
     settings.time_limit = 1e6;
-    let mut generated = Solver::<FetchSeed>::new(settings).expect("settings");
-
+    let generated = Solver::<FetchSeed>::new(settings).expect("settings");
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/specs/fetch_seed.yaml");
     let mut generic = GenericSolver::from_spec(&spec).expect("the reference spec loads");
     generic.settings.tolerance = 1e-8;
     generic.settings.max_iterations = 300;
+    generic.settings.config = config;
+    (generated, generic)
+}
+
+#[test]
+fn generic_and_generated_agree_on_every_crosscheck_instance() {
+    let list = fixture_paths();
+    assert!(list.len() >= 20, "expected at least 20 fixtures, found {}", list.len());
+
+    let (mut generated, mut generic) = solvers(mpc_generic::GenericConfig::Baseline);
 
     println!(
         "{:34} {:>6} {:>5} {:>5} {:>18} {:>10} {:>9}",
@@ -178,18 +185,7 @@ fn tuned_generic_and_generated_agree_on_every_crosscheck_instance() {
     let list = fixture_paths();
     assert!(list.len() >= 20, "expected at least 20 fixtures, found {}", list.len());
 
-    let mut settings = common::settings::<FetchSeed>();
-    settings.tolerance = 1e-10;
-    settings.acceptable_tolerance = 1e-8;
-    settings.max_iterations = 300;
-    settings.time_limit = 1e6;
-    let mut generated = Solver::<FetchSeed>::new(settings).expect("settings");
-
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/specs/fetch_seed.yaml");
-    let mut generic = GenericSolver::from_spec(&spec).expect("the reference spec loads");
-    generic.settings.tolerance = 1e-8;
-    generic.settings.max_iterations = 300;
-    generic.settings.config = GenericConfig::Tuned;
+    let (mut generated, mut generic) = solvers(GenericConfig::Tuned);
 
     let (mut worst_j, mut worst_u, mut setups_after_first) = (0.0f64, 0.0f64, 0usize);
     for (i, (name, path)) in list.iter().enumerate() {
