@@ -2,11 +2,13 @@
 //! time) against the generic one (`mpc-generic`, SQP with Clarabel QPs, sizes known only at run
 //! time) on the same cross-check instances, with the spec's own settings.
 //!
-//! One criterion group per instance, holding `generated solve` and `generic solve`, so the report
-//! shows them side by side. Every iteration solves the same instance from the same start: cold for
-//! the `*_cold` instances, the instance's warm start as given otherwise.
+//! One criterion group per instance, holding `generated solve`, `generic solve` (today's
+//! configuration, `GenericConfig::Baseline`: Clarabel set up at every solve) and `generic solve
+//! (tuned)` (`GenericConfig::Tuned`: one Clarabel solver kept across solves, its data updated in
+//! place), so the report shows them side by side. Every iteration solves the same instance from
+//! the same start: cold for the `*_cold` instances, the instance's warm start as given otherwise.
 //!
-//! `cargo bench -p mpc-tests --bench generated_vs_generic` (about 30 s on 2 cores: 10 samples,
+//! `cargo bench -p mpc-tests --bench generated_vs_generic` (about 45 s on 2 cores: 10 samples,
 //! 0.5 s warm-up and 3 s measurement per benchmark; criterion's command line overrides them).
 //! Under `cargo test --benches` criterion runs each benchmark once, as a test.
 
@@ -20,7 +22,7 @@ mod common;
 use common::Fixture;
 use criterion::Criterion;
 use mpc_generated::FetchSeed;
-use mpc_generic::{GenericSolver, GenericStatus};
+use mpc_generic::{GenericConfig, GenericSolver, GenericStatus};
 use mpc_runtime::solver::{Settings, Solver, Status};
 
 /// Representative instances: no obstacle, one CBF obstacle ahead, a warm-started closed-loop step.
@@ -41,6 +43,8 @@ fn benches(c: &mut Criterion) {
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/specs/fetch_seed.yaml");
     let mut generated = Solver::<FetchSeed>::new(Settings::for_problem::<FetchSeed>()).expect("settings");
     let mut generic = GenericSolver::from_spec(&spec).expect("the reference spec loads");
+    let mut tuned = GenericSolver::from_spec(&spec).expect("the reference spec loads");
+    tuned.settings.config = GenericConfig::Tuned;
     for name in FIXTURES {
         let path =
             Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("fixtures/crosscheck/{name}.instance.json"));
@@ -50,13 +54,18 @@ fn benches(c: &mut Criterion) {
         // they must agree, so the two timings are of the same solution.
         let rg = generated.solve(&inst.params(), fixture.generated_start());
         let rc = generic.solve(&inst.x0, &inst.xref, &inst.obstacles, generic_start(&fixture));
+        let rt = tuned.solve(&inst.x0, &inst.xref, &inst.obstacles, generic_start(&fixture));
         assert_eq!(rg.status, Status::Converged, "{name}: generated {rg:?}");
         assert_eq!(rc.status, GenericStatus::Converged, "{name}: generic {rc:?}");
-        let rel = (rg.objective - rc.objective).abs() / rc.objective.abs().max(1e-12);
-        assert!(rel <= 1e-4, "{name}: objectives {} vs {}", rg.objective, rc.objective);
+        assert_eq!(rt.status, GenericStatus::Converged, "{name}: generic tuned {rt:?}");
+        let rel = |j: f64| (rg.objective - j).abs() / j.abs().max(1e-12);
+        let (rel_c, rel_t) = (rel(rc.objective), rel(rt.objective));
+        assert!(rel_c <= 1e-4, "{name}: objectives {} vs {}", rg.objective, rc.objective);
+        assert!(rel_t <= 1e-4, "{name}: objectives {} vs {} (tuned)", rg.objective, rt.objective);
         println!(
-            "{name}: generated {} it, generic {} SQP it ({} QP it), objective rel diff {rel:.1e}",
-            rg.iterations, rc.iterations, rc.qp_iterations
+            "{name}: generated {} it; generic {} SQP it ({} QP it), objective rel diff {rel_c:.1e}; \
+             tuned {} SQP it ({} QP it), {rel_t:.1e}",
+            rg.iterations, rc.iterations, rc.qp_iterations, rt.iterations, rt.qp_iterations
         );
 
         let mut group = c.benchmark_group(*name);
@@ -66,6 +75,16 @@ fn benches(c: &mut Criterion) {
         group.bench_function("generic solve", |b| {
             b.iter(|| {
                 black_box(generic.solve(
+                    black_box(&inst.x0),
+                    black_box(&inst.xref),
+                    black_box(&inst.obstacles),
+                    generic_start(&fixture),
+                ))
+            })
+        });
+        group.bench_function("generic solve (tuned)", |b| {
+            b.iter(|| {
+                black_box(tuned.solve(
                     black_box(&inst.x0),
                     black_box(&inst.xref),
                     black_box(&inst.obstacles),
