@@ -27,6 +27,9 @@ pub(crate) struct Args {
     /// `generated` or `generic`.
     pub backend: Option<String>,
     pub mu_strategy: Option<MuStrategy>,
+    /// The generic backend's configuration: `tuned` (one Clarabel solver kept across solves)
+    /// instead of today's.
+    pub generic_tuned: bool,
     pub seed: Option<u64>,
     pub noise: Option<f64>,
     pub duration: Option<f64>,
@@ -48,6 +51,7 @@ impl Args {
     pub(crate) fn solve_options(&self) -> crate::instance::SolveOptions {
         crate::instance::SolveOptions {
             mu_strategy: self.mu_strategy.unwrap_or_default(),
+            generic_tuned: self.generic_tuned,
             tolerance: self.tol,
             max_iterations: self.max_iter,
             time_limit: self.time_limit,
@@ -228,6 +232,13 @@ struct Solve {
     /// `adaptive` takes fewer Newton steps on one-shot solves; only with the generated backend.
     #[arg(long, value_name = "STRATEGY", value_parser = OneOf::<Mu>::new("--mu-strategy"))]
     mu_strategy: Option<Mu>,
+    /// The generic backend's configuration [default: baseline]
+    ///
+    /// `baseline`: Clarabel set up at every solve (today's); `tuned`: one Clarabel solver kept
+    /// across SQP iterations and solves, its data updated in place (the fair opponent: what
+    /// `--repeat` then times is a solve without the set-up). Only with `--backend generic`.
+    #[arg(long, value_name = "CONFIG", value_parser = OneOf::<GenericConfigArg>::new("--generic-config"))]
+    generic_config: Option<GenericConfigArg>,
     #[command(flatten)]
     settings: Settings,
     #[command(flatten)]
@@ -331,6 +342,14 @@ enum Backend {
     Generated,
     /// The generic Clarabel SQP, sizes known only at run time
     Generic,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum GenericConfigArg {
+    /// A Clarabel solver set up at every solve
+    Baseline,
+    /// One Clarabel solver kept across SQP iterations and solves, its data updated in place
+    Tuned,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -525,6 +544,12 @@ where
                     "`--mu-strategy` applies to `solve` with the generated backend, not with `--backend generic`",
                 ));
             }
+            if c.generic_config.is_some() && !matches!(c.backend, Some(Backend::Generic)) {
+                return Err(usage_error(
+                    "solve",
+                    "`--generic-config` applies to `solve --backend generic`, not to the generated backend",
+                ));
+            }
             let mut a = Args {
                 command: "solve".into(),
                 spec: Some(c.spec),
@@ -537,6 +562,7 @@ where
                     Mu::Monotone => MuStrategy::Monotone,
                     Mu::Adaptive => MuStrategy::Adaptive,
                 }),
+                generic_tuned: matches!(c.generic_config, Some(GenericConfigArg::Tuned)),
                 urdf: c.urdf.urdf,
                 ..Args::default()
             };
@@ -702,7 +728,13 @@ mod tests {
             (20, "i.json".into(), "generic".into())
         );
         let a = args("solve --spec s.yaml --instance i.json").unwrap();
-        assert_eq!((a.repeat, a.backend, a.mu_strategy), (0, None, None));
+        assert_eq!((a.repeat, a.backend, a.mu_strategy, a.generic_tuned), (0, None, None, false));
+        let a =
+            args("solve --spec s.yaml --instance i.json --backend generic --generic-config tuned").unwrap();
+        assert!(a.generic_tuned && a.solve_options().generic_tuned);
+        let a = args("solve --spec s.yaml --instance i.json --backend generic --generic-config baseline")
+            .unwrap();
+        assert!(!a.generic_tuned);
         let a = args("simulate").unwrap();
         assert!(a.spec.is_none() && a.scenario.is_none());
         let a = args("simulate --scenario reach --duration 6 --noise 0 --seed 3 --out d").unwrap();

@@ -385,6 +385,9 @@ fn median(mut times: Vec<f64>) -> Option<f64> {
 pub struct SolveOptions {
     /// The generated solver's barrier strategy.
     pub mu_strategy: MuStrategy,
+    /// The generic backend in its tuned configuration (`GenericConfig::Tuned`) instead of
+    /// today's (`GenericConfig::Baseline`).
+    pub generic_tuned: bool,
     /// Convergence tolerance.
     pub tolerance: Option<f64>,
     /// Iteration limit.
@@ -418,6 +421,9 @@ impl SolveOptions {
         }
         if let Some(m) = self.max_iterations {
             s.max_iterations = m;
+        }
+        if self.generic_tuned {
+            s.config = mpc_generic::GenericConfig::Tuned;
         }
     }
 }
@@ -474,7 +480,8 @@ pub fn solve<P: Ocp>(
     ))
 }
 
-/// Solves an instance with the generic (Clarabel SQP) backend, `1 + repeat` times.
+/// Solves an instance with the generic (Clarabel SQP) backend, `1 + repeat` times, in the
+/// configuration `options` chooses (tuned: the repeats reuse the first solve's Clarabel solver).
 ///
 /// # Errors
 /// The instance's size mismatches.
@@ -526,7 +533,8 @@ pub fn solve_generic(
                 complementarity: report.kkt.complementarity,
                 scaling: "generic SQP: primal unscaled; dual and complementarity scaled by IPOPT's s_d, s_c (s_max = 100)".into(),
             },
-            solver: "generic (Clarabel SQP)".into(),
+            solver: if options.generic_tuned { "generic (Clarabel SQP, tuned)" } else { "generic (Clarabel SQP)" }
+                .into(),
             x0_outside: None,
             restorations: None,
             objective_scale: None,

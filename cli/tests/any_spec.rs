@@ -132,6 +132,19 @@ fn a_spec_outside_the_project_solves_benches_and_simulates() {
     assert_eq!((t["status"].as_str(), g["status"].as_str()), (Some("converged"), Some("converged")));
     let (jg, jc) = (g["objective"].as_f64().unwrap(), t["objective"].as_f64().unwrap());
     assert!((jg - jc).abs() <= 1e-6 * jc.abs().max(1.0), "generated {jc}, generic {jg}");
+    // The tuned configuration (one Clarabel solver kept across the repeats) reaches the same
+    // point, and the solution file says which configuration solved it.
+    let tuned =
+        [&solve[..], &["gt.json", "--backend", "generic", "--generic-config", "tuned", "--repeat", "3"]];
+    ok(&mpc(&dir, &cache, &tuned.concat()), "solve --backend generic --generic-config tuned");
+    let gt = solution(&dir.join("gt.json"));
+    assert_eq!(gt["status"].as_str(), Some("converged"), "{gt}");
+    assert_eq!(
+        (g["solver"].as_str(), gt["solver"].as_str()),
+        (Some("generic (Clarabel SQP)"), Some("generic (Clarabel SQP, tuned)"))
+    );
+    let jt = gt["objective"].as_f64().unwrap();
+    assert!((jt - jc).abs() <= 1e-6 * jc.abs().max(1.0), "generated {jc}, generic tuned {jt}");
     // The tolerance reached the solver: tighter residuals than at the spec's 1e-6.
     assert!(t["kkt"]["complementarity"].as_f64().unwrap() <= 1e-10, "{t}");
 

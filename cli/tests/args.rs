@@ -128,6 +128,12 @@ fn the_old_rules_are_still_usage_errors() {
         (&["--backend", "fast"], "`--backend` is `generated` or `generic`, not `fast`"),
         (&["--mu-strategy", "fast"], "`--mu-strategy` is `monotone` or `adaptive`"),
         (&["--backend", "generic", "--mu-strategy", "adaptive"], "with the generated backend"),
+        (&["--generic-config", "tuned"], "applies to `solve --backend generic`"),
+        (&["--backend", "generated", "--generic-config", "tuned"], "applies to `solve --backend generic`"),
+        (
+            &["--backend", "generic", "--generic-config", "fast"],
+            "`--generic-config` is `baseline` or `tuned`",
+        ),
         (&["--repeat", "x"], "--repeat"),
         (&["extra"], "unexpected argument 'extra'"),
     ] {
