@@ -13,6 +13,10 @@
 
 use std::path::{Path, PathBuf};
 
+#[path = "common/fences.rs"]
+mod fences;
+use fences::Block;
+
 const GUIDE: &str = include_str!("../../docs/porting.md");
 const GUIDE_PATH: &str = "docs/porting.md";
 
@@ -31,45 +35,9 @@ fn porting_specs() -> Vec<PathBuf> {
     specs
 }
 
-/// A fenced YAML block of the guide.
-struct Block {
-    /// 1-based line of the opening fence.
-    line: usize,
-    fragment: bool,
-    text: String,
-}
-
-/// Every ```yaml block of the guide (```yaml fragment marks a part of a spec).
+/// Every fenced YAML block of the document.
 fn yaml_blocks() -> Vec<Block> {
-    let mut out = Vec::new();
-    // The block being read: `None` for another language's block.
-    let mut open: Option<Option<Block>> = None;
-    for (i, line) in GUIDE.lines().enumerate() {
-        if let Some(block) = &mut open {
-            if line.trim_end() == "```" {
-                out.extend(open.take().flatten());
-            } else if let Some(b) = block {
-                b.text.push_str(line);
-                b.text.push('\n');
-            }
-            continue;
-        }
-        let Some(info) = line.strip_prefix("```") else { continue };
-        let fragment = match info.trim() {
-            "yaml" => false,
-            "yaml fragment" => true,
-            other if other.starts_with('y') => {
-                panic!("{GUIDE_PATH}:{}: use ```yaml or ```yaml fragment, not ```{other}", i + 1)
-            }
-            _ => {
-                open = Some(None);
-                continue;
-            }
-        };
-        open = Some(Some(Block { line: i + 1, fragment, text: String::new() }));
-    }
-    assert!(open.is_none(), "{GUIDE_PATH}: a fenced block is not closed");
-    out
+    fences::yaml_blocks(GUIDE, GUIDE_PATH)
 }
 
 /// A fresh temporary directory with the repository's layout around `docs/porting/`: an empty
@@ -141,8 +109,8 @@ fn every_whole_spec_of_the_guide_loads_or_is_a_porting_spec() {
         match mpc_spec::load(&path) {
             Ok(_) => loaded += 1,
             Err(report) => failures.push(format!(
-                "{GUIDE_PATH}:{}: a whole spec that is neither a file of docs/porting/ nor loads:\n{report}",
-                b.line
+                "{GUIDE_PATH}:{} (under {:?}): a whole spec that is neither a file of docs/porting/ nor loads:\n{report}",
+                b.line, b.section
             )),
         }
     }

@@ -16,6 +16,10 @@ use std::path::{Path, PathBuf};
 
 use mpc_spec::{ErrorKind, PointLocation, Problem, SPEC_KEYS};
 
+#[path = "common/fences.rs"]
+mod fences;
+use fences::Block;
+
 const DOC: &str = include_str!("../../docs/spec.md");
 const DOC_PATH: &str = "docs/spec.md";
 
@@ -248,54 +252,9 @@ fn every_map_of_the_decoder_is_in_spec_keys() {
     );
 }
 
-/// A fenced YAML block of the document.
-struct Block {
-    /// 1-based line of the opening fence.
-    line: usize,
-    /// The `## ` heading it is under.
-    section: String,
-    fragment: bool,
-    text: String,
-}
-
-/// Every ```yaml block of the document; any other YAML-like info string fails.
+/// Every fenced YAML block of the document.
 fn yaml_blocks() -> Vec<Block> {
-    let mut out = Vec::new();
-    let mut section = String::new();
-    // The block being read: `None` for another language's block.
-    let mut open: Option<Option<Block>> = None;
-    for (i, line) in DOC.lines().enumerate() {
-        if let Some(block) = &mut open {
-            if line.trim_end() == "```" {
-                out.extend(open.take().flatten());
-            } else if let Some(b) = block {
-                b.text.push_str(line);
-                b.text.push('\n');
-            }
-            continue;
-        }
-        if line.starts_with("## ") {
-            section = line.to_string();
-        }
-        let Some(info) = line.strip_prefix("```") else { continue };
-        let fragment = match info.trim() {
-            "yaml" => false,
-            "yaml fragment" => true,
-            other if other.starts_with('y') => {
-                panic!(
-                    "{DOC_PATH}:{}: use ```yaml (a complete spec) or ```yaml fragment, not ```{other}",
-                    i + 1
-                )
-            }
-            _ => {
-                open = Some(None);
-                continue;
-            }
-        };
-        open = Some(Some(Block { line: i + 1, section: section.clone(), fragment, text: String::new() }));
-    }
-    assert!(open.is_none(), "{DOC_PATH}: a fenced block is not closed");
-    out
+    fences::yaml_blocks(DOC, DOC_PATH)
 }
 
 /// Copies the URDFs of `generated/robots/<robot>/` into `dir/robots/<robot>/`.
