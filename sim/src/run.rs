@@ -15,7 +15,7 @@
 
 use mpc_runtime::exchange::{channel, Stamp};
 use mpc_runtime::perception::{ObstaclePipeline, Pose};
-use mpc_runtime::solver::{MuStrategy, Params, Report, Settings, Solver, Status, WarmStart};
+use mpc_runtime::solver::{MuStrategy, Params, Report, Settings, ShiftPolicy, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
 use crate::lidar::{Lidar, LidarConfig};
@@ -59,6 +59,8 @@ pub struct SimConfig {
     pub rti: bool,
     /// The solver's barrier strategy (the runtime's default: `Monotone`).
     pub mu_strategy: MuStrategy,
+    /// How the warm start is shifted between cycles (the runtime's default: `Classic`).
+    pub shift: ShiftPolicy,
 }
 
 impl Default for SimConfig {
@@ -80,6 +82,7 @@ impl Default for SimConfig {
             x0: None,
             rti: false,
             mu_strategy: MuStrategy::Monotone,
+            shift: ShiftPolicy::Classic,
         }
     }
 }
@@ -196,6 +199,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
     let mut settings = Settings::for_problem::<P>();
     settings.time_limit = config.time_limit.unwrap_or(f64::INFINITY);
     settings.mu_strategy = config.mu_strategy;
+    settings.shift = config.shift;
     let mut solver = Solver::<P>::new(settings).map_err(|e| SimError(e.to_string()))?;
     let mut pipeline = ObstaclePipeline::new(config.voxel_size, k).map_err(|e| SimError(e.to_string()))?;
     let mut lidar = Lidar::new(config.lidar, config.seed);

@@ -13,7 +13,7 @@
 
 use mpc_generated::{FetchSafe, FetchSeed, FetchSeedN40, FetchSeedN80, TiagoWb};
 use mpc_runtime::solver::Status;
-use mpc_runtime::solver::{MuStrategy, Settings};
+use mpc_runtime::solver::{MuStrategy, Settings, ShiftPolicy};
 use mpc_runtime::Ocp;
 use mpc_sim::metrics::percentile;
 use mpc_sim::{simulate, SimConfig, World};
@@ -198,9 +198,9 @@ fn tuning_cost(quick: bool) {
     let runs = if quick { 1 } else { 5 };
     fn fetch(baked: bool) -> Loop {
         if baked {
-            demo_loop::<FetchSeedBaked>(MuStrategy::Monotone)
+            demo_loop::<FetchSeedBaked>(MuStrategy::Monotone, ShiftPolicy::Classic)
         } else {
-            demo_loop::<FetchSeed>(MuStrategy::Monotone)
+            demo_loop::<FetchSeed>(MuStrategy::Monotone, ShiftPolicy::Classic)
         }
     }
     fn reach(baked: bool) -> Loop {
@@ -293,7 +293,7 @@ fn reach_scenario(quick: bool) {
             let i: Vec<f64> = run.steps.iter().map(|s| s.iterations as f64).collect();
             row.1.push(figures(&t, &i));
         }
-        let (t, i) = demo_loop::<FetchSeed>(MuStrategy::Monotone);
+        let (t, i) = demo_loop::<FetchSeed>(MuStrategy::Monotone, ShiftPolicy::Classic);
         rows[2].1.push(figures(&t, &i));
     }
     println!(
@@ -368,13 +368,20 @@ fn outside_bounds(quick: bool) {
     );
 }
 
+/// The variants of `strategies`, in their interleaving order.
+const VARIANTS: [(MuStrategy, ShiftPolicy); 3] = [
+    (MuStrategy::Monotone, ShiftPolicy::Classic),
+    (MuStrategy::Monotone, ShiftPolicy::HoldTail),
+    (MuStrategy::Adaptive, ShiftPolicy::Classic),
+];
+
 /// Times (s) and Newton steps of one closed loop.
 type Loop = (Vec<f64>, Vec<f64>);
-/// A closed loop run with a barrier strategy.
-type LoopFn = fn(MuStrategy) -> Loop;
+/// A closed loop run with a barrier strategy and a shift policy.
+type LoopFn = fn(MuStrategy, ShiftPolicy) -> Loop;
 
-fn demo_loop<P: Ocp>(mu_strategy: MuStrategy) -> Loop {
-    let config = SimConfig { duration: STEPS as f64 * P::DT, mu_strategy, ..SimConfig::default() };
+fn demo_loop<P: Ocp>(mu_strategy: MuStrategy, shift: ShiftPolicy) -> Loop {
+    let config = SimConfig { duration: STEPS as f64 * P::DT, mu_strategy, shift, ..SimConfig::default() };
     let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
     (
         run.steps.iter().map(|s| s.solve_time).collect(),
@@ -382,20 +389,22 @@ fn demo_loop<P: Ocp>(mu_strategy: MuStrategy) -> Loop {
     )
 }
 
-fn reach(mu_strategy: MuStrategy) -> Loop {
+fn reach(mu_strategy: MuStrategy, shift: ShiftPolicy) -> Loop {
     let mut settings = Settings::for_problem::<TiagoWb>();
     settings.mu_strategy = mu_strategy;
+    settings.shift = shift;
     let rec = reach_loop::<TiagoWb>(&TIAGO_WB, WB_STEPS, settings);
     (rec.times, rec.iterations.iter().map(|&i| i as f64).collect())
 }
 
-/// The barrier strategies side by side on the same loops, runs interleaved (monotone, adaptive,
-/// monotone, ...): median, p99 and max solve time and the Newton steps, each the median over the
-/// runs with its range, and the ratio of the medians.
+/// The barrier strategies and shift policies side by side on the same loops, runs interleaved
+/// (monotone, monotone with the tail held, adaptive, monotone, ...): median, p99 and max solve
+/// time and the Newton steps, each the median over the runs with its range, and the ratios of
+/// the medians to the default's (monotone, classic shift).
 fn strategies(quick: bool) {
     let runs = if quick { 1 } else { 5 };
     println!(
-        "barrier strategies, same run ({runs} interleaved runs each; median [min, max] over runs): Monotone (default) vs Adaptive (Mehrotra)"
+        "barrier strategies and shift policies, same run ({runs} interleaved runs each; median [min, max] over runs): Monotone (default), Monotone with ShiftPolicy::HoldTail, Adaptive (Mehrotra)"
     );
     println!(
         "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",
@@ -407,10 +416,10 @@ fn strategies(quick: bool) {
         ("tiago_wb reach", reach),
     ];
     for (name, f) in loops {
-        let mut per: [Vec<[f64; 6]>; 2] = [Vec::new(), Vec::new()];
+        let mut per: [Vec<[f64; 6]>; 3] = [Vec::new(), Vec::new(), Vec::new()];
         for _ in 0..runs {
-            for (si, strategy) in [MuStrategy::Monotone, MuStrategy::Adaptive].into_iter().enumerate() {
-                let (mut t, mut it) = f(strategy);
+            for (si, (strategy, shift)) in VARIANTS.into_iter().enumerate() {
+                let (mut t, mut it) = f(strategy, shift);
                 let sum: f64 = it.iter().sum();
                 t.sort_by(f64::total_cmp);
                 it.sort_by(f64::total_cmp);
@@ -429,7 +438,7 @@ fn strategies(quick: bool) {
             x.sort_by(f64::total_cmp);
             format!("{:.d$} [{:.d$}, {:.d$}]", percentile(&x, 50.0), x[0], x[x.len() - 1], d = d)
         };
-        for (si, label) in ["Monotone", "Adaptive"].iter().enumerate() {
+        for (si, label) in ["Monotone", "Mono+hold", "Adaptive"].iter().enumerate() {
             println!(
                 "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",
                 name,
@@ -447,7 +456,12 @@ fn strategies(quick: bool) {
             x.sort_by(f64::total_cmp);
             percentile(&x, 50.0)
         };
-        println!("{:<16} adaptive / monotone median solve time: {:.2}x", name, med(1) / med(0));
+        println!(
+            "{:<16} median solve time: hold / classic {:.2}x, adaptive / monotone {:.2}x",
+            name,
+            med(1) / med(0),
+            med(2) / med(0)
+        );
     }
 }
 

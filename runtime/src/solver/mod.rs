@@ -57,7 +57,8 @@ use core::marker::PhantomData;
 use crate::problem::Ocp;
 use structure::Structure;
 pub use types::{
-    Guess, Kkt, MuStrategy, Params, Report, Settings, SettingsError, Solution, Status, TuningError, WarmStart,
+    Guess, Kkt, MuStrategy, Params, Report, Settings, SettingsError, ShiftPolicy, Solution, Status,
+    TuningError, WarmStart,
 };
 
 /// Condensed Newton weight of one soft row after eliminating `sigma` and `t`:
@@ -723,18 +724,29 @@ impl<P: Ocp> Solver<P> {
 
     /// Shifts the stored previous solution one stage for the next control cycle, primal and
     /// dual: stage `k` takes stage `k + 1`'s values, the last stage is duplicated (`w_{N-1}` keeps
-    /// its controls and takes `x_N` as its state). No allocation.
+    /// its controls and takes `x_N` as its state). With [`ShiftPolicy::HoldTail`] the controls
+    /// and slacks of the stages `M - 1..N` (and their bound multipliers) stay where they are.
+    /// No allocation.
     pub fn shift(&mut self) {
         if !self.has_warm {
             return;
         }
         let (n, nx, nw) = (P::N, P::NX, P::NW);
+        // The first stage whose controls and slacks stay: `n` (none) for the classic shift.
+        let hold = match self.settings.shift {
+            ShiftPolicy::HoldTail if P::M >= 1 && P::M < n => P::M - 1,
+            _ => n,
+        };
         let w = &mut self.warm;
         for a in [&mut w.v, &mut w.zl, &mut w.zu] {
             if n >= 2 {
-                a.copy_within(nw..n * nw, 0);
+                // States of every stage; controls and slacks of the stages before `hold`.
+                for k in 0..n - 1 {
+                    let end = if k < hold { (k + 1) * nw } else { k * nw + nx };
+                    a.copy_within((k + 1) * nw..end + nw, k * nw);
+                }
             }
-            // w_{N-1}: state from x_N, controls duplicated.
+            // w_{N-1}: state from x_N, controls duplicated (or held).
             a.copy_within(n * nw..n * nw + nx, (n - 1) * nw);
         }
         shift_blocks(&mut w.lam, nx, n);

@@ -28,6 +28,9 @@ pub struct Settings {
     pub warm_mu_init: f64,
     /// How the barrier parameter moves (see [`MuStrategy`]).
     pub mu_strategy: MuStrategy,
+    /// How [`Solver::shift`](super::Solver::shift) moves the previous solution for the next
+    /// cycle (see [`ShiftPolicy`]).
+    pub shift: ShiftPolicy,
     /// Barrier decrease factor `kappa_mu` of the Fiacco-McCormick update.
     pub mu_linear_decrease: f64,
     /// Superlinear exponent `theta_mu` of the barrier update: `mu+ = min(kappa_mu mu, mu^theta)`.
@@ -107,6 +110,7 @@ impl Settings {
             mu_init: 0.1,
             warm_mu_init: d.tolerance / 10.0,
             mu_strategy: MuStrategy::Monotone,
+            shift: ShiftPolicy::Classic,
             mu_linear_decrease: 0.2,
             mu_superlinear_power: 1.5,
             barrier_tol_factor: 10.0,
@@ -213,6 +217,28 @@ pub enum MuStrategy {
     /// with the same factorization. When the KKT error stops falling (above 0.9999 times the
     /// largest of the last four), the solve continues in `Monotone` mode from `0.8 mu_avg`.
     Adaptive,
+}
+
+/// How [`Solver::shift`](super::Solver::shift) turns the previous solution into the next cycle's
+/// warm start. The states always move one stage forward (`x_k` takes `x_{k+1}`: the robot has
+/// moved one step along the plan), and so do the multipliers of the dynamics, the soft rows and
+/// the speed norm, the last stage duplicated; the policies differ in the controls and slacks
+/// (`w_k` past its state) and their bound multipliers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ShiftPolicy {
+    /// Every stage's controls and slacks move one stage forward too, the last stage's
+    /// duplicated (acados' shift initialization).
+    #[default]
+    Classic,
+    /// The controls and slacks move one stage forward within the CBF horizon only; from its
+    /// last stage `M - 1` to `N - 1` each stage keeps its own (held at their index in the
+    /// horizon). The classic shift gives stage `M - 1` the controls of old stage `M`, planned
+    /// without CBFs, and moves the end-of-horizon part of the plan one stage early; held, each
+    /// stage past the CBF horizon starts from controls planned under its own constraints and at
+    /// its own distance from the horizon's end. The same as `Classic` when there are no CBF
+    /// stages or they span the horizon (`M = 0` or `M = N`). Measured on the closed loops (see
+    /// the README, "Barrier strategy").
+    HoldTail,
 }
 
 /// The parameters of one solve, flat row-major slices.

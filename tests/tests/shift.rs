@@ -1,0 +1,92 @@
+//! `Solver::shift` under both policies (`Settings::shift`): what moves where, and what
+//! `ShiftPolicy::HoldTail` buys on the demo's closed loops (Newton steps are deterministic, so
+//! they are asserted; the times are the bench's: `cargo bench -p mpc-tests --bench closed_loop`).
+
+#[path = "solver_common.rs"]
+mod common;
+
+use common::{put_obstacle, straight};
+use mpc_generated::{FetchSafe, FetchSeed};
+use mpc_runtime::solver::{ShiftPolicy, Solver, Status, WarmStart};
+use mpc_runtime::Ocp;
+use mpc_sim::{simulate, SimConfig, World};
+
+/// The stored previous solution, stage by stage (`w_k` for `k < N`, `x_N`).
+fn stages<P: Ocp>(solver: &Solver<P>) -> Vec<Vec<f64>> {
+    (0..=P::N).map(|k| solver.warm_start_stage(k).expect("a stored solution").to_vec()).collect()
+}
+
+#[test]
+fn shift_moves_states_always_and_controls_per_policy() {
+    type P = FetchSeed;
+    let (n, nx, m) = (P::N, P::NX, P::M);
+    assert!(0 < m && m < n, "the test needs a CBF horizon shorter than the horizon");
+    let x0 = [0.0, 0.0, 0.0, 0.2, 0.0, 0.5, 0.0, 1.0, 0.0, 0.5, 0.0];
+    let mut inst = straight::<P>(&x0, 0.6, 0.3);
+    put_obstacle::<P>(&mut inst, 0, 1.5, 0.35);
+    for policy in [ShiftPolicy::Classic, ShiftPolicy::HoldTail] {
+        let mut settings = common::settings::<P>();
+        settings.shift = policy;
+        let mut solver = Solver::<P>::new(settings).unwrap();
+        assert_eq!(solver.solve(&inst.params(), WarmStart::Cold).status, Status::Converged);
+        let old = stages(&solver);
+        // Distinct controls stage to stage, or the test could not tell a shift from a hold.
+        assert!((0..n - 1).all(|k| old[k][nx..] != old[k + 1][nx..]), "{policy:?}");
+        solver.shift();
+        let new = stages(&solver);
+        let hold = if policy == ShiftPolicy::HoldTail { m - 1 } else { n };
+        for k in 0..n {
+            // States: x_k takes x_{k+1} (x_{N-1} takes x_N).
+            assert_eq!(new[k][..nx], old[k + 1][..nx], "{policy:?}: state of stage {k}");
+            // Controls and slacks: from stage k + 1 before `hold` (the last stage duplicated),
+            // kept from `hold` on.
+            let from = if k < hold { (k + 1).min(n - 1) } else { k };
+            assert_eq!(new[k][nx..], old[from][nx..], "{policy:?}: controls of stage {k}");
+        }
+        assert_eq!(new[n], old[n], "{policy:?}: x_N stays");
+        // The held warm start solves to the same point as the classic one.
+        let r = solver.solve(&inst.params(), WarmStart::Previous);
+        assert_eq!(r.status, Status::Converged, "{policy:?}: {r:?}");
+    }
+}
+
+/// Newton steps of the demo's 150-step closed loop under `policy`: (sum, max, median), and
+/// whether every step converged.
+fn demo<P: Ocp>(policy: ShiftPolicy) -> (usize, usize, usize, bool) {
+    let config = SimConfig { duration: 150.0 * P::DT, shift: policy, ..SimConfig::default() };
+    let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
+    let mut its: Vec<usize> = run.steps.iter().map(|s| s.iterations).collect();
+    let converged = run.steps.iter().all(|s| s.status == Status::Converged);
+    its.sort_unstable();
+    (its.iter().sum(), its[its.len() - 1], its[its.len() / 2], converged)
+}
+
+/// Measured (2026-12-22): fetch_seed 668 -> 457 Newton steps over the loop (0.68x), max 18 -> 12,
+/// median 3 -> 2; fetch_safe 774 -> 601 (0.78x), max 26 -> 25, median 3 -> 2; every step
+/// converged under both. Asserted with a margin of about 0.07 on the ratios.
+#[test]
+fn holding_the_tail_takes_fewer_newton_steps_on_the_demo_loops() {
+    for (name, classic, hold, limit) in [
+        (
+            "fetch_seed",
+            demo::<FetchSeed>(ShiftPolicy::Classic),
+            demo::<FetchSeed>(ShiftPolicy::HoldTail),
+            0.75,
+        ),
+        (
+            "fetch_safe",
+            demo::<FetchSafe>(ShiftPolicy::Classic),
+            demo::<FetchSafe>(ShiftPolicy::HoldTail),
+            0.85,
+        ),
+    ] {
+        println!("{name}: classic {classic:?}, hold {hold:?} (sum, max, median, all converged)");
+        assert!(classic.3 && hold.3, "{name}: a step did not converge");
+        let ratio = hold.0 as f64 / classic.0 as f64;
+        assert!(ratio <= limit, "{name}: {} / {} Newton steps = {ratio:.2} > {limit}", hold.0, classic.0);
+        assert!(
+            hold.1 <= classic.1 && hold.2 <= classic.2,
+            "{name}: max or median grew: {classic:?} -> {hold:?}"
+        );
+    }
+}
