@@ -368,11 +368,12 @@ fn outside_bounds(quick: bool) {
     );
 }
 
-/// The variants of `strategies`, in their interleaving order.
-const VARIANTS: [(MuStrategy, ShiftPolicy); 3] = [
-    (MuStrategy::Monotone, ShiftPolicy::Classic),
-    (MuStrategy::Monotone, ShiftPolicy::HoldTail),
-    (MuStrategy::Adaptive, ShiftPolicy::Classic),
+/// The variants of `strategies` with their labels, in their interleaving order (the first is
+/// the default, the others' ratios are to it).
+const VARIANTS: [(&str, MuStrategy, ShiftPolicy); 3] = [
+    ("Monotone", MuStrategy::Monotone, ShiftPolicy::Classic),
+    ("Mono+hold", MuStrategy::Monotone, ShiftPolicy::HoldTail),
+    ("Adaptive", MuStrategy::Adaptive, ShiftPolicy::Classic),
 ];
 
 /// Times (s) and Newton steps of one closed loop.
@@ -416,9 +417,9 @@ fn strategies(quick: bool) {
         ("tiago_wb reach", reach),
     ];
     for (name, f) in loops {
-        let mut per: [Vec<[f64; 6]>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        let mut per: [Vec<[f64; 6]>; VARIANTS.len()] = std::array::from_fn(|_| Vec::new());
         for _ in 0..runs {
-            for (si, (strategy, shift)) in VARIANTS.into_iter().enumerate() {
+            for (si, (_, strategy, shift)) in VARIANTS.into_iter().enumerate() {
                 let (mut t, mut it) = f(strategy, shift);
                 let sum: f64 = it.iter().sum();
                 t.sort_by(f64::total_cmp);
@@ -438,7 +439,7 @@ fn strategies(quick: bool) {
             x.sort_by(f64::total_cmp);
             format!("{:.d$} [{:.d$}, {:.d$}]", percentile(&x, 50.0), x[0], x[x.len() - 1], d = d)
         };
-        for (si, label) in ["Monotone", "Mono+hold", "Adaptive"].iter().enumerate() {
+        for (si, (label, _, _)) in VARIANTS.iter().enumerate() {
             println!(
                 "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",
                 name,

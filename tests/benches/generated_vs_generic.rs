@@ -72,26 +72,18 @@ fn benches(c: &mut Criterion) {
         group.bench_function("generated solve", |b| {
             b.iter(|| black_box(generated.solve(black_box(&inst.params()), fixture.generated_start())))
         });
-        group.bench_function("generic solve", |b| {
-            b.iter(|| {
-                black_box(generic.solve(
-                    black_box(&inst.x0),
-                    black_box(&inst.xref),
-                    black_box(&inst.obstacles),
-                    generic_start(&fixture),
-                ))
-            })
-        });
-        group.bench_function("generic solve (tuned)", |b| {
-            b.iter(|| {
-                black_box(tuned.solve(
-                    black_box(&inst.x0),
-                    black_box(&inst.xref),
-                    black_box(&inst.obstacles),
-                    generic_start(&fixture),
-                ))
-            })
-        });
+        for (label, solver) in [("generic solve", &mut generic), ("generic solve (tuned)", &mut tuned)] {
+            group.bench_function(label, |b| {
+                b.iter(|| {
+                    black_box(solver.solve(
+                        black_box(&inst.x0),
+                        black_box(&inst.xref),
+                        black_box(&inst.obstacles),
+                        generic_start(&fixture),
+                    ))
+                })
+            });
+        }
         group.finish();
     }
 }

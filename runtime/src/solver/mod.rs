@@ -740,10 +740,11 @@ impl<P: Ocp> Solver<P> {
         let w = &mut self.warm;
         for a in [&mut w.v, &mut w.zl, &mut w.zu] {
             if n >= 2 {
-                // States of every stage; controls and slacks of the stages before `hold`.
-                for k in 0..n - 1 {
-                    let end = if k < hold { (k + 1) * nw } else { k * nw + nx };
-                    a.copy_within((k + 1) * nw..end + nw, k * nw);
+                // Whole stages before `hold` in one move; from `hold` on, the states only.
+                let whole = hold.min(n - 1);
+                a.copy_within(nw..(whole + 1) * nw, 0);
+                for k in whole..n - 1 {
+                    a.copy_within((k + 1) * nw..(k + 1) * nw + nx, k * nw);
                 }
             }
             // w_{N-1}: state from x_N, controls duplicated (or held).
