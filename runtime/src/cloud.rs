@@ -23,17 +23,20 @@
 //! 5. **Padding.** When fewer than `K` centroids exist, the remaining obstacles are
 //!    [`PAD_DISTANCE`] from the first body along the map's +x axis (see there: they never
 //!    activate a CBF row).
+//! 6. **Slots** (optional, [`CloudPipeline::set_slot_order`]): nearest first by default; with
+//!    [`SlotOrder::Stable`] each point stays in its row from one cloud to the next while it
+//!    moves less than a voxel edge (see [`SlotOrder`]).
 //!
 //! # Memory
 //! [`CloudPipeline::new`] allocates every buffer for a capacity of points and `K` obstacles;
 //! [`CloudPipeline::process`] and the writer allocate nothing and do not panic.
 
-pub use crate::perception::{PerceptionError, PAD_DISTANCE};
+pub use crate::perception::{PerceptionError, SlotOrder, PAD_DISTANCE};
 use alloc::{vec, vec::Vec};
 
 #[cfg(not(feature = "std"))]
 use crate::math::Float as _;
-use crate::voxel::{Nearest, VoxelGrid};
+use crate::voxel::{Nearest, Slots, VoxelGrid};
 
 /// A body of the robot the obstacle points are kept clear of, in the map frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -68,6 +71,8 @@ pub struct CloudPipeline {
     nearest: Nearest<3>,
     // The obstacles, padded to K.
     obstacles: Vec<[f64; 3]>,
+    // Where the kept centroids go in `obstacles`.
+    slots: Slots,
     valid_points: usize,
 }
 
@@ -88,6 +93,7 @@ impl CloudPipeline {
             grid: VoxelGrid::new(max_points),
             nearest: Nearest::new(k),
             obstacles: vec![[PAD_DISTANCE, 0.0, 0.0]; k],
+            slots: Slots::new(k),
             valid_points: 0,
         })
     }
@@ -107,9 +113,23 @@ impl CloudPipeline {
         self.capacity
     }
 
+    /// The order of the obstacles (default [`SlotOrder::NearestFirst`]: by clearance).
+    pub fn slot_order(&self) -> SlotOrder {
+        self.slots.order()
+    }
+
+    /// Sets the order of the obstacles from the next cloud on ([`SlotOrder::Stable`] for a
+    /// warm-started closed loop).
+    pub fn set_slot_order(&mut self, order: SlotOrder) {
+        self.slots.set_order(order);
+    }
+
     /// Heap bytes held by the pipeline (every buffer's capacity).
     pub fn workspace_bytes(&self) -> usize {
-        self.grid.bytes() + self.nearest.bytes() + core::mem::size_of_val(&self.obstacles[..])
+        self.grid.bytes()
+            + self.nearest.bytes()
+            + self.slots.bytes()
+            + core::mem::size_of_val(&self.obstacles[..])
     }
 
     /// Processes one cloud of map-frame points against the robot's `bodies` (at least one, each
@@ -140,12 +160,9 @@ impl CloudPipeline {
             let c = self.grid.centroid(v);
             self.nearest.offer(bodies.iter().map(|b| b.clearance(c)).fold(f64::INFINITY, f64::min), c);
         }
-        let (found, o) = (self.nearest.found(), bodies[0].center);
-        for j in 0..self.k {
-            self.obstacles[j] =
-                if j < found { self.nearest.point(j) } else { [o[0] + PAD_DISTANCE, o[1], o[2]] };
-        }
-        Ok(found)
+        let o = bodies[0].center;
+        self.slots.place(&self.nearest, &mut self.obstacles, [o[0] + PAD_DISTANCE, o[1], o[2]], s);
+        Ok(self.nearest.found())
     }
 
     /// The number of real centroids of the last cloud (the rest of [`Self::obstacles`] is
@@ -164,7 +181,8 @@ impl CloudPipeline {
         self.valid_points
     }
 
-    /// The `K` obstacles of the last cloud, nearest first, padded (see [`PAD_DISTANCE`]).
+    /// The `K` obstacles of the last cloud, padded (see [`PAD_DISTANCE`]), in the [`SlotOrder`]
+    /// set (nearest first by default).
     pub fn obstacles(&self) -> &[[f64; 3]] {
         &self.obstacles
     }

@@ -20,12 +20,17 @@
 //! 6. **Padding.** When fewer than `K` centroids exist, the remaining obstacles are
 //!    [`PAD_DISTANCE`] (1 km) from the robot along the map's +x axis; see [`PAD_DISTANCE`] for
 //!    why they can never activate a CBF row.
+//! 7. **Slots** (optional, [`ObstaclePipeline::set_slot_order`]). By default the `K` obstacles
+//!    are written nearest first, as above. With [`SlotOrder::Stable`] the same `K` points are
+//!    written so that each stays in the row it held in the previous scan while it moves less
+//!    than a voxel edge (see [`SlotOrder`]): the problem is the same, the warm start better.
 //!
 //! # Memory
 //! [`ObstaclePipeline::new`] allocates every buffer for a capacity of beams (default
 //! [`MAX_BEAMS`]) and `K` obstacles; [`ObstaclePipeline::process`] and the writers allocate
 //! nothing and do not panic.
 
+use crate::voxel::Slots;
 use alloc::{vec, vec::Vec};
 
 #[cfg(not(feature = "std"))]
@@ -49,6 +54,28 @@ pub const MAX_BEAMS: usize = 2048;
 /// stays 0 and its multiplier vanishes: the padding never changes the solution. (1 km keeps `h`
 /// far from the range where `f64` loses the metre-scale terms.)
 pub const PAD_DISTANCE: f64 = 1000.0;
+
+/// The order of the `K` obstacles a pipeline writes (the solver's soft rows, one per obstacle).
+///
+/// The problem does not depend on it: every obstacle row has the same form and weight, so a
+/// permutation of the obstacles permutes the rows' slacks and multipliers and leaves the
+/// solution as it was. A warm start does depend on it: the previous solution's slack and
+/// multiplier of row `j` are a good start for row `j` only if row `j` still holds the same
+/// obstacle. Nearest first, the rows are re-sorted by distance at every scan as the robot
+/// drives past a box, and the warm multipliers land on the wrong obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SlotOrder {
+    /// Nearest first, ties in first-appearance order: the seed's order, bit for bit (the
+    /// default).
+    #[default]
+    NearestFirst,
+    /// The same `K` points, each centroid in the slot it held in the previous scan when it lies
+    /// within one voxel edge of the centroid that slot held (the nearest such free slot; the
+    /// points taken nearest first); new centroids take the freed slots in index order, then the
+    /// padding. For a closed loop that warm starts the solver: on the demo loops it cuts the
+    /// Newton steps (see the README's "Shift policy and obstacle slots").
+    Stable,
+}
 
 /// A 2-D LIDAR scan (the fields of a ROS `sensor_msgs/LaserScan` that the pipeline reads).
 #[derive(Debug, Clone, Copy)]
@@ -125,6 +152,8 @@ pub struct ObstaclePipeline {
     nearest: Nearest<2>,
     // The obstacles, padded to K.
     obstacles: Vec<[f64; 2]>,
+    // Where the kept centroids go in `obstacles`.
+    slots: Slots,
     valid_beams: usize,
 }
 
@@ -150,6 +179,7 @@ impl ObstaclePipeline {
             grid: VoxelGrid::new(max_beams),
             nearest: Nearest::new(k),
             obstacles: vec![[PAD_DISTANCE, 0.0]; k],
+            slots: Slots::new(k),
             valid_beams: 0,
         })
     }
@@ -167,6 +197,17 @@ impl ObstaclePipeline {
     /// The beam capacity.
     pub fn capacity(&self) -> usize {
         self.capacity
+    }
+
+    /// The order of the obstacles (default [`SlotOrder::NearestFirst`]).
+    pub fn slot_order(&self) -> SlotOrder {
+        self.slots.order()
+    }
+
+    /// Sets the order of the obstacles from the next scan on ([`SlotOrder::Stable`] for a
+    /// warm-started closed loop).
+    pub fn set_slot_order(&mut self, order: SlotOrder) {
+        self.slots.set_order(order);
     }
 
     /// Processes one scan taken at `pose`; returns the number of real centroids kept
@@ -204,12 +245,9 @@ impl ObstaclePipeline {
             let (dx, dy) = (c[0] - pose.x, c[1] - pose.y);
             self.nearest.offer(dx * dx + dy * dy, c);
         }
-        let found = self.nearest.found();
-        for j in 0..self.k {
-            self.obstacles[j] =
-                if j < found { self.nearest.point(j) } else { [pose.x + PAD_DISTANCE, pose.y] };
-        }
-        Ok(found)
+        let pad = [pose.x + PAD_DISTANCE, pose.y];
+        self.slots.place(&self.nearest, &mut self.obstacles, pad, self.voxel_size);
+        Ok(self.nearest.found())
     }
 
     /// The number of real centroids of the last scan (the rest of [`Self::obstacles`] is padding).
@@ -227,7 +265,8 @@ impl ObstaclePipeline {
         self.valid_beams
     }
 
-    /// The `K` obstacles of the last scan, nearest first, padded (see [`PAD_DISTANCE`]).
+    /// The `K` obstacles of the last scan, padded (see [`PAD_DISTANCE`]), in the
+    /// [`SlotOrder`] set (nearest first by default).
     pub fn obstacles(&self) -> &[[f64; 2]] {
         &self.obstacles
     }

@@ -4,6 +4,7 @@
 //! Each pipeline computes its own voxel keys (the 2-D one truncates toward zero, as the seed
 //! does; the 3-D one floors) and its own distance.
 
+use crate::perception::SlotOrder;
 use alloc::{vec, vec::Vec};
 
 const EMPTY: u32 = u32::MAX;
@@ -148,5 +149,93 @@ impl<const D: usize> Nearest<D> {
     /// Heap bytes held.
     pub(crate) fn bytes(&self) -> usize {
         core::mem::size_of_val(&self.items[..])
+    }
+}
+
+/// Where the `K` kept points go in the obstacle buffer: nearest first, or each in the slot it
+/// held in the previous scan (see [`crate::perception::SlotOrder`]). Its two flag buffers are
+/// allocated once.
+#[derive(Debug, Clone)]
+pub(crate) struct Slots {
+    order: SlotOrder,
+    // Per slot: already given a point of this scan.
+    taken: Vec<bool>,
+    // Per kept point: already placed in a slot.
+    placed: Vec<bool>,
+}
+
+impl Slots {
+    /// Slots for `k >= 1` obstacles, nearest first.
+    pub(crate) fn new(k: usize) -> Self {
+        Slots { order: SlotOrder::NearestFirst, taken: vec![false; k], placed: vec![false; k] }
+    }
+
+    pub(crate) fn order(&self) -> SlotOrder {
+        self.order
+    }
+
+    pub(crate) fn set_order(&mut self, order: SlotOrder) {
+        self.order = order;
+    }
+
+    /// Writes the kept points of `nearest` into `slots` (`K` long, holding the previous scan's
+    /// obstacles), the free slots padded with `pad`. With [`SlotOrder::Stable`], a point within
+    /// `radius` of the point a slot held before takes that slot (the nearest such free slot,
+    /// points taken nearest first); the other points take the remaining slots in index order.
+    pub(crate) fn place<const D: usize>(
+        &mut self,
+        nearest: &Nearest<D>,
+        slots: &mut [[f64; D]],
+        pad: [f64; D],
+        radius: f64,
+    ) {
+        let (k, found) = (slots.len(), nearest.found());
+        if self.order == SlotOrder::NearestFirst {
+            for (j, s) in slots.iter_mut().enumerate() {
+                *s = if j < found { nearest.point(j) } else { pad };
+            }
+            return;
+        }
+        self.taken.fill(false);
+        self.placed.fill(false);
+        let r2 = radius * radius;
+        for j in 0..found {
+            let c = nearest.point(j);
+            let mut best = (k, r2);
+            for (i, s) in slots.iter().enumerate() {
+                // A taken slot already holds this scan's point; the free ones the previous scan's.
+                if self.taken[i] {
+                    continue;
+                }
+                let d2: f64 = s.iter().zip(&c).map(|(a, b)| (a - b) * (a - b)).sum();
+                if d2 < best.1 {
+                    best = (i, d2);
+                }
+            }
+            if best.0 < k {
+                self.taken[best.0] = true;
+                self.placed[j] = true;
+                slots[best.0] = c;
+            }
+        }
+        let mut free = 0;
+        for j in 0..k {
+            if j < found && self.placed[j] {
+                continue;
+            }
+            while free < k && self.taken[free] {
+                free += 1;
+            }
+            if free == k {
+                break;
+            }
+            self.taken[free] = true;
+            slots[free] = if j < found { nearest.point(j) } else { pad };
+        }
+    }
+
+    /// Heap bytes held.
+    pub(crate) fn bytes(&self) -> usize {
+        core::mem::size_of_val(&self.taken[..]) + core::mem::size_of_val(&self.placed[..])
     }
 }

@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 
 use mpc_runtime::alloc_count::{allocations, live_bytes, CountingAllocator};
-use mpc_runtime::cloud::{Body, CloudPipeline, PerceptionError, PAD_DISTANCE};
+use mpc_runtime::cloud::{Body, CloudPipeline, PerceptionError, SlotOrder, PAD_DISTANCE};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
@@ -189,4 +189,28 @@ fn the_nearest_body_decides() {
     pipeline.process(&[floor, shelf], &b).unwrap();
     let kept = pipeline.obstacles()[0];
     assert!((kept[2] - 1.05).abs() < 1e-12, "{kept:?}");
+}
+
+#[test]
+fn stable_slots_keep_each_obstacle_where_it_was() {
+    let (shelf, floor) = ([1.05, 0.05, 0.95], [0.05, 1.25, 0.15]);
+    let body = |x: f64, y: f64| [Body { center: [x, y, 0.0], radius: 0.3, planar: true }];
+    let mut nearest = CloudPipeline::new(0.2, 3, 8).unwrap();
+    let mut stable = CloudPipeline::new(0.2, 3, 8).unwrap();
+    assert_eq!(stable.slot_order(), SlotOrder::NearestFirst);
+    stable.set_slot_order(SlotOrder::Stable);
+    for p in [&mut nearest, &mut stable] {
+        p.process(&[shelf, floor], &body(0.0, 0.0)).unwrap();
+        assert_eq!(p.obstacles()[..2], [shelf, floor]);
+    }
+    // The base near the floor point: nearest first swaps the rows, the stable order does not.
+    nearest.process(&[shelf, floor], &body(-0.3, 0.9)).unwrap();
+    stable.process(&[shelf, floor], &body(-0.3, 0.9)).unwrap();
+    assert_eq!(nearest.obstacles()[..2], [floor, shelf]);
+    assert_eq!(stable.obstacles()[..2], [shelf, floor]);
+    assert_eq!(stable.obstacles()[2], [-0.3 + PAD_DISTANCE, 0.9, 0.0]);
+    // The shelf gone, a new point takes its slot.
+    let new = [-0.95, -1.35, 0.45];
+    stable.process(&[floor, new], &body(-0.3, 0.9)).unwrap();
+    assert_eq!(stable.obstacles()[..2], [new, floor]);
 }

@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 use mpc_runtime::alloc_count::{allocations, CountingAllocator};
 use mpc_runtime::perception::{
-    write_static_obstacles, ObstaclePipeline, PerceptionError, Pose, Scan, PAD_DISTANCE,
+    write_static_obstacles, ObstaclePipeline, PerceptionError, Pose, Scan, SlotOrder, PAD_DISTANCE,
 };
 
 #[global_allocator]
@@ -91,6 +91,17 @@ fn random_scan(rng: &mut Rng, ranges: &mut [f64], quantized: bool, valid_fractio
     }
 }
 
+/// A scan of 1,081 beams over 270 degrees, 0.05 to 25 m.
+fn wide_scan(ranges: &[f64]) -> Scan<'_> {
+    Scan {
+        ranges,
+        angle_min: -0.75 * PI,
+        angle_increment: 1.5 * PI / 1080.0,
+        range_min: 0.05,
+        range_max: 25.0,
+    }
+}
+
 #[test]
 fn random_scans_match_the_dictionary_reference_exactly() {
     let mut rng = Rng(0x5EED_0005);
@@ -111,13 +122,7 @@ fn random_scans_match_the_dictionary_reference_exactly() {
         } else {
             Pose { x: rng.range(-20.0, 20.0), y: rng.range(-20.0, 20.0), theta: rng.range(-PI, PI) }
         };
-        let scan = Scan {
-            ranges: &ranges,
-            angle_min: -0.75 * PI,
-            angle_increment: 1.5 * PI / 1080.0,
-            range_min: 0.05,
-            range_max: 25.0,
-        };
+        let scan = wide_scan(&ranges);
         for p in pipelines.iter_mut() {
             let found = p.process(&scan, pose).unwrap();
             let (want, want_found) = reference(&scan, pose, p.voxel_size(), p.k());
@@ -235,4 +240,115 @@ fn processing_a_scan_allocates_nothing() {
     // The counter does count (the test could fail).
     let v = std::hint::black_box(vec![1u8; 16]);
     assert!(allocations() > after && v.len() == 16);
+}
+
+/// A two-beam scan from `pose` (theta = 0) that hits the two map points: each alone in its
+/// voxel, so its centroid is the point (to rounding).
+fn process_points(p: &mut ObstaclePipeline, points: &[[f64; 2]; 2], pose: Pose) -> usize {
+    let mut beams: Vec<(f64, f64)> = points
+        .iter()
+        .map(|q| {
+            let (dx, dy) = (q[0] - pose.x, q[1] - pose.y);
+            (dy.atan2(dx), dx.hypot(dy))
+        })
+        .collect();
+    beams.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let ranges = [beams[0].1, beams[1].1];
+    let scan = Scan {
+        ranges: &ranges,
+        angle_min: beams[0].0,
+        angle_increment: beams[1].0 - beams[0].0,
+        range_min: 0.05,
+        range_max: 25.0,
+    };
+    p.process(&scan, pose).unwrap()
+}
+
+fn near(a: [f64; 2], b: [f64; 2]) -> bool {
+    (a[0] - b[0]).abs() < 1e-3 && (a[1] - b[1]).abs() < 1e-3
+}
+
+#[test]
+fn stable_slots_keep_each_obstacle_where_it_was() {
+    let (p1, p2, p3) = ([1.05, 0.05], [0.05, 1.25], [-0.95, -1.35]);
+    let mut nearest = ObstaclePipeline::new(0.2, 3).unwrap();
+    let mut stable = ObstaclePipeline::new(0.2, 3).unwrap();
+    assert_eq!(stable.slot_order(), SlotOrder::NearestFirst, "the seed's order is the default");
+    stable.set_slot_order(SlotOrder::Stable);
+    // From the origin p1 is nearer: both orders agree on the first scan.
+    let a = Pose::default();
+    assert_eq!(process_points(&mut nearest, &[p1, p2], a), 2);
+    assert_eq!(process_points(&mut stable, &[p1, p2], a), 2);
+    for p in [&nearest, &stable] {
+        let o = p.obstacles();
+        assert!(near(o[0], p1) && near(o[1], p2), "{o:?}");
+        assert_eq!(o[2], [PAD_DISTANCE, 0.0]);
+    }
+    // Driven towards p2 (the centroids within a voxel of where they were), p2 is nearer: nearest
+    // first swaps the rows, the stable order keeps them.
+    let b = Pose { x: -0.3, y: 0.9, theta: 0.0 };
+    process_points(&mut nearest, &[p1, p2], b);
+    process_points(&mut stable, &[p1, p2], b);
+    let (o, s) = (nearest.obstacles(), stable.obstacles());
+    assert!(near(o[0], p2) && near(o[1], p1), "{o:?}");
+    assert!(near(s[0], p1) && near(s[1], p2), "{s:?}");
+    assert_eq!(s[2], [b.x + PAD_DISTANCE, b.y]);
+    // p1 out of the scan, p3 new: p3 takes p1's freed slot, p2 stays.
+    process_points(&mut stable, &[p2, p3], b);
+    let s = stable.obstacles();
+    assert!(near(s[0], p3) && near(s[1], p2), "{s:?}");
+    // The same set as nearest first, in every case: the problem does not change.
+    process_points(&mut nearest, &[p2, p3], b);
+    let mut x: Vec<[f64; 2]> = nearest.obstacles().to_vec();
+    let mut y: Vec<[f64; 2]> = stable.obstacles().to_vec();
+    x.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    y.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    assert_eq!(x, y);
+}
+
+#[test]
+fn stable_slots_hold_the_nearest_set_on_random_scans_without_allocating() {
+    let mut rng = Rng(0x5EED_0006);
+    let mut ranges = vec![0.0; 1081];
+    let (mut nearest, mut stable) =
+        (ObstaclePipeline::new(0.2, 10).unwrap(), ObstaclePipeline::new(0.2, 10).unwrap());
+    stable.set_slot_order(SlotOrder::Stable);
+    let (mut x, mut y) = (vec![[0.0; 2]; 10], vec![[0.0; 2]; 10]);
+    let mut pose = Pose::default();
+    let (mut kept_slot, mut kept_nearest) = (0, 0);
+    let (mut prev, mut prev_nearest) = (vec![[0.0; 2]; 10], vec![[0.0; 2]; 10]);
+    let before = allocations();
+    for case in 0..300 {
+        // A scan of a static random world would need ray casting; a fresh random scan every
+        // tenth case, small moves of the pose in between (the same beams, so most centroids
+        // move by less than a voxel).
+        if case % 10 == 0 {
+            random_scan(&mut rng, &mut ranges, case % 20 == 0, 0.9);
+        }
+        pose.x += rng.range(-0.05, 0.05);
+        pose.y += rng.range(-0.05, 0.05);
+        let scan = wide_scan(&ranges);
+        assert_eq!(nearest.process(&scan, pose).unwrap(), stable.process(&scan, pose).unwrap());
+        x.copy_from_slice(nearest.obstacles());
+        y.copy_from_slice(stable.obstacles());
+        for (a, b) in prev.iter().zip(&y) {
+            kept_slot += usize::from((a[0] - b[0]).hypot(a[1] - b[1]) < 0.2);
+        }
+        prev.copy_from_slice(&y);
+        for (a, b) in prev_nearest.iter().zip(&x) {
+            kept_nearest += usize::from((a[0] - b[0]).hypot(a[1] - b[1]) < 0.2);
+        }
+        prev_nearest.copy_from_slice(&x);
+        x.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        y.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        assert_eq!(x, y, "case {case}: not the same obstacle set");
+    }
+    assert_eq!(allocations() - before, 0, "allocations while processing scans");
+    // The slots do stay: more obstacles are where they were the scan before than nearest first
+    // (measured: 2,662 and 1,413 of 3,000).
+    println!("slots that kept their obstacle: stable {kept_slot}, nearest first {kept_nearest} of 3000");
+    assert!(
+        kept_slot >= 2500 && kept_slot > kept_nearest + 1000,
+        "stable {kept_slot}, nearest first {kept_nearest} of 3000"
+    );
 }

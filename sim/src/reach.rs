@@ -20,7 +20,7 @@
 
 use std::time::Instant;
 
-use mpc_runtime::cloud::{Body, CloudPipeline};
+use mpc_runtime::cloud::{Body, CloudPipeline, SlotOrder};
 use mpc_runtime::exchange::channel;
 use mpc_runtime::solver::{Params, Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
@@ -105,6 +105,9 @@ pub struct ReachConfig {
     pub seed: u64,
     /// RK4 substeps of the plant per control step.
     pub substeps: usize,
+    /// The cloud pipeline's slot order (`NearestFirst`, the pipeline's default; see
+    /// [`SlotOrder`]).
+    pub slot_order: SlotOrder,
 }
 
 /// One control step of a reach run.
@@ -187,6 +190,7 @@ pub fn run_reach<P: Ocp>(
     let mut camera = DepthCamera::new(config.camera, config.seed);
     let mut pipeline =
         CloudPipeline::new(config.voxel_size, P::NOBS, camera.rays()).map_err(|e| e.to_string())?;
+    pipeline.set_slot_order(config.slot_order);
     let mut x = vec![0.0; nx];
     x[3..].copy_from_slice(&config.home);
     let mut xref = vec![0.0; (n + 1) * nx];
@@ -520,6 +524,7 @@ impl ReachConfig {
             voxel_size: 0.2,
             seed: 1,
             substeps: 4,
+            slot_order: SlotOrder::NearestFirst,
         }
     }
 }

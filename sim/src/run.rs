@@ -14,7 +14,7 @@
 //! solve times).
 
 use mpc_runtime::exchange::{channel, Stamp};
-use mpc_runtime::perception::{ObstaclePipeline, Pose};
+use mpc_runtime::perception::{ObstaclePipeline, Pose, SlotOrder};
 use mpc_runtime::solver::{MuStrategy, Params, Report, Settings, ShiftPolicy, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
@@ -61,6 +61,10 @@ pub struct SimConfig {
     pub mu_strategy: MuStrategy,
     /// How the warm start is shifted between cycles (the runtime's default: `Classic`).
     pub shift: ShiftPolicy,
+    /// The obstacle pipeline's slot order (the pipeline's default, the seed's `NearestFirst`;
+    /// `Stable` gives the same obstacle set and so the same problem, and a better warm start,
+    /// see [`SlotOrder`]).
+    pub slot_order: SlotOrder,
 }
 
 impl Default for SimConfig {
@@ -83,6 +87,7 @@ impl Default for SimConfig {
             rti: false,
             mu_strategy: MuStrategy::Monotone,
             shift: ShiftPolicy::Classic,
+            slot_order: SlotOrder::NearestFirst,
         }
     }
 }
@@ -202,6 +207,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
     settings.shift = config.shift;
     let mut solver = Solver::<P>::new(settings).map_err(|e| SimError(e.to_string()))?;
     let mut pipeline = ObstaclePipeline::new(config.voxel_size, k).map_err(|e| SimError(e.to_string()))?;
+    pipeline.set_slot_order(config.slot_order);
     let mut lidar = Lidar::new(config.lidar, config.seed);
     if lidar.beams() > pipeline.capacity() {
         return Err(SimError(format!(

@@ -12,6 +12,7 @@
 //! noisy: read medians and spreads, and compare horizons as the ratios printed from the same run.
 
 use mpc_generated::{FetchSafe, FetchSeed, FetchSeedN40, FetchSeedN80, TiagoWb};
+use mpc_runtime::perception::SlotOrder;
 use mpc_runtime::solver::Status;
 use mpc_runtime::solver::{MuStrategy, Settings, ShiftPolicy};
 use mpc_runtime::Ocp;
@@ -198,9 +199,9 @@ fn tuning_cost(quick: bool) {
     let runs = if quick { 1 } else { 5 };
     fn fetch(baked: bool) -> Loop {
         if baked {
-            demo_loop::<FetchSeedBaked>(MuStrategy::Monotone, ShiftPolicy::Classic)
+            demo_loop::<FetchSeedBaked>(DEFAULT)
         } else {
-            demo_loop::<FetchSeed>(MuStrategy::Monotone, ShiftPolicy::Classic)
+            demo_loop::<FetchSeed>(DEFAULT)
         }
     }
     fn reach(baked: bool) -> Loop {
@@ -293,7 +294,7 @@ fn reach_scenario(quick: bool) {
             let i: Vec<f64> = run.steps.iter().map(|s| s.iterations as f64).collect();
             row.1.push(figures(&t, &i));
         }
-        let (t, i) = demo_loop::<FetchSeed>(MuStrategy::Monotone, ShiftPolicy::Classic);
+        let (t, i) = demo_loop::<FetchSeed>(DEFAULT);
         rows[2].1.push(figures(&t, &i));
     }
     println!(
@@ -368,21 +369,28 @@ fn outside_bounds(quick: bool) {
     );
 }
 
-/// The variants of `strategies` with their labels, in their interleaving order (the first is
-/// the default, the others' ratios are to it).
-const VARIANTS: [(&str, MuStrategy, ShiftPolicy); 3] = [
-    ("Monotone", MuStrategy::Monotone, ShiftPolicy::Classic),
-    ("Mono+hold", MuStrategy::Monotone, ShiftPolicy::HoldTail),
-    ("Adaptive", MuStrategy::Adaptive, ShiftPolicy::Classic),
+/// The variants of `strategies` with their labels, in their interleaving order: the default
+/// first (Monotone, `ShiftPolicy::Classic`, `SlotOrder::NearestFirst`), the others' ratios are to
+/// it.
+const VARIANTS: [(&str, Variant); 4] = [
+    ("default", (MuStrategy::Monotone, ShiftPolicy::Classic, SlotOrder::NearestFirst)),
+    ("hold", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::NearestFirst)),
+    ("hold+slot", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::Stable)),
+    ("Adaptive", (MuStrategy::Adaptive, ShiftPolicy::Classic, SlotOrder::NearestFirst)),
 ];
 
+/// A barrier strategy, a shift policy and the obstacle pipeline's slot order.
+type Variant = (MuStrategy, ShiftPolicy, SlotOrder);
+/// The default variant.
+const DEFAULT: Variant = VARIANTS[0].1;
 /// Times (s) and Newton steps of one closed loop.
 type Loop = (Vec<f64>, Vec<f64>);
-/// A closed loop run with a barrier strategy and a shift policy.
-type LoopFn = fn(MuStrategy, ShiftPolicy) -> Loop;
+/// A closed loop run with a variant.
+type LoopFn = fn(Variant) -> Loop;
 
-fn demo_loop<P: Ocp>(mu_strategy: MuStrategy, shift: ShiftPolicy) -> Loop {
-    let config = SimConfig { duration: STEPS as f64 * P::DT, mu_strategy, shift, ..SimConfig::default() };
+fn demo_loop<P: Ocp>((mu_strategy, shift, slot_order): Variant) -> Loop {
+    let config =
+        SimConfig { duration: STEPS as f64 * P::DT, mu_strategy, shift, slot_order, ..SimConfig::default() };
     let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
     (
         run.steps.iter().map(|s| s.solve_time).collect(),
@@ -390,7 +398,8 @@ fn demo_loop<P: Ocp>(mu_strategy: MuStrategy, shift: ShiftPolicy) -> Loop {
     )
 }
 
-fn reach(mu_strategy: MuStrategy, shift: ShiftPolicy) -> Loop {
+/// The whole-body loop (static obstacle points: the slot order does not apply).
+fn reach((mu_strategy, shift, _): Variant) -> Loop {
     let mut settings = Settings::for_problem::<TiagoWb>();
     settings.mu_strategy = mu_strategy;
     settings.shift = shift;
@@ -398,18 +407,18 @@ fn reach(mu_strategy: MuStrategy, shift: ShiftPolicy) -> Loop {
     (rec.times, rec.iterations.iter().map(|&i| i as f64).collect())
 }
 
-/// The barrier strategies and shift policies side by side on the same loops, runs interleaved
-/// (monotone, monotone with the tail held, adaptive, monotone, ...): median, p99 and max solve
+/// The barrier strategies, shift policies and slot orders side by side on the same loops, runs
+/// interleaved (default, hold, hold+slot, adaptive, default, ...): median, p99 and max solve
 /// time and the Newton steps, each the median over the runs with its range, and the ratios of
-/// the medians to the default's (monotone, classic shift).
+/// the medians to the default's.
 fn strategies(quick: bool) {
     let runs = if quick { 1 } else { 5 };
     println!(
-        "barrier strategies and shift policies, same run ({runs} interleaved runs each; median [min, max] over runs): Monotone (default), Monotone with ShiftPolicy::HoldTail, Adaptive (Mehrotra)"
+        "barrier strategies, shift policies and obstacle slots, same run ({runs} interleaved runs each; median [min, max] over runs): default = Monotone + Classic shift + nearest-first obstacle slots; hold = ShiftPolicy::HoldTail; hold+slot = HoldTail + SlotOrder::Stable; Adaptive = Mehrotra, classic shift"
     );
     println!(
         "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",
-        "loop", "strategy", "median us", "p99 us", "max us", "Newton med", "Newton max", "Newton sum"
+        "loop", "variant", "median us", "p99 us", "max us", "Newton med", "Newton max", "Newton sum"
     );
     let loops: [(&str, LoopFn); 3] = [
         ("fetch_seed demo", demo_loop::<FetchSeed>),
@@ -419,8 +428,8 @@ fn strategies(quick: bool) {
     for (name, f) in loops {
         let mut per: [Vec<[f64; 6]>; VARIANTS.len()] = std::array::from_fn(|_| Vec::new());
         for _ in 0..runs {
-            for (si, (_, strategy, shift)) in VARIANTS.into_iter().enumerate() {
-                let (mut t, mut it) = f(strategy, shift);
+            for (si, (_, variant)) in VARIANTS.into_iter().enumerate() {
+                let (mut t, mut it) = f(variant);
                 let sum: f64 = it.iter().sum();
                 t.sort_by(f64::total_cmp);
                 it.sort_by(f64::total_cmp);
@@ -439,7 +448,7 @@ fn strategies(quick: bool) {
             x.sort_by(f64::total_cmp);
             format!("{:.d$} [{:.d$}, {:.d$}]", percentile(&x, 50.0), x[0], x[x.len() - 1], d = d)
         };
-        for (si, (label, _, _)) in VARIANTS.iter().enumerate() {
+        for (si, (label, _)) in VARIANTS.iter().enumerate() {
             println!(
                 "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",
                 name,
@@ -452,16 +461,22 @@ fn strategies(quick: bool) {
                 fig(&per[si], 5, 1.0, 0)
             );
         }
-        let med = |si: usize| {
-            let mut x: Vec<f64> = per[si].iter().map(|r| r[0]).collect();
+        let med = |si: usize, c: usize| {
+            let mut x: Vec<f64> = per[si].iter().map(|r| r[c]).collect();
             x.sort_by(f64::total_cmp);
             percentile(&x, 50.0)
         };
+        let ratios: Vec<String> = VARIANTS
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(si, (label, _))| format!("{label} / default {:.2}x", med(si, 0) / med(0, 0)))
+            .collect();
         println!(
-            "{:<16} median solve time: hold / classic {:.2}x, adaptive / monotone {:.2}x",
+            "{:<16} median solve time: {}; default p99 / median {:.2}x",
             name,
-            med(1) / med(0),
-            med(2) / med(0)
+            ratios.join(", "),
+            med(0, 1) / med(0, 0)
         );
     }
 }

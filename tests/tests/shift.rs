@@ -1,12 +1,14 @@
 //! `Solver::shift` under both policies (`Settings::shift`): what moves where, and what
-//! `ShiftPolicy::HoldTail` buys on the demo's closed loops (Newton steps are deterministic, so
-//! they are asserted; the times are the bench's: `cargo bench -p mpc-tests --bench closed_loop`).
+//! `ShiftPolicy::HoldTail` and the pipeline's `SlotOrder::Stable` buy on the demo's closed
+//! loops (Newton steps are deterministic, so they are asserted; the times are the bench's:
+//! `cargo bench -p mpc-tests --bench closed_loop`).
 
 #[path = "solver_common.rs"]
 mod common;
 
 use common::{put_obstacle, straight};
 use mpc_generated::{FetchSafe, FetchSeed};
+use mpc_runtime::perception::SlotOrder;
 use mpc_runtime::solver::{ShiftPolicy, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 use mpc_sim::{simulate, SimConfig, World};
@@ -50,43 +52,94 @@ fn shift_moves_states_always_and_controls_per_policy() {
     }
 }
 
-/// Newton steps of the demo's 150-step closed loop under `policy`: (sum, max, median), and
-/// whether every step converged.
-fn demo<P: Ocp>(policy: ShiftPolicy) -> (usize, usize, usize, bool) {
-    let config = SimConfig { duration: 150.0 * P::DT, shift: policy, ..SimConfig::default() };
+/// Newton steps of a demo loop (sum, max, median) and whether every step converged.
+type Newton = (usize, usize, usize, bool);
+/// A demo loop's Newton steps and the true states of the run.
+type Loop = (Newton, Vec<Vec<f64>>);
+
+/// The demo's 150-step closed loop with `shift` and `slot_order`.
+fn demo<P: Ocp>(shift: ShiftPolicy, slot_order: SlotOrder) -> Loop {
+    let config = SimConfig { duration: 150.0 * P::DT, shift, slot_order, ..SimConfig::default() };
     let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
     let mut its: Vec<usize> = run.steps.iter().map(|s| s.iterations).collect();
     let converged = run.steps.iter().all(|s| s.status == Status::Converged);
     its.sort_unstable();
-    (its.iter().sum(), its[its.len() - 1], its[its.len() / 2], converged)
+    let states = run.steps.iter().map(|s| s.x.clone()).collect();
+    ((its.iter().sum(), its[its.len() - 1], its[its.len() / 2], converged), states)
 }
 
-/// Measured (2026-12-22): fetch_seed 668 -> 457 Newton steps over the loop (0.68x), max 18 -> 12,
-/// median 3 -> 2; fetch_safe 774 -> 601 (0.78x), max 26 -> 25, median 3 -> 2; every step
-/// converged under both. Asserted with a margin of about 0.07 on the ratios.
+/// `after` converged everywhere as `before` did, in at most `limit` times its Newton steps,
+/// and neither its maximum nor its median grew.
+fn assert_fewer(name: &str, before: Newton, after: Newton, limit: f64) {
+    assert!(before.3 && after.3, "{name}: a step did not converge");
+    let ratio = after.0 as f64 / before.0 as f64;
+    assert!(ratio <= limit, "{name}: {} / {} Newton steps = {ratio:.3} > {limit}", after.0, before.0);
+    assert!(
+        after.1 <= before.1 && after.2 <= before.2,
+        "{name}: max or median grew: {before:?} -> {after:?}"
+    );
+}
+
+/// Measured (2026-12-22, obstacles nearest first, the sim's default): fetch_seed 668 -> 457
+/// Newton steps over the loop (0.68x), max 18 -> 12, median 3 -> 2; fetch_safe 774 -> 601
+/// (0.78x), max 26 -> 25, median 3 -> 2; every step converged under both. Asserted with a
+/// margin of about 0.07 on the ratios.
 #[test]
 fn holding_the_tail_takes_fewer_newton_steps_on_the_demo_loops() {
+    let order = SlotOrder::NearestFirst;
     for (name, classic, hold, limit) in [
         (
             "fetch_seed",
-            demo::<FetchSeed>(ShiftPolicy::Classic),
-            demo::<FetchSeed>(ShiftPolicy::HoldTail),
+            demo::<FetchSeed>(ShiftPolicy::Classic, order).0,
+            demo::<FetchSeed>(ShiftPolicy::HoldTail, order).0,
             0.75,
         ),
         (
             "fetch_safe",
-            demo::<FetchSafe>(ShiftPolicy::Classic),
-            demo::<FetchSafe>(ShiftPolicy::HoldTail),
+            demo::<FetchSafe>(ShiftPolicy::Classic, order).0,
+            demo::<FetchSafe>(ShiftPolicy::HoldTail, order).0,
             0.85,
         ),
     ] {
         println!("{name}: classic {classic:?}, hold {hold:?} (sum, max, median, all converged)");
-        assert!(classic.3 && hold.3, "{name}: a step did not converge");
-        let ratio = hold.0 as f64 / classic.0 as f64;
-        assert!(ratio <= limit, "{name}: {} / {} Newton steps = {ratio:.2} > {limit}", hold.0, classic.0);
-        assert!(
-            hold.1 <= classic.1 && hold.2 <= classic.2,
-            "{name}: max or median grew: {classic:?} -> {hold:?}"
+        assert_fewer(name, classic, hold, limit);
+    }
+}
+
+/// The obstacle pipeline's slot order changes the rows' order, not the problem: the closed
+/// loop drives the same trajectory (to the solver's tolerance) with fewer Newton steps, since
+/// the warm start's multipliers stay with their obstacles. Measured (2026-12-22, HoldTail):
+/// fetch_seed 457 -> 447 Newton steps (0.978x), max 12 -> 10; fetch_safe 601 -> 571 (0.950x),
+/// max 25 -> 24; the largest state difference over the loop 1.7e-6 and 3.2e-6. Asserted: the
+/// ratios at 0.99 and 0.97, the states within 2e-5.
+#[test]
+fn stable_obstacle_slots_drive_the_same_loop_in_fewer_newton_steps() {
+    let hold = ShiftPolicy::HoldTail;
+    for (name, nearest, stable, limit) in [
+        (
+            "fetch_seed",
+            demo::<FetchSeed>(hold, SlotOrder::NearestFirst),
+            demo::<FetchSeed>(hold, SlotOrder::Stable),
+            0.99,
+        ),
+        (
+            "fetch_safe",
+            demo::<FetchSafe>(hold, SlotOrder::NearestFirst),
+            demo::<FetchSafe>(hold, SlotOrder::Stable),
+            0.97,
+        ),
+    ] {
+        let ((a, xa), (b, xb)) = (nearest, stable);
+        assert_eq!(xa.len(), xb.len(), "{name}: loop lengths differ");
+        let dx = xa
+            .iter()
+            .zip(&xb)
+            .flat_map(|(p, q)| p.iter().zip(q).map(|(u, v)| (u - v).abs()))
+            .fold(0.0, f64::max);
+        println!(
+            "{name}: nearest first {a:?}, stable {b:?} (sum, max, median, all converged); max |dx| {dx:.1e}"
         );
+        assert!(dx <= 2e-5, "{name}: the trajectories differ by {dx:.1e}");
+        assert_fewer(name, a, b, limit);
     }
 }

@@ -227,7 +227,7 @@ pub enum MuStrategy {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ShiftPolicy {
     /// Every stage's controls and slacks move one stage forward too, the last stage's
-    /// duplicated (acados' shift initialization).
+    /// duplicated (acados' shift initialization). The default.
     #[default]
     Classic,
     /// The controls and slacks move one stage forward within the CBF horizon only; from its
@@ -236,8 +236,13 @@ pub enum ShiftPolicy {
     /// without CBFs, and moves the end-of-horizon part of the plan one stage early; held, each
     /// stage past the CBF horizon starts from controls planned under its own constraints and at
     /// its own distance from the horizon's end. The same as `Classic` when there are no CBF
-    /// stages or they span the horizon (`M = 0` or `M = N`). Measured on the closed loops (see
-    /// the README, "Barrier strategy").
+    /// stages or they span the horizon (`M = 0` or `M = N`). On the demo's closed loops it
+    /// takes a third fewer Newton steps than `Classic` for the same trajectory (see the README,
+    /// "Shift policy and obstacle slots"; `tests/tests/shift.rs`). Not the default: where the
+    /// problem has two local solutions (round an obstacle on the left or on the right) the warm
+    /// start chooses, and on the omnidirectional detour of `docs/porting.md` the held tail takes
+    /// the post's near side (clearance 0.438 m against d_safe 0.45 m) where the classic shift
+    /// takes the free side (0.471 m).
     HoldTail,
 }
 
