@@ -10,7 +10,8 @@ use clap::builder::{PossibleValue, TypedValueParser};
 use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Arg, CommandFactory, Parser, Subcommand, ValueEnum};
 use clap_complete::Shell;
-use mpc_runtime::solver::MuStrategy;
+use mpc_runtime::perception::SlotOrder;
+use mpc_runtime::solver::{MuStrategy, ShiftPolicy};
 
 /// What a command reads from its command line, whichever command it is (`None`: not given).
 #[derive(Debug, Default)]
@@ -33,6 +34,10 @@ pub(crate) struct Args {
     pub seed: Option<u64>,
     pub noise: Option<f64>,
     pub duration: Option<f64>,
+    /// The closed loop's warm-start shift (`simulate`, `bench`).
+    pub shift: Option<ShiftPolicy>,
+    /// The closed loop's obstacle slot order (`simulate`, `bench`).
+    pub slot_order: Option<SlotOrder>,
     pub steps: Option<usize>,
     pub horizons: Option<Vec<usize>>,
     pub state: Option<String>,
@@ -168,6 +173,14 @@ struct Loop {
     /// steps) [default: 16; 15 for --scenario reach and for bench]
     #[arg(long, value_name = "SECONDS", value_parser = duration)]
     duration: Option<f64>,
+    /// How the solver's previous solution becomes the next cycle's warm start (Settings::shift)
+    /// [default: classic]
+    #[arg(long, value_name = "POLICY", value_parser = OneOf::<Shift>::new("--shift"))]
+    shift: Option<Shift>,
+    /// The order of the obstacle rows from scan to scan (the pipeline's SlotOrder): the same
+    /// problem either way [default: nearest-first]
+    #[arg(long, value_name = "ORDER", value_parser = OneOf::<Slots>::new("--slot-order"))]
+    slot_order: Option<Slots>,
 }
 
 /// Validate SPEC and print the resolved problem
@@ -361,6 +374,23 @@ enum Mu {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
+enum Shift {
+    /// Every stage's controls and slacks move one stage forward (acados' shift)
+    Classic,
+    /// Past the CBF horizon's last stage the controls and slacks stay in place: fewer Newton
+    /// steps on the demo loops; it can pick another local solution round an obstacle
+    HoldTail,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Slots {
+    /// Nearest first at every scan, the seed's order
+    NearestFirst,
+    /// Each obstacle keeps its row while it moves less than a voxel: a better warm start
+    Stable,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
 enum Scenario {
     /// TIAGo's whole-body reach past a table and a shelf
     Reach,
@@ -520,6 +550,14 @@ where
     };
     let sim = |l: Loop, a: &mut Args| {
         (a.world, a.seed, a.noise, a.duration) = (l.world, l.seed, l.noise, l.duration);
+        a.shift = l.shift.map(|p| match p {
+            Shift::Classic => ShiftPolicy::Classic,
+            Shift::HoldTail => ShiftPolicy::HoldTail,
+        });
+        a.slot_order = l.slot_order.map(|o| match o {
+            Slots::NearestFirst => SlotOrder::NearestFirst,
+            Slots::Stable => SlotOrder::Stable,
+        });
     };
     let a = match cli.command {
         Command::Check(c) => Args {
@@ -764,6 +802,12 @@ mod tests {
         assert!(s.validate().is_ok());
         let a = args("bench --tol 1e-8").unwrap();
         assert_eq!(a.tol, Some(1e-8));
+        let a = args("simulate --shift hold-tail --slot-order stable").unwrap();
+        assert_eq!((a.shift, a.slot_order), (Some(ShiftPolicy::HoldTail), Some(SlotOrder::Stable)));
+        let a = args("bench --shift classic --slot-order nearest-first").unwrap();
+        assert_eq!((a.shift, a.slot_order), (Some(ShiftPolicy::Classic), Some(SlotOrder::NearestFirst)));
+        let a = args("simulate").unwrap();
+        assert_eq!((a.shift, a.slot_order), (None, None));
         let a = args("completions zsh").unwrap();
         assert_eq!((a.command.as_str(), a.shell), ("completions", Some(Shell::Zsh)));
     }
@@ -787,6 +831,9 @@ mod tests {
             "generated backend",
         );
         fails("bench --mu-strategy adaptive", "--mu-strategy");
+        fails("simulate --shift hold", "`--shift` is `classic` or `hold-tail`, not `hold`");
+        fails("bench --slot-order sorted", "`--slot-order` is `nearest-first` or `stable`, not `sorted`");
+        fails("solve --spec s.yaml --instance i.json --shift hold-tail", "--shift");
         fails("check a.yaml b.yaml", "unexpected argument 'b.yaml'");
         fails("check a.yaml --spec b.yaml", "cannot be used with");
         fails("check", "<SPEC>");

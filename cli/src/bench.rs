@@ -307,7 +307,9 @@ pub fn row<P: Ocp>(
     let mut settings = Settings::for_problem::<P>();
     // No wall-clock limit unless asked for: both solvers run to convergence on every step.
     settings.time_limit = f64::INFINITY;
-    let settings = options.apply(settings);
+    let mut settings = options.apply(settings);
+    // The loop's shift policy (`--shift`), as the simulator's own solver uses it.
+    settings.shift = config.shift;
     let mut generated = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
     let mut generic = problem.map(|p| GenericSide::new::<P>(p, options));
     if fits_demo_loop::<P>() {

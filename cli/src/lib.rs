@@ -337,6 +337,12 @@ pub(crate) fn sim_config(args: &Args, problem: &mpc_spec::Problem) -> Result<Sim
     if let Some(n) = args.noise {
         config.lidar.noise_std = n;
     }
+    if let Some(p) = args.shift {
+        config.shift = p;
+    }
+    if let Some(o) = args.slot_order {
+        config.slot_order = o;
+    }
     if let Some(d) = args.duration {
         let dt = problem.dt;
         if d < dt || mpc_sim::run::steps_of(d, dt).is_err() {

@@ -19,7 +19,7 @@ use crate::Args;
 const TIAGO: Kinematics = mpc_sim::kinematics!(mpc_generated::tiago_wb, d_safe: 0.35, base_radius: 0.27);
 
 /// Runs the scenario as `args` asks (`--world`, `--seed`, `--noise` for the camera,
-/// `--duration`, `--out`) and writes `summary.json`.
+/// `--duration`, `--shift`, `--slot-order`, `--out`) and writes `summary.json`.
 pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let world = match &args.world {
         Some(p) => World::load(p).map_err(|e| format!("error: {e}"))?,
@@ -50,12 +50,19 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
         }
         config.steps = steps.round() as usize;
     }
+    if let Some(o) = args.slot_order {
+        config.slot_order = o;
+    }
+    let mut settings = Settings::for_problem::<TiagoWb>();
+    if let Some(p) = args.shift {
+        settings.shift = p;
+    }
     let progress = Progress::note(format!(
         "simulate --scenario reach: {} steps whole-body, then {} drive-then-reach",
         config.steps, config.steps
     ));
-    let (wb, seq, summary) = compare::<TiagoWb>(&world, &TIAGO, &config, Settings::for_problem::<TiagoWb>())
-        .map_err(|e| format!("error: {e}"))?;
+    let (wb, seq, summary) =
+        compare::<TiagoWb>(&world, &TIAGO, &config, settings).map_err(|e| format!("error: {e}"))?;
     drop(progress);
     outln!("{summary}");
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/reach"));

@@ -1,0 +1,47 @@
+//! `mpc simulate --shift hold-tail --slot-order stable`: the same closed loop as the defaults
+//! (the seed's spec, the demo's room), in fewer Newton steps; the flags reach the simulator.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// `mpc simulate` of the seed's spec with `flags`; its summary.json.
+fn simulate(name: &str, flags: &[&str]) -> Value {
+    let out = std::env::temp_dir().join(format!("mpc-warm-{name}-{}", std::process::id()));
+    let spec = root().join("generated/specs/fetch_seed.yaml");
+    let o = Command::new(env!("CARGO_BIN_EXE_mpc"))
+        .args(["simulate", "--spec", spec.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(flags)
+        .current_dir(root())
+        .output()
+        .expect("run mpc");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
+    s
+}
+
+/// Measured (2026-12-22, 160 steps): mean Newton steps per cycle 4.362 by default, 2.856 with
+/// both flags (0.65x); the smallest clearance 0.4364 m under both (difference 1.3e-7). Asserted:
+/// the ratio at 0.75, the clearance and the mean base error within 1e-4.
+#[test]
+fn hold_tail_and_stable_slots_drive_the_same_loop_in_fewer_newton_steps() {
+    let a = simulate("default", &[]);
+    let b = simulate("held", &["--shift", "hold-tail", "--slot-order", "stable"]);
+    let f = |s: &Value, k: &str| s[k].as_f64().unwrap_or_else(|| panic!("`{k}` in {s}"));
+    let (ia, ib) = (f(&a, "iterations_mean"), f(&b, "iterations_mean"));
+    println!(
+        "iterations_mean {ia:.3} -> {ib:.3}; clearance {} -> {}",
+        a["clearance_min_m"], b["clearance_min_m"]
+    );
+    assert!(ib / ia <= 0.75, "{ib:.3} / {ia:.3}");
+    for k in ["clearance_min_m", "mean_base_error_m"] {
+        assert!((f(&a, k) - f(&b, k)).abs() <= 1e-4, "{k}: {} against {}", a[k], b[k]);
+    }
+    assert_eq!(a["statuses"], b["statuses"]);
+}
