@@ -11,7 +11,7 @@ use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Arg, CommandFactory, Parser, Subcommand, ValueEnum};
 use clap_complete::Shell;
 use mpc_runtime::perception::SlotOrder;
-use mpc_runtime::solver::{MuStrategy, ShiftPolicy};
+use mpc_runtime::solver::{MuStrategy, ShiftPolicy, WarmStep};
 
 /// What a command reads from its command line, whichever command it is (`None`: not given).
 #[derive(Debug, Default)]
@@ -38,6 +38,8 @@ pub(crate) struct Args {
     pub shift: Option<ShiftPolicy>,
     /// The closed loop's obstacle slot order (`simulate`, `bench`).
     pub slot_order: Option<SlotOrder>,
+    /// The closed loop's warm line-search start (`simulate`, `bench`).
+    pub warm_step: Option<WarmStep>,
     pub steps: Option<usize>,
     pub horizons: Option<Vec<usize>>,
     pub state: Option<String>,
@@ -181,6 +183,10 @@ struct Loop {
     /// problem either way [default: nearest-first]
     #[arg(long, value_name = "ORDER", value_parser = OneOf::<Slots>::new("--slot-order"))]
     slot_order: Option<Slots>,
+    /// Where a warm-started solve's line search starts when the fraction to the boundary cuts
+    /// the step (Settings::warm_step) [default: uniform]
+    #[arg(long, value_name = "STEP", value_parser = OneOf::<Step>::new("--warm-step"))]
+    warm_step: Option<Step>,
 }
 
 /// Validate SPEC and print the resolved problem
@@ -391,6 +397,15 @@ enum Slots {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
+enum Step {
+    /// The step cut to the nearest bound (IPOPT's fraction to the boundary)
+    Uniform,
+    /// The whole step, each component floored near its bound: fewer Newton steps when bounds
+    /// become active
+    PerComponent,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
 enum Scenario {
     /// TIAGo's whole-body reach past a table and a shelf
     Reach,
@@ -557,6 +572,10 @@ where
         a.slot_order = l.slot_order.map(|o| match o {
             Slots::NearestFirst => SlotOrder::NearestFirst,
             Slots::Stable => SlotOrder::Stable,
+        });
+        a.warm_step = l.warm_step.map(|w| match w {
+            Step::Uniform => WarmStep::Uniform,
+            Step::PerComponent => WarmStep::PerComponent,
         });
     };
     let a = match cli.command {
@@ -802,6 +821,10 @@ mod tests {
         assert!(s.validate().is_ok());
         let a = args("bench --tol 1e-8").unwrap();
         assert_eq!(a.tol, Some(1e-8));
+        let a = args("simulate --warm-step per-component").unwrap();
+        assert_eq!(a.warm_step, Some(WarmStep::PerComponent));
+        let a = args("bench --warm-step uniform").unwrap();
+        assert_eq!(a.warm_step, Some(WarmStep::Uniform));
         let a = args("simulate --shift hold-tail --slot-order stable").unwrap();
         assert_eq!((a.shift, a.slot_order), (Some(ShiftPolicy::HoldTail), Some(SlotOrder::Stable)));
         let a = args("bench --shift classic --slot-order nearest-first").unwrap();
@@ -832,6 +855,7 @@ mod tests {
         );
         fails("bench --mu-strategy adaptive", "--mu-strategy");
         fails("simulate --shift hold", "`--shift` is `classic` or `hold-tail`, not `hold`");
+        fails("bench --warm-step clipped", "`--warm-step` is `uniform` or `per-component`, not `clipped`");
         fails("bench --slot-order sorted", "`--slot-order` is `nearest-first` or `stable`, not `sorted`");
         fails("solve --spec s.yaml --instance i.json --shift hold-tail", "--shift");
         fails("check a.yaml b.yaml", "unexpected argument 'b.yaml'");

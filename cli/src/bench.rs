@@ -308,8 +308,10 @@ pub fn row<P: Ocp>(
     // No wall-clock limit unless asked for: both solvers run to convergence on every step.
     settings.time_limit = f64::INFINITY;
     let mut settings = options.apply(settings);
-    // The loop's shift policy (`--shift`), as the simulator's own solver uses it.
+    // The loop's shift policy and warm step (`--shift`, `--warm-step`), as the simulator's own
+    // solver uses them.
     settings.shift = config.shift;
+    settings.warm_step = config.warm_step;
     let mut generated = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
     let mut generic = problem.map(|p| GenericSide::new::<P>(p, options));
     if fits_demo_loop::<P>() {

@@ -343,6 +343,9 @@ pub(crate) fn sim_config(args: &Args, problem: &mpc_spec::Problem) -> Result<Sim
     if let Some(o) = args.slot_order {
         config.slot_order = o;
     }
+    if let Some(w) = args.warm_step {
+        config.warm_step = w;
+    }
     if let Some(d) = args.duration {
         let dt = problem.dt;
         if d < dt || mpc_sim::run::steps_of(d, dt).is_err() {

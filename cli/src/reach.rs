@@ -19,7 +19,7 @@ use crate::Args;
 const TIAGO: Kinematics = mpc_sim::kinematics!(mpc_generated::tiago_wb, d_safe: 0.35, base_radius: 0.27);
 
 /// Runs the scenario as `args` asks (`--world`, `--seed`, `--noise` for the camera,
-/// `--duration`, `--shift`, `--slot-order`, `--out`) and writes `summary.json`.
+/// `--duration`, `--shift`, `--slot-order`, `--warm-step`, `--out`) and writes `summary.json`.
 pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let world = match &args.world {
         Some(p) => World::load(p).map_err(|e| format!("error: {e}"))?,
@@ -56,6 +56,9 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let mut settings = Settings::for_problem::<TiagoWb>();
     if let Some(p) = args.shift {
         settings.shift = p;
+    }
+    if let Some(w) = args.warm_step {
+        settings.warm_step = w;
     }
     let progress = Progress::note(format!(
         "simulate --scenario reach: {} steps whole-body, then {} drive-then-reach",

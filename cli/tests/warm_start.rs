@@ -1,5 +1,6 @@
-//! `mpc simulate --shift hold-tail --slot-order stable`: the same closed loop as the defaults
-//! (the seed's spec, the demo's room), in fewer Newton steps; the flags reach the simulator.
+//! `mpc simulate --shift hold-tail --slot-order stable` and `--warm-step per-component`: the same
+//! closed loop as the defaults (the seed's spec, the demo's room), in fewer Newton steps; the
+//! flags reach the simulator.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -27,21 +28,27 @@ fn simulate(name: &str, flags: &[&str]) -> Value {
 }
 
 /// Measured (2026-12-22, 160 steps): mean Newton steps per cycle 4.362 by default, 2.856 with
-/// both flags (0.65x); the smallest clearance 0.4364 m under both (difference 1.3e-7). Asserted:
-/// the ratio at 0.75, the clearance and the mean base error within 1e-4.
+/// the held tail and stable slots (0.65x), 2.394 with the per-component warm step too (0.55x);
+/// the smallest clearance 0.4364 m under all three (differences below 2e-7). Asserted: the
+/// ratios at 0.75 and 0.62, the clearance and the mean base error within 1e-4.
 #[test]
 fn hold_tail_and_stable_slots_drive_the_same_loop_in_fewer_newton_steps() {
     let a = simulate("default", &[]);
-    let b = simulate("held", &["--shift", "hold-tail", "--slot-order", "stable"]);
+    let held = ["--shift", "hold-tail", "--slot-order", "stable"];
+    let b = simulate("held", &held);
+    let c = simulate("all", &[&held[..], &["--warm-step", "per-component"]].concat());
     let f = |s: &Value, k: &str| s[k].as_f64().unwrap_or_else(|| panic!("`{k}` in {s}"));
-    let (ia, ib) = (f(&a, "iterations_mean"), f(&b, "iterations_mean"));
+    let (ia, ib, ic) = (f(&a, "iterations_mean"), f(&b, "iterations_mean"), f(&c, "iterations_mean"));
     println!(
-        "iterations_mean {ia:.3} -> {ib:.3}; clearance {} -> {}",
-        a["clearance_min_m"], b["clearance_min_m"]
+        "iterations_mean {ia:.3} -> {ib:.3} -> {ic:.3}; clearance {} -> {} -> {}",
+        a["clearance_min_m"], b["clearance_min_m"], c["clearance_min_m"]
     );
-    assert!(ib / ia <= 0.75, "{ib:.3} / {ia:.3}");
-    for k in ["clearance_min_m", "mean_base_error_m"] {
-        assert!((f(&a, k) - f(&b, k)).abs() <= 1e-4, "{k}: {} against {}", a[k], b[k]);
+    assert!(ib / ia <= 0.75, "held: {ib:.3} / {ia:.3}");
+    assert!(ic / ia <= 0.62, "per component: {ic:.3} / {ia:.3}");
+    for s in [&b, &c] {
+        for k in ["clearance_min_m", "mean_base_error_m"] {
+            assert!((f(&a, k) - f(s, k)).abs() <= 1e-4, "{k}: {} against {}", a[k], s[k]);
+        }
+        assert_eq!(a["statuses"], s["statuses"]);
     }
-    assert_eq!(a["statuses"], b["statuses"]);
 }

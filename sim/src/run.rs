@@ -15,7 +15,9 @@
 
 use mpc_runtime::exchange::{channel, Stamp};
 use mpc_runtime::perception::{ObstaclePipeline, Pose, SlotOrder};
-use mpc_runtime::solver::{MuStrategy, Params, Report, Settings, ShiftPolicy, Solver, Status, WarmStart};
+use mpc_runtime::solver::{
+    MuStrategy, Params, Report, Settings, ShiftPolicy, Solver, Status, WarmStart, WarmStep,
+};
 use mpc_runtime::Ocp;
 
 use crate::lidar::{Lidar, LidarConfig};
@@ -65,6 +67,9 @@ pub struct SimConfig {
     /// `Stable` gives the same obstacle set and so the same problem, and a better warm start,
     /// see [`SlotOrder`]).
     pub slot_order: SlotOrder,
+    /// How a warm-started solve's line search starts when the fraction to the boundary cuts
+    /// the step (the runtime's default: `Uniform`; see [`WarmStep`]).
+    pub warm_step: WarmStep,
 }
 
 impl Default for SimConfig {
@@ -88,6 +93,7 @@ impl Default for SimConfig {
             mu_strategy: MuStrategy::Monotone,
             shift: ShiftPolicy::Classic,
             slot_order: SlotOrder::NearestFirst,
+            warm_step: WarmStep::Uniform,
         }
     }
 }
@@ -205,6 +211,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
     settings.time_limit = config.time_limit.unwrap_or(f64::INFINITY);
     settings.mu_strategy = config.mu_strategy;
     settings.shift = config.shift;
+    settings.warm_step = config.warm_step;
     let mut solver = Solver::<P>::new(settings).map_err(|e| SimError(e.to_string()))?;
     let mut pipeline = ObstaclePipeline::new(config.voxel_size, k).map_err(|e| SimError(e.to_string()))?;
     pipeline.set_slot_order(config.slot_order);

@@ -13,7 +13,7 @@
 //! figures the guide states are printed here; the bounds below carry the stated margins.
 
 use mpc_generated::FetchSafe;
-use mpc_runtime::solver::Status;
+use mpc_runtime::solver::{Status, WarmStep};
 use mpc_sim::detour::{run, trace, DetourConfig, DetourRun, Route};
 
 const DT: f64 = mpc_generated::fetch_safe::DT;
@@ -101,4 +101,21 @@ fn a_via_point_needs_a_heading_along_the_path() {
     assert!(r.passed() && r.min_clearance() > D_SAFE, "{}", r.min_clearance());
     assert!(r.final_goal_distance() > 0.05, "{}", r.final_goal_distance());
     assert!(r.motion_over_last(10.0, DT) > 0.01, "{}", r.motion_over_last(10.0, DT));
+}
+
+/// The straight reference with `WarmStep::PerComponent`: another local solution. The whole
+/// floored step lets the warm start cross into the soft CBFs' penalty, and the base squeezes
+/// past the post inside d_safe instead of stopping in front of it (why the uniform step stays
+/// the default).
+#[test]
+fn per_component_warm_steps_squeeze_the_differential_base_past_the_post() {
+    let config = DetourConfig { warm_step: WarmStep::PerComponent, ..DetourConfig::default() };
+    let r = run::<FetchSafe>(&config).unwrap();
+    report("straight, per-component warm steps", &r);
+    assert!(r.steps.iter().all(|s| s.status == Status::Converged), "{:?}", r.statuses());
+    // Measured: past, 0.058 m from the goal at the end (bound 0.1 m), at a smallest clearance
+    // of 0.365 m, 8.5 cm inside d_safe (bound: more than 5 cm inside).
+    assert!(r.passed());
+    assert!(r.final_goal_distance() < 0.1, "{}", r.final_goal_distance());
+    assert!(r.min_clearance() < D_SAFE - 0.05, "{}", r.min_clearance());
 }

@@ -14,7 +14,7 @@
 use mpc_generated::{FetchSafe, FetchSeed, FetchSeedN40, FetchSeedN80, TiagoWb};
 use mpc_runtime::perception::SlotOrder;
 use mpc_runtime::solver::Status;
-use mpc_runtime::solver::{MuStrategy, Settings, ShiftPolicy};
+use mpc_runtime::solver::{MuStrategy, Settings, ShiftPolicy, WarmStep};
 use mpc_runtime::Ocp;
 use mpc_sim::metrics::percentile;
 use mpc_sim::{simulate, SimConfig, World};
@@ -70,6 +70,31 @@ fn run_with<P: Ocp>(config: &SimConfig) -> Run {
 fn main() {
     // `cargo bench` passes `--bench`; `cargo test --benches` passes nothing and wants a quick run.
     let quick = !std::env::args().any(|a| a == "--bench");
+    // A section filter (`cargo bench -p mpc-tests --bench closed_loop -- strategies`): only the
+    // sections whose names contain it (loops, whole_body, strategies, outside_bounds, reach,
+    // tuning).
+    let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    let want = |name: &str| filter.as_deref().is_none_or(|f| name.contains(f));
+    if want("loops") || want("whole_body") {
+        loops(quick, want("whole_body"));
+    }
+    if want("strategies") {
+        strategies(quick);
+    }
+    if want("outside_bounds") {
+        outside_bounds(quick);
+    }
+    if want("reach") {
+        reach_scenario(quick);
+    }
+    if want("tuning") {
+        tuning_cost(quick);
+    }
+}
+
+/// The demo's loops at N = 20, 40, 80, converged and in real-time iterations, then (with
+/// `whole_body`) the whole-body loop with its time per Newton step as a ratio to fetch_seed's.
+fn loops(quick: bool, whole: bool) {
     let runs = if quick {
         vec![run::<FetchSeed>()]
     } else {
@@ -182,11 +207,9 @@ fn main() {
             r.statuses.len()
         );
     }
-    whole_body(quick, fetch_per_iter);
-    strategies(quick);
-    outside_bounds(quick);
-    reach_scenario(quick);
-    tuning_cost(quick);
+    if whole {
+        whole_body(quick, fetch_per_iter);
+    }
 }
 
 /// What the run-time problem data cost: the same closed loops with the weights, d_safe and gamma
@@ -370,17 +393,23 @@ fn outside_bounds(quick: bool) {
 }
 
 /// The variants of `strategies` with their labels, in their interleaving order: the default
-/// first (Monotone, `ShiftPolicy::Classic`, `SlotOrder::NearestFirst`), the others' ratios are to
-/// it.
-const VARIANTS: [(&str, Variant); 4] = [
-    ("default", (MuStrategy::Monotone, ShiftPolicy::Classic, SlotOrder::NearestFirst)),
-    ("hold", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::NearestFirst)),
-    ("hold+slot", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::Stable)),
-    ("Adaptive", (MuStrategy::Adaptive, ShiftPolicy::Classic, SlotOrder::NearestFirst)),
+/// first (Monotone, `ShiftPolicy::Classic`, `SlotOrder::NearestFirst`, `WarmStep::Uniform`), the
+/// others' ratios are to it.
+const VARIANTS: [(&str, Variant); 6] = [
+    ("default", (MuStrategy::Monotone, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::Uniform)),
+    ("hold", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::NearestFirst, WarmStep::Uniform)),
+    ("hold+slot", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::Stable, WarmStep::Uniform)),
+    (
+        "percomp",
+        (MuStrategy::Monotone, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::PerComponent),
+    ),
+    ("all three", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::Stable, WarmStep::PerComponent)),
+    ("Adaptive", (MuStrategy::Adaptive, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::Uniform)),
 ];
 
-/// A barrier strategy, a shift policy and the obstacle pipeline's slot order.
-type Variant = (MuStrategy, ShiftPolicy, SlotOrder);
+/// A barrier strategy, a shift policy, the obstacle pipeline's slot order and the warm line
+/// search's first step.
+type Variant = (MuStrategy, ShiftPolicy, SlotOrder, WarmStep);
 /// The default variant.
 const DEFAULT: Variant = VARIANTS[0].1;
 /// Times (s) and Newton steps of one closed loop.
@@ -388,9 +417,9 @@ type Loop = (Vec<f64>, Vec<f64>);
 /// A closed loop run with a variant.
 type LoopFn = fn(Variant) -> Loop;
 
-fn demo_loop<P: Ocp>((mu_strategy, shift, slot_order): Variant) -> Loop {
-    let config =
-        SimConfig { duration: STEPS as f64 * P::DT, mu_strategy, shift, slot_order, ..SimConfig::default() };
+fn demo_loop<P: Ocp>((mu_strategy, shift, slot_order, warm_step): Variant) -> Loop {
+    let duration = STEPS as f64 * P::DT;
+    let config = SimConfig { duration, mu_strategy, shift, slot_order, warm_step, ..SimConfig::default() };
     let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
     (
         run.steps.iter().map(|s| s.solve_time).collect(),
@@ -399,10 +428,11 @@ fn demo_loop<P: Ocp>((mu_strategy, shift, slot_order): Variant) -> Loop {
 }
 
 /// The whole-body loop (static obstacle points: the slot order does not apply).
-fn reach((mu_strategy, shift, _): Variant) -> Loop {
+fn reach((mu_strategy, shift, _, warm_step): Variant) -> Loop {
     let mut settings = Settings::for_problem::<TiagoWb>();
     settings.mu_strategy = mu_strategy;
     settings.shift = shift;
+    settings.warm_step = warm_step;
     let rec = reach_loop::<TiagoWb>(&TIAGO_WB, WB_STEPS, settings);
     (rec.times, rec.iterations.iter().map(|&i| i as f64).collect())
 }
@@ -414,7 +444,7 @@ fn reach((mu_strategy, shift, _): Variant) -> Loop {
 fn strategies(quick: bool) {
     let runs = if quick { 1 } else { 5 };
     println!(
-        "barrier strategies, shift policies and obstacle slots, same run ({runs} interleaved runs each; median [min, max] over runs): default = Monotone + Classic shift + nearest-first obstacle slots; hold = ShiftPolicy::HoldTail; hold+slot = HoldTail + SlotOrder::Stable; Adaptive = Mehrotra, classic shift"
+        "barrier strategies, shift policies and obstacle slots, same run ({runs} interleaved runs each; median [min, max] over runs): default = Monotone + Classic shift + nearest-first obstacle slots; hold = ShiftPolicy::HoldTail; hold+slot = HoldTail + SlotOrder::Stable; percomp = WarmStep::PerComponent; all three = HoldTail + Stable + PerComponent; Adaptive = Mehrotra, classic shift"
     );
     println!(
         "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",

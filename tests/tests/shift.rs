@@ -1,7 +1,7 @@
 //! `Solver::shift` under both policies (`Settings::shift`): what moves where, and what
-//! `ShiftPolicy::HoldTail` and the pipeline's `SlotOrder::Stable` buy on the demo's closed
-//! loops (Newton steps are deterministic, so they are asserted; the times are the bench's:
-//! `cargo bench -p mpc-tests --bench closed_loop`).
+//! `ShiftPolicy::HoldTail`, the pipeline's `SlotOrder::Stable` and `WarmStep::PerComponent` buy
+//! on the demo's closed loops (Newton steps are deterministic, so they are asserted; the times
+//! are the bench's: `cargo bench -p mpc-tests --bench closed_loop`).
 
 #[path = "solver_common.rs"]
 mod common;
@@ -9,7 +9,7 @@ mod common;
 use common::{put_obstacle, straight};
 use mpc_generated::{FetchSafe, FetchSeed};
 use mpc_runtime::perception::SlotOrder;
-use mpc_runtime::solver::{ShiftPolicy, Solver, Status, WarmStart};
+use mpc_runtime::solver::{ShiftPolicy, Solver, Status, WarmStart, WarmStep};
 use mpc_runtime::Ocp;
 use mpc_sim::{simulate, SimConfig, World};
 
@@ -59,13 +59,35 @@ type Loop = (Newton, Vec<Vec<f64>>);
 
 /// The demo's 150-step closed loop with `shift` and `slot_order`.
 fn demo<P: Ocp>(shift: ShiftPolicy, slot_order: SlotOrder) -> Loop {
-    let config = SimConfig { duration: 150.0 * P::DT, shift, slot_order, ..SimConfig::default() };
+    demo_with::<P>(shift, slot_order, WarmStep::Uniform)
+}
+
+/// The demo's 150-step closed loop with `shift`, `slot_order` and `warm_step`.
+fn demo_with<P: Ocp>(shift: ShiftPolicy, slot_order: SlotOrder, warm_step: WarmStep) -> Loop {
+    let duration = 150.0 * P::DT;
+    let config = SimConfig { duration, shift, slot_order, warm_step, ..SimConfig::default() };
     let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
     let mut its: Vec<usize> = run.steps.iter().map(|s| s.iterations).collect();
     let converged = run.steps.iter().all(|s| s.status == Status::Converged);
     its.sort_unstable();
     let states = run.steps.iter().map(|s| s.x.clone()).collect();
     ((its.iter().sum(), its[its.len() - 1], its[its.len() / 2], converged), states)
+}
+
+/// The most Newton steps of a warm-started cycle (every cycle after the cold first one) of the
+/// demo loop with `shift`, `slot_order` and `warm_step`, and those of the first.
+fn warm_and_cold<P: Ocp>(shift: ShiftPolicy, slot_order: SlotOrder, warm_step: WarmStep) -> (usize, usize) {
+    let duration = 150.0 * P::DT;
+    let config = SimConfig { duration, shift, slot_order, warm_step, ..SimConfig::default() };
+    let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
+    let its: Vec<usize> = run.steps.iter().map(|s| s.iterations).collect();
+    (its[1..].iter().copied().max().unwrap_or(0), its[0])
+}
+
+/// The largest difference between the true states of two loops of the same length.
+fn max_dx(name: &str, a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    assert_eq!(a.len(), b.len(), "{name}: loop lengths differ");
+    a.iter().zip(b).flat_map(|(p, q)| p.iter().zip(q).map(|(u, v)| (u - v).abs())).fold(0.0, f64::max)
 }
 
 /// `after` converged everywhere as `before` did, in at most `limit` times its Newton steps,
@@ -130,16 +152,73 @@ fn stable_obstacle_slots_drive_the_same_loop_in_fewer_newton_steps() {
         ),
     ] {
         let ((a, xa), (b, xb)) = (nearest, stable);
-        assert_eq!(xa.len(), xb.len(), "{name}: loop lengths differ");
-        let dx = xa
-            .iter()
-            .zip(&xb)
-            .flat_map(|(p, q)| p.iter().zip(q).map(|(u, v)| (u - v).abs()))
-            .fold(0.0, f64::max);
+        let dx = max_dx(name, &xa, &xb);
         println!(
             "{name}: nearest first {a:?}, stable {b:?} (sum, max, median, all converged); max |dx| {dx:.1e}"
         );
         assert!(dx <= 2e-5, "{name}: the trajectories differ by {dx:.1e}");
         assert_fewer(name, a, b, limit);
     }
+}
+
+/// `WarmStep::PerComponent` starts a warm solve's line search from the whole Newton step with
+/// each component floored, instead of the step cut to the nearest bound: the same loop (to the
+/// solver's tolerance) in fewer Newton steps, with and without the held tail and stable slots.
+/// Measured (2026-12-22): classic shift, nearest first: fetch_seed 668 -> 441 Newton steps
+/// (0.660x), max 18 -> 10, median 3 -> 2; fetch_safe 774 -> 570 (0.736x), max 26 -> 22, median
+/// 3 -> 2; held tail and stable slots: fetch_seed 447 -> 373 (0.834x), max 10 -> 10; fetch_safe
+/// 571 -> 448 (0.785x), max 24 -> 10; every step converged; the largest state differences over
+/// the loops 2.5e-5, 4.1e-6, 9.0e-6 and 1.1e-5. Asserted: the ratios at 0.70, 0.78, 0.87 and
+/// 0.82, the states within 5e-5, and with all three at most 10 Newton steps in any cycle; on
+/// fetch_seed's loop at most 7 in a warm-started one (the cold first solve takes 10), on
+/// fetch_safe's 10 (6 cycles above 8).
+#[test]
+fn per_component_steps_drive_the_same_loop_in_fewer_newton_steps() {
+    let (classic, nearest) = (ShiftPolicy::Classic, SlotOrder::NearestFirst);
+    let (hold, stable) = (ShiftPolicy::HoldTail, SlotOrder::Stable);
+    let (uniform, per) = (WarmStep::Uniform, WarmStep::PerComponent);
+    for (name, before, after, limit, max) in [
+        (
+            "fetch_seed, classic",
+            demo_with::<FetchSeed>(classic, nearest, uniform),
+            demo_with::<FetchSeed>(classic, nearest, per),
+            0.70,
+            usize::MAX,
+        ),
+        (
+            "fetch_safe, classic",
+            demo_with::<FetchSafe>(classic, nearest, uniform),
+            demo_with::<FetchSafe>(classic, nearest, per),
+            0.78,
+            usize::MAX,
+        ),
+        (
+            "fetch_seed, held and stable",
+            demo_with::<FetchSeed>(hold, stable, uniform),
+            demo_with::<FetchSeed>(hold, stable, per),
+            0.87,
+            10,
+        ),
+        (
+            "fetch_safe, held and stable",
+            demo_with::<FetchSafe>(hold, stable, uniform),
+            demo_with::<FetchSafe>(hold, stable, per),
+            0.82,
+            10,
+        ),
+    ] {
+        let ((a, xa), (b, xb)) = (before, after);
+        let dx = max_dx(name, &xa, &xb);
+        println!(
+            "{name}: uniform {a:?}, per component {b:?} (sum, max, median, all converged); max |dx| {dx:.1e}"
+        );
+        assert!(dx <= 5e-5, "{name}: the trajectories differ by {dx:.1e}");
+        assert_fewer(name, a, b, limit);
+        assert!(b.1 <= max, "{name}: a cycle took {} Newton steps (> {max})", b.1);
+    }
+    let all = (hold, stable, per);
+    let (seed, safe) =
+        (warm_and_cold::<FetchSeed>(all.0, all.1, all.2), warm_and_cold::<FetchSafe>(all.0, all.1, all.2));
+    println!("all three, most Newton steps of a warm cycle (and of the cold first one): fetch_seed {seed:?}, fetch_safe {safe:?}");
+    assert!(seed.0 <= 7 && safe.0 <= 10, "fetch_seed {seed:?}, fetch_safe {safe:?}");
 }

@@ -6,7 +6,7 @@ use alloc::{vec, vec::Vec};
 
 use super::linalg::{backward_multi, cholesky, cholesky_solve_multi, dot, forward_multi};
 use super::structure::Run;
-use super::{all_finite, soft_row_weight, Errors, Kkt, MuStrategy, Report, Solver, Status};
+use super::{all_finite, soft_row_weight, Errors, Kkt, MuStrategy, Report, Solver, Status, WarmStep};
 use crate::problem::{Ocp, SpeedNorm};
 
 /// The speed-norm row of a stage vector `w`: `(c, vx, vy)` with
@@ -1822,7 +1822,11 @@ impl<P: Ocp> Solver<P> {
             let tol_phi = 10.0 * f64::EPSILON * mag0.max(1.0);
             let tol_theta = 10.0 * f64::EPSILON * cmag0.max(1.0);
             let (gamma_theta, gamma_phi) = (1e-5, 1e-8);
-            let mut alpha = ap;
+            // WarmStep::PerComponent: from a warm start, a step that the fraction to the
+            // boundary would cut starts from the whole step, each component floored instead.
+            let per_component = s.warm_step == WarmStep::PerComponent && warm_mode && (ap < 1.0 || ad < 1.0);
+            self.floor = if per_component { s.component_floor } else { 0.0 };
+            let (mut alpha, ad) = if per_component { (1.0, 1.0) } else { (ap, ad) };
             // The step of the last trial point: the one taken when no trial is accepted (the
             // primal trial and the multipliers must move by the same fraction).
             let mut alpha_trial = alpha;
@@ -1947,6 +1951,7 @@ impl<P: Ocp> Solver<P> {
                 best_is_it = false;
             }
         }
+        self.floor = 0.0;
         // Pick the returned iterate.
         let mut report = best_report;
         match status {
@@ -2049,6 +2054,8 @@ impl<P: Ocp> Solver<P> {
     pub(super) fn rti_feedback_here(&mut self, x0: &[f64]) -> Option<f64> {
         let nx = P::NX;
         let mu = self.settings.rti_mu;
+        // (The step is cut by the fraction to the boundary, never floored.)
+        self.floor = 0.0;
         for i in 0..nx {
             self.dx0[i] = x0[i] - self.it.v[i];
         }
@@ -2078,6 +2085,9 @@ impl<P: Ocp> Solver<P> {
             *l = lo + alpha * (ln - lo);
         }
         let kappa = 1e10;
+        // The multipliers' floor of WarmStep::PerComponent (0: none, a multiplier cut by the
+        // fraction to the boundary stays positive).
+        let f = self.floor;
         {
             // IPOPT's safeguard z in [mu / (kappa s), kappa mu / s]; an unbounded side has
             // s = inf and stays at zero. The inverse slacks of the new iterate are kept
@@ -2093,21 +2103,23 @@ impl<P: Ocp> Solver<P> {
                     il[i] = ia;
                     iu[i] = ib;
                     let (x, y) = (mu * ia, mu * ib);
-                    zl[i] = clamp_no_panic(zl0[i] + ad * dzl[i], x / kappa, kappa * x);
-                    zu[i] = clamp_no_panic(zu0[i] + ad * dzu[i], y / kappa, kappa * y);
+                    let (l, u) =
+                        (fmax(f * zl0[i], zl0[i] + ad * dzl[i]), fmax(f * zu0[i], zu0[i] + ad * dzu[i]));
+                    zl[i] = clamp_no_panic(l, x / kappa, kappa * x);
+                    zu[i] = clamp_no_panic(u, y / kappa, kappa * y);
                 }
             }
             self.inv_current = true;
         }
         for r in 0..nsoft {
             let t = self.it.t[r];
-            let z = old.zt[r] + ad * self.dzt[r];
+            let z = fmax(f * old.zt[r], old.zt[r] + ad * self.dzt[r]);
             self.it.zt[r] = clamp_no_panic(z, mu / (kappa * t), kappa * mu / t);
         }
         for k in 0..Self::NNORM {
             self.it.yn[k] = old.yn[k] + alpha * self.dyn_[k];
             let t = self.it.tn[k];
-            let z = old.zn[k] + ad * self.dzn[k];
+            let z = fmax(f * old.zn[k], old.zn[k] + ad * self.dzn[k]);
             self.it.zn[k] = clamp_no_panic(z, mu / (kappa * t), kappa * mu / t);
         }
     }
@@ -2220,6 +2232,28 @@ impl<P: Ocp> Solver<P> {
             self.trial.sigma[r] = self.it.sigma[r] + alpha * self.dsigma[r];
             self.trial.t[r] = self.it.t[r] + alpha * self.dt[r];
         }
+        // WarmStep::PerComponent: each bounded variable and soft-row slack keeps `floor` of its
+        // distance to its bound (an infinite bound never binds).
+        let f = self.floor;
+        if f > 0.0 {
+            for &(a, b) in &self.spans {
+                let (v0, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);
+                let v = &mut self.trial.v[a..b];
+                for i in 0..b - a {
+                    let (l, h) = (lo[i] + f * (v0[i] - lo[i]), hi[i] - f * (hi[i] - v0[i]));
+                    v[i] = if v[i] < l {
+                        l
+                    } else if v[i] > h {
+                        h
+                    } else {
+                        v[i]
+                    };
+                }
+            }
+            for (t, t0) in self.trial.t.iter_mut().zip(&self.it.t) {
+                *t = fmax(f * t0, *t);
+            }
+        }
         // The speed-norm slacks with the row's exact curvature: `c` is quadratic in v, so
         // `c(v + a d) = c + a grad c' d - a^2 |d|^2 / (2 V)`, and the slack `tn + a dtn` of the
         // linearized row less the last term keeps `c - tn` at `(1 - a)` times its value (a
@@ -2234,7 +2268,8 @@ impl<P: Ocp> Solver<P> {
                 let lin = self.it.tn[k] + alpha * self.dtn[k];
                 let curved = lin - alpha * alpha * (da * da + db * db) / (2.0 * sn.max);
                 let floor = 0.01 * lin;
-                self.trial.tn[k] = if curved > floor { curved } else { floor };
+                let tn = if curved > floor { curved } else { floor };
+                self.trial.tn[k] = if f > 0.0 { fmax(f * self.it.tn[k], tn) } else { tn };
             }
         }
     }

@@ -58,7 +58,7 @@ use crate::problem::Ocp;
 use structure::Structure;
 pub use types::{
     Guess, Kkt, MuStrategy, Params, Report, Settings, SettingsError, ShiftPolicy, Solution, Status,
-    TuningError, WarmStart,
+    TuningError, WarmStart, WarmStep,
 };
 
 /// Condensed Newton weight of one soft row after eliminating `sigma` and `t`:
@@ -265,6 +265,9 @@ pub struct Solver<P: Ocp> {
     /// The speed-norm rows' targets (`zn tn -> tgt_n`), their step (`dtn`, `dzn`, `dyn_`), and
     /// the lower triangle `(h_xx, h_yx, h_yy)` in `(vx, vy)` of each row's condensed Hessian.
     tgt_n: Vec<f64>,
+    /// The trial point's per-component floor ([`WarmStep::PerComponent`]): each component keeps
+    /// at least this fraction of its distance to its bound; 0 for a plain line search.
+    floor: f64,
     dtn: Vec<f64>,
     dzn: Vec<f64>,
     dyn_: Vec<f64>,
@@ -510,6 +513,7 @@ impl<P: Ocp> Solver<P> {
             tgt_hi: vec![0.0; nv],
             tgt_t: vec![0.0; Self::NSOFT],
             tgt_n: vec![0.0; Self::NNORM],
+            floor: 0.0,
             dtn: vec![0.0; Self::NNORM],
             dzn: vec![0.0; Self::NNORM],
             dyn_: vec![0.0; Self::NNORM],
@@ -603,7 +607,7 @@ impl<P: Ocp> Solver<P> {
     /// Heap bytes held by the solver: the capacity of every buffer it owns (iterates, step,
     /// packed blocks, the component structure, the solution), exactly what its construction left
     /// allocated (a test compares the two through a byte-counting allocator). The `Solver` value
-    /// itself (`size_of::<Solver<P>>()`: 3,584 bytes of lengths, pointers and settings for the
+    /// itself (`size_of::<Solver<P>>()`: 3,600 bytes of lengths, pointers and settings for the
     /// reference problems) is not included: it lives wherever the caller puts it.
     pub fn workspace_bytes(&self) -> usize {
         let s = &self.solution;
@@ -1241,5 +1245,37 @@ pub(crate) mod tests {
         s.tolerance = f64::NAN;
         assert!(s.validate().is_err());
         assert!(super::Solver::<Dummy>::new(s).is_err());
+        for floor in [0.0, 1.0, f64::NAN] {
+            let mut s = Settings::for_problem::<Dummy>();
+            s.component_floor = floor;
+            assert_eq!(s.validate().unwrap_err().0, "component_floor must be in (0, 1)");
+        }
+    }
+
+    /// `WarmStep::PerComponent` from a warm start whose step the fraction to the boundary cuts
+    /// (a box where the old solution had the bound inactive): the same solution as `Uniform`.
+    #[test]
+    fn per_component_warm_steps_reach_the_uniform_solution() {
+        let mut sols = alloc::vec::Vec::new();
+        for ws in [super::WarmStep::Uniform, super::WarmStep::PerComponent] {
+            let mut settings = Settings::for_problem::<Chain<3>>();
+            settings.warm_step = ws;
+            let mut s = super::Solver::<Chain<3>>::new(settings).unwrap();
+            let (x0, mut xref) = ([0.0], [0.0; 4]);
+            let p = super::Params { x0: &x0, xref: &xref, obstacles: &[], targets: &[] };
+            assert_eq!(s.solve(&p, super::WarmStart::Cold).status, super::Status::Converged);
+            // A reference far beyond the input bound: the controls go to their bound at once.
+            xref = [0.0, 5.0, 10.0, 15.0];
+            let p = super::Params { x0: &x0, xref: &xref, obstacles: &[], targets: &[] };
+            let r = s.solve(&p, super::WarmStart::Previous);
+            assert_eq!(r.status, super::Status::Converged, "{ws:?}: {r:?}");
+            sols.push((s.solution().u.clone(), r.iterations));
+        }
+        for (a, b) in sols[0].0.iter().zip(&sols[1].0) {
+            assert!((a - b).abs() <= 1e-5, "{a} vs {b}");
+        }
+        // The bounds become active together instead of one per step (measured: 7 and 4 Newton
+        // steps).
+        assert!(sols[1].1 < sols[0].1, "Newton steps: uniform {}, per component {}", sols[0].1, sols[1].1);
     }
 }
