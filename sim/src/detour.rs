@@ -13,7 +13,7 @@
 //! `[x, y, theta, joints]` with controls `[v, omega, ...]` (differential) or `[vx, vy, omega, ...]`
 //! (omnidirectional). The plant integrates the base with RK4 substeps. Runs are deterministic.
 
-use mpc_runtime::solver::{Params, Settings, Solver, Status, WarmStart, WarmStep};
+use mpc_runtime::solver::{Params, Settings, ShiftPolicy, Solver, Status, WarmStart, WarmStep};
 use mpc_runtime::Ocp;
 
 use crate::run::SimError;
@@ -53,6 +53,9 @@ pub struct DetourConfig {
     pub duration: f64,
     /// RK4 substeps of the plant per control step.
     pub substeps: usize,
+    /// How the warm start is shifted between cycles (the runtime's default, `Classic`; see
+    /// [`ShiftPolicy`]).
+    pub shift: ShiftPolicy,
     /// The warm-started solves' line-search start (the runtime's default, `Uniform`; see
     /// [`WarmStep`]).
     pub warm_step: WarmStep,
@@ -72,6 +75,7 @@ impl Default for DetourConfig {
             motion_time: 10.0,
             duration: 20.0,
             substeps: 10,
+            shift: ShiftPolicy::Classic,
             warm_step: WarmStep::Uniform,
         }
     }
@@ -213,6 +217,7 @@ pub fn run<P: Ocp>(config: &DetourConfig) -> Result<DetourRun, SimError> {
     }
     let mut settings = Settings::for_problem::<P>();
     settings.time_limit = f64::INFINITY;
+    settings.shift = config.shift;
     settings.warm_step = config.warm_step;
     let mut solver = Solver::<P>::new(settings).map_err(|e| SimError(e.to_string()))?;
 

@@ -13,7 +13,7 @@
 //! figures the guide states are printed here; the bounds below carry the stated margins.
 
 use mpc_generated::FetchSafe;
-use mpc_runtime::solver::{Status, WarmStep};
+use mpc_runtime::solver::{ShiftPolicy, Status, WarmStep};
 use mpc_sim::detour::{run, trace, DetourConfig, DetourRun, Route};
 
 const DT: f64 = mpc_generated::fetch_safe::DT;
@@ -118,4 +118,43 @@ fn per_component_warm_steps_squeeze_the_differential_base_past_the_post() {
     assert!(r.passed());
     assert!(r.final_goal_distance() < 0.1, "{}", r.final_goal_distance());
     assert!(r.min_clearance() < D_SAFE - 0.05, "{}", r.min_clearance());
+}
+
+/// The stall costs Newton steps with the classic shift: at every cycle it moves the plan of
+/// stage M (planned without CBFs, through the post) into the CBF horizon, whose last stage's
+/// rows it then violates by about 0.1 (alpha2 = 1e5), and the solve spends its steps getting
+/// that stage back out. The held tail keeps each stage's own plan there: the same stall, in 2
+/// or 3 Newton steps per cycle; with the per-component warm step too, the same.
+#[test]
+fn the_held_tail_keeps_the_stall_and_its_newton_steps_low() {
+    let classic = run::<FetchSafe>(&DetourConfig::default()).unwrap();
+    let held =
+        run::<FetchSafe>(&DetourConfig { shift: ShiftPolicy::HoldTail, ..DetourConfig::default() }).unwrap();
+    let both = run::<FetchSafe>(&DetourConfig {
+        shift: ShiftPolicy::HoldTail,
+        warm_step: WarmStep::PerComponent,
+        ..DetourConfig::default()
+    })
+    .unwrap();
+    let from = settled_at(&classic);
+    let (c, h, b) = (newton_steps(&classic, from), newton_steps(&held, from), newton_steps(&both, from));
+    println!(
+        "Newton steps once settled (median, max): classic {c:?}, held {h:?}, held + per component {b:?}"
+    );
+    // Measured: the same stall, 4.4e-6 and 3.1e-6 m from the classic shift's (bound 1 mm), at
+    // the same clearance 0.446 m; once settled the classic shift takes a median of 30 Newton
+    // steps per cycle (max 33), the held tail 2 (max 3), with the per-component step too 2 (max
+    // 3). Bounds: a median of at least 20 against a max of at most 3.
+    for (name, r) in [("held", &held), ("held + per component", &both)] {
+        assert!(r.steps.iter().all(|s| s.status == Status::Converged), "{name}: {:?}", r.statuses());
+        let (a, z) = (&classic.steps.last().unwrap().x, &r.steps.last().unwrap().x);
+        let d = (a[0] - z[0]).hypot(a[1] - z[1]);
+        println!(
+            "{name}: ends {d:.1e} m from the classic shift's stall, min clearance {:.3} m",
+            r.min_clearance()
+        );
+        assert!(!r.passed() && d < 1e-3, "{name}: ends at {:?}", &z[..3]);
+    }
+    assert!(c.0 >= 20, "classic: {c:?}");
+    assert!(h.1 <= 3 && b.1 <= 3, "held {h:?}, held + per component {b:?}");
 }
