@@ -253,7 +253,9 @@ pub enum WarmStep {
     /// active at once, and the filter line search judges the point, backtracking from it as
     /// usual. The trial is off the Newton direction where a component is held; the iterate
     /// stays strictly inside its bounds. On the demo's closed loops, the same trajectories in
-    /// a third fewer Newton steps (see the README, "Barrier strategy").
+    /// a third fewer Newton steps (see the README, "Per-component warm steps"). Meant for
+    /// [`MuStrategy::Monotone`]: under `Adaptive` the same loops took more, not fewer (697 and
+    /// 1,001 Newton steps against 606 and 721).
     PerComponent,
 }
 
