@@ -52,8 +52,9 @@ fn shift_moves_states_always_and_controls_per_policy() {
     }
 }
 
-/// Newton steps of a demo loop (sum, max, median) and whether every step converged.
-type Newton = (usize, usize, usize, bool);
+/// Newton steps of a demo loop (sum, max, median), whether every step converged, and the most
+/// Newton steps of a warm-started cycle (every cycle after the cold first one).
+type Newton = (usize, usize, usize, bool, usize);
 /// A demo loop's Newton steps and the true states of the run.
 type Loop = (Newton, Vec<Vec<f64>>);
 
@@ -69,19 +70,10 @@ fn demo_with<P: Ocp>(shift: ShiftPolicy, slot_order: SlotOrder, warm_step: WarmS
     let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
     let mut its: Vec<usize> = run.steps.iter().map(|s| s.iterations).collect();
     let converged = run.steps.iter().all(|s| s.status == Status::Converged);
+    let warm_max = its[1..].iter().copied().max().unwrap_or(0);
     its.sort_unstable();
     let states = run.steps.iter().map(|s| s.x.clone()).collect();
-    ((its.iter().sum(), its[its.len() - 1], its[its.len() / 2], converged), states)
-}
-
-/// The most Newton steps of a warm-started cycle (every cycle after the cold first one) of the
-/// demo loop with `shift`, `slot_order` and `warm_step`, and those of the first.
-fn warm_and_cold<P: Ocp>(shift: ShiftPolicy, slot_order: SlotOrder, warm_step: WarmStep) -> (usize, usize) {
-    let duration = 150.0 * P::DT;
-    let config = SimConfig { duration, shift, slot_order, warm_step, ..SimConfig::default() };
-    let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
-    let its: Vec<usize> = run.steps.iter().map(|s| s.iterations).collect();
-    (its[1..].iter().copied().max().unwrap_or(0), its[0])
+    ((its.iter().sum(), its[its.len() - 1], its[its.len() / 2], converged, warm_max), states)
 }
 
 /// The largest difference between the true states of two loops of the same length.
@@ -123,7 +115,7 @@ fn holding_the_tail_takes_fewer_newton_steps_on_the_demo_loops() {
             0.85,
         ),
     ] {
-        println!("{name}: classic {classic:?}, hold {hold:?} (sum, max, median, all converged)");
+        println!("{name}: classic {classic:?}, hold {hold:?} (sum, max, median, all converged, warm max)");
         assert_fewer(name, classic, hold, limit);
     }
 }
@@ -154,7 +146,7 @@ fn stable_obstacle_slots_drive_the_same_loop_in_fewer_newton_steps() {
         let ((a, xa), (b, xb)) = (nearest, stable);
         let dx = max_dx(name, &xa, &xb);
         println!(
-            "{name}: nearest first {a:?}, stable {b:?} (sum, max, median, all converged); max |dx| {dx:.1e}"
+            "{name}: nearest first {a:?}, stable {b:?} (sum, max, median, all converged, warm max); max |dx| {dx:.1e}"
         );
         assert!(dx <= 2e-5, "{name}: the trajectories differ by {dx:.1e}");
         assert_fewer(name, a, b, limit);
@@ -177,48 +169,45 @@ fn per_component_steps_drive_the_same_loop_in_fewer_newton_steps() {
     let (classic, nearest) = (ShiftPolicy::Classic, SlotOrder::NearestFirst);
     let (hold, stable) = (ShiftPolicy::HoldTail, SlotOrder::Stable);
     let (uniform, per) = (WarmStep::Uniform, WarmStep::PerComponent);
-    for (name, before, after, limit, max) in [
+    let none = (usize::MAX, usize::MAX);
+    for (name, before, after, limit, (max, warm_max)) in [
         (
             "fetch_seed, classic",
             demo_with::<FetchSeed>(classic, nearest, uniform),
             demo_with::<FetchSeed>(classic, nearest, per),
             0.70,
-            usize::MAX,
+            none,
         ),
         (
             "fetch_safe, classic",
             demo_with::<FetchSafe>(classic, nearest, uniform),
             demo_with::<FetchSafe>(classic, nearest, per),
             0.78,
-            usize::MAX,
+            none,
         ),
         (
             "fetch_seed, held and stable",
             demo_with::<FetchSeed>(hold, stable, uniform),
             demo_with::<FetchSeed>(hold, stable, per),
             0.87,
-            10,
+            (10, 7),
         ),
         (
             "fetch_safe, held and stable",
             demo_with::<FetchSafe>(hold, stable, uniform),
             demo_with::<FetchSafe>(hold, stable, per),
             0.82,
-            10,
+            (10, 10),
         ),
     ] {
         let ((a, xa), (b, xb)) = (before, after);
         let dx = max_dx(name, &xa, &xb);
         println!(
-            "{name}: uniform {a:?}, per component {b:?} (sum, max, median, all converged); max |dx| {dx:.1e}"
+            "{name}: uniform {a:?}, per component {b:?} (sum, max, median, all converged, warm max); max |dx| {dx:.1e}"
         );
         assert!(dx <= 5e-5, "{name}: the trajectories differ by {dx:.1e}");
         assert_fewer(name, a, b, limit);
         assert!(b.1 <= max, "{name}: a cycle took {} Newton steps (> {max})", b.1);
+        assert!(b.4 <= warm_max, "{name}: a warm-started cycle took {} Newton steps (> {warm_max})", b.4);
     }
-    let all = (hold, stable, per);
-    let (seed, safe) =
-        (warm_and_cold::<FetchSeed>(all.0, all.1, all.2), warm_and_cold::<FetchSafe>(all.0, all.1, all.2));
-    println!("all three, most Newton steps of a warm cycle (and of the cold first one): fetch_seed {seed:?}, fetch_safe {safe:?}");
-    assert!(seed.0 <= 7 && safe.0 <= 10, "fetch_seed {seed:?}, fetch_safe {safe:?}");
 }

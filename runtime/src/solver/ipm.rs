@@ -1825,7 +1825,7 @@ impl<P: Ocp> Solver<P> {
             // WarmStep::PerComponent: from a warm start, a step that the fraction to the
             // boundary would cut starts from the whole step, each component floored instead.
             let per_component = s.warm_step == WarmStep::PerComponent && warm_mode && (ap < 1.0 || ad < 1.0);
-            self.floor = if per_component { s.component_floor } else { 0.0 };
+            let floor = if per_component { s.component_floor } else { 0.0 };
             let (mut alpha, ad) = if per_component { (1.0, 1.0) } else { (ap, ad) };
             // The step of the last trial point: the one taken when no trial is accepted (the
             // primal trial and the multipliers must move by the same fraction).
@@ -1834,7 +1834,7 @@ impl<P: Ocp> Solver<P> {
             let mut ftype = false;
             let mut last_merit = merit0;
             for _ in 0..s.max_backtracks {
-                self.set_trial(alpha);
+                self.set_trial(alpha, floor);
                 alpha_trial = alpha;
                 let merit_t = self.merit_trial();
                 last_merit = merit_t;
@@ -1945,13 +1945,12 @@ impl<P: Ocp> Solver<P> {
             // only when that trial was the accepted one.
             values_current = accepted;
             current_merit = Some(last_merit);
-            self.take_step(alpha_trial, ad, mu);
+            self.take_step(alpha_trial, ad, mu, floor);
             if best_is_it {
                 core::mem::swap(&mut self.best, &mut self.trial);
                 best_is_it = false;
             }
         }
-        self.floor = 0.0;
         // Pick the returned iterate.
         let mut report = best_report;
         match status {
@@ -2054,8 +2053,6 @@ impl<P: Ocp> Solver<P> {
     pub(super) fn rti_feedback_here(&mut self, x0: &[f64]) -> Option<f64> {
         let nx = P::NX;
         let mu = self.settings.rti_mu;
-        // (The step is cut by the fraction to the boundary, never floored.)
-        self.floor = 0.0;
         for i in 0..nx {
             self.dx0[i] = x0[i] - self.it.v[i];
         }
@@ -2064,17 +2061,19 @@ impl<P: Ocp> Solver<P> {
         if !(all_finite(&self.dv) && all_finite(&self.lam_new)) {
             return None;
         }
-        self.set_trial(ap);
-        self.take_step(ap, ad, mu);
+        // (Cut by the fraction to the boundary, never floored.)
+        self.set_trial(ap, 0.0);
+        self.take_step(ap, ad, mu, 0.0);
         self.it.v[..nx].copy_from_slice(x0);
         self.it.is_finite().then_some(ap)
     }
 
     /// Moves to the trial point (`self.trial`'s `v`, `sigma` and `t`, from `set_trial(alpha)`):
     /// the multipliers of the equality rows take step `alpha`, the bound multipliers step `ad`
-    /// with IPOPT's safeguard. The trial's buffer becomes the new iterate, the old iterate's
-    /// buffer the trial's (buffers are swapped, not copied).
-    fn take_step(&mut self, alpha: f64, ad: f64, mu: f64) {
+    /// with IPOPT's safeguard, each kept at no less than `floor` times its value
+    /// ([`WarmStep::PerComponent`]; 0 for none). The trial's buffer becomes the new iterate, the
+    /// old iterate's buffer the trial's (buffers are swapped, not copied).
+    fn take_step(&mut self, alpha: f64, ad: f64, mu: f64, floor: f64) {
         let nsoft = Self::NSOFT;
         core::mem::swap(&mut self.it, &mut self.trial);
         let old = &self.trial;
@@ -2085,9 +2084,8 @@ impl<P: Ocp> Solver<P> {
             *l = lo + alpha * (ln - lo);
         }
         let kappa = 1e10;
-        // The multipliers' floor of WarmStep::PerComponent (0: none, a multiplier cut by the
-        // fraction to the boundary stays positive).
-        let f = self.floor;
+        // (With no floor, a multiplier cut by the fraction to the boundary stays positive.)
+        let f = floor;
         {
             // IPOPT's safeguard z in [mu / (kappa s), kappa mu / s]; an unbounded side has
             // s = inf and stays at zero. The inverse slacks of the new iterate are kept
@@ -2224,7 +2222,10 @@ impl<P: Ocp> Solver<P> {
         (theta, magnitude)
     }
 
-    fn set_trial(&mut self, alpha: f64) {
+    /// The trial point `self.it + alpha d` into `self.trial`, each bounded variable and slack
+    /// kept at no less than `floor` of its distance to its bound ([`WarmStep::PerComponent`]; 0
+    /// for none).
+    fn set_trial(&mut self, alpha: f64, floor: f64) {
         for i in 0..Self::NV {
             self.trial.v[i] = self.it.v[i] + alpha * self.dv[i];
         }
@@ -2232,9 +2233,9 @@ impl<P: Ocp> Solver<P> {
             self.trial.sigma[r] = self.it.sigma[r] + alpha * self.dsigma[r];
             self.trial.t[r] = self.it.t[r] + alpha * self.dt[r];
         }
-        // WarmStep::PerComponent: each bounded variable and soft-row slack keeps `floor` of its
-        // distance to its bound (an infinite bound never binds).
-        let f = self.floor;
+        // An infinite bound never binds: its floored bound is NaN (`inf - f inf`), and both
+        // comparisons with NaN are false.
+        let f = floor;
         if f > 0.0 {
             for &(a, b) in &self.spans {
                 let (v0, lo, hi) = (&self.it.v[a..b], &self.lo[a..b], &self.hi[a..b]);

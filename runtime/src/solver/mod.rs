@@ -265,9 +265,6 @@ pub struct Solver<P: Ocp> {
     /// The speed-norm rows' targets (`zn tn -> tgt_n`), their step (`dtn`, `dzn`, `dyn_`), and
     /// the lower triangle `(h_xx, h_yx, h_yy)` in `(vx, vy)` of each row's condensed Hessian.
     tgt_n: Vec<f64>,
-    /// The trial point's per-component floor ([`WarmStep::PerComponent`]): each component keeps
-    /// at least this fraction of its distance to its bound; 0 for a plain line search.
-    floor: f64,
     dtn: Vec<f64>,
     dzn: Vec<f64>,
     dyn_: Vec<f64>,
@@ -513,7 +510,6 @@ impl<P: Ocp> Solver<P> {
             tgt_hi: vec![0.0; nv],
             tgt_t: vec![0.0; Self::NSOFT],
             tgt_n: vec![0.0; Self::NNORM],
-            floor: 0.0,
             dtn: vec![0.0; Self::NNORM],
             dzn: vec![0.0; Self::NNORM],
             dyn_: vec![0.0; Self::NNORM],
@@ -607,7 +603,7 @@ impl<P: Ocp> Solver<P> {
     /// Heap bytes held by the solver: the capacity of every buffer it owns (iterates, step,
     /// packed blocks, the component structure, the solution), exactly what its construction left
     /// allocated (a test compares the two through a byte-counting allocator). The `Solver` value
-    /// itself (`size_of::<Solver<P>>()`: 3,600 bytes of lengths, pointers and settings for the
+    /// itself (`size_of::<Solver<P>>()`: 3,592 bytes of lengths, pointers and settings for the
     /// reference problems) is not included: it lives wherever the caller puts it.
     pub fn workspace_bytes(&self) -> usize {
         let s = &self.solution;
