@@ -40,6 +40,8 @@ pub(crate) struct Args {
     pub slot_order: Option<SlotOrder>,
     /// The closed loop's warm line-search start (`simulate`, `bench`).
     pub warm_step: Option<WarmStep>,
+    /// The closed loop's barrier strategy for its cold first solve (`simulate`, `bench`).
+    pub cold_mu_strategy: Option<MuStrategy>,
     pub steps: Option<usize>,
     pub horizons: Option<Vec<usize>>,
     pub state: Option<String>,
@@ -187,6 +189,10 @@ struct Loop {
     /// the step (Settings::warm_step) [default: uniform]
     #[arg(long, value_name = "STEP", value_parser = OneOf::<Step>::new("--warm-step"))]
     warm_step: Option<Step>,
+    /// The barrier strategy of the loop's first solve, which starts cold; the warm-started
+    /// cycles keep monotone (Settings::cold_mu_strategy) [default: monotone]
+    #[arg(long, value_name = "STRATEGY", value_parser = OneOf::<Mu>::new("--cold-mu-strategy"))]
+    cold_mu_strategy: Option<Mu>,
 }
 
 /// Validate SPEC and print the resolved problem
@@ -577,6 +583,7 @@ where
             Step::Uniform => WarmStep::Uniform,
             Step::PerComponent => WarmStep::PerComponent,
         });
+        a.cold_mu_strategy = l.cold_mu_strategy.map(mu);
     };
     let a = match cli.command {
         Command::Check(c) => Args {
@@ -615,10 +622,7 @@ where
                 repeat: c.repeat,
                 horizon: c.horizon.horizon,
                 backend: c.backend.map(|b| name(&b)),
-                mu_strategy: c.mu_strategy.map(|m| match m {
-                    Mu::Monotone => MuStrategy::Monotone,
-                    Mu::Adaptive => MuStrategy::Adaptive,
-                }),
+                mu_strategy: c.mu_strategy.map(mu),
                 generic_tuned: matches!(c.generic_config, Some(GenericConfigArg::Tuned)),
                 urdf: c.urdf.urdf,
                 ..Args::default()
@@ -741,6 +745,14 @@ fn edits(a: &str, b: &str) -> usize {
 }
 
 /// The name of a value as it is written on the command line.
+/// The runtime's barrier strategy of a `--mu-strategy` or `--cold-mu-strategy` value.
+fn mu(m: Mu) -> MuStrategy {
+    match m {
+        Mu::Monotone => MuStrategy::Monotone,
+        Mu::Adaptive => MuStrategy::Adaptive,
+    }
+}
+
 fn name<E: ValueEnum>(v: &E) -> String {
     v.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default()
 }
@@ -825,6 +837,11 @@ mod tests {
         assert_eq!(a.warm_step, Some(WarmStep::PerComponent));
         let a = args("bench --warm-step uniform").unwrap();
         assert_eq!(a.warm_step, Some(WarmStep::Uniform));
+        let a = args("simulate --cold-mu-strategy adaptive").unwrap();
+        assert_eq!((a.cold_mu_strategy, a.mu_strategy), (Some(MuStrategy::Adaptive), None));
+        let a = args("bench --cold-mu-strategy monotone").unwrap();
+        assert_eq!(a.cold_mu_strategy, Some(MuStrategy::Monotone));
+        assert_eq!(args("bench").unwrap().cold_mu_strategy, None);
         let a = args("simulate --shift hold-tail --slot-order stable").unwrap();
         assert_eq!((a.shift, a.slot_order), (Some(ShiftPolicy::HoldTail), Some(SlotOrder::Stable)));
         let a = args("bench --shift classic --slot-order nearest-first").unwrap();
@@ -849,6 +866,7 @@ mod tests {
         fails("solve --spec s.yaml --instance i.json --backend fast", "`generated` or `generic`, not `fast`");
         fails("frobnicate s.yaml", "unrecognized subcommand 'frobnicate'");
         fails("solve --spec s.yaml --instance i.json --mu-strategy fast", "`monotone` or `adaptive`");
+        fails("simulate --cold-mu-strategy fast", "`--cold-mu-strategy` is `monotone` or `adaptive`");
         fails(
             "solve --spec s.yaml --instance i.json --backend generic --mu-strategy adaptive",
             "generated backend",

@@ -308,10 +308,11 @@ pub fn row<P: Ocp>(
     // No wall-clock limit unless asked for: both solvers run to convergence on every step.
     settings.time_limit = f64::INFINITY;
     let mut settings = options.apply(settings);
-    // The loop's shift policy and warm step (`--shift`, `--warm-step`), as the simulator's own
-    // solver uses them.
+    // The loop's shift policy, warm step and cold-start strategy (`--shift`, `--warm-step`,
+    // `--cold-mu-strategy`), as the simulator's own solver uses them.
     settings.shift = config.shift;
     settings.warm_step = config.warm_step;
+    settings.cold_mu_strategy = config.cold_mu_strategy;
     let mut generated = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
     let mut generic = problem.map(|p| GenericSide::new::<P>(p, options));
     if fits_demo_loop::<P>() {
@@ -483,6 +484,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let spec = args.spec.clone().unwrap_or_else(|| Path::new(crate::SPECS).join("fetch_seed.yaml"));
     let base = crate::load(&Args { urdf: args.urdf.clone(), ..Args::default() }, Some(&spec))?;
     let mut rows = Vec::new();
+    let mut choices = None;
     let all = horizons(args, &base.problem);
     for (i, &n) in all.iter().enumerate() {
         let generated = variant(args, &spec, n)?;
@@ -493,6 +495,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         } else if args.duration.is_none() {
             config.duration = 15.0;
         }
+        choices.get_or_insert(mpc_sim::metrics::SolverChoices::of(&config));
         crate::out::errln!(
             "bench: {} (N = {n}), {:.0} steps ...",
             compiled.name,
@@ -512,6 +515,16 @@ pub fn run(args: &Args) -> Result<(), String> {
         "generated vs generic solver ({}), on {instances}, every solver on the same instance, interleaved step by step; 2-core machine, shared and noisy",
         crate::shown(&spec)
     );
+    if let Some(c) = choices {
+        outln!(
+            "the generated solver's loop: barrier {} (cold first solve {}), shift {}, obstacle slots {}, warm step {}",
+            c.mu_strategy,
+            c.cold_mu_strategy,
+            c.shift,
+            c.slot_order,
+            c.warm_step
+        );
+    }
     outln!(
         "{:<15} {:>3} {:<13} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>15} {:>15}",
         "problem",

@@ -346,6 +346,7 @@ pub(crate) fn sim_config(args: &Args, problem: &mpc_spec::Problem) -> Result<Sim
     if let Some(w) = args.warm_step {
         config.warm_step = w;
     }
+    config.cold_mu_strategy = args.cold_mu_strategy;
     if let Some(d) = args.duration {
         let dt = problem.dt;
         if d < dt || mpc_sim::run::steps_of(d, dt).is_err() {

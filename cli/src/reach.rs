@@ -60,6 +60,7 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     if let Some(w) = args.warm_step {
         settings.warm_step = w;
     }
+    settings.cold_mu_strategy = args.cold_mu_strategy;
     let progress = Progress::note(format!(
         "simulate --scenario reach: {} steps whole-body, then {} drive-then-reach",
         config.steps, config.steps

@@ -1,6 +1,6 @@
-//! `mpc simulate --shift hold-tail --slot-order stable` and `--warm-step per-component`: the same
-//! closed loop as the defaults (the seed's spec, the demo's room), in fewer Newton steps; the
-//! flags reach the simulator.
+//! `mpc simulate --shift hold-tail --slot-order stable`, `--warm-step per-component` and
+//! `--cold-mu-strategy adaptive`: the same closed loop as the defaults (the seed's spec, the
+//! demo's room), in fewer Newton steps; the flags reach the simulator and its summary.json.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -28,24 +28,53 @@ fn simulate(name: &str, flags: &[&str]) -> Value {
 }
 
 /// Measured (2026-12-22, 160 steps): mean Newton steps per cycle 4.362 by default, 2.856 with
-/// the held tail and stable slots (0.65x), 2.394 with the per-component warm step too (0.55x);
-/// the smallest clearance 0.4364 m under all three (differences below 2e-7). Asserted: the
-/// ratios at 0.75 and 0.62, the clearance and the mean base error within 1e-4.
+/// the held tail and stable slots (0.65x), 2.394 with the per-component warm step too (0.55x),
+/// 2.369 with `--cold-mu-strategy adaptive` as well; the most Newton steps of a cycle 18, 10, 10
+/// (7 after the first) and 7; the smallest clearance 0.4364 m under all (differences below
+/// 2e-7). Asserted: the ratios at 0.75 and 0.62, the cold strategy's mean not above and its
+/// maximum at most 7, the clearance and the mean base error within 1e-4, and the choices in
+/// `summary.json`'s `solver`.
 #[test]
 fn hold_tail_and_stable_slots_drive_the_same_loop_in_fewer_newton_steps() {
     let a = simulate("default", &[]);
     let held = ["--shift", "hold-tail", "--slot-order", "stable"];
     let b = simulate("held", &held);
-    let c = simulate("all", &[&held[..], &["--warm-step", "per-component"]].concat());
+    let all = [&held[..], &["--warm-step", "per-component"]].concat();
+    let c = simulate("all", &all);
+    let d = simulate("cold", &[&all[..], &["--cold-mu-strategy", "adaptive"]].concat());
     let f = |s: &Value, k: &str| s[k].as_f64().unwrap_or_else(|| panic!("`{k}` in {s}"));
-    let (ia, ib, ic) = (f(&a, "iterations_mean"), f(&b, "iterations_mean"), f(&c, "iterations_mean"));
+    let (ia, ib, ic, id) = (
+        f(&a, "iterations_mean"),
+        f(&b, "iterations_mean"),
+        f(&c, "iterations_mean"),
+        f(&d, "iterations_mean"),
+    );
+    let max = |s: &Value| (f(s, "iterations_max"), f(s, "iterations_max_warm"));
     println!(
-        "iterations_mean {ia:.3} -> {ib:.3} -> {ic:.3}; clearance {} -> {} -> {}",
-        a["clearance_min_m"], b["clearance_min_m"], c["clearance_min_m"]
+        "iterations_mean {ia:.3} -> {ib:.3} -> {ic:.3} -> {id:.3}; iterations_max (all, warm) {:?} -> {:?} -> {:?} -> {:?}; clearance {} -> {} -> {} -> {}",
+        max(&a), max(&b), max(&c), max(&d),
+        a["clearance_min_m"], b["clearance_min_m"], c["clearance_min_m"], d["clearance_min_m"]
     );
     assert!(ib / ia <= 0.75, "held: {ib:.3} / {ia:.3}");
     assert!(ic / ia <= 0.62, "per component: {ic:.3} / {ia:.3}");
-    for s in [&b, &c] {
+    assert!(id <= ic, "cold adaptive: {id:.3} against {ic:.3}");
+    assert!(
+        max(&d).0 <= 7.0 && max(&d).0 < max(&c).0,
+        "the most Newton steps of a cycle: {:?} -> {:?}",
+        max(&c),
+        max(&d)
+    );
+    // The choices reach the simulator and its summary names them.
+    let choices = |s: &Value| {
+        let c = &s["solver"];
+        ["mu_strategy", "cold_mu_strategy", "shift", "slot_order", "warm_step"]
+            .map(|k| c[k].as_str().unwrap_or_else(|| panic!("`solver.{k}` in {s}")).to_string())
+    };
+    assert_eq!(choices(&a), ["monotone", "monotone", "classic", "nearest-first", "uniform"]);
+    assert_eq!(choices(&c), ["monotone", "monotone", "hold-tail", "stable", "per-component"]);
+    assert_eq!(choices(&d), ["monotone", "adaptive", "hold-tail", "stable", "per-component"]);
+    assert_eq!(a["solver"]["rti"], false);
+    for s in [&b, &c, &d] {
         for k in ["clearance_min_m", "mean_base_error_m"] {
             assert!((f(&a, k) - f(s, k)).abs() <= 1e-4, "{k}: {} against {}", a[k], s[k]);
         }

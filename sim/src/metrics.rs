@@ -4,8 +4,10 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use mpc_runtime::math::wrap_angle;
+use mpc_runtime::perception::SlotOrder;
+use mpc_runtime::solver::{MuStrategy, Settings, ShiftPolicy, WarmStep};
 
-use crate::run::Run;
+use crate::run::{Run, SimConfig};
 
 /// The figures of a run (see each field for its definition).
 #[derive(Debug, Clone, PartialEq)]
@@ -22,6 +24,13 @@ pub struct Summary {
     pub solve_time_max_s: f64,
     /// Mean solver iterations.
     pub iterations_mean: f64,
+    /// The most solver iterations of a step.
+    pub iterations_max: usize,
+    /// The most solver iterations of a step after the first (the warm-started solves; in
+    /// real-time-iteration mode, the converged fallbacks), 0 for a one-step run.
+    pub iterations_max_warm: usize,
+    /// The solver's run-time choices, as the command line names them (see [`SolverChoices`]).
+    pub solver: SolverChoices,
     /// How many solves ended with each status (by its `Debug` name).
     pub statuses: BTreeMap<String, usize>,
     /// RMS over the steps of the base position error `||(x, y) - (x, y)_ref||` (m).
@@ -53,6 +62,82 @@ pub struct Summary {
     pub mean_base_error_m: f64,
     /// Largest base position error (m).
     pub max_base_error_m: f64,
+}
+
+/// The solver's run-time choices of a run, by the names of `mpc simulate`'s flags' values
+/// (`--mu-strategy` is `solve`'s; here the loop's).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SolverChoices {
+    /// Barrier strategy of the warm-started solves: `monotone` or `adaptive`.
+    pub mu_strategy: &'static str,
+    /// Barrier strategy of the cold first solve (`--cold-mu-strategy`).
+    pub cold_mu_strategy: &'static str,
+    /// Warm-start shift (`--shift`): `classic` or `hold-tail`.
+    pub shift: &'static str,
+    /// Obstacle slot order (`--slot-order`): `nearest-first` or `stable`.
+    pub slot_order: &'static str,
+    /// Warm line-search start (`--warm-step`): `uniform` or `per-component`.
+    pub warm_step: &'static str,
+    /// Real-time iterations after the first step.
+    pub rti: bool,
+}
+
+impl SolverChoices {
+    /// The choices of a simulation with `config`.
+    pub fn of(config: &SimConfig) -> SolverChoices {
+        let c = config;
+        SolverChoices::new(c.mu_strategy, c.cold_mu_strategy, c.shift, c.slot_order, c.warm_step, c.rti)
+    }
+
+    /// The choices of a loop whose solver has `settings` and whose obstacle pipeline
+    /// `slot_order`.
+    pub fn of_settings(settings: &Settings, slot_order: SlotOrder, rti: bool) -> SolverChoices {
+        let s = settings;
+        SolverChoices::new(s.mu_strategy, s.cold_mu_strategy, s.shift, slot_order, s.warm_step, rti)
+    }
+
+    fn new(
+        mu_strategy: MuStrategy,
+        cold_mu_strategy: Option<MuStrategy>,
+        shift: ShiftPolicy,
+        slot_order: SlotOrder,
+        warm_step: WarmStep,
+        rti: bool,
+    ) -> SolverChoices {
+        let mu = |m: MuStrategy| match m {
+            MuStrategy::Monotone => "monotone",
+            MuStrategy::Adaptive => "adaptive",
+        };
+        SolverChoices {
+            mu_strategy: mu(mu_strategy),
+            cold_mu_strategy: mu(cold_mu_strategy.unwrap_or(mu_strategy)),
+            shift: match shift {
+                ShiftPolicy::Classic => "classic",
+                ShiftPolicy::HoldTail => "hold-tail",
+            },
+            slot_order: match slot_order {
+                SlotOrder::NearestFirst => "nearest-first",
+                SlotOrder::Stable => "stable",
+            },
+            warm_step: match warm_step {
+                WarmStep::Uniform => "uniform",
+                WarmStep::PerComponent => "per-component",
+            },
+            rti,
+        }
+    }
+
+    /// The choices as a JSON object.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "mu_strategy": self.mu_strategy,
+            "cold_mu_strategy": self.cold_mu_strategy,
+            "shift": self.shift,
+            "slot_order": self.slot_order,
+            "warm_step": self.warm_step,
+            "rti": self.rti,
+        })
+    }
 }
 
 /// Percentile (nearest rank) of sorted data.
@@ -122,6 +207,9 @@ impl Summary {
             solve_time_p99_s: percentile(&times, 99.0),
             solve_time_max_s: times.last().copied().unwrap_or(f64::NAN),
             iterations_mean: steps.iter().map(|s| s.iterations as f64).sum::<f64>() / n.max(1) as f64,
+            iterations_max: steps.iter().map(|s| s.iterations).max().unwrap_or(0),
+            iterations_max_warm: steps.iter().skip(1).map(|s| s.iterations).max().unwrap_or(0),
+            solver: SolverChoices::of(c),
             statuses,
             rms_base_position_m: rms(base2, n),
             rms_heading_rad: rms(head2, n),
@@ -165,6 +253,9 @@ impl Summary {
                 "max": self.solve_time_max_s,
             },
             "iterations_mean": self.iterations_mean,
+            "iterations_max": self.iterations_max,
+            "iterations_max_warm": self.iterations_max_warm,
+            "solver": self.solver.to_json(),
             "statuses": self.statuses,
         })
     }
@@ -191,11 +282,24 @@ impl std::fmt::Display for Summary {
         writeln!(f, "problem            {} ({} steps)", self.problem, self.steps)?;
         writeln!(
             f,
-            "solve time         median {:.2} ms, p99 {:.2} ms, max {:.2} ms ({:.1} iterations on average)",
+            "solve time         median {:.2} ms, p99 {:.2} ms, max {:.2} ms ({:.1} iterations on average, {} at most, {} after the first step)",
             1e3 * self.solve_time_median_s,
             1e3 * self.solve_time_p99_s,
             1e3 * self.solve_time_max_s,
-            self.iterations_mean
+            self.iterations_mean,
+            self.iterations_max,
+            self.iterations_max_warm
+        )?;
+        let c = &self.solver;
+        writeln!(
+            f,
+            "solver             {} (cold start {}), shift {}, slots {}, warm step {}{}",
+            c.mu_strategy,
+            c.cold_mu_strategy,
+            c.shift,
+            c.slot_order,
+            c.warm_step,
+            if c.rti { ", real-time iterations" } else { "" }
         )?;
         let st: Vec<String> = self.statuses.iter().map(|(k, v)| format!("{k} {v}")).collect();
         writeln!(f, "statuses           {}", st.join(", "))?;

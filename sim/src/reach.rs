@@ -411,6 +411,8 @@ pub struct ReachSummary {
     pub whole_body: ModeFigures,
     /// The drive-then-reach run.
     pub sequential: ModeFigures,
+    /// The solver's run-time choices (both runs').
+    pub solver: crate::metrics::SolverChoices,
 }
 
 impl ReachSummary {
@@ -422,6 +424,7 @@ impl ReachSummary {
         m.insert("steps".into(), self.steps.into());
         m.insert("reach_time_sequential_s".into(), self.sequential.reach_time_s.into());
         m.insert("sequential".into(), self.sequential.to_json());
+        m.insert("solver".into(), self.solver.to_json());
         v
     }
 
@@ -502,6 +505,7 @@ pub fn compare<P: Ocp>(
         steps: config.steps,
         whole_body: ModeFigures::of(&wb, &margins),
         sequential: ModeFigures::of(&seq, &margins),
+        solver: crate::metrics::SolverChoices::of_settings(&settings, config.slot_order, false),
     };
     Ok((wb, seq, summary))
 }

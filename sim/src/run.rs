@@ -61,6 +61,9 @@ pub struct SimConfig {
     pub rti: bool,
     /// The solver's barrier strategy (the runtime's default: `Monotone`).
     pub mu_strategy: MuStrategy,
+    /// The barrier strategy of the loop's cold first solve (`None`, the runtime's default:
+    /// `mu_strategy`; see [`Settings::cold_mu_strategy`]).
+    pub cold_mu_strategy: Option<MuStrategy>,
     /// How the warm start is shifted between cycles (the runtime's default: `Classic`).
     pub shift: ShiftPolicy,
     /// The obstacle pipeline's slot order (the pipeline's default, the seed's `NearestFirst`;
@@ -91,6 +94,7 @@ impl Default for SimConfig {
             x0: None,
             rti: false,
             mu_strategy: MuStrategy::Monotone,
+            cold_mu_strategy: None,
             shift: ShiftPolicy::Classic,
             slot_order: SlotOrder::NearestFirst,
             warm_step: WarmStep::Uniform,
@@ -210,6 +214,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
     let mut settings = Settings::for_problem::<P>();
     settings.time_limit = config.time_limit.unwrap_or(f64::INFINITY);
     settings.mu_strategy = config.mu_strategy;
+    settings.cold_mu_strategy = config.cold_mu_strategy;
     settings.shift = config.shift;
     settings.warm_step = config.warm_step;
     let mut solver = Solver::<P>::new(settings).map_err(|e| SimError(e.to_string()))?;

@@ -395,21 +395,40 @@ fn outside_bounds(quick: bool) {
 /// The variants of `strategies` with their labels, in their interleaving order: the default
 /// first (Monotone, `ShiftPolicy::Classic`, `SlotOrder::NearestFirst`, `WarmStep::Uniform`), the
 /// others' ratios are to it.
-const VARIANTS: [(&str, Variant); 6] = [
-    ("default", (MuStrategy::Monotone, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::Uniform)),
-    ("hold", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::NearestFirst, WarmStep::Uniform)),
-    ("hold+slot", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::Stable, WarmStep::Uniform)),
+const VARIANTS: [(&str, Variant); 7] = [
+    (
+        "default",
+        (MuStrategy::Monotone, None, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::Uniform),
+    ),
+    ("hold", (MuStrategy::Monotone, None, ShiftPolicy::HoldTail, SlotOrder::NearestFirst, WarmStep::Uniform)),
+    ("hold+slot", (MuStrategy::Monotone, None, ShiftPolicy::HoldTail, SlotOrder::Stable, WarmStep::Uniform)),
     (
         "percomp",
-        (MuStrategy::Monotone, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::PerComponent),
+        (MuStrategy::Monotone, None, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::PerComponent),
     ),
-    ("all three", (MuStrategy::Monotone, ShiftPolicy::HoldTail, SlotOrder::Stable, WarmStep::PerComponent)),
-    ("Adaptive", (MuStrategy::Adaptive, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::Uniform)),
+    (
+        "all three",
+        (MuStrategy::Monotone, None, ShiftPolicy::HoldTail, SlotOrder::Stable, WarmStep::PerComponent),
+    ),
+    (
+        "all three+cold",
+        (
+            MuStrategy::Monotone,
+            Some(MuStrategy::Adaptive),
+            ShiftPolicy::HoldTail,
+            SlotOrder::Stable,
+            WarmStep::PerComponent,
+        ),
+    ),
+    (
+        "Adaptive",
+        (MuStrategy::Adaptive, None, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::Uniform),
+    ),
 ];
 
-/// A barrier strategy, a shift policy, the obstacle pipeline's slot order and the warm line
-/// search's first step.
-type Variant = (MuStrategy, ShiftPolicy, SlotOrder, WarmStep);
+/// A barrier strategy, the cold first solve's (`None`: the same), a shift policy, the obstacle
+/// pipeline's slot order and the warm line search's first step.
+type Variant = (MuStrategy, Option<MuStrategy>, ShiftPolicy, SlotOrder, WarmStep);
 /// The default variant.
 const DEFAULT: Variant = VARIANTS[0].1;
 /// Times (s) and Newton steps of one closed loop.
@@ -417,9 +436,17 @@ type Loop = (Vec<f64>, Vec<f64>);
 /// A closed loop run with a variant.
 type LoopFn = fn(Variant) -> Loop;
 
-fn demo_loop<P: Ocp>((mu_strategy, shift, slot_order, warm_step): Variant) -> Loop {
+fn demo_loop<P: Ocp>((mu_strategy, cold_mu_strategy, shift, slot_order, warm_step): Variant) -> Loop {
     let duration = STEPS as f64 * P::DT;
-    let config = SimConfig { duration, mu_strategy, shift, slot_order, warm_step, ..SimConfig::default() };
+    let config = SimConfig {
+        duration,
+        mu_strategy,
+        cold_mu_strategy,
+        shift,
+        slot_order,
+        warm_step,
+        ..SimConfig::default()
+    };
     let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
     (
         run.steps.iter().map(|s| s.solve_time).collect(),
@@ -428,9 +455,10 @@ fn demo_loop<P: Ocp>((mu_strategy, shift, slot_order, warm_step): Variant) -> Lo
 }
 
 /// The whole-body loop (static obstacle points: the slot order does not apply).
-fn reach((mu_strategy, shift, _, warm_step): Variant) -> Loop {
+fn reach((mu_strategy, cold_mu_strategy, shift, _, warm_step): Variant) -> Loop {
     let mut settings = Settings::for_problem::<TiagoWb>();
     settings.mu_strategy = mu_strategy;
+    settings.cold_mu_strategy = cold_mu_strategy;
     settings.shift = shift;
     settings.warm_step = warm_step;
     let rec = reach_loop::<TiagoWb>(&TIAGO_WB, WB_STEPS, settings);
@@ -444,11 +472,19 @@ fn reach((mu_strategy, shift, _, warm_step): Variant) -> Loop {
 fn strategies(quick: bool) {
     let runs = if quick { 1 } else { 5 };
     println!(
-        "barrier strategies, shift policies and obstacle slots, same run ({runs} interleaved runs each; median [min, max] over runs): default = Monotone + Classic shift + nearest-first obstacle slots; hold = ShiftPolicy::HoldTail; hold+slot = HoldTail + SlotOrder::Stable; percomp = WarmStep::PerComponent; all three = HoldTail + Stable + PerComponent; Adaptive = Mehrotra, classic shift"
+        "barrier strategies, shift policies and obstacle slots, same run ({runs} interleaved runs each; median [min, max] over runs): default = Monotone + Classic shift + nearest-first obstacle slots; hold = ShiftPolicy::HoldTail; hold+slot = HoldTail + SlotOrder::Stable; percomp = WarmStep::PerComponent; all three = HoldTail + Stable + PerComponent; +cold = Settings::cold_mu_strategy Adaptive (the cold first solve); Adaptive = Mehrotra, classic shift; warm max = the most Newton steps of a warm-started cycle (all but the first)"
     );
     println!(
-        "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",
-        "loop", "variant", "median us", "p99 us", "max us", "Newton med", "Newton max", "Newton sum"
+        "{:<16} {:<14} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10} {:>8}",
+        "loop",
+        "variant",
+        "median us",
+        "p99 us",
+        "max us",
+        "Newton med",
+        "Newton max",
+        "Newton sum",
+        "warm max"
     );
     let loops: [(&str, LoopFn); 3] = [
         ("fetch_seed demo", demo_loop::<FetchSeed>),
@@ -456,11 +492,12 @@ fn strategies(quick: bool) {
         ("tiago_wb reach", reach),
     ];
     for (name, f) in loops {
-        let mut per: [Vec<[f64; 6]>; VARIANTS.len()] = std::array::from_fn(|_| Vec::new());
+        let mut per: [Vec<[f64; 7]>; VARIANTS.len()] = std::array::from_fn(|_| Vec::new());
         for _ in 0..runs {
             for (si, (_, variant)) in VARIANTS.into_iter().enumerate() {
                 let (mut t, mut it) = f(variant);
                 let sum: f64 = it.iter().sum();
+                let warm_max = it.iter().skip(1).copied().fold(0.0, f64::max);
                 t.sort_by(f64::total_cmp);
                 it.sort_by(f64::total_cmp);
                 per[si].push([
@@ -470,17 +507,18 @@ fn strategies(quick: bool) {
                     percentile(&it, 50.0),
                     it[it.len() - 1],
                     sum,
+                    warm_max,
                 ]);
             }
         }
-        let fig = |v: &[[f64; 6]], c: usize, scale: f64, d: usize| {
+        let fig = |v: &[[f64; 7]], c: usize, scale: f64, d: usize| {
             let mut x: Vec<f64> = v.iter().map(|r| r[c] * scale).collect();
             x.sort_by(f64::total_cmp);
             format!("{:.d$} [{:.d$}, {:.d$}]", percentile(&x, 50.0), x[0], x[x.len() - 1], d = d)
         };
         for (si, (label, _)) in VARIANTS.iter().enumerate() {
             println!(
-                "{:<16} {:<9} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10}",
+                "{:<16} {:<14} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10} {:>8}",
                 name,
                 label,
                 fig(&per[si], 0, 1e6, 1),
@@ -488,7 +526,8 @@ fn strategies(quick: bool) {
                 fig(&per[si], 2, 1e6, 1),
                 fig(&per[si], 3, 1.0, 0),
                 fig(&per[si], 4, 1.0, 0),
-                fig(&per[si], 5, 1.0, 0)
+                fig(&per[si], 5, 1.0, 0),
+                fig(&per[si], 6, 1.0, 0)
             );
         }
         let med = |si: usize, c: usize| {
@@ -502,12 +541,13 @@ fn strategies(quick: bool) {
             .skip(1)
             .map(|(si, (label, _))| format!("{label} / default {:.2}x", med(si, 0) / med(0, 0)))
             .collect();
-        println!(
-            "{:<16} median solve time: {}; default p99 / median {:.2}x",
-            name,
-            ratios.join(", "),
-            med(0, 1) / med(0, 0)
-        );
+        let tails: Vec<String> = VARIANTS
+            .iter()
+            .enumerate()
+            .map(|(si, (label, _))| format!("{label} {:.2}x", med(si, 1) / med(si, 0)))
+            .collect();
+        println!("{:<16} median solve time: {}", name, ratios.join(", "));
+        println!("{:<16} p99 / median: {}", name, tails.join(", "));
     }
 }
 

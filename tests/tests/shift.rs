@@ -1,7 +1,8 @@
 //! `Solver::shift` under both policies (`Settings::shift`): what moves where, and what
-//! `ShiftPolicy::HoldTail`, the pipeline's `SlotOrder::Stable` and `WarmStep::PerComponent` buy
-//! on the demo's closed loops (Newton steps are deterministic, so they are asserted; the times
-//! are the bench's: `cargo bench -p mpc-tests --bench closed_loop`).
+//! `ShiftPolicy::HoldTail`, the pipeline's `SlotOrder::Stable`, `WarmStep::PerComponent` and
+//! `Settings::cold_mu_strategy` buy on the demo's closed loops (Newton steps are deterministic,
+//! so they are asserted; the times are the bench's: `cargo bench -p mpc-tests --bench
+//! closed_loop`).
 
 #[path = "solver_common.rs"]
 mod common;
@@ -67,13 +68,21 @@ fn demo<P: Ocp>(shift: ShiftPolicy, slot_order: SlotOrder) -> Loop {
 fn demo_with<P: Ocp>(shift: ShiftPolicy, slot_order: SlotOrder, warm_step: WarmStep) -> Loop {
     let duration = 150.0 * P::DT;
     let config = SimConfig { duration, shift, slot_order, warm_step, ..SimConfig::default() };
-    let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
+    let (newton, states, _) = demo_config::<P>(&config);
+    (newton, states)
+}
+
+/// The demo's closed loop with `config`: its Newton steps, true states and the Newton steps of
+/// its cold first solve.
+fn demo_config<P: Ocp>(config: &SimConfig) -> (Newton, Vec<Vec<f64>>, usize) {
+    let run = simulate::<P>(&World::default_world(), config).expect("the demo runs");
     let mut its: Vec<usize> = run.steps.iter().map(|s| s.iterations).collect();
     let converged = run.steps.iter().all(|s| s.status == Status::Converged);
     let warm_max = its[1..].iter().copied().max().unwrap_or(0);
     its.sort_unstable();
     let states = run.steps.iter().map(|s| s.x.clone()).collect();
-    ((its.iter().sum(), its[its.len() - 1], its[its.len() / 2], converged, warm_max), states)
+    let first = run.steps[0].iterations;
+    ((its.iter().sum(), its[its.len() - 1], its[its.len() / 2], converged, warm_max), states, first)
 }
 
 /// The largest difference between the true states of two loops of the same length.
@@ -209,5 +218,54 @@ fn per_component_steps_drive_the_same_loop_in_fewer_newton_steps() {
         assert_fewer(name, a, b, limit);
         assert!(b.1 <= max, "{name}: a cycle took {} Newton steps (> {max})", b.1);
         assert!(b.4 <= warm_max, "{name}: a warm-started cycle took {} Newton steps (> {warm_max})", b.4);
+    }
+}
+
+/// `Settings::cold_mu_strategy = Some(Adaptive)` on top of the held tail, stable slots and the
+/// per-component step: the loop's cold first solve runs Mehrotra's predictor-corrector, every
+/// warm-started cycle stays monotone. Measured (2026-12-22): the first solve 10 -> 6 Newton
+/// steps on fetch_seed's loop and 10 -> 6 on fetch_safe's; over the loops 373 -> 369 and 448
+/// -> 444, max 10 -> 7 and 10 -> 10 (the safe demo's maximum is a warm cycle); the largest
+/// state differences over the loops 2.9e-7 and 3.0e-7 (both first solves converge to the
+/// tolerance; the rest follows from them). Asserted: the first solve at most 6, the sums not
+/// larger, every cycle of fetch_seed's loop within 7 Newton steps (fetch_safe's within 10), the
+/// states within 3e-6 (ten times the measured).
+#[test]
+fn a_cold_adaptive_first_solve_keeps_the_loop_and_cuts_its_first_cycle() {
+    use mpc_runtime::solver::MuStrategy;
+    let config = |cold_mu_strategy| SimConfig {
+        shift: ShiftPolicy::HoldTail,
+        slot_order: SlotOrder::Stable,
+        warm_step: WarmStep::PerComponent,
+        cold_mu_strategy,
+        ..SimConfig::default()
+    };
+    let with = |duration: f64, cold| SimConfig { duration, ..config(cold) };
+    let (seed, safe) = (150.0 * FetchSeed::DT, 150.0 * FetchSafe::DT);
+    let adaptive = Some(MuStrategy::Adaptive);
+    for (name, before, after, max) in [
+        (
+            "fetch_seed",
+            demo_config::<FetchSeed>(&with(seed, None)),
+            demo_config::<FetchSeed>(&with(seed, adaptive)),
+            7,
+        ),
+        (
+            "fetch_safe",
+            demo_config::<FetchSafe>(&with(safe, None)),
+            demo_config::<FetchSafe>(&with(safe, adaptive)),
+            10,
+        ),
+    ] {
+        let ((a, xa, fa), (b, xb, fb)) = (before, after);
+        let dx = max_dx(name, &xa, &xb);
+        println!(
+            "{name}: cold monotone {a:?} first {fa}, cold adaptive {b:?} first {fb} (sum, max, median, all converged, warm max); max |dx| {dx:.1e}"
+        );
+        assert!(a.3 && b.3, "{name}: a step did not converge");
+        assert!(fb <= 6 && fb < fa, "{name}: the cold first solve took {fa} -> {fb} Newton steps");
+        assert!(b.0 <= a.0, "{name}: {} -> {} Newton steps over the loop", a.0, b.0);
+        assert!(b.1 <= max, "{name}: a cycle took {} Newton steps (> {max})", b.1);
+        assert!(dx <= 3e-6, "{name}: the trajectories differ by {dx:.1e}");
     }
 }

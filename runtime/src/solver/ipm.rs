@@ -1667,7 +1667,9 @@ impl<P: Ocp> Solver<P> {
         // Fiacco-McCormick update when it stops, back to the free mode once that barrier problem
         // is solved (IPOPT's adaptive mu with its KKT-error globalization). `recent` holds the
         // last four KKT errors of the free mode.
-        let mut free = s.mu_strategy == MuStrategy::Adaptive;
+        let strategy = if warm_started { s.mu_strategy } else { s.cold_mu_strategy.unwrap_or(s.mu_strategy) };
+        let adaptive = strategy == MuStrategy::Adaptive;
+        let mut free = adaptive;
         let mut recent = [f64::INFINITY; 4];
         let mut free_iters = 0usize;
         let status;
@@ -1737,7 +1739,7 @@ impl<P: Ocp> Solver<P> {
                 recent.rotate_left(1);
                 recent[recent.len() - 1] = e;
                 free_iters += 1;
-            } else if s.mu_strategy == MuStrategy::Adaptive && err.barrier <= s.barrier_tol_factor * mu {
+            } else if adaptive && err.barrier <= s.barrier_tol_factor * mu {
                 // The monotone phase solved its barrier problem: back to the free mode.
                 free = true;
                 free_iters = 0;
@@ -1919,7 +1921,7 @@ impl<P: Ocp> Solver<P> {
                     warm_mode = false;
                     values_current = false;
                     current_merit = None;
-                    if self.settings.mu_strategy == MuStrategy::Adaptive {
+                    if adaptive {
                         free = true;
                         free_iters = 0;
                         recent = [f64::INFINITY; 4];

@@ -1274,4 +1274,38 @@ pub(crate) mod tests {
         // steps).
         assert!(sols[1].1 < sols[0].1, "Newton steps: uniform {}, per component {}", sols[0].1, sols[1].1);
     }
+
+    /// `cold_mu_strategy` takes the solves that start cold, and only them: a cold solve runs as
+    /// with `mu_strategy = Adaptive` (the same bits), a solve warm-started from a guess with
+    /// multipliers as with `Monotone`.
+    #[test]
+    fn the_cold_strategy_takes_the_cold_solves_only() {
+        use super::MuStrategy::{Adaptive, Monotone};
+        let solver = |mu: super::MuStrategy, cold: Option<super::MuStrategy>| {
+            let mut settings = Settings::for_problem::<Chain<3>>();
+            (settings.mu_strategy, settings.cold_mu_strategy) = (mu, cold);
+            super::Solver::<Chain<3>>::new(settings).unwrap()
+        };
+        let (mut monotone, mut adaptive, mut mixed) =
+            (solver(Monotone, None), solver(Adaptive, None), solver(Monotone, Some(Adaptive)));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<alloc::vec::Vec<_>>();
+        let (x0, xref) = ([0.0], [0.0, 5.0, 10.0, 15.0]);
+        let p = super::Params { x0: &x0, xref: &xref, obstacles: &[], targets: &[] };
+        let run = |s: &mut super::Solver<Chain<3>>, w: super::WarmStart<'_>| {
+            let r = s.solve(&p, w);
+            assert_eq!(r.status, super::Status::Converged, "{r:?}");
+            (r.iterations, bits(&s.solution().u), bits(&s.solution().lam))
+        };
+        let cold = run(&mut mixed, super::WarmStart::Cold);
+        assert_eq!(cold, run(&mut adaptive, super::WarmStart::Cold), "cold: as Adaptive");
+        assert_ne!(cold, run(&mut monotone, super::WarmStart::Cold), "the strategies differ here");
+        // A warm start from a perturbed copy of that solution, with its multipliers.
+        let sol = mixed.solution().clone();
+        let x: alloc::vec::Vec<f64> = sol.x.iter().map(|v| 0.9 * v).collect();
+        let u: alloc::vec::Vec<f64> = sol.u.iter().map(|v| 0.9 * v).collect();
+        let guess = super::Guess { x: &x, u: &u, slack: &[], sigma: &[], lam: &sol.lam };
+        let warm = run(&mut mixed, super::WarmStart::Guess(guess));
+        assert_eq!(warm, run(&mut monotone, super::WarmStart::Guess(guess)), "warm: as Monotone");
+        assert_ne!(warm, run(&mut adaptive, super::WarmStart::Guess(guess)), "the strategies differ here");
+    }
 }

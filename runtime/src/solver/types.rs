@@ -28,6 +28,14 @@ pub struct Settings {
     pub warm_mu_init: f64,
     /// How the barrier parameter moves (see [`MuStrategy`]).
     pub mu_strategy: MuStrategy,
+    /// The barrier strategy of a solve that starts cold (no previous solution and no
+    /// multipliers: a closed loop's first cycle, a one-shot solve from nothing or from a primal
+    /// guess); `None` (the default): [`Settings::mu_strategy`]. Warm-started solves, and the
+    /// restorations within them, keep `mu_strategy`. `Some(MuStrategy::Adaptive)` with a
+    /// `Monotone` `mu_strategy` takes each kind of solve the strategy that suits it: on the
+    /// demo loops the cold first cycle took 6 Newton steps instead of 10 (see the README,
+    /// "Cold starts").
+    pub cold_mu_strategy: Option<MuStrategy>,
     /// How [`Solver::shift`](super::Solver::shift) moves the previous solution for the next
     /// cycle (see [`ShiftPolicy`]).
     pub shift: ShiftPolicy,
@@ -119,6 +127,7 @@ impl Settings {
             mu_init: 0.1,
             warm_mu_init: d.tolerance / 10.0,
             mu_strategy: MuStrategy::Monotone,
+            cold_mu_strategy: None,
             shift: ShiftPolicy::Classic,
             warm_step: WarmStep::Uniform,
             component_floor: 1e-3,
