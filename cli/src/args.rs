@@ -303,10 +303,10 @@ struct Simulate {
 /// At every step of a closed loop driven by the generated solver (the demo's, or for a spec
 /// without its layout the model loop on the spec's own dynamics), the generated solver and the
 /// generic one in today's and in the tuned configuration solve the same instance, and the stage
-/// kernels are timed against the generic path's tapes. One table: solve-time median / p90 / max,
-/// iterations, objective and U agreement, allocations per solve; then the kernel ratio, today's /
-/// tuned, the tapes' share and the whole-solve ratios, each per step with median, p10 and p90,
-/// from the same run. Default: the seed's spec at N = 20, 40, 80; a spec's own N otherwise.
+/// kernels are timed against the generic path's tapes. One table: solve-time median / p90 /
+/// p99 / max, iterations, objective and U agreement, allocations per solve; then the kernel
+/// ratio, today's / tuned, the tapes' share and the whole-solve ratios, each per step with
+/// median, p10 and p90, from the same run. Default: the seed's spec at N = 20, 40, 80; a spec's own N otherwise.
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
 struct Bench {

@@ -526,12 +526,13 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
     }
     outln!(
-        "{:<15} {:>3} {:<13} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>15} {:>15}",
+        "{:<15} {:>3} {:<13} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>15} {:>15}",
         "problem",
         "N",
         "solver",
         "median ms",
         "p90 ms",
+        "p99 ms",
         "max ms",
         "iter med",
         "iter max",
@@ -557,12 +558,13 @@ pub fn run(args: &Args) -> Result<(), String> {
                 )
             };
             outln!(
-                "{:<15} {:>3} {:<13} {:>10.3} {:>10.3} {:>10.3} {:>9} {:>9} {:>9.1} {}{}",
+                "{:<15} {:>3} {:<13} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>9} {:>9} {:>9.1} {}{}",
                 r.name,
                 r.n,
                 label,
                 pct(&s.times, 50.0) * 1e3,
                 pct(&s.times, 90.0) * 1e3,
+                pct(&s.times, 99.0) * 1e3,
                 max(&s.times) * 1e3,
                 pct(&s.iterations, 50.0),
                 max(&s.iterations),

@@ -46,7 +46,7 @@ fn ratio(out: &str, label: &str) -> [f64; 3] {
 }
 
 /// The allocations column (median per solve) of a solver's row: `{problem:<15} {N:>3} {solver:<13}`,
-/// then median, p90, max, iterations median and max, allocations.
+/// then median, p90, p99, max, iterations median and max, allocations.
 fn allocs(out: &str, name: &str, solver: &str) -> f64 {
     let line = out
         .lines()
@@ -54,7 +54,7 @@ fn allocs(out: &str, name: &str, solver: &str) -> f64 {
         .unwrap_or_else(|| panic!("no `{solver}` row:\n{out}"));
     assert!(!line.contains("not converged"), "{line}");
     let cols: Vec<&str> = line[33..].split_whitespace().collect();
-    cols[5].parse().unwrap_or_else(|_| panic!("allocs of `{line}`"))
+    cols[6].parse().unwrap_or_else(|_| panic!("allocs of `{line}`"))
 }
 
 fn check(out: &str, name: &str) {
