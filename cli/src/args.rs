@@ -306,7 +306,8 @@ struct Simulate {
 /// kernels are timed against the generic path's tapes. One table: solve-time median / p90 /
 /// p99 / max, iterations, objective and U agreement, allocations per solve; then the kernel
 /// ratio, today's / tuned, the tapes' share and the whole-solve ratios, each per step with
-/// median, p10 and p90, from the same run. Default: the seed's spec at N = 20, 40, 80; a spec's own N otherwise.
+/// median, p10 and p90, from the same run. Default: the seed's spec at N = 20, 40, 80; a spec's
+/// own N otherwise.
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
 struct Bench {
@@ -744,7 +745,6 @@ fn edits(a: &str, b: &str) -> usize {
     d[a.len()][b.len()]
 }
 
-/// The name of a value as it is written on the command line.
 /// The runtime's barrier strategy of a `--mu-strategy` or `--cold-mu-strategy` value.
 fn mu(m: Mu) -> MuStrategy {
     match m {
@@ -753,6 +753,7 @@ fn mu(m: Mu) -> MuStrategy {
     }
 }
 
+/// The name of a value as it is written on the command line.
 fn name<E: ValueEnum>(v: &E) -> String {
     v.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default()
 }

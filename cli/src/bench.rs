@@ -516,14 +516,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         crate::shown(&spec)
     );
     if let Some(c) = choices {
-        outln!(
-            "the generated solver's loop: barrier {} (cold first solve {}), shift {}, obstacle slots {}, warm step {}",
-            c.mu_strategy,
-            c.cold_mu_strategy,
-            c.shift,
-            c.slot_order,
-            c.warm_step
-        );
+        outln!("the generated solver's loop: {c}");
     }
     outln!(
         "{:<15} {:>3} {:<13} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>15} {:>15}",

@@ -127,7 +127,7 @@ impl SolverChoices {
         }
     }
 
-    /// The choices as a JSON object.
+    /// The choices as a JSON object (its keys are the field names).
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::json!({
             "mu_strategy": self.mu_strategy,
@@ -276,6 +276,23 @@ pub fn write_summary(dir: &Path, value: &serde_json::Value) -> std::io::Result<s
     Ok(path)
 }
 
+impl std::fmt::Display for SolverChoices {
+    /// One line: `barrier monotone (cold first solve adaptive), shift hold-tail, obstacle slots
+    /// stable, warm step per-component[, real-time iterations]`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "barrier {} (cold first solve {}), shift {}, obstacle slots {}, warm step {}{}",
+            self.mu_strategy,
+            self.cold_mu_strategy,
+            self.shift,
+            self.slot_order,
+            self.warm_step,
+            if self.rti { ", real-time iterations" } else { "" }
+        )
+    }
+}
+
 impl std::fmt::Display for Summary {
     /// The human-readable report.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -290,17 +307,7 @@ impl std::fmt::Display for Summary {
             self.iterations_max,
             self.iterations_max_warm
         )?;
-        let c = &self.solver;
-        writeln!(
-            f,
-            "solver             {} (cold start {}), shift {}, slots {}, warm step {}{}",
-            c.mu_strategy,
-            c.cold_mu_strategy,
-            c.shift,
-            c.slot_order,
-            c.warm_step,
-            if c.rti { ", real-time iterations" } else { "" }
-        )?;
+        writeln!(f, "solver             {}", self.solver)?;
         let st: Vec<String> = self.statuses.iter().map(|(k, v)| format!("{k} {v}")).collect();
         writeln!(f, "statuses           {}", st.join(", "))?;
         writeln!(

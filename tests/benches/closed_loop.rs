@@ -392,59 +392,58 @@ fn outside_bounds(quick: bool) {
     );
 }
 
-/// The variants of `strategies` with their labels, in their interleaving order: the default
-/// first (Monotone, `ShiftPolicy::Classic`, `SlotOrder::NearestFirst`, `WarmStep::Uniform`), the
-/// others' ratios are to it.
-const VARIANTS: [(&str, Variant); 7] = [
-    (
-        "default",
-        (MuStrategy::Monotone, None, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::Uniform),
-    ),
-    ("hold", (MuStrategy::Monotone, None, ShiftPolicy::HoldTail, SlotOrder::NearestFirst, WarmStep::Uniform)),
-    ("hold+slot", (MuStrategy::Monotone, None, ShiftPolicy::HoldTail, SlotOrder::Stable, WarmStep::Uniform)),
-    (
-        "percomp",
-        (MuStrategy::Monotone, None, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::PerComponent),
-    ),
-    (
-        "all three",
-        (MuStrategy::Monotone, None, ShiftPolicy::HoldTail, SlotOrder::Stable, WarmStep::PerComponent),
-    ),
-    (
-        "all three+cold",
-        (
-            MuStrategy::Monotone,
-            Some(MuStrategy::Adaptive),
-            ShiftPolicy::HoldTail,
-            SlotOrder::Stable,
-            WarmStep::PerComponent,
-        ),
-    ),
-    (
-        "Adaptive",
-        (MuStrategy::Adaptive, None, ShiftPolicy::Classic, SlotOrder::NearestFirst, WarmStep::Uniform),
-    ),
-];
+/// A loop's run-time choices: the barrier strategy, the cold first solve's (`None`: the same),
+/// the shift policy, the obstacle pipeline's slot order and the warm line search's first step.
+#[derive(Clone, Copy)]
+struct Variant {
+    mu: MuStrategy,
+    cold: Option<MuStrategy>,
+    shift: ShiftPolicy,
+    slots: SlotOrder,
+    step: WarmStep,
+}
 
-/// A barrier strategy, the cold first solve's (`None`: the same), a shift policy, the obstacle
-/// pipeline's slot order and the warm line search's first step.
-type Variant = (MuStrategy, Option<MuStrategy>, ShiftPolicy, SlotOrder, WarmStep);
-/// The default variant.
-const DEFAULT: Variant = VARIANTS[0].1;
+/// The default variant: Monotone, `ShiftPolicy::Classic`, `SlotOrder::NearestFirst`,
+/// `WarmStep::Uniform`.
+const DEFAULT: Variant = Variant {
+    mu: MuStrategy::Monotone,
+    cold: None,
+    shift: ShiftPolicy::Classic,
+    slots: SlotOrder::NearestFirst,
+    step: WarmStep::Uniform,
+};
+/// The held tail, stable slots and the per-component step together.
+const ALL_THREE: Variant = Variant {
+    shift: ShiftPolicy::HoldTail,
+    slots: SlotOrder::Stable,
+    step: WarmStep::PerComponent,
+    ..DEFAULT
+};
+
+/// The variants of `strategies` with their labels, in their interleaving order: the default
+/// first, the others' ratios are to it.
+const VARIANTS: [(&str, Variant); 7] = [
+    ("default", DEFAULT),
+    ("hold", Variant { shift: ShiftPolicy::HoldTail, ..DEFAULT }),
+    ("hold+slot", Variant { shift: ShiftPolicy::HoldTail, slots: SlotOrder::Stable, ..DEFAULT }),
+    ("percomp", Variant { step: WarmStep::PerComponent, ..DEFAULT }),
+    ("all three", ALL_THREE),
+    ("all three+cold", Variant { cold: Some(MuStrategy::Adaptive), ..ALL_THREE }),
+    ("Adaptive", Variant { mu: MuStrategy::Adaptive, ..DEFAULT }),
+];
 /// Times (s) and Newton steps of one closed loop.
 type Loop = (Vec<f64>, Vec<f64>);
 /// A closed loop run with a variant.
 type LoopFn = fn(Variant) -> Loop;
 
-fn demo_loop<P: Ocp>((mu_strategy, cold_mu_strategy, shift, slot_order, warm_step): Variant) -> Loop {
-    let duration = STEPS as f64 * P::DT;
+fn demo_loop<P: Ocp>(v: Variant) -> Loop {
     let config = SimConfig {
-        duration,
-        mu_strategy,
-        cold_mu_strategy,
-        shift,
-        slot_order,
-        warm_step,
+        duration: STEPS as f64 * P::DT,
+        mu_strategy: v.mu,
+        cold_mu_strategy: v.cold,
+        shift: v.shift,
+        slot_order: v.slots,
+        warm_step: v.step,
         ..SimConfig::default()
     };
     let run = simulate::<P>(&World::default_world(), &config).expect("the demo runs");
@@ -455,12 +454,12 @@ fn demo_loop<P: Ocp>((mu_strategy, cold_mu_strategy, shift, slot_order, warm_ste
 }
 
 /// The whole-body loop (static obstacle points: the slot order does not apply).
-fn reach((mu_strategy, cold_mu_strategy, shift, _, warm_step): Variant) -> Loop {
+fn reach(v: Variant) -> Loop {
     let mut settings = Settings::for_problem::<TiagoWb>();
-    settings.mu_strategy = mu_strategy;
-    settings.cold_mu_strategy = cold_mu_strategy;
-    settings.shift = shift;
-    settings.warm_step = warm_step;
+    settings.mu_strategy = v.mu;
+    settings.cold_mu_strategy = v.cold;
+    settings.shift = v.shift;
+    settings.warm_step = v.step;
     let rec = reach_loop::<TiagoWb>(&TIAGO_WB, WB_STEPS, settings);
     (rec.times, rec.iterations.iter().map(|&i| i as f64).collect())
 }

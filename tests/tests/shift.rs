@@ -103,6 +103,27 @@ fn assert_fewer(name: &str, before: Newton, after: Newton, limit: f64) {
     );
 }
 
+/// `after` drives the same loop as `before` (the true states within `dx_bound` of each other) in
+/// fewer Newton steps (`assert_fewer` with `limit`); both printed with their `labels`. Returns
+/// their Newton steps.
+fn assert_same_loop_fewer_steps(
+    name: &str,
+    labels: [&str; 2],
+    (a, xa): Loop,
+    (b, xb): Loop,
+    dx_bound: f64,
+    limit: f64,
+) -> (Newton, Newton) {
+    let dx = max_dx(name, &xa, &xb);
+    println!(
+        "{name}: {} {a:?}, {} {b:?} (sum, max, median, all converged, warm max); max |dx| {dx:.1e}",
+        labels[0], labels[1]
+    );
+    assert!(dx <= dx_bound, "{name}: the trajectories differ by {dx:.1e}");
+    assert_fewer(name, a, b, limit);
+    (a, b)
+}
+
 /// Measured (2026-12-22, obstacles nearest first, the sim's default): fetch_seed 668 -> 457
 /// Newton steps over the loop (0.68x), max 18 -> 12, median 3 -> 2; fetch_safe 774 -> 601
 /// (0.78x), max 26 -> 25, median 3 -> 2; every step converged under both. Asserted with a
@@ -152,13 +173,7 @@ fn stable_obstacle_slots_drive_the_same_loop_in_fewer_newton_steps() {
             0.97,
         ),
     ] {
-        let ((a, xa), (b, xb)) = (nearest, stable);
-        let dx = max_dx(name, &xa, &xb);
-        println!(
-            "{name}: nearest first {a:?}, stable {b:?} (sum, max, median, all converged, warm max); max |dx| {dx:.1e}"
-        );
-        assert!(dx <= 2e-5, "{name}: the trajectories differ by {dx:.1e}");
-        assert_fewer(name, a, b, limit);
+        assert_same_loop_fewer_steps(name, ["nearest first", "stable"], nearest, stable, 2e-5, limit);
     }
 }
 
@@ -209,13 +224,8 @@ fn per_component_steps_drive_the_same_loop_in_fewer_newton_steps() {
             (10, 10),
         ),
     ] {
-        let ((a, xa), (b, xb)) = (before, after);
-        let dx = max_dx(name, &xa, &xb);
-        println!(
-            "{name}: uniform {a:?}, per component {b:?} (sum, max, median, all converged, warm max); max |dx| {dx:.1e}"
-        );
-        assert!(dx <= 5e-5, "{name}: the trajectories differ by {dx:.1e}");
-        assert_fewer(name, a, b, limit);
+        let (_, b) =
+            assert_same_loop_fewer_steps(name, ["uniform", "per component"], before, after, 5e-5, limit);
         assert!(b.1 <= max, "{name}: a cycle took {} Newton steps (> {max})", b.1);
         assert!(b.4 <= warm_max, "{name}: a warm-started cycle took {} Newton steps (> {warm_max})", b.4);
     }
@@ -227,9 +237,9 @@ fn per_component_steps_drive_the_same_loop_in_fewer_newton_steps() {
 /// steps on fetch_seed's loop and 10 -> 6 on fetch_safe's; over the loops 373 -> 369 and 448
 /// -> 444, max 10 -> 7 and 10 -> 10 (the safe demo's maximum is a warm cycle); the largest
 /// state differences over the loops 2.9e-7 and 3.0e-7 (both first solves converge to the
-/// tolerance; the rest follows from them). Asserted: the first solve at most 6, the sums not
-/// larger, every cycle of fetch_seed's loop within 7 Newton steps (fetch_safe's within 10), the
-/// states within 3e-6 (ten times the measured).
+/// tolerance; the rest follows from them). Asserted: the first solve at most 6, the sums, maxima
+/// and medians not larger, every cycle of fetch_seed's loop within 7 Newton steps (fetch_safe's
+/// within 10), the states within 3e-6 (ten times the measured).
 #[test]
 fn a_cold_adaptive_first_solve_keeps_the_loop_and_cuts_its_first_cycle() {
     use mpc_runtime::solver::MuStrategy;
@@ -258,14 +268,11 @@ fn a_cold_adaptive_first_solve_keeps_the_loop_and_cuts_its_first_cycle() {
         ),
     ] {
         let ((a, xa, fa), (b, xb, fb)) = (before, after);
-        let dx = max_dx(name, &xa, &xb);
-        println!(
-            "{name}: cold monotone {a:?} first {fa}, cold adaptive {b:?} first {fb} (sum, max, median, all converged, warm max); max |dx| {dx:.1e}"
-        );
-        assert!(a.3 && b.3, "{name}: a step did not converge");
+        println!("{name}: the cold first solve {fa} -> {fb} Newton steps");
         assert!(fb <= 6 && fb < fa, "{name}: the cold first solve took {fa} -> {fb} Newton steps");
-        assert!(b.0 <= a.0, "{name}: {} -> {} Newton steps over the loop", a.0, b.0);
+        // The sums not larger (a ratio of at most 1), neither the maximum nor the median.
+        let labels = ["cold monotone", "cold adaptive"];
+        let (_, b) = assert_same_loop_fewer_steps(name, labels, (a, xa), (b, xb), 3e-6, 1.0);
         assert!(b.1 <= max, "{name}: a cycle took {} Newton steps (> {max})", b.1);
-        assert!(dx <= 3e-6, "{name}: the trajectories differ by {dx:.1e}");
     }
 }

@@ -2270,8 +2270,8 @@ impl<P: Ocp> Solver<P> {
                 let (da, db) = (self.dv[k * nw + sn.vx], self.dv[k * nw + sn.vy]);
                 let lin = self.it.tn[k] + alpha * self.dtn[k];
                 let curved = lin - alpha * alpha * (da * da + db * db) / (2.0 * sn.max);
-                let floor = 0.01 * lin;
-                let tn = if curved > floor { curved } else { floor };
+                let least = 0.01 * lin;
+                let tn = if curved > least { curved } else { least };
                 self.trial.tn[k] = if f > 0.0 { fmax(f * self.it.tn[k], tn) } else { tn };
             }
         }
