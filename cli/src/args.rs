@@ -280,7 +280,8 @@ struct Solve {
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
 struct Simulate {
-    /// The spec (YAML) [default: generated/specs/fetch_safe.yaml, next to fetch_seed.yaml]
+    /// The spec (YAML); without --scenario: a differential base, 2-D obstacle points and no
+    /// end_effector [default: generated/specs/fetch_safe.yaml, next to fetch_seed.yaml]
     #[arg(long, value_name = "SPEC", value_parser = path())]
     spec: Option<PathBuf>,
     /// `reach`: TIAGo's whole-body reach past a table and a shelf, against drive-then-reach

@@ -85,17 +85,6 @@ pub(crate) type RowFn = fn(
     &str,
 ) -> Result<Row, String>;
 
-/// The demo's closed loop runs `P`: the differential-base layout, 2-D obstacle points, no
-/// end-effector task.
-fn fits_demo_loop<P: Ocp>() -> bool {
-    P::NX >= 3
-        && P::NU + 1 == P::NX
-        && P::STATE_NAMES.get(..3) == Some(&["x", "y", "theta"][..])
-        && P::OBS_DIM == 2
-        && P::NT == 0
-        && P::NOBS > 0
-}
-
 /// Stage `k`'s parameters (see `mpc_runtime::problem`): `[xref_k, o_k, o_{k+1}, target_k,
 /// tuning]`.
 fn stage_params<P: Ocp>(params: &Params<'_>, tuning: &[f64], k: usize, p: &mut [f64]) {
@@ -315,7 +304,7 @@ pub fn row<P: Ocp>(
     settings.cold_mu_strategy = config.cold_mu_strategy;
     let mut generated = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
     let mut generic = problem.map(|p| GenericSide::new::<P>(p, options));
-    if fits_demo_loop::<P>() {
+    if mpc_sim::run::demo_layout::<P>().is_ok() {
         row.instances = "the demo's closed loop";
         let mut observe = |k: usize, params: &Params<'_>, _: &mpc_runtime::solver::Report| {
             step(k, params, &mut generated, &mut generic, &mut row);

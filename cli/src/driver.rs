@@ -47,7 +47,12 @@ pub(crate) fn needed(args: &Args) -> Result<Option<Vec<Generated>>, String> {
     let Some(spec) = args.spec.as_deref() else { return Ok(None) };
     let generated = match args.command.as_str() {
         "solve" if args.backend.as_deref() != Some("generic") => vec![crate::load(args, Some(spec))?],
-        "simulate" if args.scenario.is_none() => vec![crate::load(args, Some(spec))?],
+        "simulate" if args.scenario.is_none() => {
+            let g = crate::load(args, Some(spec))?;
+            // Refused before a driver is built for it (a minute or more for a new spec).
+            demo_layout(&g.problem).check(&g.problem.name).map_err(|e| format!("error: {e}"))?;
+            vec![g]
+        }
         "bench" => {
             let base = crate::load(args, Some(spec))?;
             let mut all = Vec::new();
@@ -66,6 +71,17 @@ pub(crate) fn needed(args: &Args) -> Result<Option<Vec<Generated>>, String> {
         return Err(generated.iter().find_map(|g| crate::find(g).err()).unwrap_or_default());
     }
     Ok(Some(generated))
+}
+
+/// The demo loop's [`Layout`](mpc_sim::run::Layout) of a validated spec.
+fn demo_layout(p: &mpc_spec::Problem) -> mpc_sim::run::Layout {
+    let obstacles = p.obstacles.as_ref();
+    mpc_sim::run::Layout {
+        differential: p.base == mpc_spec::BaseKind::Differential,
+        obstacles: obstacles.map_or(0, |o| o.count),
+        obstacle_dim: obstacles.map_or(2, |o| o.dimension),
+        end_effector: p.kinematics.as_ref().is_some_and(|k| k.end_effector.is_some()),
+    }
 }
 
 /// Builds (or reuses) the driver of `generated` and runs the command line `raw` in it; its exit

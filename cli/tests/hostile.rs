@@ -75,6 +75,28 @@ fn is_root() -> bool {
     Command::new("id").arg("-u").output().is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
 }
 
+/// `mpc simulate` with a whole-body spec (3-D obstacle points, an end-effector task) ran 160
+/// steps of `InvalidInput`, the robot standing still, and exited 0 with a summary ("goal not
+/// reached"). It is an error now, with a hint, and writes nothing: for a spec compiled into
+/// the binary (TIAGo's) and for one that is not (Stretch's), refused from its validated spec
+/// before a driver is built for it.
+#[test]
+fn simulate_refuses_a_spec_the_demo_loop_cannot_feed() {
+    for (file, name) in [("tiago_wb.yaml", "tiago_wb"), ("stretch.yaml", "stretch")] {
+        let dir = tmp(&format!("wb-simulate-{name}"));
+        let out = dir.join("out");
+        let err = exits(
+            &["simulate", "--spec", &spec(file), "--duration", "0.5", "--out", &out.display().to_string()],
+            1,
+        );
+        let what = format!("error: simulate: `{name}` has 3-D obstacle points and an end-effector task");
+        assert!(err.contains(&what), "{err}");
+        assert!(err.contains("hint: `mpc bench --spec`"), "{err}");
+        assert!(!err.contains("building its solver"), "a driver was built:\n{err}");
+        assert!(!out.exists(), "{} was written", out.display());
+    }
+}
+
 /// Defect 5: "The world file has no alias or node cap. A 463-byte world exhausted 6 GB."
 #[test]
 fn world_alias_bomb_is_refused() {

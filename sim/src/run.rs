@@ -179,10 +179,82 @@ pub fn steps_of(duration: f64, dt: f64) -> Result<usize, SimError> {
     }
 }
 
+/// What decides whether the demo's closed loop can run a problem (see [`demo_layout`]); the
+/// command-line tool fills it from the validated spec, before it builds a solver for it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    /// States `[x, y, theta, joints...]` and controls `[v, omega, joint velocities...]`.
+    pub differential: bool,
+    /// Obstacle points per stage.
+    pub obstacles: usize,
+    /// Coordinates per obstacle point.
+    pub obstacle_dim: usize,
+    /// Whether the problem has an end-effector task.
+    pub end_effector: bool,
+}
+
+impl Layout {
+    /// The layout of `P`.
+    pub fn of<P: Ocp>() -> Self {
+        Layout {
+            differential: P::NX >= 3
+                && P::NU + 1 == P::NX
+                && P::STATE_NAMES.get(..3) == Some(&["x", "y", "theta"][..]),
+            obstacles: P::NOBS,
+            obstacle_dim: P::OBS_DIM,
+            end_effector: P::NT != 0,
+        }
+    }
+
+    /// `Ok` when the demo's loop can run a problem of this layout named `name`.
+    ///
+    /// # Errors
+    /// A [`SimError`] naming the problem, what it has, what the loop needs, and what runs it
+    /// instead.
+    pub fn check(&self, name: &str) -> Result<(), SimError> {
+        if !self.differential {
+            return Err(SimError(format!(
+                "`{name}` does not have the differential-base layout [x, y, theta, joints] / [v, omega, joint velocities]"
+            )));
+        }
+        if self.obstacles == 0 {
+            return Err(SimError(format!("`{name}` has no obstacles")));
+        }
+        if self.obstacle_dim != 2 || self.end_effector {
+            let mut has = Vec::new();
+            if self.obstacle_dim != 2 {
+                has.push(format!("{}-D obstacle points", self.obstacle_dim));
+            }
+            if self.end_effector {
+                has.push("an end-effector task".to_string());
+            }
+            return Err(SimError(format!(
+                "`{name}` has {}: the demo's loop feeds it 2-D LIDAR centroids and no end-effector target \
+                 (a spec with `obstacles.dimension: 2` and no `end_effector`); hint: `mpc bench --spec` \
+                 runs any spec in its model loop, and `mpc simulate --scenario reach` is TIAGo's \
+                 whole-body loop",
+                has.join(" and ")
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Whether the demo's closed loop can run `P`, and if not, why: the differential-base layout
+/// (states `[x, y, theta, joints...]`, controls `[v, omega, joint velocities...]`,
+/// `NU = NX - 1`), obstacle points in 2-D (the LIDAR's centroids) and no end-effector task
+/// (the plan gives no target). A spec with 3-D obstacle points or an end-effector task would
+/// get parameters of the wrong length, and every solve would return `InvalidInput`.
+///
+/// # Errors
+/// As [`Layout::check`].
+pub fn demo_layout<P: Ocp>() -> Result<(), SimError> {
+    Layout::of::<P>().check(P::NAME)
+}
+
 /// Runs the closed loop of problem `P` in `world`.
 ///
-/// `P` must have the differential-base layout: states `[x, y, theta, joints...]` and controls
-/// `[v, omega, joint velocities...]` (`NU = NX - 1`).
+/// `P` must fit the demo's loop (see [`demo_layout`]).
 pub fn simulate<P: Ocp>(world: &World, config: &SimConfig) -> Result<Run, SimError> {
     simulate_observed::<P, _>(world, config, |_, _, _| {})
 }
@@ -198,16 +270,8 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
     config: &SimConfig,
     mut observe: F,
 ) -> Result<Run, SimError> {
-    let (n, nx, nu, k) = (P::N, P::NX, P::NU, P::NOBS);
-    if nx < 3 || nu + 1 != nx || P::STATE_NAMES.get(..3) != Some(&["x", "y", "theta"][..]) {
-        return Err(SimError(format!(
-            "`{}` does not have the differential-base layout [x, y, theta, joints] / [v, omega, joint velocities]",
-            P::NAME
-        )));
-    }
-    if k == 0 {
-        return Err(SimError(format!("`{}` has no obstacles", P::NAME)));
-    }
+    let (n, nx, k) = (P::N, P::NX, P::NOBS);
+    demo_layout::<P>()?;
     if !(config.duration.is_finite() && config.duration > 0.0) || config.perception_every == 0 {
         return Err(SimError("duration must be positive and perception_every at least 1".into()));
     }

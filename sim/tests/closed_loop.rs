@@ -154,3 +154,23 @@ fn other_problems_run_and_bad_configs_are_refused() {
     let bad_x0 = SimConfig { x0: Some(vec![0.0; 3]), ..SimConfig::default() };
     assert!(simulate::<FetchSeed>(&world, &bad_x0).unwrap_err().to_string().contains("x0"));
 }
+
+/// A spec the demo's loop cannot feed (3-D obstacle points, an end-effector task) is refused
+/// before the first solve, with what it has and what runs it instead; before, every one of its
+/// solves returned `InvalidInput` (parameters of the wrong length) and the run "succeeded",
+/// the robot standing still. The demo's own specs fit.
+#[test]
+fn a_spec_the_demo_loop_cannot_feed_is_refused_with_a_hint() {
+    use mpc_generated::{FetchSafe, TiagoWb};
+    use mpc_sim::run::demo_layout;
+    assert_eq!(demo_layout::<FetchSeed>(), Ok(()));
+    assert_eq!(demo_layout::<FetchSafe>(), Ok(()));
+    let e =
+        simulate::<TiagoWb>(&World::default_world(), &SimConfig { duration: 0.5, ..SimConfig::default() })
+            .unwrap_err()
+            .to_string();
+    assert!(e.contains("`tiago_wb` has 3-D obstacle points and an end-effector task"), "{e}");
+    assert!(e.contains("`obstacles.dimension: 2` and no `end_effector`"), "{e}");
+    assert!(e.contains("hint: `mpc bench --spec`") && e.contains("--scenario reach"), "{e}");
+    assert_eq!(demo_layout::<TiagoWb>().unwrap_err().to_string(), e);
+}
