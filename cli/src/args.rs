@@ -285,7 +285,13 @@ struct Simulate {
     #[arg(long, value_name = "SPEC", value_parser = path())]
     spec: Option<PathBuf>,
     /// `reach`: TIAGo's whole-body reach past a table and a shelf, against drive-then-reach
-    #[arg(long, value_name = "SCENARIO", value_parser = OneOf::<Scenario>::new("--scenario"))]
+    /// (its own spec, generated/specs/tiago_wb.yaml: not with --spec)
+    #[arg(
+        long,
+        value_name = "SCENARIO",
+        value_parser = OneOf::<Scenario>::new("--scenario"),
+        conflicts_with = "spec"
+    )]
     scenario: Option<Scenario>,
     #[command(flatten)]
     sim: Loop,
@@ -885,6 +891,8 @@ mod tests {
         fails("fk --state 0,0", "--spec <SPEC>");
         fails("fk --spec s.yaml --state", "--state");
         fails("simulate --scenario fly", "`--scenario` is `reach`, not `fly`");
+        // The reach scenario runs TIAGo's own spec: a --spec beside it was silently ignored.
+        fails("simulate --scenario reach --spec generated/specs/stretch.yaml", "cannot be used with");
         for bad in ["nan", "-1", "inf", "1.5", "-0.01", "x"] {
             fails(&format!("simulate --noise {bad}"), "--noise");
             fails(&format!("bench --noise {bad}"), "--noise");
