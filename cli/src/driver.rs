@@ -50,7 +50,7 @@ pub(crate) fn needed(args: &Args) -> Result<Option<Vec<Generated>>, String> {
         "simulate" if args.scenario.is_none() => {
             let g = crate::load(args, Some(spec))?;
             // Refused before a driver is built for it (a minute or more for a new spec).
-            demo_layout(&g.problem).check(&g.problem.name).map_err(|e| format!("error: {e}"))?;
+            spec_layout(&g.problem).check(&g.problem.name).map_err(|e| format!("error: {e}"))?;
             vec![g]
         }
         "bench" => {
@@ -73,8 +73,9 @@ pub(crate) fn needed(args: &Args) -> Result<Option<Vec<Generated>>, String> {
     Ok(Some(generated))
 }
 
-/// The demo loop's [`Layout`](mpc_sim::run::Layout) of a validated spec.
-fn demo_layout(p: &mpc_spec::Problem) -> mpc_sim::run::Layout {
+/// The [`Layout`](mpc_sim::run::Layout) of a validated spec, known before its solver is built
+/// (`mpc_sim::run::demo_layout` takes it from the generated problem).
+fn spec_layout(p: &mpc_spec::Problem) -> mpc_sim::run::Layout {
     let obstacles = p.obstacles.as_ref();
     mpc_sim::run::Layout {
         differential: p.base == mpc_spec::BaseKind::Differential,
