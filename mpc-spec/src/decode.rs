@@ -3,6 +3,7 @@
 //! Decoding never stops at the first mistake: every section is checked, every diagnostic is
 //! collected, and a [`Problem`] is only assembled when there are none.
 
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use crate::diagnostics::{Diagnostic, ErrorKind as K};
@@ -253,8 +254,8 @@ impl<'a> Ctx<'a> {
         hint: Option<String>,
     ) {
         let mut d = Diagnostic::new(kind, &urdf.path, message, expected).path(yaml_path).maybe_hint(hint);
-        if let Some((line, column, width)) = urdf.locate(element, name) {
-            d = d.at(line, column, width, urdf.line(line));
+        if let Some((line, column, width, byte)) = urdf.place(element, name) {
+            d = d.at_byte(line, column, width, urdf.line(line), byte);
         }
         self.diags.push(d);
     }
@@ -275,7 +276,7 @@ impl<'a> Ctx<'a> {
         };
         let mut out: Vec<(&'n str, &'n Node, &'n Node)> = Vec::new();
         // A map of a 1 MiB spec may hold 100k keys: look duplicates up by hash, not by scan.
-        let mut seen: std::collections::HashMap<&'n str, &'n Node> = std::collections::HashMap::new();
+        let mut seen: HashMap<&'n str, &'n Node> = HashMap::new();
         for (k, v) in entries {
             let Some(name) = k.text().filter(|_| k.as_map().is_none() && k.as_seq().is_none()) else {
                 self.err(
@@ -1010,8 +1011,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
         let Some(node) = f.get("overrides") else { return out };
         let Some(entries) = self.ctx.fields(node, None, "`joints.overrides`") else { return out };
         let names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+        let known: HashSet<&str> = names.iter().copied().collect();
         for (name, key, value) in &entries.entries {
-            if !names.contains(name) {
+            if !known.contains(name) {
                 let hint = hint_for(name).or_else(|| suggest::hint(name, names.iter().copied()));
                 self.ctx.err(
                     key,
@@ -1087,8 +1089,12 @@ impl<'a, 'n> Decoder<'a, 'n> {
         overrides: &[(String, Override<'n>)],
         urdf: Option<&Urdf>,
     ) {
+        let mut by_name: HashMap<&str, &Override<'n>> = HashMap::new();
+        for (n, o) in overrides {
+            by_name.entry(n.as_str()).or_insert(o);
+        }
         for j in joints.iter_mut() {
-            let ov = overrides.iter().find(|(n, _)| *n == j.name).map(|(_, o)| o);
+            let ov = by_name.get(j.name.as_str()).copied();
             if ov.is_some_and(|o| o.failed) {
                 continue;
             }
@@ -1334,11 +1340,14 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 return None;
             }
         };
+        // A chain may hold 100,000 joints, and the spec 100,000 names: every lookup below is
+        // by hash, never a scan of the chain (or of the spec's names) per name.
         let chain_names: Vec<&str> = chain_joints.iter().map(|j| j.name.as_str()).collect();
+        let on_chain: HashSet<&str> = chain_names.iter().copied().collect();
         let mut skip: Vec<&str> = Vec::new();
         if let Some(nodes) = &skip_nodes {
             for (n, s) in nodes {
-                if chain_names.contains(s) {
+                if on_chain.contains(s) {
                     skip.push(s);
                 } else {
                     let hint = if urdf.joint(s).is_some() {
@@ -1356,10 +1365,11 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 }
             }
         }
+        let skipped: HashSet<&str> = skip.iter().copied().collect();
         let mut joints = Vec::new();
         let mut mimic_joints: Vec<Follower<'n>> = Vec::new();
         for j in &chain_joints {
-            if skip.contains(&j.name.as_str()) {
+            if skipped.contains(j.name.as_str()) {
                 continue;
             }
             let ty = match j.joint_type {
@@ -1396,17 +1406,16 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 origin: Origin::Urdf,
             });
         }
-        self.couplings(f, &mut joints, &mut mimic_joints, &describe, &skip, &chain_names, &urdf);
-        let skipped: Vec<&str> = skip.clone();
-        let mimic_names: Vec<String> = mimic_joints.iter().map(|m| m.0.clone()).collect();
+        self.couplings(f, &mut joints, &mut mimic_joints, &describe, &skipped, &on_chain, &urdf);
+        let mimic_names: HashSet<String> = mimic_joints.iter().map(|m| m.0.clone()).collect();
         let hint_for = |name: &str| -> Option<String> {
-            if skipped.contains(&name) {
+            if skipped.contains(name) {
                 Some(format!("`{name}` is listed in `joints.skip`"))
-            } else if mimic_names.iter().any(|m| m == name) {
+            } else if mimic_names.contains(name) {
                 Some(format!(
                     "`{name}` follows another joint (a URDF `<mimic>` or `joints.couplings`): it is not a decision variable"
                 ))
-            } else if chain_names.contains(&name) {
+            } else if on_chain.contains(name) {
                 Some(format!("`{name}` is a fixed joint"))
             } else if urdf.joint(name).is_some() {
                 Some(format!("`{name}` is a joint of the URDF, but not on the chain {root} -> {tip}"))
@@ -1416,19 +1425,19 @@ impl<'a, 'n> Decoder<'a, 'n> {
         };
         let overrides = self.overrides(f, &joints, &describe, &hint_for);
         self.apply_overrides(&mut joints, &overrides, Some(&urdf));
-        let state_names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+        let state_names: HashSet<&str> = joints.iter().map(|j| j.name.as_str()).collect();
         let mut mimics = Vec::new();
-        let followers: Vec<String> = mimic_joints.iter().map(|m| m.0.clone()).collect();
+        let followers = mimic_names;
         for (name, leader, multiplier, offset, coupling) in mimic_joints {
-            if state_names.contains(&leader.as_str()) {
+            if state_names.contains(leader.as_str()) {
                 mimics.push(Mimic { name, leader, multiplier, offset });
                 continue;
             }
-            let hint = if skip.contains(&leader.as_str()) {
+            let hint = if skipped.contains(leader.as_str()) {
                 format!("`{leader}` is listed in `joints.skip`")
             } else if followers.contains(&leader) {
                 format!("`{leader}` follows another joint itself: follow that joint, with the multipliers multiplied")
-            } else if chain_names.contains(&leader.as_str()) {
+            } else if on_chain.contains(leader.as_str()) {
                 format!("`{leader}` is not a movable joint of the chain")
             } else {
                 format!("`{leader}` is not on {describe}; extend the chain or skip `{name}`")
@@ -1480,21 +1489,24 @@ impl<'a, 'n> Decoder<'a, 'n> {
         joints: &mut Vec<JointSpec<'n>>,
         followers: &mut Vec<Follower<'n>>,
         describe: &str,
-        skip: &[&str],
-        chain_names: &[&str],
+        skip: &HashSet<&str>,
+        on_chain: &HashSet<&str>,
         urdf: &Urdf,
     ) {
         let Some(node) = f.get("couplings") else { return };
         let Some(entries) = self.ctx.fields(node, None, "`joints.couplings`") else { return };
         let names: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
-        let mut coupled: Vec<String> = Vec::new();
+        let movable: HashSet<&str> = names.iter().map(String::as_str).collect();
+        // The URDF's mimics: a joint coupled below is a movable one, never an unknown name here.
+        let mimicking: HashSet<String> = followers.iter().map(|m| m.0.clone()).collect();
+        let mut coupled: HashSet<String> = HashSet::new();
         for (name, key, value) in &entries.entries {
-            if !names.iter().any(|n| n == name) {
+            if !movable.contains(name) {
                 let hint = if skip.contains(name) {
                     Some(format!("`{name}` is listed in `joints.skip`: it is held fixed"))
-                } else if followers.iter().any(|m| m.0 == *name) {
+                } else if mimicking.contains(*name) {
                     Some(format!("`{name}` already mimics another joint in the URDF"))
-                } else if chain_names.contains(name) {
+                } else if on_chain.contains(name) {
                     Some(format!("`{name}` is a fixed joint"))
                 } else if urdf.joint(name).is_some() {
                     Some(format!("`{name}` is a joint of the URDF, but not on {describe}"))
@@ -1530,7 +1542,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 );
                 continue;
             }
-            coupled.push(name.to_string());
+            coupled.insert(name.to_string());
             followers.push((
                 name.to_string(),
                 leader.to_string(),
@@ -2120,20 +2132,26 @@ impl<'a, 'n> Decoder<'a, 'n> {
         };
         let mut ok = ee.is_some() && spheres.is_some();
         let (ee, spheres) = (ee.flatten(), spheres.unwrap_or_default());
-        let state_of: std::collections::HashMap<&str, usize> =
+        let state_of: HashMap<&str, usize> =
             joints.joints.iter().enumerate().map(|(i, j)| (j.name.as_str(), base_states + i)).collect();
+        let skipped: HashSet<&str> = joints.skip.iter().map(String::as_str).collect();
+        let mut mimic_of: HashMap<&str, &Mimic> = HashMap::new();
+        for m in &joints.mimics {
+            mimic_of.entry(m.name.as_str()).or_insert(m);
+        }
         let motion = |j: &urdf::Joint| -> Option<JointMotion> {
-            if joints.skip.contains(&j.name) {
+            if skipped.contains(j.name.as_str()) {
                 return Some(JointMotion::Fixed);
             }
             if let Some(&v) = state_of.get(j.name.as_str()) {
                 return Some(crate::kinematics::motion_of(j, v, 1.0, 0.0));
             }
-            let m = joints.mimics.iter().find(|m| m.name == j.name)?;
+            let m = *mimic_of.get(j.name.as_str())?;
             let &v = state_of.get(m.leader.as_str())?;
             Some(crate::kinematics::motion_of(j, v, m.multiplier, m.offset))
         };
         let link_names = urdf.link_names();
+        let is_link: HashSet<&str> = link_names.iter().copied().collect();
         let mut links: Vec<LinkPath> = Vec::new();
         // The `fk` functions of the links so far: (function, link).
         let mut taken: Vec<(String, String)> = Vec::new();
@@ -2141,7 +2159,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             if let Some(i) = links.iter().position(|l| l.link == name) {
                 return Some(i);
             }
-            if !link_names.contains(&name) {
+            if !is_link.contains(name) {
                 ctx.err(
                     node,
                     K::UnknownLink,

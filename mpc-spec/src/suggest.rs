@@ -1,5 +1,7 @@
 //! "Did you mean ...?": close matches by edit distance, and identifier checks.
 
+use std::collections::HashSet;
+
 /// Optimal-string-alignment distance (Levenshtein plus adjacent transpositions), on characters.
 pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
@@ -51,14 +53,18 @@ where
     let threshold = (len / 3).max(1);
     let lower = word.to_lowercase();
     let mut scored: Vec<(usize, u32, usize, &'a str)> = Vec::new();
+    // The candidates scored so far: 100,000 link names may be close to a word, and comparing each
+    // with all before it was quadratic.
+    let mut seen: HashSet<&'a str> = HashSet::new();
     for (i, c) in candidates.into_iter().enumerate() {
         // The distance is at least the difference in length.
-        if c == word || c.chars().count().abs_diff(len) > threshold || scored.iter().any(|s| s.3 == c) {
+        if c == word || c.chars().count().abs_diff(len) > threshold || seen.contains(c) {
             continue;
         }
         let d = if c.to_lowercase() == lower { 0 } else { edit_distance(word, c) };
         // A match must keep something of the word (`c` does not suggest `a`).
         if d <= threshold && d < len {
+            seen.insert(c);
             scored.push((d, char_gap(word, c), i, c));
         }
     }

@@ -3,6 +3,7 @@
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use crate::diagnostics::{Diagnostic, ErrorKind};
 use crate::xml_scan::{self, Scan};
@@ -23,6 +24,32 @@ pub(crate) struct Urdf {
     pub robot: Robot,
     /// The elements of the text, to locate them.
     scan: Scan,
+    /// Joints and links by name, built on first use.
+    index: OnceLock<Index>,
+    /// Elements by tag and name, built on first use (by the first diagnostic that locates one).
+    named: OnceLock<Named>,
+}
+
+/// Joints and links by name: every lookup of [`Urdf::chain`] and [`Urdf::joint`] in constant
+/// time, so that a URDF of 100,000 links loads in time linear in its size.
+#[derive(Debug)]
+struct Index {
+    /// The first joint of each name (an index into `robot.joints`).
+    joints: HashMap<String, usize>,
+    /// The first joint of which each link is the child.
+    parent_joint: HashMap<String, usize>,
+    /// Every link name ([`Urdf::link_names`]).
+    links: HashSet<String>,
+}
+
+/// Elements with a `name` attribute, by tag and name (raw and with entities expanded), each the
+/// first in document order: see [`Urdf::place`].
+#[derive(Debug, Default)]
+struct Named {
+    /// Direct children of `<robot>`.
+    top: HashMap<String, HashMap<String, usize>>,
+    /// Every element.
+    any: HashMap<String, HashMap<String, usize>>,
 }
 
 /// Why a URDF could not be loaded.
@@ -102,8 +129,7 @@ pub(crate) fn read(path: &Path) -> Result<Urdf, ReadError> {
 /// Parses URDF text named `path`: a non-recursive scan first (nesting, well-formedness,
 /// numbers, required attributes), then urdf-rs, then the tree checks.
 pub(crate) fn parse(path: &Path, text: String) -> Result<Urdf, ReadError> {
-    let mut problems =
-        Problems { path, text: &text, starts: xml_scan::line_starts(&text), diags: Vec::new() };
+    let mut problems = Problems { path, text: &text, lines: xml_scan::Lines::new(&text), diags: Vec::new() };
     let scan = match xml_scan::scan(&text) {
         Ok(s) => s,
         Err(e) => {
@@ -121,7 +147,7 @@ pub(crate) fn parse(path: &Path, text: String) -> Result<Urdf, ReadError> {
     let robot = match parsed {
         Ok(Ok(robot)) => robot,
         Ok(Err(e)) => {
-            let (message, span) = locate_urdf_rs_error(&e.to_string(), &text, &problems.starts, &scan);
+            let (message, span) = locate_urdf_rs_error(&e.to_string(), &text, &problems.lines, &scan);
             problems.push(ErrorKind::UrdfParse, message, WELL_FORMED, span);
             return Err(ReadError::Invalid(problems.diags));
         }
@@ -140,7 +166,7 @@ pub(crate) fn parse(path: &Path, text: String) -> Result<Urdf, ReadError> {
     if !problems.diags.is_empty() {
         return Err(ReadError::Invalid(problems.diags));
     }
-    Ok(Urdf { path: path.to_path_buf(), text, robot, scan })
+    Ok(Urdf { path: path.to_path_buf(), text, robot, scan, index: OnceLock::new(), named: OnceLock::new() })
 }
 
 const WELL_FORMED: &str = "a well-formed URDF `<robot>` document";
@@ -149,7 +175,7 @@ const WELL_FORMED: &str = "a well-formed URDF `<robot>` document";
 struct Problems<'a> {
     path: &'a Path,
     text: &'a str,
-    starts: Vec<usize>,
+    lines: xml_scan::Lines,
     diags: Vec<Diagnostic>,
 }
 
@@ -166,13 +192,23 @@ impl Problems<'_> {
         span: Range<usize>,
         hint: Option<String>,
     ) {
-        let (line, column) = xml_scan::line_col(self.text, &self.starts, span.start);
+        let (line, column) = self.lines.line_col(self.text, span.start);
         let end = span.end.clamp(span.start, self.text.len());
         let width =
             self.text.get(span.start..end).map_or(1, |s| s.chars().take_while(|c| *c != '\n').count());
-        let source = self.text[self.starts[line - 1]..].split('\n').next().unwrap_or("");
+        let source = self.lines.line(self.text, line).unwrap_or("");
+        // The column's byte in the line, so that quoting a long line costs O(1), not O(line).
+        let line_start = self.lines.start(line).unwrap_or(0);
+        let byte = xml_scan::floor_char_boundary(self.text, span.start.min(self.text.len()))
+            .saturating_sub(line_start);
         let message = format!("`{}` is not a valid URDF: {message}", self.path.display());
-        let d = Diagnostic::new(kind, self.path, message, expected).at(line, column, width, Some(source));
+        let d = Diagnostic::new(kind, self.path, message, expected).at_byte(
+            line,
+            column,
+            width,
+            Some(source),
+            byte,
+        );
         self.diags.push(d.maybe_hint(hint));
     }
 }
@@ -322,7 +358,12 @@ fn check_values(scan: &Scan, p: &mut Problems) {
 
 /// A location for an error of urdf-rs: RustyXML's `Line: L, Column: C`, else the element or
 /// attribute a serde message names, else the `<robot>` tag.
-fn locate_urdf_rs_error(message: &str, text: &str, starts: &[usize], scan: &Scan) -> (String, Range<usize>) {
+fn locate_urdf_rs_error(
+    message: &str,
+    text: &str,
+    lines: &xml_scan::Lines,
+    scan: &Scan,
+) -> (String, Range<usize>) {
     let root = &scan.elements[0];
     let fallback = root.start..root.name.end;
     let number_after = |key: &str| -> Option<usize> {
@@ -331,8 +372,7 @@ fn locate_urdf_rs_error(message: &str, text: &str, starts: &[usize], scan: &Scan
     };
     if let (Some(line), Some(col)) = (number_after("Line:"), number_after("Column:")) {
         let reason = message.split("Reason:").nth(1).map_or(message, str::trim);
-        if let Some(&ls) = starts.get(line.wrapping_sub(1)) {
-            let line_text = text[ls..].split('\n').next().unwrap_or("");
+        if let (Some(ls), Some(line_text)) = (lines.start(line), lines.line(text, line)) {
             let off = line_text.char_indices().nth(col.saturating_sub(1)).map_or(line_text.len(), |(o, _)| o);
             return (reason.to_string(), ls + off..ls + off + 1);
         }
@@ -442,40 +482,50 @@ fn check_tree(scan: &Scan, p: &mut Problems) {
             }
         }
     }
-    // Cycles: walk up from every link; a walk that comes back to a link of its own is a cycle,
-    // reported once at its first joint in file order.
+    // Every `<link>` element (a repeated name was reported above), then the links that only
+    // joints name, once each.
     let mut links: Vec<&str> = tops("link").map(name_of).collect();
+    let mut known: HashSet<&str> = links.iter().copied().collect();
     for (_, parent, child, _) in &joints {
         for l in [*parent, *child] {
-            if !links.contains(&l) {
+            if known.insert(l) {
                 links.push(l);
             }
         }
     }
-    let mut done: HashSet<&str> = HashSet::new();
-    for &start in &links {
-        let mut on_walk: Vec<&str> = Vec::new();
+    // Cycles: walk up from every link; a walk that comes back to a link of its own is a cycle,
+    // reported once at its first joint in file order. Each link is entered by one walk only
+    // (the walk that meets a link of an earlier walk stops there), so all walks together take
+    // one step per link. `entered`: the walk that entered each link, and its position on it.
+    let mut entered: HashMap<&str, (usize, usize)> = HashMap::new();
+    let mut on_walk: Vec<&str> = Vec::new();
+    for (walk, &start) in links.iter().enumerate() {
+        on_walk.clear();
         let mut at = start;
-        while !done.contains(at) {
-            if let Some(k) = on_walk.iter().position(|l| *l == at) {
-                let cycle = &on_walk[k..];
-                let j = cycle.iter().filter_map(|l| parent_of.get(l).map(|x| x.0)).min().unwrap_or(0);
-                let names: Vec<&str> = cycle.iter().rev().copied().collect();
-                p.push(
-                    ErrorKind::UrdfParse,
-                    format!("the joints form a cycle through the links {}", names.join(" → ")),
-                    "a tree of links (no link below itself)",
-                    name_span(j),
-                );
-                break;
+        loop {
+            match entered.get(at) {
+                Some(&(w, k)) if w == walk => {
+                    let cycle = &on_walk[k..];
+                    let j = cycle.iter().filter_map(|l| parent_of.get(l).map(|x| x.0)).min().unwrap_or(0);
+                    let names: Vec<&str> = cycle.iter().rev().copied().collect();
+                    p.push(
+                        ErrorKind::UrdfParse,
+                        format!("the joints form a cycle through the links {}", names.join(" → ")),
+                        "a tree of links (no link below itself)",
+                        name_span(j),
+                    );
+                    break;
+                }
+                Some(_) => break, // done by an earlier walk
+                None => {}
             }
+            entered.insert(at, (walk, on_walk.len()));
             on_walk.push(at);
             match parent_of.get(at) {
                 Some(&(_, parent)) => at = parent,
                 None => break,
             }
         }
-        done.extend(on_walk);
     }
     let roots: Vec<&str> = links.iter().copied().filter(|l| !parent_of.contains_key(l)).collect();
     if roots.len() > 1 && p.diags.is_empty() {
@@ -519,72 +569,131 @@ impl Urdf {
 
     /// The joint with this name.
     pub fn joint(&self, name: &str) -> Option<&Joint> {
-        self.robot.joints.iter().find(|j| j.name == name)
+        self.index().joints.get(name).map(|&i| &self.robot.joints[i])
+    }
+
+    fn index(&self) -> &Index {
+        self.index.get_or_init(|| {
+            let mut joints = HashMap::new();
+            let mut parent_joint = HashMap::new();
+            for (i, j) in self.robot.joints.iter().enumerate() {
+                joints.entry(j.name.clone()).or_insert(i);
+                parent_joint.entry(j.child.link.clone()).or_insert(i);
+            }
+            let links = self.link_names().into_iter().map(str::to_string).collect();
+            Index { joints, parent_joint, links }
+        })
     }
 
     /// The joints from `root` down to `tip`, in root-to-tip order (fixed joints included).
     pub fn chain(&self, root: &str, tip: &str) -> Result<Vec<&Joint>, Vec<ChainError>> {
-        let links: HashSet<&str> = self.link_names().into_iter().collect();
+        let index = self.index();
         let mut errors = Vec::new();
         for (link, is_root) in [(root, true), (tip, false)] {
-            if !links.contains(link) {
+            if !index.links.contains(link) {
                 errors.push(ChainError::UnknownLink { link: link.to_string(), is_root });
             }
         }
         if !errors.is_empty() {
             return Err(errors);
         }
-        let mut parent_joint: HashMap<&str, &Joint> = HashMap::new();
-        for j in &self.robot.joints {
-            parent_joint.entry(j.child.link.as_str()).or_insert(j);
-        }
         let mut chain = Vec::new();
         let mut link = tip;
         while link != root {
-            let Some(j) = parent_joint.get(link) else {
+            let Some(&j) = index.parent_joint.get(link) else {
                 return Err(vec![ChainError::NotBelow { top: link.to_string() }]);
             };
             if chain.len() > self.robot.joints.len() {
                 // A cycle in the joint graph.
                 return Err(vec![ChainError::NotBelow { top: link.to_string() }]);
             }
-            chain.push(*j);
+            let j = &self.robot.joints[j];
+            chain.push(j);
             link = j.parent.link.as_str();
         }
         chain.reverse();
         Ok(chain)
     }
 
-    /// Location (1-based line, column, width) of the `name="..."` attribute of the `<element>`
-    /// with this name: the kinematic one, a direct child of `<robot>` (not a `<ros2_control>`
-    /// or `<transmission>` entry of the same name), else the first one.
-    /// When no element matches (a name the text spells differently), the `<robot>` tag.
+    /// [`Urdf::place`] without the byte offset.
+    #[cfg(test)]
     pub fn locate(&self, element: &str, name: &str) -> Option<(usize, usize, usize)> {
-        locate_in(&self.scan, &self.text, element, name).or_else(|| {
-            let root = self.scan.elements.first()?;
-            let (line, column) = self.scan.line_col(&self.text, root.start);
-            Some((line, column, root.name.end - root.start))
-        })
+        self.place(element, name).map(|(line, column, width, _)| (line, column, width))
     }
 
-    /// The text of a 1-based line.
+    /// Location (1-based line, column, width, and the byte offset of the column in its line, for
+    /// [`Diagnostic::at_byte`]) of the `name="..."` attribute of the `<element>` with this name:
+    /// the kinematic one, a direct child of `<robot>` (not a `<ros2_control>` or
+    /// `<transmission>` entry of the same name), else the first one. When no element matches
+    /// (a name the text spells differently), the `<robot>` tag. Constant time per call once the
+    /// first has indexed the elements.
+    pub fn place(&self, element: &str, name: &str) -> Option<(usize, usize, usize, usize)> {
+        let named = self.named.get_or_init(|| Named::new(&self.scan, &self.text));
+        let (scan, text) = (&self.scan, self.text.as_str());
+        let byte_in_line = |at: usize, line: usize| at - scan.lines.start(line).unwrap_or(0);
+        match locate_by(scan, text, named, element, name) {
+            Some((line, column, width, at)) => Some((line, column, width, byte_in_line(at, line))),
+            None => {
+                let root = scan.elements.first()?;
+                let (line, column) = scan.line_col(text, root.start);
+                Some((line, column, root.name.end - root.start, byte_in_line(root.start, line)))
+            }
+        }
+    }
+
+    /// The text of a 1-based line (without its line break, as [`str::lines`] gives it).
     pub fn line(&self, line: usize) -> Option<&str> {
-        line.checked_sub(1).and_then(|i| self.text.lines().nth(i))
+        let start = self.scan.lines.start(line)?;
+        if start == self.text.len() {
+            return None; // the empty "line" after a final line break
+        }
+        let text = self.scan.lines.line(&self.text, line)?;
+        // A `\r` before the line's `\n` is dropped; one that ends the file is kept.
+        let broken = self.scan.lines.start(line + 1).is_some();
+        Some(if broken { text.strip_suffix('\r').unwrap_or(text) } else { text })
     }
 }
 
-/// See [`Urdf::locate`]. Names are compared with the five predefined entities and character
-/// references expanded, as the parser does.
-fn locate_in(scan: &Scan, text: &str, element: &str, name: &str) -> Option<(usize, usize, usize)> {
-    let named = |i: &usize| {
-        scan.str(text, &scan.elements[*i].name) == element
-            && scan.attr(text, *i, "name").is_some_and(|a| a.0 == name || unescape(a.0) == name)
-    };
-    let top = (1..scan.elements.len()).find(|i| scan.elements[*i].parent == Some(0) && named(i));
-    let i = top.or_else(|| (0..scan.elements.len()).find(named))?;
+impl Named {
+    fn new(scan: &Scan, text: &str) -> Named {
+        let mut named = Named::default();
+        for (i, e) in scan.elements.iter().enumerate() {
+            let Some((raw, _)) = scan.attr(text, i, "name") else { continue };
+            let tag = scan.str(text, &e.name);
+            let expanded = unescape(raw);
+            let forms = std::iter::once(raw).chain(Some(expanded.as_str()).filter(|x| *x != raw));
+            for form in forms {
+                if e.parent == Some(0) {
+                    named.top.entry(tag.to_string()).or_default().entry(form.to_string()).or_insert(i);
+                }
+                named.any.entry(tag.to_string()).or_default().entry(form.to_string()).or_insert(i);
+            }
+        }
+        named
+    }
+
+    /// The first direct child of `<robot>` that is an `<element>` of this name, else the first
+    /// element of that tag and name anywhere.
+    fn find(&self, element: &str, name: &str) -> Option<usize> {
+        let get = |m: &HashMap<String, HashMap<String, usize>>| m.get(element)?.get(name).copied();
+        get(&self.top).or_else(|| get(&self.any))
+    }
+}
+
+/// See [`Urdf::place`]: line, column, width and the byte offset of the `name` attribute.
+/// Names are compared with the five predefined entities and character references expanded, as
+/// the parser does.
+fn locate_by(
+    scan: &Scan,
+    text: &str,
+    named: &Named,
+    element: &str,
+    name: &str,
+) -> Option<(usize, usize, usize, usize)> {
+    let i = named.find(element, name)?;
     let span = scan.attr_span(i, text, "name")?;
     let (line, column) = scan.line_col(text, span.start);
-    Some((line, column, text[span].chars().count()))
+    Some((line, column, text[span.clone()].chars().count(), span.start))
 }
 
 /// `&amp;`, `&lt;`, `&gt;`, `&quot;`, `&apos;`, `&#N;` and `&#xN;` expanded.
@@ -624,10 +733,12 @@ fn unescape(s: &str) -> String {
     out
 }
 
-/// Locates in a text (see [`Urdf::locate`]); `None` when the text does not scan.
+/// Locates in a text (see [`Urdf::place`]); `None` when the text does not scan.
 #[cfg(test)]
 pub(crate) fn locate(text: &str, element: &str, name: &str) -> Option<(usize, usize, usize)> {
-    locate_in(&xml_scan::scan(text).ok()?, text, element, name)
+    let scan = xml_scan::scan(text).ok()?;
+    let named = Named::new(&scan, text);
+    locate_by(&scan, text, &named, element, name).map(|(line, column, width, _)| (line, column, width))
 }
 
 #[cfg(test)]
@@ -684,6 +795,26 @@ mod tests {
         // Head and arm are siblings below the torso.
         assert!(urdf.chain("head_1_link", "arm_tool_link").is_err());
         assert_eq!(urdf.chain("arm_7_link", "arm_7_link").map(|c| c.len()).ok(), Some(0));
+    }
+
+    /// `Urdf::line` gives what `str::lines` gives.
+    #[test]
+    fn lines_as_str_lines_gives_them() {
+        for text in [
+            "<robot name=\"r\"/>",
+            "<robot name=\"r\"/>\n",
+            "\r\n<robot\r\nname=\"r\"/>\r\n\n\r",
+            "\n\n<robot/>\r",
+        ] {
+            let urdf = parse(Path::new("t.urdf"), text.to_string()).expect("parses");
+            for line in 0..6 {
+                assert_eq!(
+                    urdf.line(line),
+                    line.checked_sub(1).and_then(|i| text.lines().nth(i)),
+                    "{text:?} {line}"
+                );
+            }
+        }
     }
 
     #[test]

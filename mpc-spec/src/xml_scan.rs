@@ -8,11 +8,16 @@
 //! diagnostics can point at the element they are about (the kinematic `<joint>`, a direct child
 //! of `<robot>`, not a `<ros2_control>` entry of the same name).
 
+use std::collections::HashSet;
 use std::ops::Range;
 
 /// The deepest element nesting accepted (`<robot>` is depth 1). URDFs nest about 6 levels
 /// (`robot/link/visual/geometry/mesh`), Gazebo plugins a few more.
 pub(crate) const MAX_DEPTH: usize = 64;
+
+/// From this many attributes on, a start tag's attribute names are checked for repeats with a
+/// set rather than by comparing each with all before it.
+const MANY_ATTRS: usize = 16;
 
 /// One attribute of an element: byte ranges into the text.
 #[derive(Debug, Clone)]
@@ -41,8 +46,70 @@ pub(crate) struct Element {
 pub(crate) struct Scan {
     /// Every element, in document order.
     pub elements: Vec<Element>,
+    /// The lines of the text, to locate offsets.
+    pub lines: Lines,
+}
+
+/// Bytes between two character counts kept for a text that is not ASCII.
+const MARK: usize = 4096;
+
+/// The line starts and character counts of a text, so that the line and column of a byte offset
+/// cost O(log lines + [`MARK`]), whatever the length of the line: a URDF on a single 11 MB line
+/// with an error per link would otherwise count the line's characters once per error.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Lines {
     /// Byte offset of the start of each line.
-    line_starts: Vec<usize>,
+    starts: Vec<usize>,
+    /// For a text that is not ASCII, the number of characters before the char boundary at or
+    /// below byte `k * MARK`, for every `k`; empty for an ASCII text (characters are bytes).
+    marks: Vec<usize>,
+}
+
+impl Lines {
+    /// The lines of `text` (the queries must be given the same text).
+    pub fn new(text: &str) -> Lines {
+        let starts = line_starts(text);
+        let mut marks = Vec::new();
+        if !text.is_ascii() {
+            let (mut from, mut count) = (0, 0);
+            for k in 0..=text.len() / MARK {
+                let to = floor_char_boundary(text, k * MARK);
+                count += text[from..to].chars().count();
+                marks.push(count);
+                from = to;
+            }
+        }
+        Lines { starts, marks }
+    }
+
+    /// Characters of `text` before byte `at`, a char boundary.
+    fn chars_before(&self, text: &str, at: usize) -> usize {
+        if self.marks.is_empty() {
+            return at;
+        }
+        let k = at / MARK;
+        self.marks[k] + text[floor_char_boundary(text, k * MARK)..at].chars().count()
+    }
+
+    /// 1-based line and column (in characters) of byte offset `at`: [`line_col`]'s.
+    pub fn line_col(&self, text: &str, at: usize) -> (usize, usize) {
+        let at = floor_char_boundary(text, at.min(text.len()));
+        let line = self.starts.partition_point(|&s| s <= at).max(1);
+        let column = self.chars_before(text, at) - self.chars_before(text, self.starts[line - 1]) + 1;
+        (line, column)
+    }
+
+    /// Byte offset of the start of 1-based `line`.
+    pub fn start(&self, line: usize) -> Option<usize> {
+        self.starts.get(line.checked_sub(1)?).copied()
+    }
+
+    /// The text of 1-based `line`, without its `\n` (a `\r` before it is kept).
+    pub fn line<'t>(&self, text: &'t str, line: usize) -> Option<&'t str> {
+        let start = self.start(line)?;
+        let end = self.starts.get(line).map_or(text.len(), |&s| s - 1);
+        text.get(start..end)
+    }
 }
 
 /// Why the text is not a document the URDF parser may be given: a message, and the byte range
@@ -68,7 +135,7 @@ pub(crate) fn line_col(text: &str, starts: &[usize], at: usize) -> (usize, usize
     (line, column)
 }
 
-fn floor_char_boundary(text: &str, mut at: usize) -> usize {
+pub(crate) fn floor_char_boundary(text: &str, mut at: usize) -> usize {
     while !text.is_char_boundary(at) {
         at -= 1;
     }
@@ -83,7 +150,7 @@ impl Scan {
 
     /// 1-based line and column of a byte offset.
     pub fn line_col(&self, text: &str, at: usize) -> (usize, usize) {
-        line_col(text, &self.line_starts, at)
+        self.lines.line_col(text, at)
     }
 
     /// The value of attribute `name` of element `e`, with its range.
@@ -111,10 +178,16 @@ impl Scan {
         e: usize,
         name: &'s str,
     ) -> impl Iterator<Item = usize> + 's {
-        // Children come after their parent in document order.
-        (e + 1..self.elements.len()).filter(move |&c| {
-            self.elements[c].parent == Some(e) && &text[self.elements[c].name.clone()] == name
-        })
+        // Children come after their parent in document order, and the descendants of `e` are the
+        // elements right after it whose parent is `e` or after it: the walk stops at the first
+        // element past them, so finding the children of every element costs one pass in all, not
+        // one pass of the whole document per element.
+        self.elements[e + 1..]
+            .iter()
+            .enumerate()
+            .take_while(move |(_, c)| c.parent.is_some_and(|p| p >= e))
+            .filter(move |(_, c)| c.parent == Some(e) && &text[c.name.clone()] == name)
+            .map(move |(k, _)| e + 1 + k)
     }
 
     /// The names of `e` and its ancestors, the root last.
@@ -237,6 +310,7 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
             }
             let name = name_start..j;
             let mut attrs = Vec::new();
+            let mut names: HashSet<&str> = HashSet::new();
             let self_closing;
             loop {
                 while j < n && is_space(b[j]) {
@@ -291,7 +365,17 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
                 if text[v_start..v_end].contains('<') {
                     return err(format!("`<` in the value of attribute `{}`", &text[an.clone()]), an);
                 }
-                if attrs.iter().any(|a: &Attr| text[a.name.clone()] == text[an.clone()]) {
+                // A set once the tag has many attributes: comparing each with all before it is
+                // quadratic in a hostile tag of a million attributes.
+                let twice = if attrs.len() < MANY_ATTRS {
+                    attrs.iter().any(|a: &Attr| text[a.name.clone()] == text[an.clone()])
+                } else {
+                    if names.is_empty() {
+                        names.extend(attrs.iter().map(|a: &Attr| &text[a.name.clone()]));
+                    }
+                    !names.insert(&text[an.clone()])
+                };
+                if twice {
                     return err(format!("attribute `{}` given twice", &text[an.clone()]), an);
                 }
                 attrs.push(Attr { name: an, value: v_start..v_end });
@@ -328,7 +412,7 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
     if elements.is_empty() {
         return err("no root element: a URDF holds one `<robot>` element", 0..n.min(1));
     }
-    Ok(Scan { elements, line_starts: line_starts(text) })
+    Ok(Scan { elements, lines: Lines::new(text) })
 }
 
 /// The `encoding` pseudo-attribute of the XML declaration `text[start..end]`, if any, must name
@@ -387,5 +471,52 @@ mod tests {
         assert!(scan(&deep).expect_err("deep").message.contains("nested deeper"));
         let ok = "<a>".repeat(MAX_DEPTH) + &"</a>".repeat(MAX_DEPTH);
         assert!(scan(&ok).is_ok());
+    }
+
+    /// `Lines` gives what counting from the line start gives, on ASCII and non-ASCII text, with
+    /// lines shorter and longer than the distance between its marks.
+    #[test]
+    fn lines_agree_with_counting() {
+        let long = format!("<a b=\"{}\"/>\n<c é='ü'/>\r\n\n{}", "xé€".repeat(3000), "ab".repeat(5000));
+        for text in ["", "a", "a\n", "a\nbc\n\nd", "é\nü€x\n", long.as_str()] {
+            let lines = Lines::new(text);
+            let starts = line_starts(text);
+            for at in 0..=text.len() + 2 {
+                assert_eq!(lines.line_col(text, at), line_col(text, &starts, at), "{at}");
+            }
+            for (i, l) in text.split('\n').enumerate() {
+                assert_eq!(lines.line(text, i + 1), Some(l));
+            }
+            assert_eq!(lines.line(text, starts.len() + 1), None);
+        }
+    }
+
+    /// The children of an element are found among its descendants only.
+    #[test]
+    fn children_of_nested_elements() {
+        let text = "<r><j><p/><x><p/></x><p/></j><p/><j><p/></j></r>";
+        let s = scan(text).expect("scan");
+        let kids = |e: usize| s.children(text, e, "p").collect::<Vec<_>>();
+        // r0 { j1 { p2, x3 { p4 }, p5 }, p6, j7 { p8 } }
+        assert_eq!(kids(0), [6]);
+        assert_eq!(kids(1), [2, 5]);
+        assert_eq!(kids(3), [4]);
+        assert_eq!(kids(7), [8]);
+        assert_eq!(kids(8), Vec::<usize>::new());
+    }
+
+    /// A repeated attribute is found past the count where the set takes over.
+    #[test]
+    fn repeated_attributes_in_a_long_tag() {
+        for n in [3, MANY_ATTRS - 1, MANY_ATTRS, MANY_ATTRS + 5] {
+            let attrs: String = (0..n).map(|i| format!(" a{i}=\"\"")).collect();
+            assert!(scan(&format!("<r{attrs}/>")).is_ok());
+            for dup in [0, n - 1] {
+                let text = format!("<r{attrs} a{dup}='x'/>");
+                let e = scan(&text).expect_err("twice");
+                assert_eq!(e.message, format!("attribute `a{dup}` given twice"));
+                assert_eq!(&text[e.span], format!("a{dup}"));
+            }
+        }
     }
 }

@@ -529,3 +529,233 @@ fn urdf_mutants_never_panic_and_every_error_is_located() {
     );
     assert!(count >= 300);
 }
+
+// Quadratic URDF checks: `mpc check` on a URDF chain of 100,000 links (11 MB, under the 16 MiB
+// cap) took 37 s to over 120 s. The tree checks and the chain's lookups scanned lists per link
+// (the children of each joint found by a pass over the whole document, a walk up the tree
+// searched for each step, the mimic of each joint on an end-effector path looked up in every
+// mimic). Every pass is now linear in the links and joints.
+
+/// A URDF chain `l0 -> l1 -> ... -> l{n}`, the links written tip first (so that the first walk
+/// of the cycle check climbs all of them). `j1` is continuous and the one joint variable; every
+/// even joint is fixed, every other odd one a continuous joint that mimics `j1`.
+fn long_chain(n: usize) -> String {
+    use std::fmt::Write;
+    let mut s = String::with_capacity(n * 130);
+    s.push_str("<robot name=\"chain\">\n");
+    for i in (0..=n).rev() {
+        let _ = writeln!(s, "<link name=\"l{i}\"/>");
+    }
+    for i in 1..=n {
+        let (p, kind, extra) = match i {
+            1 => (0, "continuous", "<limit velocity=\"1\"/>"),
+            _ if i % 2 == 0 => (i - 1, "fixed", ""),
+            _ => (i - 1, "continuous", "<mimic joint=\"j1\"/>"),
+        };
+        let _ = writeln!(
+            s,
+            "<joint name=\"j{i}\" type=\"{kind}\"><parent link=\"l{p}\"/><child link=\"l{i}\"/>{extra}</joint>"
+        );
+    }
+    s.push_str("</robot>\n");
+    s
+}
+
+/// The spec of [`long_chain`]: the whole chain, and an end effector at its tip (whose path from
+/// the root holds every joint).
+fn long_chain_spec(n: usize) -> String {
+    format!(
+        "robot: chain\nurdf: robot.urdf\nbase: {{ type: differential, max_linear_velocity: 1.0, max_angular_velocity: 1.0 }}\n\
+         joints:\n  chain: {{ root: l0, tip: l{n} }}\nhorizon: {{ steps: 10, dt: 0.1 }}\n\
+         cost:\n  Q: {{ \"*\": 1.0 }}\n  R: {{ \"*\": 0.1 }}\nend_effector: {{ link: l{n}, position_weight: 1.0 }}\n"
+    )
+}
+
+/// The least of three loads of the spec in `dir` (written beforehand), with the problem of the
+/// last.
+fn least_of_three(dir: &Path) -> (Duration, mpc_spec::Problem) {
+    let mut best = Duration::MAX;
+    let mut last = None;
+    for _ in 0..3 {
+        let t = Instant::now();
+        let r = mpc_spec::load(dir.join("spec.yaml"));
+        best = best.min(t.elapsed());
+        last = Some(r.unwrap_or_else(|e| panic!("the long chain did not load:\n{e}")));
+    }
+    (best, last.expect("three loads"))
+}
+
+#[test]
+fn a_urdf_of_100k_links_is_checked_in_linear_time() {
+    let mut times = Vec::new();
+    for n in [25_000, 100_000] {
+        let dir = temp_dir(&format!("long-chain-{n}"));
+        let urdf = long_chain(n);
+        assert!(urdf.len() < (16 << 20), "{} bytes: over the URDF cap", urdf.len());
+        std::fs::write(dir.join("robot.urdf"), &urdf).expect("write urdf");
+        std::fs::write(dir.join("spec.yaml"), long_chain_spec(n)).expect("write spec");
+        let (t, problem) = least_of_three(&dir);
+        let _ = std::fs::remove_dir_all(&dir);
+        // The whole tree was read and checked: the one variable, every mimic, and the
+        // end effector's path through all `n` joints.
+        assert_eq!(problem.nx(), 4);
+        assert_eq!(problem.mimics.len(), n / 2 - 1);
+        let k = problem.kinematics.as_ref().expect("kinematics");
+        let ee = k.end_effector.as_ref().expect("end effector");
+        assert_eq!(k.links[ee.link].joints.len(), n);
+        println!("{n} links ({} bytes): {t:.2?} (least of 3 loads)", urdf.len());
+        times.push(t);
+    }
+    let ratio = times[1].as_secs_f64() / times[0].as_secs_f64().max(1e-9);
+    println!("100,000 / 25,000 links: {ratio:.1} (linear about 4, quadratic 16)");
+    assert!(ratio < 10.0, "4x the links took {ratio:.1}x the time: {times:?}");
+    // Generous for a loaded machine (about 2.5 s here, unloaded); debug builds are slower.
+    if !cfg!(debug_assertions) {
+        assert!(times[1] < Duration::from_secs(10), "100,000 links took {:?}", times[1]);
+    }
+}
+
+/// A URDF text built line by line, each line's number known.
+struct Lines(String, usize);
+
+impl Lines {
+    fn push(&mut self, line: &str) -> usize {
+        self.0.push_str(line);
+        self.0.push('\n');
+        self.1 += 1;
+        self.1
+    }
+}
+
+/// 1-based column of the first `needle` in `line`.
+fn col(line: &str, needle: &str) -> usize {
+    line.find(needle).unwrap_or_else(|| panic!("`{needle}` not in `{line}`")) + 1
+}
+
+/// The diagnostic with this message (after the URDF's `... is not a valid URDF: ` prefix).
+fn with_message<'r>(report: &'r Report, path: &Path, message: &str) -> &'r Diagnostic {
+    let full = format!("`{}` is not a valid URDF: {message}", path.display());
+    report.diagnostics.iter().find(|d| d.message == full).unwrap_or_else(|| {
+        // Messages listing 100,000 links are cut for the panic.
+        let cut = |m: &str| m.chars().take(300).collect::<String>();
+        let found: Vec<String> = report.diagnostics.iter().map(|d| cut(&d.message)).collect();
+        panic!("no `{}` in:\n{}", cut(&full), found.join("\n"))
+    })
+}
+
+/// The tree checks, now by hash, report what they reported by scanning, where they did, on a
+/// tree of 100,000 links: a repeated link and joint name, a joint from a link to itself, a link
+/// with two parents, a cycle off the tree, a cycle through all the links, and a forest.
+#[test]
+fn tree_errors_on_a_100k_link_tree_keep_their_messages_and_locations() {
+    let n = 100_000;
+    let mut u = Lines(String::with_capacity(n * 100), 0);
+    u.push("<robot name=\"big\">");
+    let mut link_line = vec![0; n + 1];
+    for i in (0..=n).rev() {
+        link_line[i] = u.push(&format!("<link name=\"l{i}\"/>"));
+    }
+    for c in ["c1", "c2"] {
+        u.push(&format!("<link name=\"{c}\"/>"));
+    }
+    let dup_link = u.push("<link name=\"l500\"/>");
+    let mut joint_line = vec![0; n + 1];
+    for i in 1..=n {
+        let p = i - 1;
+        joint_line[i] = u.push(&format!(
+            "<joint name=\"j{i}\" type=\"fixed\"><parent link=\"l{p}\"/><child link=\"l{i}\"/></joint>"
+        ));
+    }
+    let extra = "<joint name=\"extra\" type=\"fixed\"><parent link=\"l0\"/><child link=\"l99999\"/></joint>";
+    let extra_line = u.push(extra);
+    let cj1 = u.push("<joint name=\"cj1\" type=\"fixed\"><parent link=\"c1\"/><child link=\"c2\"/></joint>");
+    u.push("<joint name=\"cj2\" type=\"fixed\"><parent link=\"c2\"/><child link=\"c1\"/></joint>");
+    let self_loop = "<joint name=\"j77\" type=\"fixed\"><parent link=\"c1\"/><child link=\"c1\"/></joint>";
+    let dup_joint = u.push(self_loop);
+    u.push("</robot>");
+    let spec = ARM_SPEC.replace("root: base_link, tip: tool", &format!("root: l0, tip: l{n}"));
+
+    let t = Instant::now();
+    let (report, path) = fail("big-tree-errors", &spec, &u.0);
+    println!("100,000 links, 5 tree errors: {:.2?}", t.elapsed());
+    assert_eq!(report.diagnostics.len(), 5, "{report}");
+    let expect = |message: &str, kind: ErrorKind, at: (usize, usize), expected: &str| {
+        let d = with_message(&report, &path, message);
+        assert_eq!((d.kind, d.line, d.column), (kind, Some(at.0), Some(at.1)), "{message}");
+        assert_eq!(d.expected, expected, "{message}");
+        assert_eq!(d.file, path);
+    };
+    expect(
+        &format!("a second link named `l500` (the first is at line {}, column 1)", link_line[500]),
+        ErrorKind::DuplicateName,
+        (dup_link, 7),
+        "unique link names in a URDF",
+    );
+    expect(
+        &format!("a second joint named `j77` (the first is at line {}, column 1)", joint_line[77]),
+        ErrorKind::DuplicateName,
+        (dup_joint, 8),
+        "unique joint names in a URDF",
+    );
+    expect(
+        "joint `j77` has the link `c1` as both its parent and its child",
+        ErrorKind::UrdfParse,
+        (dup_joint, col(self_loop, "link=\"c1\"/></joint>")),
+        "a joint from a parent link to another, child link",
+    );
+    expect(
+        &format!(
+            "link `l99999` has two parents: joint `extra` makes it a child again (joint `j99999` at line {}, column 1 is the first)",
+            joint_line[99_999]
+        ),
+        ErrorKind::UrdfParse,
+        (extra_line, col(extra, "link=\"l99999\"")),
+        "each link the child of at most one joint (a URDF is a tree)",
+    );
+    expect(
+        "the joints form a cycle through the links c2 → c1",
+        ErrorKind::UrdfParse,
+        (cj1, 8),
+        "a tree of links (no link below itself)",
+    );
+
+    // A cycle through every link: the first walk climbs all 100,001 of them.
+    let mut u = Lines(String::with_capacity(n * 100), 0);
+    u.push("<robot name=\"ring\">");
+    for i in (0..=n).rev() {
+        u.push(&format!("<link name=\"l{i}\"/>"));
+    }
+    let j1 = u.push("<joint name=\"j1\" type=\"fixed\"><parent link=\"l0\"/><child link=\"l1\"/></joint>");
+    for i in 2..=n {
+        let p = i - 1;
+        u.push(&format!(
+            "<joint name=\"j{i}\" type=\"fixed\"><parent link=\"l{p}\"/><child link=\"l{i}\"/></joint>"
+        ));
+    }
+    u.push(&format!(
+        "<joint name=\"back\" type=\"fixed\"><parent link=\"l{n}\"/><child link=\"l0\"/></joint>"
+    ));
+    u.push("</robot>");
+    let t = Instant::now();
+    let (report, path) = fail("big-ring", &spec, &u.0);
+    println!("a cycle through 100,001 links: {:.2?}", t.elapsed());
+    assert_eq!(report.diagnostics.len(), 1, "{report}");
+    let ring: Vec<String> = (0..=n).map(|i| format!("l{i}")).collect();
+    let message = format!("the joints form a cycle through the links {}", ring.join(" → "));
+    let d = with_message(&report, &path, &message);
+    assert_eq!((d.kind, d.line, d.column), (ErrorKind::UrdfParse, Some(j1), Some(8)));
+
+    // A forest: 100,001 links and no joint.
+    let mut u = Lines(String::with_capacity(n * 30), 0);
+    u.push("<robot name=\"forest\">");
+    let lines: Vec<usize> = (0..=n).map(|i| u.push(&format!("<link name=\"l{i}\"/>"))).collect();
+    let second = lines[1];
+    u.push("</robot>");
+    let t = Instant::now();
+    let (report, path) = fail("big-forest", &spec, &u.0);
+    println!("a forest of 100,001 links: {:.2?}", t.elapsed());
+    let message = format!("the URDF has {} root links ({}), not one", n + 1, ring.join(", "));
+    let d = with_message(&report, &path, &message);
+    assert_eq!((d.kind, d.line, d.column), (ErrorKind::UrdfParse, Some(second), Some(7)));
+    assert_eq!(d.hint.as_deref(), Some("connect `l1` to the tree with a joint, or remove it"));
+}
