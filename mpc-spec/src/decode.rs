@@ -780,7 +780,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 node,
                 kind,
                 format!("robot name `{name}` cannot name the generated code: {why}"),
-                "a name whose module (lower case) and type (CamelCase) are Rust identifiers that no generated item or keyword takes".into(),
+                "a name whose module (lower case) and type (CamelCase) are Rust identifiers that no generated item, keyword, primitive type or crate the generated code names takes".into(),
                 Some(hint),
             );
             return None;

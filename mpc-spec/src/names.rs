@@ -130,8 +130,13 @@ pub const PRELUDE: &[&str] = &[
     "Hash",
 ];
 
-/// Names a robot's module must not take: primitive types and the crates the generated code and
-/// its users name (a module `f64` or `core` next to the user's code would shadow them).
+/// Names a robot's module must not take: primitive types, and the crates that the generated code,
+/// a driver crate of `mpc` or a firmware crate name at the root where the module is included (a
+/// module `f64`, `core` or `mpc_cli` there would shadow them: a driver's `main` calls
+/// `mpc_cli::main_with`, so `robot: mpc_cli` gave a driver that did not compile). The decoder
+/// refuses a robot whose module (its lower case) is one of them (`name-collision`), and so does
+/// `mpc_codegen::Builder::name` through [`robot_problem`]; [`check_module_name`] checks a name
+/// alone.
 pub const RESERVED_MODULES: &[&str] = &[
     "bool",
     "char",
@@ -153,9 +158,15 @@ pub const RESERVED_MODULES: &[&str] = &[
     "std",
     "core",
     "alloc",
+    "proc_macro",
+    "test",
     "mpc_runtime",
+    "mpc_cli",
     "mpc_codegen",
     "mpc_spec",
+    "mpc_sim",
+    "mpc_generic",
+    "mpc_generated",
 ];
 
 /// The module (and `include!` file stem) of robot `name`: its lower case.
@@ -218,17 +229,44 @@ pub enum NameProblem {
     Collision(String),
 }
 
+/// Why `module` cannot be a module name (not an identifier), if it cannot.
+fn invalid_module(module: &str) -> Option<String> {
+    let keyword = if KEYWORDS.contains(&module) { " (a keyword)" } else { "" };
+    (!is_identifier(module)).then(|| format!("its module `{module}` is not a Rust identifier{keyword}"))
+}
+
+/// Why `module` would shadow a primitive type or crate ([`RESERVED_MODULES`]), if it would; the
+/// message names the reserved list.
+fn reserved_module(module: &str) -> Option<String> {
+    RESERVED_MODULES.contains(&module).then(|| {
+        format!(
+            "its module `{module}` would shadow the primitive type or crate `{module}` (reserved module names: {})",
+            RESERVED_MODULES.join(", ")
+        )
+    })
+}
+
+/// Checks the module that robot name `name` gives ([`module_name`]: its lower case, so a module
+/// name is checked as itself): `Err` with the reason when it is not a Rust identifier or is one
+/// of [`RESERVED_MODULES`]. For a generator that takes a module name from elsewhere than a spec
+/// (`mpc_codegen::Builder::name`); [`robot_problem`] checks the type name too.
+pub fn check_module_name(name: &str) -> Result<(), String> {
+    let module = module_name(name);
+    match invalid_module(&module).or_else(|| reserved_module(&module)) {
+        Some(why) => Err(why),
+        None => Ok(()),
+    }
+}
+
 /// Why robot `name` (already an identifier stem) gives an unusable module or type, if it does.
 pub fn robot_problem(robot: &str) -> Option<NameProblem> {
     let (module, ty) = (module_name(robot), type_name(robot));
-    if !is_identifier(&module) {
-        Some(NameProblem::Invalid(format!("its module `{module}` is not a Rust identifier (a keyword)")))
+    if let Some(why) = invalid_module(&module) {
+        Some(NameProblem::Invalid(why))
     } else if !is_identifier(&ty) {
         Some(NameProblem::Invalid(format!("its type `{ty}` is not a Rust identifier")))
-    } else if RESERVED_MODULES.contains(&module.as_str()) {
-        Some(NameProblem::Collision(format!(
-            "its module `{module}` would shadow the primitive type or crate `{module}`"
-        )))
+    } else if let Some(why) = reserved_module(&module) {
+        Some(NameProblem::Collision(why))
     } else if MODULE_ITEMS.contains(&ty.as_str()) {
         Some(NameProblem::Collision(format!(
             "its type `{ty}` collides with the generated item `{ty}` of the module"
@@ -258,5 +296,25 @@ mod tests {
         assert_eq!(link_fn("3d"), "link_3d");
         assert_eq!(link_fn("end_effector"), "link_end_effector");
         assert_eq!(link_fn("self"), "link_self");
+    }
+
+    #[test]
+    fn reserved_modules() {
+        for name in RESERVED_MODULES {
+            for robot in [name.to_string(), name.to_uppercase()] {
+                let why = check_module_name(&robot).expect_err(&robot);
+                assert!(why.contains(&RESERVED_MODULES.join(", ")), "{why}");
+                assert!(
+                    matches!(robot_problem(&robot), Some(NameProblem::Collision(w)) if w == why),
+                    "{robot}"
+                );
+            }
+        }
+        for near in ["mpc_cli2", "mpc", "tests", "std_robot", "mpc_cli_robot", "testbot"] {
+            assert_eq!(check_module_name(near), Ok(()), "{near}");
+            assert_eq!(robot_problem(near), None, "{near}");
+        }
+        assert!(check_module_name("type").is_err_and(|w| w.ends_with("(a keyword)")));
+        assert!(check_module_name("a-b").is_err_and(|w| w.ends_with("is not a Rust identifier")));
     }
 }

@@ -216,6 +216,50 @@ fn defect_10_generated_name_collisions_are_located() {
     }
 }
 
+/// `robot: mpc_cli` passed `check` and `generate`, but its module `pub mod mpc_cli { ... }` at
+/// the root of a driver crate (whose `main` calls `mpc_cli::main_with`) shadowed the crate, and
+/// the driver did not compile. Every robot whose module (its lower case) is a crate the
+/// generated code, a driver or a firmware crate names at its root, or a primitive type, is now a
+/// `name-collision` at the name, naming the reserved list, with another name as the hint.
+#[test]
+fn reserved_robot_names_are_refused_at_the_name() {
+    let crates = [
+        "std",
+        "core",
+        "alloc",
+        "proc_macro",
+        "test",
+        "mpc_runtime",
+        "mpc_cli",
+        "mpc_codegen",
+        "mpc_spec",
+        "mpc_sim",
+        "mpc_generic",
+        "mpc_generated",
+    ];
+    for c in crates {
+        assert!(mpc_spec::names::RESERVED_MODULES.contains(&c), "{c} is not reserved");
+    }
+    let list = mpc_spec::names::RESERVED_MODULES.join(", ");
+    for name in mpc_spec::names::RESERVED_MODULES {
+        for robot in [name.to_string(), name.to_uppercase()] {
+            let r = fail(&spec(&[("robot: demo", &format!("robot: {robot}"))]));
+            assert_eq!(r.kinds(), [ErrorKind::NameCollision], "{r}");
+            let d = located(&r, ErrorKind::NameCollision);
+            assert_eq!((d.line, d.column, d.yaml_path.as_str()), (Some(1), Some(8), "robot"), "{r}");
+            assert!(d.message.contains(&format!("robot name `{robot}`")), "{r}");
+            assert!(d.message.contains(&format!("its module `{name}`")), "{r}");
+            assert!(d.message.contains(&format!("(reserved module names: {list})")), "{r}");
+            assert_eq!(d.hint.as_deref(), Some(format!("try `{robot}_robot`").as_str()), "{r}");
+        }
+    }
+    for near in ["mpc_cli2", "MPC_CLI2", "mpc_cli_robot", "mpc", "tests", "std2", "testbot", "core_arm"] {
+        let src = spec(&[("robot: demo", &format!("robot: {near}"))]);
+        let p = load(&src).unwrap_or_else(|r| panic!("`{near}` was refused:\n{r}"));
+        assert_eq!(p.name, near);
+    }
+}
+
 /// Defect 11 (spec part): a non-UTF-8 spec got no byte or line. Now the error names the byte
 /// offset, line and column of the first invalid byte.
 #[test]
