@@ -114,7 +114,16 @@ pub const MAX_JOINTS: usize = 64;
 /// At most this many base clearance points (`obstacles.points`).
 const MAX_POINTS: usize = 32;
 const MAX_OBSTACLES: i64 = 64;
-const MAX_ITERATIONS: i64 = 1_000_000;
+/// The largest `solver.max_iterations` (the smallest is 1): also the range of `mpc`'s
+/// `--max-iter`.
+pub const MAX_ITERATIONS: usize = 1_000_000;
+/// The smallest `solver.tolerance` and `solver.acceptable_tolerance` (and `mpc`'s `--tol`).
+/// Below it a tolerance is out of f64's reach (machine epsilon is 2.2e-16) and its tenth, the
+/// warm start's barrier parameter, loses precision, down to 0 at 5e-324, which passed a check
+/// of (0, 1] and failed later.
+pub const MIN_TOLERANCE: f64 = 1e-15;
+/// The largest `solver.tolerance` and `solver.acceptable_tolerance` (and `mpc`'s `--tol`).
+pub const MAX_TOLERANCE: f64 = 1.0;
 
 /// A condition on a number, with how it reads in messages.
 #[derive(Clone, Copy)]
@@ -143,8 +152,9 @@ pub(crate) const MAX_DISTANCE: f64 = 1e3;
 pub(crate) const MAX_DT: f64 = 10.0;
 /// Largest magnitude of a coupling multiplier.
 pub(crate) const MAX_MULTIPLIER: f64 = 1e3;
-/// Largest solver time limit (s).
-pub(crate) const MAX_TIME_LIMIT: f64 = 3600.0;
+/// The largest `solver.time_limit` (s; the range is (0, 3600]): also the range of `mpc`'s
+/// `--time-limit`.
+pub const MAX_TIME_LIMIT: f64 = 3600.0;
 
 const VELOCITY: Check =
     Check { ok: |v| v > 0.0 && v <= MAX_VELOCITY, text: "in (0, 1e3]", max: MAX_VELOCITY };
@@ -168,7 +178,8 @@ const MULTIPLIER: Check = Check {
     max: MAX_MULTIPLIER,
 };
 const GAMMA: Check = Check { ok: |v| v > 0.0 && v <= 1.0, text: "in (0, 1]", max: f64::MAX };
-const TOLERANCE: Check = Check { ok: |v| v > 0.0 && v <= 1.0, text: "in (0, 1]", max: f64::MAX };
+const TOLERANCE: Check =
+    Check { ok: |v| (MIN_TOLERANCE..=MAX_TOLERANCE).contains(&v), text: "in [1e-15, 1]", max: f64::MAX };
 const TIME_LIMIT: Check =
     Check { ok: |v| v > 0.0 && v <= MAX_TIME_LIMIT, text: "in (0, 3600]", max: MAX_TIME_LIMIT };
 
@@ -2319,7 +2330,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
         let tolerance = self.ctx.opt_num(&f, "tolerance", TOLERANCE).map(|v| v.unwrap_or(d.tolerance));
         let acceptable = self.ctx.opt_num(&f, "acceptable_tolerance", TOLERANCE);
         let max_iterations = match f.get("max_iterations") {
-            Some(n) => self.ctx.integer(n, 1, MAX_ITERATIONS, None).map(|v| v as usize),
+            Some(n) => self.ctx.integer(n, 1, MAX_ITERATIONS as i64, None).map(|v| v as usize),
             None => Some(d.max_iterations),
         };
         let time_limit = self.ctx.opt_num(&f, "time_limit", TIME_LIMIT).map(|v| v.unwrap_or(d.time_limit));

@@ -56,7 +56,7 @@ mod urdf;
 mod xml_scan;
 mod yaml;
 
-pub use decode::{MAX_JOINTS, SPEC_KEYS};
+pub use decode::{MAX_ITERATIONS, MAX_JOINTS, MAX_TIME_LIMIT, MAX_TOLERANCE, MIN_TOLERANCE, SPEC_KEYS};
 pub use diagnostics::{Diagnostic, ErrorKind, Report};
 pub use model::*;
 

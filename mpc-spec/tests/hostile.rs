@@ -260,6 +260,57 @@ fn reserved_robot_names_are_refused_at_the_name() {
     }
 }
 
+/// `solver.tolerance: 5.0e-324` passed the range (0, 1] and failed in the solver (its tenth, the
+/// warm start's barrier parameter, is 0). The tolerances' range is now [1e-15, 1]
+/// (`MIN_TOLERANCE`, `MAX_TOLERANCE`), an `out-of-range` error at the number naming it; the
+/// solver's ranges are exported for the command line's flags.
+#[test]
+fn tolerances_below_1e_15_are_out_of_range() {
+    use mpc_spec::{MAX_ITERATIONS, MAX_TIME_LIMIT, MAX_TOLERANCE, MIN_TOLERANCE};
+    assert_eq!(
+        (MIN_TOLERANCE, MAX_TOLERANCE, MAX_ITERATIONS, MAX_TIME_LIMIT),
+        (1e-15, 1.0, 1_000_000, 3600.0)
+    );
+    for (solver, key, value) in [
+        ("{ tolerance: 5.0e-324 }", "tolerance", "5.0e-324"),
+        ("{ tolerance: 1.0e-16 }", "tolerance", "1.0e-16"),
+        ("{ tolerance: 0.0 }", "tolerance", "0.0"),
+        ("{ tolerance: 1.5 }", "tolerance", "1.5"),
+        ("{ tolerance: 1.0e-6, acceptable_tolerance: 5.0e-324 }", "acceptable_tolerance", "5.0e-324"),
+    ] {
+        let src = spec(&[]) + &format!("solver: {solver}\n");
+        let r = fail(&src);
+        assert_eq!(r.kinds(), [ErrorKind::OutOfRange], "{r}");
+        let d = located(&r, ErrorKind::OutOfRange);
+        let line = src.lines().position(|l| l.starts_with("solver:")).expect("solver line") + 1;
+        let column = src.lines().nth(line - 1).and_then(|l| l.find(&format!("{key}: {value}"))).expect("key")
+            + key.len()
+            + 3;
+        assert_eq!((d.line, d.column), (Some(line), Some(column)), "{r}");
+        assert_eq!(d.yaml_path, format!("solver.{key}"), "{r}");
+        assert_eq!(d.message, format!("`solver.{key}` must be in [1e-15, 1], found {value}"), "{r}");
+        assert_eq!(d.expected, "a number in [1e-15, 1]", "{r}");
+    }
+    for solver in [
+        "{ tolerance: 1.0e-15 }",
+        "{ tolerance: 1.0e-15, acceptable_tolerance: 1.0e-15 }",
+        "{ tolerance: 1.0, acceptable_tolerance: 1.0 }",
+        "{ max_iterations: 1000000, time_limit: 3600 }",
+    ] {
+        let p = load(&(spec(&[]) + &format!("solver: {solver}\n")))
+            .unwrap_or_else(|r| panic!("`solver: {solver}` was refused:\n{r}"));
+        assert!(p.solver.tolerance >= MIN_TOLERANCE && p.solver.acceptable_tolerance >= p.solver.tolerance);
+    }
+    let p = load(&(spec(&[]) + "solver: { tolerance: 1.0e-15 }\n")).expect("loads");
+    assert_eq!((p.solver.tolerance, p.solver.acceptable_tolerance), (1e-15, 1e-4));
+    let r = fail(&(spec(&[]) + "solver: { max_iterations: 1000001 }\n"));
+    assert_eq!(
+        located(&r, ErrorKind::OutOfRange).expected,
+        format!("an integer in 1..={MAX_ITERATIONS}"),
+        "{r}"
+    );
+}
+
 /// Defect 11 (spec part): a non-UTF-8 spec got no byte or line. Now the error names the byte
 /// offset, line and column of the first invalid byte.
 #[test]
