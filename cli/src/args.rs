@@ -71,7 +71,8 @@ impl Args {
 const ANY_SPEC: &str =
     "Any valid spec works with solve, simulate and bench: a spec that is not compiled into this \
 binary is generated and built once (release, with cargo) into a driver in the cache directory \
-($MPC_CACHE_DIR, else $XDG_CACHE_HOME/wbmpc, else ~/.cache/wbmpc), which later calls reuse.";
+($MPC_CACHE_DIR, else $XDG_CACHE_HOME/wbmpc, else ~/.cache/wbmpc; with none of them set, \
+set MPC_CACHE_DIR), which later calls reuse. The cache must be yours alone: see SECURITY.md.";
 
 /// The whole-body MPC compiler: check a spec, generate its Rust module, solve an instance, run
 /// the closed-loop demo, or compare the generated solver with the generic one
@@ -142,7 +143,7 @@ struct Horizon {
     ///
     /// The seed's spec has its N = 40 and 80 variants compiled in; any other spec or horizon is
     /// built on the fly into a driver.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = horizon)]
     horizon: Option<usize>,
 }
 
@@ -326,7 +327,7 @@ struct Bench {
     steps: Option<usize>,
     /// The horizons to compare, comma-separated [default: 20,40,80 for the seed's spec, else
     /// the spec's own]
-    #[arg(long, value_name = "N,...", value_delimiter = ',')]
+    #[arg(long, value_name = "N,...", value_delimiter = ',', value_parser = horizon)]
     horizons: Option<Vec<usize>>,
     #[command(flatten)]
     settings: Settings,
@@ -466,20 +467,35 @@ impl<E: ValueEnum + Clone + Send + Sync + 'static> TypedValueParser for OneOf<E>
     }
 }
 
+/// `--tol`: the spec's range of `solver.tolerance`.
 fn tolerance(v: &str) -> Result<f64, String> {
+    use mpc_spec::{MAX_TOLERANCE, MIN_TOLERANCE};
     let t: f64 = v.parse().map_err(|_| "expected a tolerance like 1e-8".to_string())?;
-    if t > 0.0 && t.is_finite() {
+    if (MIN_TOLERANCE..=MAX_TOLERANCE).contains(&t) {
         Ok(t)
     } else {
-        Err(format!("`--tol` must be positive and finite, not `{t}`"))
+        Err(format!("`--tol` must be in [{MIN_TOLERANCE:e}, {MAX_TOLERANCE}] (the spec's `solver.tolerance`), not `{v}`"))
     }
 }
 
+/// `--horizon` and each of `--horizons`: the spec's range of `horizon.steps` (a horizon below
+/// the spec's CBF stages is refused once the spec is read).
+fn horizon(v: &str) -> Result<usize, String> {
+    use mpc_spec::MAX_HORIZON;
+    match v.parse::<usize>() {
+        Ok(n) if (1..=MAX_HORIZON).contains(&n) => Ok(n),
+        _ => Err(format!("a horizon is a whole number of steps from 1 to {MAX_HORIZON} (the spec's `horizon.steps`), not `{v}`")),
+    }
+}
+
+/// `--max-iter`: the spec's range of `solver.max_iterations`.
 fn max_iter(v: &str) -> Result<usize, String> {
-    match v.parse() {
-        Ok(0) => Err("`--max-iter` must be at least 1".into()),
-        Ok(m) => Ok(m),
-        Err(_) => Err("expected a whole number".into()),
+    use mpc_spec::MAX_ITERATIONS;
+    match v.parse::<usize>() {
+        Ok(m) if (1..=MAX_ITERATIONS).contains(&m) => Ok(m),
+        _ => Err(format!(
+            "`--max-iter` must be a whole number from 1 to {MAX_ITERATIONS} (the spec's `solver.max_iterations`), not `{v}`"
+        )),
     }
 }
 
@@ -904,6 +920,10 @@ mod tests {
             fails(&format!("bench --steps {bad}"), "--steps");
         }
         fails("solve --spec s.yaml --instance i.json --repeat 100001", "--repeat");
+        for bad in ["0", "1001", "99999999999", "x"] {
+            fails(&format!("generate s.yaml -o m.rs --horizon {bad}"), "from 1 to 1000");
+            fails(&format!("bench --horizons 20,{bad}"), "from 1 to 1000");
+        }
         fails("simulate --out", "--out");
         for flag in ["--out", "--world", "--spec", "--urdf"] {
             let e = parse(["simulate", flag, ""]).expect_err("an empty path");
@@ -917,13 +937,26 @@ mod tests {
             "--tol -1",
             "--tol nan",
             "--tol inf",
+            "--tol 5e-324",
+            "--tol 1e-300",
+            "--tol 2",
             "--max-iter 0",
+            "--max-iter 1000001",
+            "--max-iter 1000000000",
+            "--max-iter -1",
             "--time-limit 0",
             "--time-limit -1",
             "--time-limit nan",
         ] {
             let flag = bad.split(' ').next().unwrap();
             fails(&format!("solve --spec s.yaml --instance i.json {bad}"), &format!("`{flag}` must be"));
+        }
+        let e = parse("solve --spec s.yaml --instance i.json --max-iter 1000001".split(' ')).unwrap_err();
+        assert!(e.to_string().contains("from 1 to 1000000"), "{e}");
+        let e = parse("solve --spec s.yaml --instance i.json --tol 5e-324".split(' ')).unwrap_err();
+        assert!(e.to_string().contains("[1e-15, 1]"), "{e}");
+        for ok in ["--max-iter 1000000", "--tol 1e-15", "--tol 1"] {
+            assert!(parse(format!("solve --spec s.yaml --instance i.json {ok}").split(' ')).is_ok(), "{ok}");
         }
         for flag in ["--tol 1e-8", "--max-iter 5", "--time-limit 1"] {
             fails(&format!("simulate {flag}"), "unexpected argument");

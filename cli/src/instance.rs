@@ -154,6 +154,26 @@ fn rows(errors: &mut Vec<String>, what: &str, v: &[Vec<f64>], n_rows: usize, n_c
     v.iter().flatten().copied().collect()
 }
 
+/// One error per target row whose quaternion `[qw, qx, qy, qz]` (entries 3..7) is not of unit
+/// norm within the solver's tolerance (`| |q|^2 - 1 | <= 1e-6`), naming the row.
+fn unit_quaternions(errors: &mut Vec<String>, targets: &[Vec<f64>]) {
+    use mpc_runtime::math::QUATERNION_NORM_TOLERANCE as TOL;
+    for (k, t) in targets.iter().enumerate().filter(|(_, t)| t.len() == 7) {
+        let n2: f64 = t[3..].iter().map(|q| q * q).sum();
+        let unit = (n2 - 1.0).abs() <= TOL;
+        if !unit {
+            errors.push(format!(
+                "`targets[{k}]`: the quaternion [qw, qx, qy, qz] = {:?} has norm {}, not 1 (|q|^2 must be within {TOL:e} of 1; divide it by its norm)",
+                &t[3..],
+                n2.sqrt()
+            ));
+            if errors.len() > 20 {
+                return;
+            }
+        }
+    }
+}
+
 /// Sizes an instance is checked against.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Dims {
@@ -255,7 +275,11 @@ impl InstanceFile {
             obstacles.extend(rows(&mut e, &format!("obstacles[{j}]"), o, d.n + 1, d.obs_dim));
         }
         let targets = match (&self.targets, d.nt) {
-            (Some(t), nt) if nt > 0 => rows(&mut e, "targets", t, d.n + 1, nt),
+            (Some(t), nt) if nt > 0 => {
+                let flat = rows(&mut e, "targets", t, d.n + 1, nt);
+                unit_quaternions(&mut e, t);
+                flat
+            }
             (None, nt) if nt > 0 => {
                 e.push(format!(
                     "the spec has an end-effector task: the instance needs `targets` [{}][{nt}]",
@@ -263,7 +287,13 @@ impl InstanceFile {
                 ));
                 Vec::new()
             }
-            _ => Vec::new(),
+            (Some(_), _) => {
+                e.push(
+                    "`targets` is given, but the spec has no `end_effector` task to track them: remove `targets`, or add an `end_effector` to the spec".into(),
+                );
+                Vec::new()
+            }
+            (None, _) => Vec::new(),
         };
         let warm = self.warm_start.as_ref().map(|w| {
             let x = match &w.x {

@@ -17,7 +17,9 @@ pub mod driver;
 mod fk;
 mod instance;
 mod out;
+mod publish;
 mod reach;
+mod trust;
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -104,6 +106,8 @@ static EXTRA: OnceLock<Vec<Compiled>> = OnceLock::new();
 /// (once, then cached) which runs the command instead ([`driver`]).
 pub fn main_with(extra: Vec<Compiled>) -> ExitCode {
     let _ = EXTRA.set(extra);
+    // An interrupted `mpc` removes its temporary files (publish).
+    publish::on_signals();
     // Handed over unchanged to a driver, if one runs the command.
     let raw: Vec<OsString> = std::env::args_os().skip(1).collect();
     let args = match args::parse(raw.iter().cloned()) {
@@ -182,7 +186,10 @@ fn generate(args: &Args, generated: &Generated) -> Result<(), String> {
     let mut inputs = generated.problem.inputs.clone();
     inputs.extend(given_inputs(args));
     not_an_input(std::slice::from_ref(out), &inputs)?;
-    mpc_codegen::write_if_changed(out, &generated.source).map_err(|e| e.to_string())?;
+    if std::fs::read(out).ok().as_deref() != Some(generated.source.as_bytes()) {
+        publish::write_file(out, generated.source.as_bytes())?;
+    }
+    out::delivered();
     outln!(
         "wrote {} ({} lines, module `{}`, type `{}`) in {:.1} ms",
         out.display(),
@@ -254,17 +261,35 @@ pub(crate) fn find(generated: &Generated) -> Result<Compiled, String> {
     })
 }
 
-fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
+/// The instance of `solve`, read and checked against the spec's sizes, and its `-o` checked
+/// (not an input): all of it before a solver is built or run.
+///
+/// # Errors
+/// What is wrong, naming the file and the field.
+pub(crate) fn solve_inputs(args: &Args, generated: &Generated) -> Result<InstanceFile, String> {
     let path = args.instance.as_ref().ok_or("error: no --instance")?;
     if let Some(out) = &args.out {
         let mut inputs = generated.problem.inputs.clone();
         inputs.extend(given_inputs(args));
         not_an_input(std::slice::from_ref(out), &inputs)?;
+        if std::fs::metadata(out).is_ok_and(|m| !m.is_file()) {
+            return Err(format!("error: cannot write `{}`: not a regular file", out.display()));
+        }
     }
     let bytes = mpc_sim::files::read_capped(path, MAX_INSTANCE_BYTES)
         .map_err(|e| format!("error: cannot read `{}`: {e}", path.display()))?;
     let inst: InstanceFile = serde_json::from_slice(&bytes)
         .map_err(|e| format!("error: `{}` is not an instance file: {e}", path.display()))?;
+    let dims = instance::Dims::of_sizes(&mpc_codegen::ocp::Sizes::of(&generated.problem));
+    inst.flatten(dims).map_err(|errors| {
+        errors.iter().map(|e| format!("error: {}: {e}", path.display())).collect::<Vec<_>>().join("\n")
+    })?;
+    Ok(inst)
+}
+
+fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
+    let path = args.instance.as_ref().ok_or("error: no --instance")?;
+    let inst = solve_inputs(args, generated)?;
     let sol = match args.backend.as_deref() {
         Some("generic") => solve_generic(generated, &inst, args.repeat, &args.solve_options()),
         _ => (find(generated)?.solve)(&inst, args.repeat, &args.solve_options()),
@@ -272,6 +297,13 @@ fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
     .map_err(|errors| {
         errors.iter().map(|e| format!("error: {}: {e}", path.display())).collect::<Vec<_>>().join("\n")
     })?;
+    // The file first: a closed stdout (`| head -1`) must not lose it.
+    if let Some(out) = &args.out {
+        let json = serde_json::to_string_pretty(&sol)
+            .map_err(|e| format!("error: cannot encode the solution: {e}"))?;
+        publish::write_file(out, (json + "\n").as_bytes())?;
+        out::delivered();
+    }
     outln!(
         "{}: {} in {} iterations, objective {:.12e}, KKT primal {:.2e} dual {:.2e} compl {:.2e}, solve {:.1} us{}",
         sol.solver,
@@ -290,10 +322,6 @@ fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
         outln!("U[0] = {u0:?}");
     }
     if let Some(out) = &args.out {
-        let json = serde_json::to_string_pretty(&sol)
-            .map_err(|e| format!("error: cannot encode the solution: {e}"))?;
-        mpc_codegen::write_atomic(out, (json + "\n").as_bytes())
-            .map_err(|e| format!("error: cannot write `{}`: {e}", out.display()))?;
         outln!("wrote {}", out.display());
     }
     if sol.status == "converged" || sol.status == "acceptable" {
@@ -371,6 +399,32 @@ pub(crate) fn world(args: &Args) -> Result<World, String> {
     }
 }
 
+/// Whether `rel` (relative to a `simulate --out` directory) is a file or directory that a
+/// `simulate` run writes there: the summary, the plots of either demo, and the default run's
+/// `fetch_seed/` with its own.
+pub(crate) fn simulate_output(rel: &Path) -> bool {
+    let file = |p: &Path| {
+        p.to_str().is_some_and(|f| {
+            f == "summary.json"
+                || mpc_sim::plot::FILES.contains(&f)
+                || mpc_sim::reach_plot::FILES.contains(&f)
+        })
+    };
+    match rel.strip_prefix("fetch_seed") {
+        Ok(rest) => rest.as_os_str().is_empty() || file(rest),
+        Err(_) => file(rel),
+    }
+}
+
+/// What a simulate run prints once its files are in place.
+struct Report {
+    name: &'static str,
+    spec: String,
+    summary: Summary,
+    plots: usize,
+    dir: PathBuf,
+}
+
 fn simulate(args: &Args) -> Result<(), String> {
     if args.scenario.is_some() {
         return reach::simulate(args);
@@ -379,53 +433,76 @@ fn simulate(args: &Args) -> Result<(), String> {
     let default_run = args.spec.is_none();
     let main_spec = args.spec.clone().unwrap_or_else(|| Path::new(SPECS).join("fetch_safe.yaml"));
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/demo"));
-    let mut specs = vec![(main_spec, out.clone())];
+    let mut specs = vec![(main_spec, PathBuf::new())];
     if default_run {
         // The seed-exact spec, reported next to the safe one.
-        specs.push((Path::new(SPECS).join("fetch_seed.yaml"), out.join("fetch_seed")));
+        specs.push((Path::new(SPECS).join("fetch_seed.yaml"), PathBuf::from("fetch_seed")));
     }
-    let mut summaries = Vec::new();
-    for (spec, dir) in &specs {
+    let mut runs = Vec::new();
+    for (spec, rel) in &specs {
         let generated = load(args, Some(spec))?;
         let mut inputs = generated.problem.inputs.clone();
         inputs.extend(given_inputs(args));
-        let outputs: Vec<PathBuf> =
-            std::iter::once("summary.json").chain(mpc_sim::plot::FILES).map(|f| dir.join(f)).collect();
+        let outputs: Vec<PathBuf> = std::iter::once("summary.json")
+            .chain(mpc_sim::plot::FILES)
+            .map(|f| out.join(rel).join(f))
+            .collect();
         not_an_input(&outputs, &inputs)?;
         let compiled = find(&generated)?;
         let config = sim_config(args, &generated.problem)?;
+        runs.push((spec, rel, compiled, config));
+    }
+    // Every file goes into a stage that replaces `out` whole, once all are written.
+    let stage = publish::StagedDir::new(&out, &simulate_output)?;
+    let mut reports = Vec::new();
+    for (spec, rel, compiled, config) in runs {
         let run = (compiled.simulate)(&world, &config).map_err(|e| format!("error: {e}"))?;
         let summary = Summary::of(&run);
-        outln!("== {} ({})", compiled.name, shown(spec));
-        outln!("{summary}");
-        let json = summary.write_json(dir).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
-        let plots = mpc_sim::plot::write_plots(&run, dir).map_err(|e| format!("error: {}", e.0))?;
-        outln!("wrote {} and {} plots in {}", json.display(), plots.len(), dir.display());
-        outln!();
-        summaries.push(summary);
+        let dir = stage.path().join(rel);
+        summary.write_json(&dir).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
+        let plots = mpc_sim::plot::write_plots(&run, &dir).map_err(|e| format!("error: {}", e.0))?;
+        reports.push(Report {
+            name: compiled.name,
+            spec: shown(spec),
+            summary,
+            plots: plots.len(),
+            dir: out.join(rel),
+        });
     }
-    if summaries.len() == 2 {
-        let (a, b) = (&summaries[0], &summaries[1]);
-        outln!("{:<28} {:>14} {:>14}", "", a.problem, b.problem);
-        outln!("{:<28} {:>14.3} {:>14.3}", "min clearance (m)", a.clearance_min_m, b.clearance_min_m);
-        outln!("{:<28} {:>14} {:>14}", "steps inside d_safe", a.steps_inside_d_safe, b.steps_inside_d_safe);
-        let goal = |s: &Summary| s.goal_time_s.map_or("not reached".into(), |t| format!("{t:.1} s"));
-        outln!("{:<28} {:>14} {:>14}", "goal reached", goal(a), goal(b));
-        outln!(
-            "{:<28} {:>14.3} {:>14.3}",
-            "mean base error away (m)",
-            a.mean_base_error_away_m,
-            b.mean_base_error_away_m
-        );
-        outln!("{:<28} {:>14.3} {:>14.3}", "base RMS (m)", a.rms_base_position_m, b.rms_base_position_m);
-        outln!(
-            "{:<28} {:>14.3} {:>14.3}",
-            "solve median (ms)",
-            a.solve_time_median_s * 1e3,
-            b.solve_time_median_s * 1e3
-        );
+    stage.commit()?;
+    out::delivered();
+    for r in &reports {
+        outln!("== {} ({})", r.name, r.spec);
+        outln!("{}", r.summary);
+        outln!("wrote {} and {} plots in {}", r.dir.join("summary.json").display(), r.plots, r.dir.display());
+        outln!();
+    }
+    if let [a, b] = &reports[..] {
+        compare_summaries(&a.summary, &b.summary);
     }
     Ok(())
+}
+
+/// The default run's table: the safe spec beside the seed's.
+fn compare_summaries(a: &Summary, b: &Summary) {
+    outln!("{:<28} {:>14} {:>14}", "", a.problem, b.problem);
+    outln!("{:<28} {:>14.3} {:>14.3}", "min clearance (m)", a.clearance_min_m, b.clearance_min_m);
+    outln!("{:<28} {:>14} {:>14}", "steps inside d_safe", a.steps_inside_d_safe, b.steps_inside_d_safe);
+    let goal = |s: &Summary| s.goal_time_s.map_or("not reached".into(), |t| format!("{t:.1} s"));
+    outln!("{:<28} {:>14} {:>14}", "goal reached", goal(a), goal(b));
+    outln!(
+        "{:<28} {:>14.3} {:>14.3}",
+        "mean base error away (m)",
+        a.mean_base_error_away_m,
+        b.mean_base_error_away_m
+    );
+    outln!("{:<28} {:>14.3} {:>14.3}", "base RMS (m)", a.rms_base_position_m, b.rms_base_position_m);
+    outln!(
+        "{:<28} {:>14.3} {:>14.3}",
+        "solve median (ms)",
+        a.solve_time_median_s * 1e3,
+        b.solve_time_median_s * 1e3
+    );
 }
 
 #[cfg(test)]

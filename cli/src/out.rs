@@ -1,14 +1,36 @@
-//! Where `mpc` writes: results on stdout, which end quietly when their reader is gone
-//! (`mpc check SPEC | head`), errors on stderr, which never panic when stderr is closed, and
-//! progress on stderr, on a terminal only.
+//! Where `mpc` writes: results on stdout, errors on stderr, which never panic when stderr is
+//! closed, and progress on stderr, on a terminal only.
+//!
+//! # A closed stdout
+//! A command whose result is its standard output (`check`, `fk`, `bench`, `completions`) loses
+//! that result when stdout is closed (`mpc check SPEC | true`): it stops with a line on stderr
+//! and exit code [`BROKEN_PIPE`] (141, what a shell reports for a program killed by SIGPIPE,
+//! so `set -o pipefail` sees it as it sees `cat`'s). A command that wrote its result to a file
+//! first (`solve -o`, `generate -o`, `simulate --out`) calls [`delivered`] once the file is in
+//! place: its stdout is a report from then on, and a closed stdout no longer ends it (the exit
+//! code is the command's own). The file is always written before anything is printed about it.
 
 use std::fmt;
 use std::io::{self, IsTerminal, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// `println!` for results: a line on stdout. When stdout is a closed pipe the process exits
-/// quietly with success, as ripgrep does (`println!` would panic); any other write error is
-/// reported and exits with code 1.
+/// The exit code of a command whose standard output was closed before its result was written:
+/// 128 + SIGPIPE (13).
+pub(crate) const BROKEN_PIPE: u8 = 141;
+
+/// Set by [`delivered`]: the command's result is in a file, stdout is a report.
+static DELIVERED: AtomicBool = AtomicBool::new(false);
+
+/// The command's result is written (to the file the user named): a closed stdout loses nothing
+/// from now on.
+pub(crate) fn delivered() {
+    DELIVERED.store(true, Ordering::Relaxed);
+}
+
+/// `println!` for results: a line on stdout. A closed pipe ends the command (see the module
+/// docs) unless its result was [`delivered`]; any other write error is reported and exits with
+/// code 1.
 macro_rules! outln {
     () => {
         $crate::out::line(format_args!(""))
@@ -50,12 +72,18 @@ pub(crate) fn bytes(bytes: &[u8]) {
     }
 }
 
-fn failed(e: &io::Error) -> ! {
+fn failed(e: &io::Error) {
     if e.kind() == io::ErrorKind::BrokenPipe {
-        std::process::exit(0);
+        if DELIVERED.load(Ordering::Relaxed) {
+            return;
+        }
+        err_line(format_args!(
+            "error: standard output was closed (broken pipe) before the result was written: it is lost"
+        ));
+        crate::publish::exit(i32::from(BROKEN_PIPE));
     }
     err_line(format_args!("error: cannot write to stdout: {e}"));
-    std::process::exit(1);
+    crate::publish::exit(1);
 }
 
 /// A progress line on stderr, `label done/total steps`, redrawn in place (`\r`) at most ten

@@ -12,6 +12,7 @@ use mpc_sim::reach::{compare, Kinematics, ReachConfig, REACH_WORLD_YAML};
 use mpc_sim::World;
 
 use crate::out::{outln, Progress};
+use crate::publish::StagedDir;
 use crate::Args;
 
 /// TIAGo's geometry: the spec's spheres and margin, its d_safe (0.35 m), the base's radius
@@ -25,6 +26,12 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
         Some(p) => World::load(p).map_err(|e| format!("error: {e}"))?,
         None => World::from_yaml(REACH_WORLD_YAML).map_err(|e| format!("error: {e}"))?,
     };
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/reach"));
+    let outputs: Vec<PathBuf> =
+        std::iter::once("summary.json").chain(mpc_sim::reach_plot::FILES).map(|f| out.join(f)).collect();
+    crate::not_an_input(&outputs, &crate::given_inputs(args))?;
+    // Refused now (a directory of the user's own files) rather than after the run.
+    drop(StagedDir::new(&out, &crate::simulate_output)?);
     let mut config = ReachConfig::tiago();
     if let Some(s) = args.seed {
         config.seed = s;
@@ -68,14 +75,15 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let (wb, seq, summary) =
         compare::<TiagoWb>(&world, &TIAGO, &config, settings).map_err(|e| format!("error: {e}"))?;
     drop(progress);
+    // Every file goes into a stage that replaces `out` whole, once all are written.
+    let stage = StagedDir::new(&out, &crate::simulate_output)?;
+    summary.write_json(stage.path()).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
+    let plots =
+        mpc_sim::reach_plot::write_plots(stage.path(), &world, &config, &wb, &seq, TIAGO.radii, TIAGO.margin)
+            .map_err(|e| format!("error: {e}"))?;
+    stage.commit()?;
+    crate::out::delivered();
     outln!("{summary}");
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/reach"));
-    let outputs: Vec<PathBuf> =
-        std::iter::once("summary.json").chain(mpc_sim::reach_plot::FILES).map(|f| out.join(f)).collect();
-    crate::not_an_input(&outputs, &crate::given_inputs(args))?;
-    let path = summary.write_json(&out).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
-    let plots = mpc_sim::reach_plot::write_plots(&out, &world, &config, &wb, &seq, TIAGO.radii, TIAGO.margin)
-        .map_err(|e| format!("error: {e}"))?;
-    outln!("wrote {} and {} plots in {}", path.display(), plots.len(), out.display());
+    outln!("wrote {} and {} plots in {}", out.join("summary.json").display(), plots.len(), out.display());
     Ok(())
 }

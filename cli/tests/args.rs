@@ -118,11 +118,13 @@ fn completions_are_scripts_on_stdout() {
 fn the_old_rules_are_still_usage_errors() {
     let solve = ["solve", "--spec", "generated/specs/fetch_seed.yaml", "--instance", "i.json"];
     for (bad, what) in [
-        (&["--tol", "-1"][..], "`--tol` must be positive and finite"),
-        (&["--tol", "0"], "`--tol` must be positive and finite"),
-        (&["--tol", "inf"], "`--tol` must be positive and finite"),
+        (&["--tol", "-1"][..], "`--tol` must be in [1e-15, 1]"),
+        (&["--tol", "0"], "`--tol` must be in [1e-15, 1]"),
+        (&["--tol", "inf"], "`--tol` must be in [1e-15, 1]"),
+        (&["--tol", "5e-324"], "`--tol` must be in [1e-15, 1]"),
         (&["--tol", "x"], "a tolerance like 1e-8"),
-        (&["--max-iter", "0"], "`--max-iter` must be at least 1"),
+        (&["--max-iter", "0"], "`--max-iter` must be a whole number from 1 to 1000000"),
+        (&["--max-iter", "1000000000"], "`--max-iter` must be a whole number from 1 to 1000000"),
         (&["--time-limit", "0"], "`--time-limit` must be positive"),
         (&["--time-limit", "nan"], "`--time-limit` must be positive"),
         (&["--backend", "fast"], "`--backend` is `generated` or `generic`, not `fast`"),
@@ -175,8 +177,10 @@ fn positional_and_flag_spec_are_the_same_for_check() {
     assert!(a.contains("fetch_seed"), "{a}");
 }
 
-/// `mpc ... | head`: a reader that is gone ends the command quietly, with success, as ripgrep
-/// does (`println!` would panic with "failed printing to stdout: Broken pipe").
+/// `mpc ... | true`: a reader that is gone is no panic (`println!` would panic with "failed
+/// printing to stdout: Broken pipe"). A command whose result is its stdout has lost it: exit
+/// code 141 (128 + SIGPIPE) and a line on stderr (issue 27; `cli/tests/no_loss.rs` has the
+/// commands that write a file first). The help is clap's, printed as clap prints it.
 #[test]
 fn a_closed_stdout_is_not_a_panic() {
     for args in [
@@ -204,7 +208,12 @@ fn a_closed_stdout_is_not_a_panic() {
             child.stderr.take().expect("stderr").read_to_string(&mut err).unwrap();
             let status = child.wait().unwrap();
             assert!(!err.contains("panicked"), "{args:?}: {err}");
-            assert!(status.success(), "{args:?}: {status}: {err}");
+            if args[0] == "help" {
+                assert!(status.success(), "{args:?}: {status}: {err}");
+            } else {
+                assert_eq!(status.code(), Some(141), "{args:?}: {err}");
+                assert!(err.contains("standard output was closed"), "{args:?}: {err}");
+            }
         }
     }
 }

@@ -262,6 +262,20 @@ pub fn write_if_changed(path: &Path, contents: &str) -> Result<(), Error> {
 /// # Errors
 /// Any I/O error of creating, writing, syncing or renaming the temporary file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_atomic_observed(path, bytes, &mut |_, _| {})
+}
+
+/// [`write_atomic`], telling `temp` about its temporary file: `temp(path, true)` before the file
+/// is created, `temp(path, false)` once it is renamed into place or removed. A command that
+/// removes its temporary files when it is interrupted (`mpc` on SIGTERM) keeps this list.
+///
+/// # Errors
+/// As [`write_atomic`].
+pub fn write_atomic_observed(
+    path: &Path,
+    bytes: &[u8],
+    temp: &mut dyn FnMut(&Path, bool),
+) -> std::io::Result<()> {
     use std::io::Write;
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNT: AtomicU64 = AtomicU64::new(0);
@@ -290,7 +304,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
     let n = COUNT.fetch_add(1, Ordering::Relaxed);
     let tmp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));
-    let mut file = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+    temp(&tmp, true);
+    let mut file = match std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
+        Ok(f) => f,
+        Err(e) => {
+            temp(&tmp, false);
+            return Err(e);
+        }
+    };
     let written = file
         .write_all(bytes)
         .and_then(|()| file.sync_all())
@@ -305,6 +326,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     if written.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
+    temp(&tmp, false);
     written
 }
 

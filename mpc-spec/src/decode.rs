@@ -105,7 +105,9 @@ pub const SPEC_KEYS: &[(&str, &[&str])] = &[
 ];
 /// Names of base states and controls: joints may not use them.
 const BASE_NAMES: &[&str] = &["x", "y", "theta", "v", "omega", "vx", "vy"];
-const MAX_STEPS: i64 = 1000;
+/// The largest horizon (`horizon.steps`), and `mpc --horizon`'s.
+pub const MAX_HORIZON: usize = 1000;
+const MAX_STEPS: i64 = MAX_HORIZON as i64;
 /// At most this many joints are decision variables (`joints.list` entries, or movable chain
 /// joints that follow no other). The generator's work grows with the square of the stage vector
 /// (its Hessian is dense in the joints): at 2,000 joints `check` took 104 s and 7 GB (issue 13);

@@ -56,7 +56,9 @@ mod urdf;
 mod xml_scan;
 mod yaml;
 
-pub use decode::{MAX_ITERATIONS, MAX_JOINTS, MAX_TIME_LIMIT, MAX_TOLERANCE, MIN_TOLERANCE, SPEC_KEYS};
+pub use decode::{
+    MAX_HORIZON, MAX_ITERATIONS, MAX_JOINTS, MAX_TIME_LIMIT, MAX_TOLERANCE, MIN_TOLERANCE, SPEC_KEYS,
+};
 pub use diagnostics::{Diagnostic, ErrorKind, Report};
 pub use model::*;
 
