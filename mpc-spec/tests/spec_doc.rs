@@ -198,14 +198,36 @@ fn every_key_of_the_decoder_is_documented_and_only_those() {
     eprintln!("{} keys of the decoder documented in {DOC_PATH}", expected.len());
 }
 
+/// The decoder's source: every file of `src/decode/` (one module per spec section), in path
+/// order, one after the other.
+fn decoder_source() -> String {
+    fn walk(dir: &Path, files: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+            let path = entry.unwrap_or_else(|e| panic!("{e}")).path();
+            if path.is_dir() {
+                walk(&path, files);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                files.push(path);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src/decode"), &mut files);
+    files.sort();
+    assert!(files.len() > 1, "src/decode/ holds the decoder's modules");
+    files
+        .iter()
+        .map(|f| std::fs::read_to_string(f).unwrap_or_else(|e| panic!("{}: {e}", f.display())) + "\n")
+        .collect()
+}
+
 /// Every map the decoder reads is checked against a key list of `SPEC_KEYS`, or is one of the
 /// name-keyed maps (`joints.overrides`, `cost.Q`, `cost.R`, `cost.terminal`) that `SPEC_KEYS`
 /// lists with placeholders.
 #[test]
 fn every_map_of_the_decoder_is_in_spec_keys() {
-    let source = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/decode.rs"))
-        .expect("src/decode.rs is readable");
-    let start = source.find("pub const SPEC_KEYS").expect("SPEC_KEYS is defined in src/decode.rs");
+    let source = decoder_source();
+    let start = source.find("pub const SPEC_KEYS").expect("SPEC_KEYS is defined in src/decode/");
     let table = &source[start..start + source[start..].find("];").expect("SPEC_KEYS ends")];
     let mut named_calls = 0;
     let mut used: BTreeSet<&str> = BTreeSet::new();
@@ -218,7 +240,7 @@ fn every_map_of_the_decoder_is_in_spec_keys() {
             let name = &rest[..end];
             assert!(
                 table.contains(&format!(" {name})")),
-                "src/decode.rs checks a map against `{name}`, which SPEC_KEYS does not list:\n{call}"
+                "src/decode/ checks a map against `{name}`, which SPEC_KEYS does not list:\n{call}"
             );
             used.insert(name);
         } else if args.starts_with("None") {
@@ -228,10 +250,10 @@ fn every_map_of_the_decoder_is_in_spec_keys() {
             named_calls += 1;
             assert!(
                 named.iter().any(|n| function.contains(n)),
-                "src/decode.rs reads a map without a key list that SPEC_KEYS does not describe:\n{call}"
+                "src/decode/ reads a map without a key list that SPEC_KEYS does not describe:\n{call}"
             );
         } else {
-            panic!("cannot read this call of src/decode.rs:\n{call}");
+            panic!("cannot read this call of src/decode/:\n{call}");
         }
     }
     for section in ["joints.overrides", "joints.couplings", "cost.Q", "cost.R", "cost.terminal"] {
@@ -245,10 +267,10 @@ fn every_map_of_the_decoder_is_in_spec_keys() {
         .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
         .filter(|w| w.ends_with("_KEYS") && *w != "SPEC_KEYS")
         .collect();
-    assert_eq!(listed, used, "the key lists of SPEC_KEYS and those of the `fields` calls of src/decode.rs");
+    assert_eq!(listed, used, "the key lists of SPEC_KEYS and those of the `fields` calls of src/decode/");
     assert_eq!(
         named_calls, 3,
-        "maps of src/decode.rs keyed by names: `joints.overrides`, `joints.couplings` and `cost.{{Q, R, terminal}}`"
+        "maps of src/decode/ keyed by names: `joints.overrides`, `joints.couplings` and `cost.{{Q, R, terminal}}`"
     );
 }
 

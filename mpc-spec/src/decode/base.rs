@@ -1,0 +1,142 @@
+//! `base`: a differential, omnidirectional or fixed base and its velocity limits.
+
+use super::ctx::list;
+use super::limits::VELOCITY;
+use super::Decoder;
+use crate::diagnostics::ErrorKind as K;
+use crate::model::BaseKind;
+use crate::suggest;
+use crate::yaml::Node;
+
+pub(super) const BASE_KEYS: &[&str] =
+    &["type", "max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed"];
+/// Base keys that only an omnidirectional base reads.
+pub(super) const OMNI_KEYS: &[&str] = &["max_vx", "max_vy", "max_speed"];
+pub(super) const BASE_TYPES: &[&str] = &["differential", "omnidirectional", "fixed"];
+/// Names of base states and controls: joints may not use them.
+pub(super) const BASE_NAMES: &[&str] = &["x", "y", "theta", "v", "omega", "vx", "vy"];
+
+/// The base as decoded (velocity limits for a moving base).
+#[derive(Clone, Copy)]
+pub(super) struct BaseSpec {
+    pub(super) kind: BaseKind,
+    /// Limit of `v` (differential); of `vx` and `vy` (omnidirectional) unless given per axis.
+    pub(super) max_linear: f64,
+    pub(super) max_angular: f64,
+    /// Omnidirectional per-axis limits (`max_vx`, `max_vy`), `max_linear` where not given.
+    pub(super) max_vx: f64,
+    pub(super) max_vy: f64,
+    /// Omnidirectional speed-norm limit (`max_speed`), if given.
+    pub(super) max_speed: Option<f64>,
+}
+
+impl<'a, 'n> Decoder<'a, 'n> {
+    pub(super) fn base(&mut self, node: &'n Node) -> Option<BaseSpec> {
+        let f = self.ctx.fields(node, Some(BASE_KEYS), "`base`")?;
+        let expected_type = format!("one of: {}", list(BASE_TYPES));
+        let kind = match f.get("type") {
+            None => {
+                self.ctx.missing(node, "type", expected_type, None);
+                None
+            }
+            Some(t) => match self.ctx.string(t, "a base type")? {
+                "differential" => Some(BaseKind::Differential),
+                "omnidirectional" => Some(BaseKind::Omnidirectional),
+                "fixed" => Some(BaseKind::Fixed),
+                other => {
+                    self.ctx.err(
+                        t,
+                        K::InvalidValue,
+                        format!("unknown base type `{other}`"),
+                        expected_type,
+                        suggest::hint(other, BASE_TYPES.iter().copied()),
+                    );
+                    None
+                }
+            },
+        };
+        match kind {
+            Some(BaseKind::Fixed) => {
+                for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed"] {
+                    if let Some(k) = f.key(key) {
+                        self.ctx.err(
+                            k,
+                            K::ForbiddenKey,
+                            format!("`{key}` is not allowed for a fixed base"),
+                            "no velocity limits for a fixed base".into(),
+                            Some("a fixed base does not move: remove this key".into()),
+                        );
+                    }
+                }
+                Some(BaseSpec {
+                    kind: BaseKind::Fixed,
+                    max_linear: 0.0,
+                    max_angular: 0.0,
+                    max_vx: 0.0,
+                    max_vy: 0.0,
+                    max_speed: None,
+                })
+            }
+            Some(kind) => {
+                let omni = kind == BaseKind::Omnidirectional;
+                if !omni {
+                    for key in OMNI_KEYS {
+                        if let Some(k) = f.key(key) {
+                            self.ctx.err(
+                                k,
+                                K::ForbiddenKey,
+                                format!("`{key}` is only read for an omnidirectional base"),
+                                "`max_linear_velocity` (the forward speed `v`) for a differential base".into(),
+                                Some("a differential base has no sideways speed: remove this key, or make the base `omnidirectional`".into()),
+                            );
+                        }
+                    }
+                }
+                let (vx, vy, speed) = if omni {
+                    (
+                        self.ctx.opt_num(&f, "max_vx", VELOCITY),
+                        self.ctx.opt_num(&f, "max_vy", VELOCITY),
+                        self.ctx.opt_num(&f, "max_speed", VELOCITY),
+                    )
+                } else {
+                    (Some(None), Some(None), Some(None))
+                };
+                // An omnidirectional base given both axes needs no `max_linear_velocity`.
+                let both_axes = matches!((vx, vy), (Some(Some(_)), Some(Some(_))));
+                let lin = if both_axes {
+                    self.ctx.opt_num(&f, "max_linear_velocity", VELOCITY).map(|v| v.unwrap_or(0.0))
+                } else if omni && f.get("max_linear_velocity").is_none() {
+                    self.ctx.missing(
+                        node,
+                        "max_linear_velocity",
+                        "a number in (0, 1e3] (m/s): the limit of `vx` and `vy`".into(),
+                        Some("give `max_linear_velocity`, or both `max_vx` and `max_vy`".into()),
+                    );
+                    None
+                } else {
+                    self.ctx.req_num(&f, "max_linear_velocity", VELOCITY)
+                };
+                let ang = self.ctx.req_num(&f, "max_angular_velocity", VELOCITY);
+                // On an invalid limit (already reported) keep the kind: it names the base's
+                // states and controls for the checks of the other sections.
+                let lin = lin.unwrap_or(0.0);
+                let axis = |v: Option<Option<f64>>| v.flatten().unwrap_or(lin);
+                Some(BaseSpec {
+                    kind,
+                    max_linear: lin,
+                    max_angular: ang.unwrap_or(0.0),
+                    max_vx: axis(vx),
+                    max_vy: axis(vy),
+                    max_speed: speed.flatten(),
+                })
+            }
+            None => {
+                // Still check what is there.
+                for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed"] {
+                    let _ = self.ctx.opt_num(&f, key, VELOCITY);
+                }
+                None
+            }
+        }
+    }
+}
