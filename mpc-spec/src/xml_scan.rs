@@ -212,207 +212,278 @@ fn err<T>(message: impl Into<String>, span: Range<usize>) -> Result<T, ScanError
 
 /// Scans `text`. Linear in the text's length, and never recursive.
 pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
-    let b = text.as_bytes();
-    let n = b.len();
-    let find = |from: usize, pat: &str| text.get(from..).and_then(|t| t.find(pat)).map(|i| from + i);
-    let mut elements: Vec<Element> = Vec::new();
-    let mut stack: Vec<usize> = Vec::new();
-    let mut had_root = false;
+    let mut s =
+        Scanner { text, b: text.as_bytes(), elements: Vec::new(), stack: Vec::new(), had_root: false };
+    let n = text.len();
     let mut i = if text.starts_with('\u{feff}') { 3 } else { 0 };
     while i < n {
-        if b[i] != b'<' {
-            if stack.is_empty() && !is_space(b[i]) {
-                let end = text[i..].find(['<', '\n']).map_or(n, |e| i + e);
-                return err("text outside the root element", i..end.max(i + 1));
-            }
-            i += text[i..].find('<').unwrap_or(n - i);
+        if s.b[i] != b'<' {
+            i = s.text_run(i)?;
             continue;
         }
         let rest = &text[i..];
-        if rest.starts_with("<!--") {
-            let Some(end) = find(i + 4, "-->") else { return err("unterminated comment `<!--`", i..i + 4) };
-            i = end + 3;
+        i = if rest.starts_with("<!--") {
+            s.comment(i)?
         } else if rest.starts_with("<![CDATA[") {
-            let Some(end) = find(i + 9, "]]>") else {
-                return err("unterminated `<![CDATA[` section", i..i + 9);
-            };
-            if stack.is_empty() {
-                return err("character data outside the root element", i..i + 9);
-            }
-            i = end + 3;
+            s.cdata(i)?
         } else if rest.starts_with("<?") {
-            let Some(end) = find(i + 2, "?>") else {
-                return err("unterminated processing instruction `<?`", i..i + 2);
-            };
-            // The XML declaration may name an encoding: the text was read as UTF-8, so any other
-            // (`encoding="EBCDIC"`) would be decoded wrongly in silence.
-            if rest.starts_with("<?xml") && rest.as_bytes().get(5).is_some_and(|&c| is_space(c)) {
-                check_encoding(text, i, end)?;
-            }
-            i = end + 2;
+            s.instruction(i)?
         } else if rest.starts_with("<!") {
-            // A declaration (`<!DOCTYPE ...>`), possibly with an internal subset in brackets.
-            let (mut j, mut brackets, mut quote) = (i + 2, 0usize, None::<u8>);
-            loop {
-                if j >= n {
-                    return err("unterminated declaration `<!`", i..i + 2);
-                }
-                match (quote, b[j]) {
-                    (Some(q), c) if c == q => quote = None,
-                    (Some(_), _) => {}
-                    (None, c @ (b'"' | b'\'')) => quote = Some(c),
-                    (None, b'[') => brackets += 1,
-                    (None, b']') => brackets = brackets.saturating_sub(1),
-                    (None, b'>') if brackets == 0 => break,
-                    _ => {}
-                }
-                j += 1;
-            }
-            i = j + 1;
+            s.declaration(i)?
         } else if rest.starts_with("</") {
-            let name_start = i + 2;
-            let mut j = name_start;
-            while j < n && !is_space(b[j]) && b[j] != b'>' {
-                j += 1;
+            s.end_tag(i)?
+        } else {
+            s.start_tag(i)?
+        };
+    }
+    s.finish()
+}
+
+/// The state of a [`scan`]: the elements so far, and the stack of those still open.
+struct Scanner<'t> {
+    text: &'t str,
+    b: &'t [u8],
+    elements: Vec<Element>,
+    stack: Vec<usize>,
+    /// A root element has been opened (a second one is an error).
+    had_root: bool,
+}
+
+impl Scanner<'_> {
+    /// The byte offset of the first `pat` at or after `from`.
+    fn find(&self, from: usize, pat: &str) -> Option<usize> {
+        self.text.get(from..).and_then(|t| t.find(pat)).map(|i| from + i)
+    }
+
+    /// Text from `i` to the next `<`: only white space outside the root element.
+    fn text_run(&self, i: usize) -> Result<usize, ScanError> {
+        let (text, b, n) = (self.text, self.b, self.b.len());
+        if self.stack.is_empty() && !is_space(b[i]) {
+            let end = text[i..].find(['<', '\n']).map_or(n, |e| i + e);
+            return err("text outside the root element", i..end.max(i + 1));
+        }
+        Ok(i + text[i..].find('<').unwrap_or(n - i))
+    }
+
+    /// A comment `<!-- ... -->` at `i`.
+    fn comment(&self, i: usize) -> Result<usize, ScanError> {
+        let Some(end) = self.find(i + 4, "-->") else { return err("unterminated comment `<!--`", i..i + 4) };
+        Ok(end + 3)
+    }
+
+    /// A `<![CDATA[ ... ]]>` section at `i`, inside the root element.
+    fn cdata(&self, i: usize) -> Result<usize, ScanError> {
+        let Some(end) = self.find(i + 9, "]]>") else {
+            return err("unterminated `<![CDATA[` section", i..i + 9);
+        };
+        if self.stack.is_empty() {
+            return err("character data outside the root element", i..i + 9);
+        }
+        Ok(end + 3)
+    }
+
+    /// A processing instruction `<? ... ?>` at `i`; the XML declaration's encoding is checked.
+    fn instruction(&self, i: usize) -> Result<usize, ScanError> {
+        let (text, rest) = (self.text, &self.text[i..]);
+        let Some(end) = self.find(i + 2, "?>") else {
+            return err("unterminated processing instruction `<?`", i..i + 2);
+        };
+        // The XML declaration may name an encoding: the text was read as UTF-8, so any other
+        // (`encoding="EBCDIC"`) would be decoded wrongly in silence.
+        if rest.starts_with("<?xml") && rest.as_bytes().get(5).is_some_and(|&c| is_space(c)) {
+            check_encoding(text, i, end)?;
+        }
+        Ok(end + 2)
+    }
+
+    /// A declaration (`<!DOCTYPE ...>`) at `i`, possibly with an internal subset in brackets.
+    fn declaration(&self, i: usize) -> Result<usize, ScanError> {
+        let (b, n) = (self.b, self.b.len());
+        let (mut j, mut brackets, mut quote) = (i + 2, 0usize, None::<u8>);
+        loop {
+            if j >= n {
+                return err("unterminated declaration `<!`", i..i + 2);
             }
-            let name = &text[name_start..j];
+            match (quote, b[j]) {
+                (Some(q), c) if c == q => quote = None,
+                (Some(_), _) => {}
+                (None, c @ (b'"' | b'\'')) => quote = Some(c),
+                (None, b'[') => brackets += 1,
+                (None, b']') => brackets = brackets.saturating_sub(1),
+                (None, b'>') if brackets == 0 => break,
+                _ => {}
+            }
+            j += 1;
+        }
+        Ok(j + 1)
+    }
+
+    /// A closing tag `</name>` at `i`: it must close the innermost open element.
+    fn end_tag(&mut self, i: usize) -> Result<usize, ScanError> {
+        let (text, b, n) = (self.text, self.b, self.b.len());
+        let name_start = i + 2;
+        let mut j = name_start;
+        while j < n && !is_space(b[j]) && b[j] != b'>' {
+            j += 1;
+        }
+        let name = &text[name_start..j];
+        while j < n && is_space(b[j]) {
+            j += 1;
+        }
+        if j >= n || b[j] != b'>' {
+            return err(format!("unterminated closing tag `</{name}`"), i..j.min(n).max(i + 2));
+        }
+        let Some(open) = self.stack.pop() else {
+            return err(format!("closing tag `</{name}>` without an opening tag"), i..j + 1);
+        };
+        let elements = &self.elements;
+        let open_name = &text[elements[open].name.clone()];
+        if open_name != name {
+            let (l, c) = line_col(text, &line_starts(&text[..elements[open].start]), elements[open].start);
+            return err(
+                format!(
+                    "elements not properly nested: closing tag `</{name}>` where `<{open_name}>` \
+                     (opened at line {l}, column {c}) must be closed"
+                ),
+                i..j + 1,
+            );
+        }
+        Ok(j + 1)
+    }
+
+    /// A start tag at `i`: its name and attributes; the element is recorded, and opened unless
+    /// the tag closes itself.
+    fn start_tag(&mut self, i: usize) -> Result<usize, ScanError> {
+        let (text, b, n) = (self.text, self.b, self.b.len());
+        let name_start = i + 1;
+        let mut j = name_start;
+        while j < n && !is_space(b[j]) && !matches!(b[j], b'>' | b'/' | b'<' | b'=' | b'"' | b'\'') {
+            j += 1;
+        }
+        if j == name_start {
+            return err("`<` that starts no element (write `&lt;` in text)", i..i + 1);
+        }
+        let name = name_start..j;
+        let (attrs, self_closing, j) = self.attributes(i, &name, j)?;
+        if self.stack.is_empty() && self.had_root {
+            return err(
+                format!(
+                    "a second root element `<{}>`: a URDF holds exactly one `<robot>` element",
+                    &text[name.clone()]
+                ),
+                i..name.end,
+            );
+        }
+        if self.stack.len() >= MAX_DEPTH {
+            return err(
+                format!("elements nested deeper than {MAX_DEPTH} levels (the URDF nesting limit)"),
+                i..name.end,
+            );
+        }
+        self.had_root = true;
+        let index = self.elements.len();
+        self.elements.push(Element { name, start: i, parent: self.stack.last().copied(), attrs });
+        if !self_closing {
+            self.stack.push(index);
+        }
+        Ok(j)
+    }
+
+    /// The attributes of the start tag at `i` named `name`, from `j` (just past the name) to the
+    /// tag's end: the attributes, whether the tag closes itself, and the offset past it.
+    fn attributes(
+        &self,
+        i: usize,
+        name: &Range<usize>,
+        mut j: usize,
+    ) -> Result<(Vec<Attr>, bool, usize), ScanError> {
+        let (text, b, n) = (self.text, self.b, self.b.len());
+        let mut attrs = Vec::new();
+        let mut names: HashSet<&str> = HashSet::new();
+        let self_closing;
+        loop {
             while j < n && is_space(b[j]) {
                 j += 1;
             }
-            if j >= n || b[j] != b'>' {
-                return err(format!("unterminated closing tag `</{name}`"), i..j.min(n).max(i + 2));
+            if j >= n {
+                return err(format!("unterminated start tag `<{}`", &text[name.clone()]), i..name.end);
             }
-            let Some(open) = stack.pop() else {
-                return err(format!("closing tag `</{name}>` without an opening tag"), i..j + 1);
+            if b[j] == b'>' {
+                self_closing = false;
+                j += 1;
+                break;
+            }
+            if text[j..].starts_with("/>") {
+                self_closing = true;
+                j += 2;
+                break;
+            }
+            let an_start = j;
+            while j < n && !is_space(b[j]) && !matches!(b[j], b'=' | b'>' | b'/' | b'<' | b'"' | b'\'') {
+                j += 1;
+            }
+            if j == an_start {
+                return err(
+                    format!("unexpected `{}` in the start tag `<{}`", char_at(text, j), &text[name.clone()]),
+                    j..j + 1,
+                );
+            }
+            let an = an_start..j;
+            while j < n && is_space(b[j]) {
+                j += 1;
+            }
+            if j >= n || b[j] != b'=' {
+                return err(format!("attribute `{}` without a value", &text[an.clone()]), an);
+            }
+            j += 1;
+            while j < n && is_space(b[j]) {
+                j += 1;
+            }
+            let q = b.get(j).copied().filter(|c| *c == b'"' || *c == b'\'');
+            let Some(q) = q else {
+                return err(format!("the value of attribute `{}` is not quoted", &text[an.clone()]), an);
             };
-            let open_name = &text[elements[open].name.clone()];
-            if open_name != name {
-                let (l, c) =
-                    line_col(text, &line_starts(&text[..elements[open].start]), elements[open].start);
-                return err(
-                    format!(
-                        "elements not properly nested: closing tag `</{name}>` where `<{open_name}>` \
-                         (opened at line {l}, column {c}) must be closed"
-                    ),
-                    i..j + 1,
-                );
+            let v_start = j + 1;
+            let Some(v_end) = text[v_start..].find(q as char).map(|e| v_start + e) else {
+                return err(format!("unterminated value of attribute `{}`", &text[an.clone()]), an);
+            };
+            if text[v_start..v_end].contains('<') {
+                return err(format!("`<` in the value of attribute `{}`", &text[an.clone()]), an);
             }
-            i = j + 1;
-        } else {
-            // A start tag.
-            let name_start = i + 1;
-            let mut j = name_start;
-            while j < n && !is_space(b[j]) && !matches!(b[j], b'>' | b'/' | b'<' | b'=' | b'"' | b'\'') {
-                j += 1;
+            // A set once the tag has many attributes: comparing each with all before it is
+            // quadratic in a hostile tag of a million attributes.
+            let twice = if attrs.len() < MANY_ATTRS {
+                attrs.iter().any(|a: &Attr| text[a.name.clone()] == text[an.clone()])
+            } else {
+                if names.is_empty() {
+                    names.extend(attrs.iter().map(|a: &Attr| &text[a.name.clone()]));
+                }
+                !names.insert(&text[an.clone()])
+            };
+            if twice {
+                return err(format!("attribute `{}` given twice", &text[an.clone()]), an);
             }
-            if j == name_start {
-                return err("`<` that starts no element (write `&lt;` in text)", i..i + 1);
-            }
-            let name = name_start..j;
-            let mut attrs = Vec::new();
-            let mut names: HashSet<&str> = HashSet::new();
-            let self_closing;
-            loop {
-                while j < n && is_space(b[j]) {
-                    j += 1;
-                }
-                if j >= n {
-                    return err(format!("unterminated start tag `<{}`", &text[name.clone()]), i..name.end);
-                }
-                if b[j] == b'>' {
-                    self_closing = false;
-                    j += 1;
-                    break;
-                }
-                if text[j..].starts_with("/>") {
-                    self_closing = true;
-                    j += 2;
-                    break;
-                }
-                let an_start = j;
-                while j < n && !is_space(b[j]) && !matches!(b[j], b'=' | b'>' | b'/' | b'<' | b'"' | b'\'') {
-                    j += 1;
-                }
-                if j == an_start {
-                    return err(
-                        format!(
-                            "unexpected `{}` in the start tag `<{}`",
-                            char_at(text, j),
-                            &text[name.clone()]
-                        ),
-                        j..j + 1,
-                    );
-                }
-                let an = an_start..j;
-                while j < n && is_space(b[j]) {
-                    j += 1;
-                }
-                if j >= n || b[j] != b'=' {
-                    return err(format!("attribute `{}` without a value", &text[an.clone()]), an);
-                }
-                j += 1;
-                while j < n && is_space(b[j]) {
-                    j += 1;
-                }
-                let q = b.get(j).copied().filter(|c| *c == b'"' || *c == b'\'');
-                let Some(q) = q else {
-                    return err(format!("the value of attribute `{}` is not quoted", &text[an.clone()]), an);
-                };
-                let v_start = j + 1;
-                let Some(v_end) = text[v_start..].find(q as char).map(|e| v_start + e) else {
-                    return err(format!("unterminated value of attribute `{}`", &text[an.clone()]), an);
-                };
-                if text[v_start..v_end].contains('<') {
-                    return err(format!("`<` in the value of attribute `{}`", &text[an.clone()]), an);
-                }
-                // A set once the tag has many attributes: comparing each with all before it is
-                // quadratic in a hostile tag of a million attributes.
-                let twice = if attrs.len() < MANY_ATTRS {
-                    attrs.iter().any(|a: &Attr| text[a.name.clone()] == text[an.clone()])
-                } else {
-                    if names.is_empty() {
-                        names.extend(attrs.iter().map(|a: &Attr| &text[a.name.clone()]));
-                    }
-                    !names.insert(&text[an.clone()])
-                };
-                if twice {
-                    return err(format!("attribute `{}` given twice", &text[an.clone()]), an);
-                }
-                attrs.push(Attr { name: an, value: v_start..v_end });
-                j = v_end + 1;
-            }
-            if stack.is_empty() && had_root {
-                return err(
-                    format!(
-                        "a second root element `<{}>`: a URDF holds exactly one `<robot>` element",
-                        &text[name.clone()]
-                    ),
-                    i..name.end,
-                );
-            }
-            if stack.len() >= MAX_DEPTH {
-                return err(
-                    format!("elements nested deeper than {MAX_DEPTH} levels (the URDF nesting limit)"),
-                    i..name.end,
-                );
-            }
-            had_root = true;
-            let index = elements.len();
-            elements.push(Element { name, start: i, parent: stack.last().copied(), attrs });
-            if !self_closing {
-                stack.push(index);
-            }
-            i = j;
+            attrs.push(Attr { name: an, value: v_start..v_end });
+            j = v_end + 1;
         }
+        Ok((attrs, self_closing, j))
     }
-    if let Some(&open) = stack.last() {
-        let e = &elements[open];
-        return err(format!("element `<{}>` is never closed", &text[e.name.clone()]), e.start..e.name.end);
+
+    /// The end of the text: every element closed, and one root.
+    fn finish(self) -> Result<Scan, ScanError> {
+        let text = self.text;
+        if let Some(&open) = self.stack.last() {
+            let e = &self.elements[open];
+            return err(
+                format!("element `<{}>` is never closed", &text[e.name.clone()]),
+                e.start..e.name.end,
+            );
+        }
+        if self.elements.is_empty() {
+            return err("no root element: a URDF holds one `<robot>` element", 0..text.len().min(1));
+        }
+        Ok(Scan { elements: self.elements, lines: Lines::new(text) })
     }
-    if elements.is_empty() {
-        return err("no root element: a URDF holds one `<robot>` element", 0..n.min(1));
-    }
-    Ok(Scan { elements, lines: Lines::new(text) })
 }
 
 /// The `encoding` pseudo-attribute of the XML declaration `text[start..end]`, if any, must name
