@@ -42,6 +42,7 @@ pub mod reach;
 pub mod reach_plot;
 pub mod run;
 pub mod world;
+mod yaml;
 
 pub use metrics::Summary;
 pub use run::{simulate, simulate_observed, Run, SimConfig, SimError, StepLog};

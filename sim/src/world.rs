@@ -21,6 +21,8 @@ use std::path::Path;
 
 use yaml_rust2::Yaml;
 
+use crate::yaml::{parse, Caps, Kind, Node, NodeError};
+
 /// The built-in world: a 11 m x 5 m room and the two boxes that the default plan passes 0.35 m
 /// and 0.38 m from (closer than the seed's d_safe = 0.45 m).
 pub const DEFAULT_WORLD_YAML: &str = "\
@@ -244,221 +246,56 @@ pub const MAX_WALLS: usize = 1_000;
 /// See [`MAX_WALLS`].
 pub const MAX_BOXES: usize = 1_000;
 
-/// A YAML node of a world file with its 1-based line and column.
-#[derive(Debug, Clone)]
-struct Node {
-    kind: Kind,
-    line: usize,
-    col: usize,
-}
+/// The caps of a world file's YAML (a scenario's `world` section is parsed with the scenario).
+/// Only the first document is parsed, as before the scenario files shared this parser: the text
+/// after a `---` is not read.
+const CAPS: Caps = Caps {
+    nodes: MAX_WORLD_NODES,
+    depth: MAX_WORLD_DEPTH,
+    block_maps_at_first_key: false,
+    all_documents: false,
+};
 
-#[derive(Debug, Clone)]
-enum Kind {
-    /// A scalar; `plain` unless quoted, tagged or a block scalar.
-    Scalar {
-        value: String,
-        plain: bool,
-    },
-    Seq(Vec<Node>),
-    Map(Vec<(Node, Node)>),
-}
-
-impl Node {
-    fn at(&self, message: impl std::fmt::Display) -> WorldError {
-        WorldError(format!("{}:{}: {message}", self.line, self.col))
-    }
-
-    fn size(&self) -> usize {
-        1 + match &self.kind {
-            Kind::Scalar { .. } => 0,
-            Kind::Seq(items) => items.iter().map(Node::size).sum(),
-            Kind::Map(entries) => entries.iter().map(|(k, v)| k.size() + v.size()).sum(),
-        }
-    }
-
-    fn describe(&self) -> String {
-        match &self.kind {
-            Kind::Scalar { value, .. } => {
-                let short: String = value.chars().take(40).collect();
-                if short.len() < value.len() {
-                    format!("`{short}...`")
-                } else {
-                    format!("`{short}`")
-                }
-            }
-            Kind::Seq(_) => "a list".into(),
-            Kind::Map(_) => "a mapping".into(),
-        }
-    }
-
-    fn is_null(&self) -> bool {
-        matches!(&self.kind, Kind::Scalar { value, plain: true } if matches!(value.as_str(), "" | "~" | "null" | "Null" | "NULL"))
+impl From<NodeError> for WorldError {
+    /// `line:column: message`.
+    fn from(e: NodeError) -> Self {
+        WorldError(format!("{}:{}: {}", e.line, e.col, e.message))
     }
 }
 
-/// Builds the [`Node`] tree from the parser's events, with the caps on nodes and depth.
-struct Builder {
-    stack: Vec<(Node, usize, Option<Node>)>,
-    docs: Vec<Node>,
-    anchors: std::collections::HashMap<usize, Node>,
-    nodes: usize,
-    /// The first cap exceeded, where.
-    over: Option<WorldError>,
-}
-
-impl Builder {
-    fn count(&mut self, n: usize, line: usize, col: usize) -> bool {
-        if self.over.is_some() {
-            return false;
-        }
-        self.nodes = self.nodes.saturating_add(n);
-        if self.nodes > MAX_WORLD_NODES {
-            self.over = Some(WorldError(format!(
-                "{line}:{col}: more than {MAX_WORLD_NODES} YAML nodes (with what aliases copy)"
-            )));
-            self.stack.clear();
-            return false;
-        }
-        true
-    }
-
-    fn insert(&mut self, node: Node, anchor: usize) {
-        if anchor > 0 {
-            self.anchors.insert(anchor, node.clone());
-        }
-        match self.stack.last_mut() {
-            None => self.docs.push(node),
-            Some((parent, _, key)) => match &mut parent.kind {
-                Kind::Seq(items) => items.push(node),
-                Kind::Map(entries) => match key.take() {
-                    None => *key = Some(node),
-                    Some(k) => entries.push((k, node)),
-                },
-                Kind::Scalar { .. } => {}
-            },
-        }
-    }
-}
-
-impl yaml_rust2::parser::MarkedEventReceiver for Builder {
-    fn on_event(&mut self, ev: yaml_rust2::parser::Event, mark: yaml_rust2::scanner::Marker) {
-        use yaml_rust2::parser::Event;
-        let (line, col) = (mark.line().max(1), mark.col() + 1);
-        match ev {
-            Event::MappingStart(anchor, _) | Event::SequenceStart(anchor, _) => {
-                if !self.count(1, line, col) {
-                    return;
-                }
-                if self.stack.len() >= MAX_WORLD_DEPTH {
-                    self.over = Some(WorldError(format!(
-                        "{line}:{col}: lists and mappings nested deeper than {MAX_WORLD_DEPTH}"
-                    )));
-                    self.stack.clear();
-                    return;
-                }
-                let kind = if matches!(ev, Event::MappingStart(..)) {
-                    Kind::Map(Vec::new())
-                } else {
-                    Kind::Seq(Vec::new())
-                };
-                self.stack.push((Node { kind, line, col }, anchor, None));
-            }
-            Event::MappingEnd | Event::SequenceEnd => {
-                if self.over.is_some() {
-                    return;
-                }
-                if let Some((node, anchor, _)) = self.stack.pop() {
-                    self.insert(node, anchor);
-                }
-            }
-            Event::Scalar(value, style, anchor, tag) => {
-                if !self.count(1, line, col) {
-                    return;
-                }
-                let plain = style == yaml_rust2::scanner::TScalarStyle::Plain && tag.is_none();
-                self.insert(Node { kind: Kind::Scalar { value, plain }, line, col }, anchor);
-            }
-            Event::Alias(id) => {
-                if self.over.is_some() {
-                    return;
-                }
-                let size = self.anchors.get(&id).map(Node::size);
-                let copy = match size {
-                    Some(size) => {
-                        if !self.count(size, line, col) {
-                            return;
-                        }
-                        let Some(mut n) = self.anchors.get(&id).cloned() else { return };
-                        (n.line, n.col) = (line, col);
-                        n
-                    }
-                    None => Node { kind: Kind::Scalar { value: String::new(), plain: true }, line, col },
-                };
-                self.insert(copy, 0);
-            }
-            Event::Nothing
-            | Event::StreamStart
-            | Event::StreamEnd
-            | Event::DocumentStart
-            | Event::DocumentEnd => {}
-        }
-    }
-}
-
-/// Parses YAML text into its documents' trees, within [`MAX_WORLD_NODES`] and
-/// [`MAX_WORLD_DEPTH`].
-fn parse(text: &str) -> Result<Vec<Node>, WorldError> {
-    let mut b = Builder {
-        stack: Vec::new(),
-        docs: Vec::new(),
-        anchors: std::collections::HashMap::new(),
-        nodes: 0,
-        over: None,
-    };
-    let mut parser = yaml_rust2::parser::Parser::new_from_str(text);
-    parser.load(&mut b, false).map_err(|e| {
-        let m = e.marker();
-        WorldError(format!("{}:{}: {}", m.line().max(1), m.col() + 1, e.info()))
-    })?;
-    match b.over {
-        Some(e) => Err(e),
-        None => Ok(b.docs),
-    }
-}
-
-fn num(y: &Node, what: &str) -> Result<f64, WorldError> {
+fn num(y: &Node, what: &str) -> Result<f64, NodeError> {
+    let wrong = || y.error(format!("{what}: expected a number, got {}", y.describe())).expected("a number");
     let v = match &y.kind {
         Kind::Scalar { value, plain: true } => match Yaml::from_str(value) {
             Yaml::Integer(i) => Ok(i as f64),
-            r @ Yaml::Real(_) => r.as_f64().ok_or_else(|| y.at(format!("{what}: not a number"))),
-            _ => Err(y.at(format!("{what}: expected a number, got {}", y.describe()))),
+            r @ Yaml::Real(_) => r.as_f64().ok_or_else(|| y.error(format!("{what}: not a number"))),
+            _ => Err(wrong()),
         },
-        _ => Err(y.at(format!("{what}: expected a number, got {}", y.describe()))),
+        _ => Err(wrong()),
     }?;
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(y.at(format!("{what}: not finite")))
+        Err(y.error(format!("{what}: not finite")).expected("a finite number"))
     }
 }
 
-fn nums(y: &Node, n: usize, what: &str) -> Result<Vec<f64>, WorldError> {
+fn nums(y: &Node, n: usize, what: &str) -> Result<Vec<f64>, NodeError> {
     let Kind::Seq(list) = &y.kind else {
-        return Err(y.at(format!("{what}: expected a list of {n} numbers, got {}", y.describe())));
+        return Err(y
+            .error(format!("{what}: expected a list of {n} numbers, got {}", y.describe()))
+            .expected(format!("a list of {n} numbers")));
     };
     if list.len() != n {
-        return Err(y.at(format!("{what}: expected {n} numbers, got {}", list.len())));
+        return Err(y
+            .error(format!("{what}: expected {n} numbers, got {}", list.len()))
+            .expected(format!("a list of {n} numbers")));
     }
     list.iter().enumerate().map(|(i, v)| num(v, &format!("{what}[{i}]"))).collect()
 }
 
-/// The text of a plain or quoted scalar key.
-fn key_text(k: &Node) -> Option<&str> {
-    match &k.kind {
-        Kind::Scalar { value, .. } => Some(value),
-        _ => None,
-    }
-}
+/// The keys of a world.
+const WORLD_KEYS: [&str; 3] = ["walls", "wall_height", "boxes"];
 
 impl World {
     /// The built-in world ([`DEFAULT_WORLD_YAML`]).
@@ -476,10 +313,7 @@ impl World {
         let bytes = crate::files::read_capped(path, MAX_WORLD_BYTES)
             .map_err(|e| WorldError(format!("cannot read `{}`: {e}", path.display())))?;
         let text = String::from_utf8(bytes).map_err(|e| {
-            let at = e.utf8_error().valid_up_to();
-            let good = &e.as_bytes()[..at];
-            let line = 1 + good.iter().filter(|&&b| b == b'\n').count();
-            let col = 1 + good.iter().rev().take_while(|&&b| b != b'\n').count();
+            let (line, col, at) = crate::yaml::utf8_error_at(&e);
             WorldError(format!("`{}`:{line}:{col}: not UTF-8 (byte {at})", path.display()))
         })?;
         Self::from_yaml(&text).map_err(|e| WorldError(format!("`{}`:{}", path.display(), e.0)))
@@ -492,28 +326,46 @@ impl World {
     /// # Errors
     /// When the text is not a world.
     pub fn from_yaml(text: &str) -> Result<Self, WorldError> {
-        let docs = parse(text)?;
-        let mut world = World::default();
-        let Some(doc) = docs.first() else { return Ok(world) };
+        let docs = parse(text, CAPS)?;
+        let Some(doc) = docs.first() else { return Ok(World::default()) };
         if let Some(second) = docs.get(1) {
-            return Err(second.at("a second YAML document (a world file has one)"));
+            return Err(second.error("a second YAML document (a world file has one)").into());
         }
+        Ok(Self::from_node(doc, "")?)
+    }
+
+    /// Decodes a world from a parsed YAML node (a world file's document, or a scenario's
+    /// `world` section): `prefix` names the section in messages (`""` in a world file, whose
+    /// messages read as they always have; `"world"` in a scenario: `world.walls[0]: ...`).
+    pub(crate) fn from_node(doc: &Node, prefix: &str) -> Result<Self, NodeError> {
+        let (pre, lead) = if prefix.is_empty() {
+            (String::new(), String::new())
+        } else {
+            (format!("{prefix}."), format!("{prefix}: "))
+        };
+        let mut world = World::default();
         let map = match &doc.kind {
             Kind::Map(h) => h,
             _ if doc.is_null() => return Ok(world),
-            _ => return Err(doc.at("expected a mapping with `walls` and `boxes`")),
+            _ => {
+                return Err(doc
+                    .error(format!("{lead}expected a mapping with `walls` and `boxes`"))
+                    .expected("a mapping of walls, wall_height, boxes"))
+            }
         };
         let mut seen: Vec<&str> = Vec::new();
         for (k, v) in map {
-            let key = key_text(k).unwrap_or("");
+            let key = k.text().unwrap_or("");
             if seen.contains(&key) {
-                return Err(k.at(format!("duplicate key `{key}`")));
+                return Err(k.error(format!("{lead}duplicate key `{key}`")).expected("each key once"));
             }
             seen.push(key);
             if key == "wall_height" {
-                let h = num(v, "wall_height")?;
+                let h = num(v, &format!("{pre}wall_height"))?;
                 if h <= 0.0 {
-                    return Err(v.at("wall_height: must be positive"));
+                    return Err(v
+                        .error(format!("{pre}wall_height: must be positive"))
+                        .expected("a height > 0 (m)"));
                 }
                 world.wall_height = h;
                 continue;
@@ -522,82 +374,96 @@ impl World {
                 Kind::Seq(a) => a,
                 _ if v.is_null() => &[],
                 _ if matches!(key, "walls" | "boxes") => {
-                    return Err(v.at(format!("`{key}` must be a list, not {}", v.describe())))
+                    return Err(v
+                        .error(format!("`{pre}{key}` must be a list, not {}", v.describe()))
+                        .expected(if key == "walls" {
+                            "a list of walls [x0, y0, x1, y1]"
+                        } else {
+                            "a list of boxes { x: [min, max], y: [min, max], z: [min, max] }"
+                        }))
                 }
                 _ => &[],
             };
             match key {
                 "walls" => {
                     if items.len() > MAX_WALLS {
-                        return Err(v.at(format!("walls: {} walls, more than {MAX_WALLS}", items.len())));
+                        return Err(v
+                            .error(format!("{pre}walls: {} walls, more than {MAX_WALLS}", items.len()))
+                            .expected(format!("at most {MAX_WALLS} walls")));
                     }
                     for (i, w) in items.iter().enumerate() {
-                        let c = nums(w, 4, &format!("walls[{i}]"))?;
+                        let c = nums(w, 4, &format!("{pre}walls[{i}]"))?;
                         world.walls.push(Segment { x0: c[0], y0: c[1], x1: c[2], y1: c[3] });
                     }
                 }
                 "boxes" => {
                     if items.len() > MAX_BOXES {
-                        return Err(v.at(format!("boxes: {} boxes, more than {MAX_BOXES}", items.len())));
+                        return Err(v
+                            .error(format!("{pre}boxes: {} boxes, more than {MAX_BOXES}", items.len()))
+                            .expected(format!("at most {MAX_BOXES} boxes")));
                     }
                     for (i, b) in items.iter().enumerate() {
-                        let what = format!("boxes[{i}]");
-                        let Kind::Map(h) = &b.kind else {
-                            return Err(b.at(format!(
-                                "{what}: expected {{ x: [min, max], y: [min, max], z: [min, max] }}"
-                            )));
-                        };
-                        let (mut x, mut y, mut z) = (None, None, None);
-                        for (k, v) in h {
-                            let slot = match key_text(k) {
-                                Some("x") => &mut x,
-                                Some("y") => &mut y,
-                                Some("z") => &mut z,
-                                _ => {
-                                    return Err(k.at(format!(
-                                        "{what}: unknown key {} (expected x, y, z)",
-                                        k.describe()
-                                    )))
-                                }
-                            };
-                            if slot.is_some() {
-                                return Err(k.at(format!("{what}: duplicate key {}", k.describe())));
-                            }
-                            *slot = Some(v);
-                        }
-                        let range = |r: Option<&Node>, axis: &str| match r {
-                            Some(r) => nums(r, 2, &format!("{what}.{axis}")),
-                            None => Err(b.at(format!("{what}.{axis}: missing (expected [min, max])"))),
-                        };
-                        let (xs, ys) = (range(x, "x")?, range(y, "y")?);
-                        let zs = match z {
-                            None => vec![0.0, DEFAULT_BOX_HEIGHT],
-                            Some(_) => range(z, "z")?,
-                        };
-                        if xs[0] >= xs[1] || ys[0] >= ys[1] || zs[0] >= zs[1] {
-                            return Err(b.at(format!("{what}: each range must be [min, max] with min < max")));
-                        }
-                        if zs[0] < 0.0 {
-                            return Err(b.at(format!("{what}.z: below the floor (z < 0)")));
-                        }
-                        world.boxes.push(Aabb {
-                            x0: xs[0],
-                            x1: xs[1],
-                            y0: ys[0],
-                            y1: ys[1],
-                            z0: zs[0],
-                            z1: zs[1],
-                        });
+                        world.boxes.push(Self::box_node(b, &format!("{pre}boxes[{i}]"))?);
                     }
                 }
                 _ => {
-                    return Err(
-                        k.at(format!("unknown key {} (expected walls, wall_height, boxes)", k.describe()))
-                    )
+                    return Err(k
+                        .error(format!(
+                            "{lead}unknown key {} (expected walls, wall_height, boxes)",
+                            k.describe()
+                        ))
+                        .expected("walls, wall_height, boxes")
+                        .hint(k.text().and_then(|t| crate::yaml::hint(t, WORLD_KEYS))))
                 }
             }
         }
         Ok(world)
+    }
+
+    /// A box `{ x: [min, max], y: [min, max], z: [min, max] }` (`what` names it in messages).
+    fn box_node(b: &Node, what: &str) -> Result<Aabb, NodeError> {
+        let shape = "{ x: [min, max], y: [min, max], z: [min, max] }";
+        let Kind::Map(h) = &b.kind else {
+            return Err(b.error(format!("{what}: expected {shape}")).expected(shape));
+        };
+        let (mut x, mut y, mut z) = (None, None, None);
+        for (k, v) in h {
+            let slot = match k.text() {
+                Some("x") => &mut x,
+                Some("y") => &mut y,
+                Some("z") => &mut z,
+                _ => {
+                    return Err(k
+                        .error(format!("{what}: unknown key {} (expected x, y, z)", k.describe()))
+                        .expected("x, y, z")
+                        .hint(k.text().and_then(|t| crate::yaml::hint(t, ["x", "y", "z"]))))
+                }
+            };
+            if slot.is_some() {
+                return Err(k
+                    .error(format!("{what}: duplicate key {}", k.describe()))
+                    .expected("each key once"));
+            }
+            *slot = Some(v);
+        }
+        let range = |r: Option<&Node>, axis: &str| match r {
+            Some(r) => nums(r, 2, &format!("{what}.{axis}")),
+            None => Err(b.error(format!("{what}.{axis}: missing (expected [min, max])")).expected(shape)),
+        };
+        let (xs, ys) = (range(x, "x")?, range(y, "y")?);
+        let zs = match z {
+            None => vec![0.0, DEFAULT_BOX_HEIGHT],
+            Some(_) => range(z, "z")?,
+        };
+        if xs[0] >= xs[1] || ys[0] >= ys[1] || zs[0] >= zs[1] {
+            return Err(b
+                .error(format!("{what}: each range must be [min, max] with min < max"))
+                .expected("[min, max] with min < max"));
+        }
+        if zs[0] < 0.0 {
+            return Err(b.error(format!("{what}.z: below the floor (z < 0)")).expected("z min >= 0"));
+        }
+        Ok(Aabb { x0: xs[0], x1: xs[1], y0: ys[0], y1: ys[1], z0: zs[0], z1: zs[1] })
     }
 
     /// Distance of the first hit along the ray from `(ox, oy)` at `angle`, if any, against every
