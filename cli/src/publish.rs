@@ -22,14 +22,29 @@ fn pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
     PENDING.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
-/// Lists (`true`) or unlists (`false`) a temporary path.
+thread_local! {
+    /// The list, held by this thread for the whole life of a temporary file (see [`note`]).
+    static HELD: std::cell::RefCell<Option<std::sync::MutexGuard<'static, Vec<PathBuf>>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// Lists (`true`) or unlists (`false`) a temporary file of [`write_file`]. The list stays held
+/// from the one call to the other (the few milliseconds of a write), so a signal's clean-up
+/// waits until the file is renamed into place or removed, and never races its creation.
 fn note(path: &Path, exists: bool) {
-    let mut list = pending();
-    if exists {
-        list.push(path.to_path_buf());
-    } else if let Some(i) = list.iter().position(|p| p == path) {
-        list.swap_remove(i);
-    }
+    HELD.with(|held| {
+        let mut held = held.borrow_mut();
+        if exists {
+            let mut list = pending();
+            list.push(path.to_path_buf());
+            *held = Some(list);
+        } else {
+            let mut list = held.take().unwrap_or_else(pending);
+            if let Some(i) = list.iter().position(|p| p == path) {
+                list.swap_remove(i);
+            }
+        }
+    });
 }
 
 /// Removes every listed temporary path; the list is held, so no publish is half done.
@@ -199,11 +214,12 @@ impl StagedDir {
         static COUNT: AtomicU64 = AtomicU64::new(0);
         let n = COUNT.fetch_add(1, Ordering::Relaxed);
         let stage = parent.join(format!(".{name}.mpc-tmp-{}-{n}", std::process::id()));
-        note(&stage, true);
+        // Listed and made under the list's lock: a signal's clean-up sees both or neither.
+        let mut list = pending();
         if let Err(e) = std::fs::create_dir(&stage) {
-            note(&stage, false);
             return Err(format!("error: cannot create `{}`: {e}", stage.display()));
         }
+        list.push(stage.clone());
         Ok(Self { target, stage })
     }
 
