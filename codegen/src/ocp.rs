@@ -7,7 +7,7 @@
 
 use std::collections::HashMap;
 
-use mpc_spec::{BaseKind, ControlKind, Kinematics, PointLocation, Problem, StateKind};
+use mpc_spec::{BaseKind, ControlKind, Kinematics, Obstacles, PointLocation, Problem, StateKind};
 
 use crate::fk::{self, Pose};
 use crate::sym::{Arg, Graph, Id, Input};
@@ -255,7 +255,50 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
     let u = &w[sz.nx..sz.nx + sz.nu];
     let s = &w[sz.nx + sz.nu..];
     let xref = &p[sz.p_xref..sz.p_xref + sz.nx];
+    let target = &p[sz.p_target..sz.p_target + sz.nt];
 
+    let phi = dynamics(&mut g, problem, &sz, x, u, s);
+    let mut terms = tracking_terms(&mut g, problem, x, u, s, xref, &tune);
+    // Whole-body geometry: link poses at x (stage cost, CBF now) and at phi(w) (CBF next).
+    let geometry = problem.kinematics.as_ref().map(|k| Geometry::new(&mut g, problem, k, x));
+    if let Some(geo) = &geometry {
+        terms.extend(geo.end_effector_cost(&mut g, problem, target, false, &tune));
+    }
+    let cost = g.sum(terms);
+    let cbf = cbf_rows(&mut g, problem, &sz, x, &phi, &p, &tune, geometry.as_ref());
+    let terminal = terminal_cost(&mut g, problem, x, xref, target, &tune, geometry.as_ref());
+    let d = derivatives(&mut g, problem, &sz, &p, cost, &phi, &cbf, terminal);
+
+    let (mut link_poses, mut sphere_centers, mut end_effector) = (Vec::new(), Vec::new(), None);
+    if let (Some(geo), Some(k)) = (&geometry, &problem.kinematics) {
+        link_poses = k.links.iter().zip(&geo.links).map(|(l, p)| (l.link.clone(), *p)).collect();
+        sphere_centers = (0..k.spheres.len()).map(|i| geo.sphere_center(&mut g, k, i)).collect();
+        end_effector = geo.end_effector(&mut g, k);
+    }
+
+    StageFunctions {
+        link_poses,
+        sphere_centers,
+        end_effector,
+        graph: g,
+        sizes: sz,
+        phi,
+        g: cbf.rows,
+        cost,
+        cost_grad: d.cost_grad,
+        phi_jac: d.phi_jac,
+        g_jac: d.g_jac,
+        hess: d.hess,
+        hess_no_soft: d.hess_no_soft,
+        terminal,
+        terminal_grad: d.terminal_grad,
+        terminal_hess: d.terminal_hess,
+    }
+}
+
+/// The dynamics `phi(w) = x + dt f(x, u) + s`, with the continuous-time kinematics `f(x, u)`:
+/// the base's velocity turned by its heading, each joint's velocity control.
+fn dynamics(g: &mut Graph, problem: &Problem, sz: &Sizes, x: &[Id], u: &[Id], s: &[Id]) -> Vec<Id> {
     // Continuous-time kinematics f(x, u).
     let mut f = vec![g.constant(0.0); sz.nx];
     let heading = problem.state_index(StateKind::BaseHeading);
@@ -291,7 +334,7 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
         }
     }
     let dt = g.constant(problem.dt);
-    let phi: Vec<Id> = (0..sz.nx)
+    (0..sz.nx)
         .map(|i| {
             let step = g.mul(dt, f[i]);
             let next = g.add(x[i], step);
@@ -300,91 +343,93 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
                 None => next,
             }
         })
-        .collect();
+        .collect()
+}
 
-    // Stage cost (x - xref)' Q (x - xref) + u' R u + alpha1 ||s||^2, errors of wrapping states wrapped.
+/// The stage cost's terms but the end effector's: (x - xref)' Q (x - xref) + u' R u +
+/// alpha1 ||s||^2, errors of wrapping states wrapped.
+fn tracking_terms(
+    g: &mut Graph,
+    problem: &Problem,
+    x: &[Id],
+    u: &[Id],
+    s: &[Id],
+    xref: &[Id],
+    tune: &Tune,
+) -> Vec<Id> {
     let mut terms = Vec::new();
     for (i, st) in problem.states.iter().enumerate() {
-        let e = tracking_error(&mut g, x[i], xref[i], st.wraps);
+        let e = tracking_error(g, x[i], xref[i], st.wraps);
         let e2 = g.square(e);
-        let q = tune.value(&mut g, &format!("Q.{}", st.name), st.weight);
+        let q = tune.value(g, &format!("Q.{}", st.name), st.weight);
         terms.push(g.mul(q, e2));
     }
     for (k, c) in problem.controls.iter().enumerate() {
         let u2 = g.square(u[k]);
-        let r = tune.value(&mut g, &format!("R.{}", c.name), c.weight);
+        let r = tune.value(g, &format!("R.{}", c.name), c.weight);
         terms.push(g.mul(r, u2));
     }
     if let Some(slack) = &problem.dynamics_slack {
-        let a1 = tune.value(&mut g, "dynamics_slack.weight", slack.weight);
+        let a1 = tune.value(g, "dynamics_slack.weight", slack.weight);
         for &si in s {
             let s2 = g.square(si);
             terms.push(g.mul(a1, s2));
         }
     }
-    // Whole-body geometry: link poses at x (stage cost, CBF now) and at phi(w) (CBF next).
-    let geometry = problem.kinematics.as_ref().map(|k| Geometry::new(&mut g, problem, k, x));
-    if let Some(geo) = &geometry {
-        terms.extend(geo.end_effector_cost(
-            &mut g,
-            problem,
-            &p[sz.p_target..sz.p_target + sz.nt],
-            false,
-            &tune,
-        ));
-    }
-    let cost = g.sum(terms);
+    terms
+}
 
-    // Soft CBF rows through the dynamics: h(P(phi(w)), o_next) - (1 - gamma) h(P(x), o), for each
-    // obstacle point (outer) and clearance body (inner: base points, then spheres).
+/// One clearance body: its position now and next, its radius squared, and whether its distance
+/// is taken in the plane.
+type Body = ([Id; 3], [Id; 3], Id, bool);
+
+/// The soft CBF rows, with the bodies they keep clear and the decay `1 - gamma`.
+struct Cbf {
+    rows: Vec<Id>,
+    bodies: Vec<Body>,
+    decay: Id,
+}
+
+/// Soft CBF rows through the dynamics: h(P(phi(w)), o_next) - (1 - gamma) h(P(x), o), for each
+/// obstacle point (outer) and clearance body (inner: base points, then spheres).
+#[allow(clippy::too_many_arguments)]
+fn cbf_rows(
+    g: &mut Graph,
+    problem: &Problem,
+    sz: &Sizes,
+    x: &[Id],
+    phi: &[Id],
+    p: &[Id],
+    tune: &Tune,
+    geometry: Option<&Geometry>,
+) -> Cbf {
     let mut rows = Vec::new();
     // Each body: position now and next, radius, and whether its distance is taken in the plane.
-    let mut bodies: Vec<([Id; 3], [Id; 3], Id, bool)> = Vec::new();
+    let mut bodies: Vec<Body> = Vec::new();
     let mut decay = g.constant(1.0);
     if let Some(obs) = &problem.obstacles {
         let base_now = base_pose(problem, x);
-        let base_next = base_pose(problem, &phi);
+        let base_next = base_pose(problem, phi);
         decay = if sz.ntune > 0 {
             let one = g.constant(1.0);
-            let gamma = tune.value(&mut g, "obstacles.gamma", obs.gamma);
+            let gamma = tune.value(g, "obstacles.gamma", obs.gamma);
             g.sub(one, gamma)
         } else {
             g.constant(1.0 - obs.gamma)
         };
         let dim = sz.obs_dim;
         if let (Some(now), Some(next)) = (base_now, base_next) {
-            let zero = g.constant(0.0);
-            // r^2 = d_safe^2, or the point's own radius squared (a footprint circle): a
-            // constant, or the square of the run-time value.
-            let radius2 = |g: &mut Graph, name: String, r: f64| {
-                if sz.ntune > 0 {
-                    let d = tune.value(g, &name, r);
-                    g.square(d)
-                } else {
-                    g.constant(r * r)
-                }
-            };
-            let d_safe2 = radius2(&mut g, "obstacles.d_safe".into(), obs.d_safe);
-            for pt in &obs.points {
-                let r2 = match pt.radius {
-                    Some(r) => radius2(&mut g, format!("obstacles.points.{}.radius", pt.name), r),
-                    None => d_safe2,
-                };
-                let PointLocation::BaseFrame { x: ox, y: oy } = pt.location;
-                let a = point(&mut g, now, (ox, oy));
-                let b = point(&mut g, next, (ox, oy));
-                bodies.push(([a.0, a.1, zero], [b.0, b.1, zero], r2, true));
-            }
+            base_bodies(g, sz, obs, tune, now, next, &mut bodies);
         }
-        if let (Some(geo), Some(k), true) = (&geometry, &problem.kinematics, sz.nsphere > 0) {
-            let next = Geometry::new(&mut g, problem, k, &phi);
+        if let (Some(geo), Some(k), true) = (geometry, &problem.kinematics, sz.nsphere > 0) {
+            let next = Geometry::new(g, problem, k, phi);
             for (si, sphere) in k.spheres.iter().enumerate().take(sz.nsphere) {
-                let a = geo.sphere_center(&mut g, k, si);
-                let b = next.sphere_center(&mut g, k, si);
+                let a = geo.sphere_center(g, k, si);
+                let b = next.sphere_center(g, k, si);
                 // r^2 = (radius + margin)^2, the margin run-time data when tuned.
                 let r2 = if sz.ntune > 0 {
                     let radius = g.constant(sphere.radius);
-                    let margin = tune.value(&mut g, "obstacles.sphere_margin", obs.sphere_margin);
+                    let margin = tune.value(g, "obstacles.sphere_margin", obs.sphere_margin);
                     let r = g.add(radius, margin);
                     g.square(r)
                 } else {
@@ -398,35 +443,99 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
             let o: Vec<Id> = (0..dim).map(|c| p[sz.p_obs + dim * j + c]).collect();
             let on: Vec<Id> = (0..dim).map(|c| p[sz.p_obs_next + dim * j + c]).collect();
             for &(now, next, r2, planar) in &bodies {
-                let h_now = barrier(&mut g, &now, &o, r2, planar);
-                let h_next = barrier(&mut g, &next, &on, r2, planar);
+                let h_now = barrier(g, &now, &o, r2, planar);
+                let h_next = barrier(g, &next, &on, r2, planar);
                 let scaled = g.mul(decay, h_now);
                 rows.push(g.sub(h_next, scaled));
             }
         }
     }
+    Cbf { rows, bodies, decay }
+}
 
-    // Terminal cost over x = W[0..nx].
+/// The base's clearance points at the base pose now and next, into `bodies`.
+fn base_bodies(
+    g: &mut Graph,
+    sz: &Sizes,
+    obs: &Obstacles,
+    tune: &Tune,
+    now: (Id, Id, Id),
+    next: (Id, Id, Id),
+    bodies: &mut Vec<Body>,
+) {
+    let zero = g.constant(0.0);
+    // r^2 = d_safe^2, or the point's own radius squared (a footprint circle): a
+    // constant, or the square of the run-time value.
+    let radius2 = |g: &mut Graph, name: String, r: f64| {
+        if sz.ntune > 0 {
+            let d = tune.value(g, &name, r);
+            g.square(d)
+        } else {
+            g.constant(r * r)
+        }
+    };
+    let d_safe2 = radius2(g, "obstacles.d_safe".into(), obs.d_safe);
+    for pt in &obs.points {
+        let r2 = match pt.radius {
+            Some(r) => radius2(g, format!("obstacles.points.{}.radius", pt.name), r),
+            None => d_safe2,
+        };
+        let PointLocation::BaseFrame { x: ox, y: oy } = pt.location;
+        let a = point(g, now, (ox, oy));
+        let b = point(g, next, (ox, oy));
+        bodies.push(([a.0, a.1, zero], [b.0, b.1, zero], r2, true));
+    }
+}
+
+/// The terminal cost over x = W[0..nx]: the terminal weights' tracking, and the end effector's.
+fn terminal_cost(
+    g: &mut Graph,
+    problem: &Problem,
+    x: &[Id],
+    xref: &[Id],
+    target: &[Id],
+    tune: &Tune,
+    geometry: Option<&Geometry>,
+) -> Id {
     let mut terms = Vec::new();
     if problem.has_terminal_cost {
         for (i, st) in problem.states.iter().enumerate() {
-            let e = tracking_error(&mut g, x[i], xref[i], st.wraps);
+            let e = tracking_error(g, x[i], xref[i], st.wraps);
             let e2 = g.square(e);
-            let q = tune.value(&mut g, &format!("terminal.{}", st.name), st.terminal_weight);
+            let q = tune.value(g, &format!("terminal.{}", st.name), st.terminal_weight);
             terms.push(g.mul(q, e2));
         }
     }
-    if let Some(geo) = &geometry {
-        terms.extend(geo.end_effector_cost(
-            &mut g,
-            problem,
-            &p[sz.p_target..sz.p_target + sz.nt],
-            true,
-            &tune,
-        ));
+    if let Some(geo) = geometry {
+        terms.extend(geo.end_effector_cost(g, problem, target, true, tune));
     }
-    let terminal = g.sum(terms);
+    g.sum(terms)
+}
 
+/// The first and second derivatives of the stage and terminal functions.
+struct Derivatives {
+    cost_grad: Vec<Id>,
+    phi_jac: Vec<Id>,
+    g_jac: Vec<Id>,
+    terminal_grad: Vec<Id>,
+    hess: Vec<Id>,
+    hess_no_soft: Vec<Id>,
+    terminal_hess: Vec<Id>,
+}
+
+/// Differentiates the stage cost, the dynamics, the CBF rows and the terminal cost: the
+/// Jacobians, then the Hessians of the Lagrangians (with and without the soft rows).
+#[allow(clippy::too_many_arguments)]
+fn derivatives(
+    g: &mut Graph,
+    problem: &Problem,
+    sz: &Sizes,
+    p: &[Id],
+    cost: Id,
+    phi: &[Id],
+    cbf: &Cbf,
+    terminal: Id,
+) -> Derivatives {
     // Derivatives: one memo per variable, shared by every expression.
     let vars: Vec<Input> = (0..sz.nw).map(|i| Input { arg: Arg::W, index: i as u16 }).collect();
     let mut memos: Vec<HashMap<Id, Id>> = vec![HashMap::new(); sz.nw];
@@ -439,10 +548,10 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
         }
         out
     };
-    let cost_grad = jac(&mut g, &[cost], sz.nw);
-    let phi_jac = jac(&mut g, &phi, sz.nw);
-    let g_jac = jac(&mut g, &rows, sz.nw);
-    let terminal_grad = jac(&mut g, &[terminal], sz.nx);
+    let cost_grad = jac(g, &[cost], sz.nw);
+    let phi_jac = jac(g, phi, sz.nw);
+    let g_jac = jac(g, &cbf.rows, sz.nw);
+    let terminal_grad = jac(g, &[terminal], sz.nx);
 
     // Lagrangian gradient, then its lower-triangular Jacobian.
     let lam_phi: Vec<Id> = (0..sz.nx).map(|i| g.input(Arg::LamPhi, i)).collect();
@@ -450,7 +559,7 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
     let mut grad_l = Vec::with_capacity(sz.nw);
     let mut grad_l_no_soft = Vec::with_capacity(sz.nw);
     let npts = sz.nbody - sz.nsphere;
-    let soft = soft_gradient(&mut g, problem, &sz, &bodies, decay, npts, &p, &lam_g, &vars, &mut memos);
+    let soft = soft_gradient(g, problem, sz, &cbf.bodies, cbf.decay, npts, p, &lam_g, &vars, &mut memos);
     for j in 0..sz.nw {
         let mut t = vec![cost_grad[j]];
         for i in 0..sz.nx {
@@ -467,35 +576,10 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
         t.push(soft[j]);
         grad_l.push(g.sum(t));
     }
-    let hess = symmetric_hessian(&mut g, &grad_l, &vars, &mut memos, sz.nw);
-    let hess_no_soft = symmetric_hessian(&mut g, &grad_l_no_soft, &vars, &mut memos, sz.nw);
-    let terminal_hess = symmetric_hessian(&mut g, &terminal_grad, &vars, &mut memos, sz.nx);
-
-    let (mut link_poses, mut sphere_centers, mut end_effector) = (Vec::new(), Vec::new(), None);
-    if let (Some(geo), Some(k)) = (&geometry, &problem.kinematics) {
-        link_poses = k.links.iter().zip(&geo.links).map(|(l, p)| (l.link.clone(), *p)).collect();
-        sphere_centers = (0..k.spheres.len()).map(|i| geo.sphere_center(&mut g, k, i)).collect();
-        end_effector = geo.end_effector(&mut g, k);
-    }
-
-    StageFunctions {
-        link_poses,
-        sphere_centers,
-        end_effector,
-        graph: g,
-        sizes: sz,
-        phi,
-        g: rows,
-        cost,
-        cost_grad,
-        phi_jac,
-        g_jac,
-        hess,
-        hess_no_soft,
-        terminal,
-        terminal_grad,
-        terminal_hess,
-    }
+    let hess = symmetric_hessian(g, &grad_l, &vars, &mut memos, sz.nw);
+    let hess_no_soft = symmetric_hessian(g, &grad_l_no_soft, &vars, &mut memos, sz.nw);
+    let terminal_hess = symmetric_hessian(g, &terminal_grad, &vars, &mut memos, sz.nx);
+    Derivatives { cost_grad, phi_jac, g_jac, terminal_grad, hess, hess_no_soft, terminal_hess }
 }
 
 /// The soft rows' part of the Lagrangian gradient, `sum_r lam_r grad g_r`, factored by body.
