@@ -48,6 +48,8 @@ pub(crate) struct Args {
     pub json: bool,
     /// `reach`.
     pub scenario: Option<String>,
+    /// `simulate --scenario FILE.yaml`: a scenario file run on `--spec`.
+    pub scenario_file: Option<PathBuf>,
     pub tol: Option<f64>,
     pub max_iter: Option<usize>,
     pub time_limit: Option<f64>,
@@ -285,15 +287,11 @@ struct Simulate {
     /// end_effector [default: generated/specs/fetch_safe.yaml, next to fetch_seed.yaml]
     #[arg(long, value_name = "SPEC", value_parser = path())]
     spec: Option<PathBuf>,
-    /// `reach`: TIAGo's whole-body reach past a table and a shelf, against drive-then-reach
-    /// (its own spec, generated/specs/tiago_wb.yaml: not with --spec)
-    #[arg(
-        long,
-        value_name = "SCENARIO",
-        value_parser = OneOf::<Scenario>::new("--scenario"),
-        conflicts_with = "spec"
-    )]
-    scenario: Option<Scenario>,
+    /// A scenario file (YAML, docs/scenarios.md: world, start, targets, sensor, duration) run
+    /// on --spec; or `reach`: TIAGo's whole-body reach past a table and a shelf, against
+    /// drive-then-reach (its own spec, generated/specs/tiago_wb.yaml: not with --spec)
+    #[arg(long, value_name = "reach|FILE.yaml", value_parser = path())]
+    scenario: Option<PathBuf>,
     #[command(flatten)]
     sim: Loop,
     /// The directory of summary.json and the plots (each written atomically) [default:
@@ -418,12 +416,6 @@ enum Step {
     /// The whole step, each component floored near its bound: fewer Newton steps when bounds
     /// become active
     PerComponent,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum Scenario {
-    /// TIAGo's whole-body reach past a table and a shelf
-    Reach,
 }
 
 /// A value of `E` whose error names every value ("`--backend` is `generated` or `generic`, not
@@ -655,10 +647,24 @@ where
             a
         }
         Command::Simulate(c) => {
+            let reach = c.scenario.as_deref().is_some_and(|s| s == std::path::Path::new("reach"));
+            if reach && c.spec.is_some() {
+                return Err(usage_error(
+                    "simulate",
+                    "`--scenario reach` runs TIAGo's own spec and cannot be used with `--spec`; a scenario file (`--scenario FILE.yaml`) runs on any `--spec`",
+                ));
+            }
+            if c.scenario.is_some() && !reach && c.spec.is_none() {
+                return Err(usage_error(
+                    "simulate",
+                    "`--scenario FILE.yaml` runs on a spec: give it with `--spec SPEC`",
+                ));
+            }
             let mut a = Args {
                 command: "simulate".into(),
                 spec: c.spec,
-                scenario: c.scenario.map(|s| name(&s)),
+                scenario: reach.then(|| "reach".to_string()),
+                scenario_file: c.scenario.filter(|_| !reach),
                 out: c.out,
                 horizon: c.horizon.horizon,
                 urdf: c.urdf.urdf,
@@ -906,9 +912,12 @@ mod tests {
         fails("bench --horizons 20,x", "--horizons");
         fails("fk --state 0,0", "--spec <SPEC>");
         fails("fk --spec s.yaml --state", "--state");
-        fails("simulate --scenario fly", "`--scenario` is `reach`, not `fly`");
+        fails("simulate --scenario fly.yaml", "give it with `--spec SPEC`");
         // The reach scenario runs TIAGo's own spec: a --spec beside it was silently ignored.
-        fails("simulate --scenario reach --spec generated/specs/stretch.yaml", "cannot be used with");
+        fails(
+            "simulate --scenario reach --spec generated/specs/stretch.yaml",
+            "cannot be used with `--spec`",
+        );
         for bad in ["nan", "-1", "inf", "1.5", "-0.01", "x"] {
             fails(&format!("simulate --noise {bad}"), "--noise");
             fails(&format!("bench --noise {bad}"), "--noise");

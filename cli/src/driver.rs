@@ -71,6 +71,12 @@ pub(crate) fn needed(args: &Args) -> Result<Option<Vec<Generated>>, String> {
             crate::solve_inputs(args, &g)?;
             vec![g]
         }
+        "simulate" if args.scenario_file.is_some() => {
+            let g = crate::load(args, Some(spec))?;
+            // The scenario is read and checked against the spec before a driver is built.
+            crate::scenario::load(args, &g.problem)?;
+            vec![g]
+        }
         "simulate" if args.scenario.is_none() => {
             let g = crate::load(args, Some(spec))?;
             // Refused before a driver is built for it (a minute or more for a new spec).

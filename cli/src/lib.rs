@@ -15,10 +15,12 @@ mod bench;
 mod check;
 pub mod driver;
 mod fk;
+mod geometry;
 mod instance;
 mod out;
 mod publish;
 mod reach;
+mod scenario;
 mod trust;
 
 use std::ffi::OsString;
@@ -95,7 +97,11 @@ pub(crate) fn not_an_input(outputs: &[PathBuf], inputs: &[PathBuf]) -> Result<()
 
 /// The files this call reads besides the spec's own inputs: `--urdf`, `--instance`, `--world`.
 pub(crate) fn given_inputs(args: &Args) -> Vec<PathBuf> {
-    [&args.spec, &args.urdf, &args.instance, &args.world].into_iter().flatten().cloned().collect()
+    [&args.spec, &args.urdf, &args.instance, &args.world, &args.scenario_file]
+        .into_iter()
+        .flatten()
+        .cloned()
+        .collect()
 }
 
 /// The problems compiled into this binary besides the reference ones (a driver's).
@@ -210,6 +216,11 @@ pub struct Compiled {
     pub(crate) solve: fn(&InstanceFile, usize, &instance::SolveOptions) -> Result<SolutionFile, Vec<String>>,
     pub(crate) simulate: fn(&World, &SimConfig) -> Result<Run, SimError>,
     pub(crate) bench: bench::RowFn,
+    pub(crate) scenario: fn(
+        &Args,
+        &mpc_sim::scenario::Scenario,
+        &mpc_sim::scenario_run::Geometry,
+    ) -> Result<scenario::Runs, String>,
 }
 
 /// The entry of problem `P`, whose generated module has this `FINGERPRINT`.
@@ -220,6 +231,7 @@ pub fn entry<P: Ocp>(fingerprint: u64) -> Compiled {
         solve: instance::solve::<P>,
         simulate: simulate_shown::<P>,
         bench: bench::row::<P>,
+        scenario: scenario::run::<P>,
     }
 }
 
@@ -408,6 +420,7 @@ pub(crate) fn simulate_output(rel: &Path) -> bool {
             f == "summary.json"
                 || mpc_sim::plot::FILES.contains(&f)
                 || mpc_sim::reach_plot::FILES.contains(&f)
+                || mpc_sim::scenario_run::PLOT_FILES.contains(&f)
         })
     };
     match rel.strip_prefix("fetch_seed") {
@@ -428,6 +441,9 @@ struct Report {
 fn simulate(args: &Args) -> Result<(), String> {
     if args.scenario.is_some() {
         return reach::simulate(args);
+    }
+    if args.scenario_file.is_some() {
+        return scenario::simulate(args);
     }
     let world = world(args)?;
     let default_run = args.spec.is_none();

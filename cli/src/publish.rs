@@ -62,8 +62,13 @@ fn clean(list: &mut Vec<PathBuf>) {
                 let mut away = p.clone().into_os_string();
                 away.push("0");
                 if std::fs::rename(&p, &away).is_ok() {
-                    if std::fs::File::create_new(&p).is_ok() {
-                        blockers.push(p);
+                    // The main thread may make it again between the rename and the file.
+                    for _ in 0..100 {
+                        if std::fs::File::create_new(&p).is_ok() {
+                            blockers.push(p);
+                            break;
+                        }
+                        let _ = std::fs::remove_dir_all(&p);
                     }
                     let _ = std::fs::remove_dir_all(&away);
                 } else {
@@ -87,17 +92,24 @@ pub(crate) fn exit(code: i32) -> ! {
     std::process::exit(code)
 }
 
-/// Removes the temporary paths on SIGINT, SIGTERM and SIGHUP, then exits with 128 + the signal's
-/// number, as a shell reports a process that the signal ended. Installed once, by `main_with`.
+/// Removes the temporary paths on SIGINT, SIGTERM and SIGHUP, then ends the process by the
+/// signal's default action (a shell reports 128 + its number). Installed once, by `main_with`.
 pub(crate) fn on_signals() {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else { return };
     let _ = std::thread::Builder::new().name("mpc-signals".into()).spawn(move || {
         if let Some(sig) = signals.forever().next() {
-            // Held to the end: a publish in progress finishes its rename first, and no new one
+            // The simulator writes no more, and what it had under way ends; then the list,
+            // held to the end: a publish in progress finishes its rename first, and no new one
             // starts.
+            mpc_sim::files::stop_writes();
+            std::thread::sleep(std::time::Duration::from_millis(20));
             let mut list = pending();
             clean(&mut list);
+            // Then the signal's own default: the process ends at once (a shell sees 128 + the
+            // signal), with no time for the main thread to write again, as `exit` would give it
+            // while libc runs its exit handlers.
+            let _ = signal_hook::low_level::emulate_default_handler(sig);
             std::process::exit(128 + sig);
         }
     });

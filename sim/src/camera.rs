@@ -90,6 +90,41 @@ impl DepthCamera {
         (o, d)
     }
 
+    /// One frame of `world` from a camera at `origin` (map frame) whose axes (x forward, y
+    /// left, z up: the columns of the row-major `rot`) are those of a sensor frame placed
+    /// anywhere on the robot; the configuration's `mount` and `pitch` are not used (they are in
+    /// the pose). The same points as [`DepthCamera::capture`] for
+    /// `origin = base + Rz(theta) mount` and `rot = Rz(theta) Ry(pitch)`.
+    pub fn capture_from(&mut self, world: &World, origin: [f64; 3], rot: &[f64; 9]) -> &[[f64; 3]] {
+        let c = self.config;
+        let (rows, cols) = (c.rows.max(1), c.cols.max(1));
+        let frac = |i: usize, n: usize| if n > 1 { i as f64 / (n - 1) as f64 - 0.5 } else { 0.0 };
+        self.len = 0;
+        for row in 0..rows {
+            for col in 0..cols {
+                let (u, v) = (
+                    (0.5 * c.hfov).tan() * 2.0 * frac(col, c.cols),
+                    (0.5 * c.vfov).tan() * 2.0 * frac(row, c.rows),
+                );
+                let n = (1.0 + u * u + v * v).sqrt();
+                let f = [1.0 / n, -u / n, -v / n];
+                let d = [
+                    rot[0] * f[0] + rot[1] * f[1] + rot[2] * f[2],
+                    rot[3] * f[0] + rot[4] * f[1] + rot[5] * f[2],
+                    rot[6] * f[0] + rot[7] * f[1] + rot[8] * f[2],
+                ];
+                let Some(t) = world.ray_cast3(origin, d) else { continue };
+                if t > c.range_max {
+                    continue;
+                }
+                let t = if c.noise_std > 0.0 { t + c.noise_std * self.rng.gaussian() } else { t };
+                self.points[self.len] = [origin[0] + t * d[0], origin[1] + t * d[1], origin[2] + t * d[2]];
+                self.len += 1;
+            }
+        }
+        &self.points[..self.len]
+    }
+
     /// One frame of `world` from the base pose `(x, y, theta)`: the map-frame points of the rays
     /// that hit a box or a wall within range (the floor returns nothing, see
     /// [`World::ray_cast3`]), in row-major ray order.

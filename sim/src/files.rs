@@ -25,6 +25,33 @@ pub fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>, String> {
     Ok(bytes)
 }
 
+/// Set by [`stop_writes`].
+static STOPPED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// From now on every write of this crate ([`write_atomic`], [`create_dir_all`]) fails: a
+/// program that removes its partial outputs when it is interrupted (`mpc` on SIGTERM) calls it
+/// first, so that nothing is written again behind its clean-up.
+pub fn stop_writes() {
+    STOPPED.store(true, std::sync::atomic::Ordering::SeqCst);
+}
+
+fn stopped() -> std::io::Result<()> {
+    if STOPPED.load(std::sync::atomic::Ordering::SeqCst) {
+        Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "writes stopped: the program is ending"))
+    } else {
+        Ok(())
+    }
+}
+
+/// `std::fs::create_dir_all`, unless writes are stopped ([`stop_writes`]).
+///
+/// # Errors
+/// As `std::fs::create_dir_all`, or when writes are stopped.
+pub fn create_dir_all(dir: &Path) -> std::io::Result<()> {
+    stopped()?;
+    std::fs::create_dir_all(dir)
+}
+
 /// Writes `bytes` to `path` atomically: into a new temporary file in the same directory
 /// (`.<name>.<pid>.<n>.tmp`), synced, then renamed over `path`, so that a reader sees the old
 /// file or the new one, never a part. On an error the temporary file is removed and the old
@@ -36,6 +63,7 @@ pub fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>, String> {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNT: AtomicU64 = AtomicU64::new(0);
+    stopped()?;
     if path.as_os_str().is_empty() {
         return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "empty path"));
     }

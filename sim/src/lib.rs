@@ -16,6 +16,8 @@
 //! - [`files`]: inputs read within a size cap (regular files only), outputs written atomically;
 //! - [`metrics`]: solve times, statuses, tracking RMS, clearance, goal time, `summary.json`;
 //! - [`plot`]: SVG plots;
+//! - [`scenario`]: scenario files, a closed-loop run of any spec as data, and
+//!   [`scenario_run`], its loop for any base, sensor and task;
 //! - [`reach`]: the whole-body reach scenario (depth camera, 3-D voxels, whole-body against
 //!   drive-then-reach) and [`reach_plot`], its plots.
 //!
@@ -41,6 +43,10 @@ pub mod plot;
 pub mod reach;
 pub mod reach_plot;
 pub mod run;
+pub mod scenario;
+mod scenario_decode;
+pub mod scenario_run;
+pub mod scenario_summary;
 pub mod world;
 mod yaml;
 

@@ -269,7 +269,7 @@ impl Summary {
 /// Writes `value` as `summary.json` (pretty, newline-terminated) into `dir`, created if needed,
 /// atomically ([`crate::files::write_atomic`]); returns its path.
 pub fn write_summary(dir: &Path, value: &serde_json::Value) -> std::io::Result<std::path::PathBuf> {
-    std::fs::create_dir_all(dir)?;
+    crate::files::create_dir_all(dir)?;
     let path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
     crate::files::write_atomic(&path, (text + "\n").as_bytes())?;

@@ -308,7 +308,7 @@ pub(crate) fn write_svg(path: &Path, text: &str) -> Result<(), PlotError> {
 /// When a plot cannot be drawn or written.
 pub fn write_plots(run: &Run, dir: impl AsRef<Path>) -> Result<Vec<PathBuf>, PlotError> {
     let dir = dir.as_ref();
-    std::fs::create_dir_all(dir).map_err(pe)?;
+    crate::files::create_dir_all(dir).map_err(pe)?;
     let mut written = Vec::new();
     for (name, draw) in PLOTS {
         let path = dir.join(name);

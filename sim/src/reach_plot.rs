@@ -55,9 +55,16 @@ fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), PlotError> {
     chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(pe)
 }
 
-fn top(root: &Root<'_>, world: &World, c: &ReachConfig, runs: [&ReachRun; 2]) -> Result<(), PlotError> {
+/// The runs' names and colours, in order (whole-body, then drive-then-reach).
+const RUNS: [(RGBColor, &str); 2] = [(WB, "whole-body"), (SEQ, "drive-then-reach")];
+
+fn top(root: &Root<'_>, world: &World, targets: &[[f64; 3]], runs: &[&ReachRun]) -> Result<(), PlotError> {
     // The boxes near the paths, clipped (the walls are not drawn here).
-    let path: Vec<(f64, f64)> = runs.iter().flat_map(|r| r.steps.iter().map(|s| (s.x[0], s.x[1]))).collect();
+    let path: Vec<(f64, f64)> = runs
+        .iter()
+        .flat_map(|r| r.steps.iter().map(|s| (s.x[0], s.x[1])))
+        .chain(targets.iter().map(|t| (t[0], t[1])))
+        .collect();
     let boxes_only = World { walls: Vec::new(), ..world.clone() };
     let (_, boxes, xs, ys) = crate::plot::map_view(&boxes_only, &path, 0.3);
     let caption = "Top view: base (thick) and end-effector (thin) paths";
@@ -68,17 +75,18 @@ fn top(root: &Root<'_>, world: &World, c: &ReachConfig, runs: [&ReachRun; 2]) ->
             Rectangle::new([(b.x0, b.y0), (b.x1, b.y1)], BLACK.mix(shade).filled())
         }))
         .map_err(pe)?;
-    for (run, color, name) in [(runs[0], WB, "whole-body"), (runs[1], SEQ, "drive-then-reach")] {
+    for (run, (color, name)) in runs.iter().zip(RUNS) {
         chart
             .draw_series(LineSeries::new(run.steps.iter().map(|s| (s.x[0], s.x[1])), color.stroke_width(3)))
             .map_err(pe)?
             .label(name)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
-        chart
-            .draw_series(LineSeries::new(run.steps.iter().map(|s| (s.ee[0], s.ee[1])), color.stroke_width(1)))
-            .map_err(pe)?;
+        let ee = run.steps.iter().filter(|s| s.ee[0].is_finite()).map(|s| (s.ee[0], s.ee[1]));
+        chart.draw_series(LineSeries::new(ee, color.stroke_width(1))).map_err(pe)?;
     }
-    chart.draw_series([Cross::new((c.target[0], c.target[1]), 8, BLACK.stroke_width(2))]).map_err(pe)?;
+    chart
+        .draw_series(targets.iter().map(|t| Cross::new((t[0], t[1]), 8, BLACK.stroke_width(2))))
+        .map_err(pe)?;
     legend(&mut chart)?;
     Ok(())
 }
@@ -86,7 +94,7 @@ fn top(root: &Root<'_>, world: &World, c: &ReachConfig, runs: [&ReachRun; 2]) ->
 fn side(
     root: &Root<'_>,
     world: &World,
-    c: &ReachConfig,
+    targets: &[[f64; 3]],
     run: &ReachRun,
     radii: &[f64],
 ) -> Result<(), PlotError> {
@@ -137,7 +145,9 @@ fn side(
             .draw_series(LineSeries::new(s.spheres.iter().map(|p| (p[0], p[2])), WB.mix(shade)))
             .map_err(pe)?;
     }
-    chart.draw_series([Cross::new((c.target[0], c.target[2]), 8, BLACK.stroke_width(2))]).map_err(pe)?;
+    chart
+        .draw_series(targets.iter().map(|t| Cross::new((t[0], t[2]), 8, BLACK.stroke_width(2))))
+        .map_err(pe)?;
     Ok(())
 }
 
@@ -145,12 +155,16 @@ fn over_time(
     root: &Root<'_>,
     caption: &str,
     y_desc: &str,
-    runs: [&ReachRun; 2],
+    runs: &[&ReachRun],
     value: impl Fn(&crate::reach::ReachStep) -> Vec<f64>,
     lines: &[(f64, &str)],
 ) -> Result<(), PlotError> {
     let t_end = runs.iter().map(|r| r.steps.len() as f64 * r.dt).fold(1.0, f64::max);
-    let all = runs.iter().flat_map(|r| r.steps.iter().flat_map(&value)).chain(lines.iter().map(|l| l.0));
+    let all = runs
+        .iter()
+        .flat_map(|r| r.steps.iter().flat_map(&value))
+        .filter(|v| v.is_finite())
+        .chain(lines.iter().map(|l| l.0));
     let mut chart = chart(root, caption, 0.0..t_end, range(all, 0.01), ("t (s)", y_desc))?;
     for &(y, name) in lines {
         chart
@@ -159,11 +173,15 @@ fn over_time(
             .label(name)
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));
     }
-    for (run, color, name) in [(runs[0], WB, "whole-body"), (runs[1], SEQ, "drive-then-reach")] {
-        let width = value(&run.steps[0]).len();
+    for (run, (color, name)) in runs.iter().zip(RUNS) {
+        let width = run.steps.first().map_or(0, |s| value(s).len());
         for b in 0..width {
             let series = LineSeries::new(
-                run.steps.iter().enumerate().map(|(i, s)| ((i + 1) as f64 * run.dt, value(s)[b])),
+                run.steps
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| ((i + 1) as f64 * run.dt, value(s)[b]))
+                    .filter(|p| p.1.is_finite()),
                 color.mix(if b == 0 { 1.0 } else { 0.6 }),
             );
             let drawn = chart.draw_series(series).map_err(pe)?;
@@ -193,16 +211,41 @@ pub fn write_plots(
     radii: &[f64],
     margin: f64,
 ) -> Result<Vec<PathBuf>, PlotError> {
-    let dir = dir.as_ref();
-    std::fs::create_dir_all(dir).map_err(pe)?;
-    if whole_body.steps.is_empty() || sequential.steps.is_empty() {
+    write_plots_of(dir.as_ref(), &FILES, world, &[config.target], &[whole_body, sequential], radii, margin)
+}
+
+/// The plots of one or two runs (the second: drive-then-reach) against `targets`, under the
+/// names `files` (top, side, clearance, end-effector error, solve time); the side view and the
+/// end-effector error are drawn only when the runs have spheres and targets.
+///
+/// # Errors
+/// When a plot cannot be drawn or written.
+pub fn write_plots_of(
+    dir: &Path,
+    files: &[&str; 5],
+    world: &World,
+    targets: &[[f64; 3]],
+    runs: &[&ReachRun],
+    radii: &[f64],
+    margin: f64,
+) -> Result<Vec<PathBuf>, PlotError> {
+    crate::files::create_dir_all(dir).map_err(pe)?;
+    if runs.is_empty() || runs.iter().any(|r| r.steps.is_empty()) {
         return Err(PlotError("nothing to plot: a run has no steps".into()));
     }
-    let runs = [whole_body, sequential];
-    let paths: Vec<PathBuf> = FILES.iter().map(|f| dir.join(f)).collect();
-    let texts = [
-        svg((900, 600), |r| top(r, world, config, runs))?,
-        svg((900, 500), |r| side(r, world, config, whole_body, radii))?,
+    let mut written = Vec::new();
+    let mut put = |name: &str, text: String| -> Result<(), PlotError> {
+        let path = dir.join(name);
+        write_svg(&path, &text)?;
+        written.push(path);
+        Ok(())
+    };
+    put(files[0], svg((900, 600), |r| top(r, world, targets, runs))?)?;
+    if !radii.is_empty() {
+        put(files[1], svg((900, 500), |r| side(r, world, targets, runs[0], radii))?)?;
+    }
+    put(
+        files[2],
         svg((900, 450), |r| {
             over_time(
                 r,
@@ -213,15 +256,20 @@ pub fn write_plots(
                 &[(margin, "sphere margin"), (0.0, "contact")],
             )
         })?,
-        svg((900, 450), |r| {
-            over_time(r, "End-effector error", "error (m)", runs, |s| vec![s.ee_error], &[(0.02, "2 cm")])
-        })?,
+    )?;
+    if !targets.is_empty() {
+        put(
+            files[3],
+            svg((900, 450), |r| {
+                over_time(r, "End-effector error", "error (m)", runs, |s| vec![s.ee_error], &[(0.02, "2 cm")])
+            })?,
+        )?;
+    }
+    put(
+        files[4],
         svg((900, 450), |r| {
             over_time(r, "Solve time per step", "solve time (ms)", runs, |s| vec![s.solve_time * 1e3], &[])
         })?,
-    ];
-    for (path, text) in paths.iter().zip(&texts) {
-        write_svg(path, text)?;
-    }
-    Ok(paths)
+    )?;
+    Ok(written)
 }
