@@ -37,6 +37,10 @@ use alloc::{vec, vec::Vec};
 use crate::math::Float as _;
 use crate::voxel::{Nearest, VoxelGrid};
 
+/// The order of the obstacles a pipeline writes: defined with the code both pipelines share
+/// (`voxel`, below this module and [`crate::cloud`]), and public here.
+pub use crate::voxel::SlotOrder;
+
 /// Default beam capacity of a scan: 2,048, enough for the common 270° scanners
 /// (1,081 beams at 0.25°, 811 at 0.33°) and 360° ones up to 0.18°.
 pub const MAX_BEAMS: usize = 2048;
@@ -54,28 +58,6 @@ pub const MAX_BEAMS: usize = 2048;
 /// stays 0 and its multiplier vanishes: the padding never changes the solution. (1 km keeps `h`
 /// far from the range where `f64` loses the metre-scale terms.)
 pub const PAD_DISTANCE: f64 = 1000.0;
-
-/// The order of the `K` obstacles a pipeline writes (the solver's soft rows, one per obstacle).
-///
-/// The problem does not depend on it: every obstacle row has the same form and weight, so a
-/// permutation of the obstacles permutes the rows' slacks and multipliers and leaves the
-/// solution as it was. A warm start does depend on it: the previous solution's slack and
-/// multiplier of row `j` are a good start for row `j` only if row `j` still holds the same
-/// obstacle. Nearest first, the rows are re-sorted by distance at every scan as the robot
-/// drives past a box, and the warm multipliers land on the wrong obstacles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum SlotOrder {
-    /// Nearest first, ties in first-appearance order: the seed's order, bit for bit (the
-    /// default).
-    #[default]
-    NearestFirst,
-    /// The same `K` points, each centroid in the slot it held in the previous scan when it lies
-    /// within one voxel edge of the centroid that slot held (the nearest such free slot; the
-    /// points taken nearest first); new centroids take the freed slots in index order, then the
-    /// padding. For a closed loop that warm starts the solver: on the demo loops it cuts the
-    /// Newton steps (see the README's "Shift policy and obstacle slots").
-    Stable,
-}
 
 /// A 2-D LIDAR scan (the fields of a ROS `sensor_msgs/LaserScan` that the pipeline reads).
 #[derive(Debug, Clone, Copy)]

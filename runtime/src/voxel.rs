@@ -1,10 +1,11 @@
 //! What the 2-D scan pipeline ([`crate::perception`]) and the 3-D cloud pipeline
 //! ([`crate::cloud`]) share: a voxel grid that sums points per voxel in first-appearance order,
-//! and the stable selection of the `K` nearest centroids. Both allocate once and never again.
-//! Each pipeline computes its own voxel keys (the 2-D one truncates toward zero, as the seed
-//! does; the 3-D one floors) and its own distance.
+//! the stable selection of the `K` nearest centroids, and the order of the obstacles they write
+//! ([`SlotOrder`], public as `perception::SlotOrder` and `cloud::SlotOrder`). Both allocate once
+//! and never again. Each pipeline computes its own voxel keys (the 2-D one truncates toward
+//! zero, as the seed does; the 3-D one floors) and its own distance. This module imports neither
+//! pipeline.
 
-use crate::perception::SlotOrder;
 use alloc::{vec, vec::Vec};
 
 const EMPTY: u32 = u32::MAX;
@@ -152,8 +153,30 @@ impl<const D: usize> Nearest<D> {
     }
 }
 
+/// The order of the `K` obstacles a pipeline writes (the solver's soft rows, one per obstacle).
+///
+/// The problem does not depend on it: every obstacle row has the same form and weight, so a
+/// permutation of the obstacles permutes the rows' slacks and multipliers and leaves the
+/// solution as it was. A warm start does depend on it: the previous solution's slack and
+/// multiplier of row `j` are a good start for row `j` only if row `j` still holds the same
+/// obstacle. Nearest first, the rows are re-sorted by distance at every scan as the robot
+/// drives past a box, and the warm multipliers land on the wrong obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SlotOrder {
+    /// Nearest first, ties in first-appearance order: the seed's order, bit for bit (the
+    /// default).
+    #[default]
+    NearestFirst,
+    /// The same `K` points, each centroid in the slot it held in the previous scan when it lies
+    /// within one voxel edge of the centroid that slot held (the nearest such free slot; the
+    /// points taken nearest first); new centroids take the freed slots in index order, then the
+    /// padding. For a closed loop that warm starts the solver: on the demo loops it cuts the
+    /// Newton steps (see the README's "Shift policy and obstacle slots").
+    Stable,
+}
+
 /// Where the `K` kept points go in the obstacle buffer: nearest first, or each in the slot it
-/// held in the previous scan (see [`crate::perception::SlotOrder`]). Its two flag buffers are
+/// held in the previous scan (see [`SlotOrder`]). Its two flag buffers are
 /// allocated once.
 #[derive(Debug, Clone)]
 pub(crate) struct Slots {
