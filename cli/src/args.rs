@@ -14,7 +14,7 @@ use mpc_runtime::perception::SlotOrder;
 use mpc_runtime::solver::{MuStrategy, ShiftPolicy, WarmStep};
 
 /// What a command reads from its command line, whichever command it is (`None`: not given).
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub(crate) struct Args {
     /// `check`, `generate`, `solve`, `simulate`, `bench`, `fk` or `completions`.
     pub command: String,
@@ -48,8 +48,12 @@ pub(crate) struct Args {
     pub json: bool,
     /// `reach`.
     pub scenario: Option<String>,
-    /// `simulate --scenario FILE.yaml`: a scenario file run on `--spec`.
-    pub scenario_file: Option<PathBuf>,
+    /// `simulate --scenario FILE.yaml` (repeatable): scenario files run on `--spec`.
+    pub scenario_files: Vec<PathBuf>,
+    /// `simulate --seeds A..B`: every seed from A to B (inclusive), each a run.
+    pub seeds: Option<(u64, u64)>,
+    /// No progress lines (runs in parallel).
+    pub quiet: bool,
     pub tol: Option<f64>,
     pub max_iter: Option<usize>,
     pub time_limit: Option<f64>,
@@ -290,8 +294,12 @@ struct Simulate {
     /// A scenario file (YAML, docs/scenarios.md: world, start, targets, sensor, duration) run
     /// on --spec; or `reach`: TIAGo's whole-body reach past a table and a shelf, against
     /// drive-then-reach (its own spec, generated/specs/tiago_wb.yaml: not with --spec)
-    #[arg(long, value_name = "reach|FILE.yaml", value_parser = path())]
-    scenario: Option<PathBuf>,
+    #[arg(long, value_name = "reach|FILE.yaml", value_parser = path(), action = clap::ArgAction::Append)]
+    scenario: Vec<PathBuf>,
+    /// Runs every seed from A to B (inclusive, at most 1,000 runs) of each --scenario file, in
+    /// parallel on all cores: one summary per run under --out and a sweep.json table
+    #[arg(long, value_name = "A..B", value_parser = seeds)]
+    seeds: Option<(u64, u64)>,
     #[command(flatten)]
     sim: Loop,
     /// The directory of summary.json and the plots (each written atomically) [default:
@@ -480,6 +488,22 @@ fn horizon(v: &str) -> Result<usize, String> {
     }
 }
 
+/// The most runs of one `--seeds` range.
+pub(crate) const MAX_SEEDS: u64 = 1_000;
+
+/// `--seeds A..B`: A to B inclusive, A <= B, at most [`MAX_SEEDS`] of them.
+fn seeds(v: &str) -> Result<(u64, u64), String> {
+    let bad = || {
+        format!("`--seeds` is a range `A..B` of whole numbers, A <= B, at most {MAX_SEEDS} seeds, not `{v}`")
+    };
+    let (a, b) = v.split_once("..").ok_or_else(bad)?;
+    let (a, b): (u64, u64) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+    if a > b || b - a >= MAX_SEEDS {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
 /// `--max-iter`: the spec's range of `solver.max_iterations`.
 fn max_iter(v: &str) -> Result<usize, String> {
     use mpc_spec::MAX_ITERATIONS;
@@ -647,14 +671,26 @@ where
             a
         }
         Command::Simulate(c) => {
-            let reach = c.scenario.as_deref().is_some_and(|s| s == std::path::Path::new("reach"));
+            let reach = c.scenario.iter().any(|s| s == std::path::Path::new("reach"));
+            if reach && c.scenario.len() > 1 {
+                return Err(usage_error(
+                    "simulate",
+                    "`--scenario reach` runs alone, not beside other scenarios",
+                ));
+            }
+            if c.seeds.is_some() && (c.scenario.is_empty() || reach) {
+                return Err(usage_error(
+                    "simulate",
+                    "`--seeds` runs scenario files: give `--scenario FILE.yaml`",
+                ));
+            }
             if reach && c.spec.is_some() {
                 return Err(usage_error(
                     "simulate",
                     "`--scenario reach` runs TIAGo's own spec and cannot be used with `--spec`; a scenario file (`--scenario FILE.yaml`) runs on any `--spec`",
                 ));
             }
-            if c.scenario.is_some() && !reach && c.spec.is_none() {
+            if !c.scenario.is_empty() && !reach && c.spec.is_none() {
                 return Err(usage_error(
                     "simulate",
                     "`--scenario FILE.yaml` runs on a spec: give it with `--spec SPEC`",
@@ -664,7 +700,8 @@ where
                 command: "simulate".into(),
                 spec: c.spec,
                 scenario: reach.then(|| "reach".to_string()),
-                scenario_file: c.scenario.filter(|_| !reach),
+                scenario_files: if reach { Vec::new() } else { c.scenario },
+                seeds: c.seeds,
                 out: c.out,
                 horizon: c.horizon.horizon,
                 urdf: c.urdf.urdf,
@@ -913,6 +950,12 @@ mod tests {
         fails("fk --state 0,0", "--spec <SPEC>");
         fails("fk --spec s.yaml --state", "--state");
         fails("simulate --scenario fly.yaml", "give it with `--spec SPEC`");
+        for bad in ["1", "3..1", "0..1000", "a..b", "1..-2"] {
+            fails(&format!("simulate --spec s.yaml --scenario f.yaml --seeds {bad}"), "`--seeds` is a range");
+        }
+        fails("simulate --seeds 1..8", "give `--scenario FILE.yaml`");
+        let a = args("simulate --spec s.yaml --scenario a.yaml --scenario b.yaml --seeds 1..8").unwrap();
+        assert_eq!((a.scenario_files.len(), a.seeds), (2, Some((1, 8))));
         // The reach scenario runs TIAGo's own spec: a --spec beside it was silently ignored.
         fails(
             "simulate --scenario reach --spec generated/specs/stretch.yaml",

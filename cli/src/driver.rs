@@ -71,10 +71,10 @@ pub(crate) fn needed(args: &Args) -> Result<Option<Vec<Generated>>, String> {
             crate::solve_inputs(args, &g)?;
             vec![g]
         }
-        "simulate" if args.scenario_file.is_some() => {
+        "simulate" if !args.scenario_files.is_empty() => {
             let g = crate::load(args, Some(spec))?;
-            // The scenario is read and checked against the spec before a driver is built.
-            crate::scenario::load(args, &g.problem)?;
+            // The scenarios are read and checked against the spec before a driver is built.
+            crate::scenario::load_all(args, &g.problem)?;
             vec![g]
         }
         "simulate" if args.scenario.is_none() => {

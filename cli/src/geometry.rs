@@ -10,7 +10,7 @@ use mpc_codegen::ocp::Geometry as GraphGeometry;
 use mpc_codegen::sym::{Arg, Graph, Id};
 use mpc_runtime::math::pose_from_matrix;
 use mpc_sim::scenario::Scenario;
-use mpc_sim::scenario_run::{BasePoint, Geometry, LinkPose};
+use mpc_sim::scenario_run::{BasePoint, Geometry, LinkPose, StateFn};
 use mpc_spec::{BaseKind, JointMotion, KinJoint, LinkPath, PointLocation, Problem};
 
 /// The URDF a spec reads, if any.
@@ -167,10 +167,7 @@ fn path_pose(joints: &[KinJoint], q: &dyn Fn(usize) -> Option<f64>) -> Tf {
 ///
 /// # Errors
 /// A URDF that cannot be read as a tree, or a link it lacks.
-fn link_pose_fn(
-    problem: &Problem,
-    link: &str,
-) -> Result<Arc<dyn Fn(&[f64]) -> LinkPose + Send + Sync>, String> {
+fn link_pose_fn(problem: &Problem, link: &str) -> Result<StateFn<LinkPose>, String> {
     let urdf = urdf_of(problem).ok_or_else(|| format!("`{}` has no URDF", problem.name))?;
     let tree = mpc_spec::kinematics::tree(urdf)?;
     let root = problem.kinematics.as_ref().map_or(tree.root.clone(), |k| k.root.clone());
@@ -211,14 +208,14 @@ pub(crate) fn of(problem: &Problem, scenario: &Scenario) -> Result<Geometry, Str
             let v = e.eval(x);
             let m: [f64; 12] = v[..12].try_into().expect("12 values");
             pose_from_matrix(&m)
-        }) as Arc<dyn Fn(&[f64]) -> [f64; 7] + Send + Sync>
+        }) as StateFn<[f64; 7]>
     });
     let spheres = eval.clone().filter(|e| e.spheres > 0).map(|e| {
         Arc::new(move |x: &[f64]| {
             let v = e.eval(x);
             let at = if e.end_effector { 12 } else { 0 };
             v[at..at + 3 * e.spheres].to_vec()
-        }) as Arc<dyn Fn(&[f64]) -> Vec<f64> + Send + Sync>
+        }) as StateFn<Vec<f64>>
     });
     let k = problem.kinematics.as_ref();
     let obstacles = problem.obstacles.as_ref();

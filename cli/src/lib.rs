@@ -97,9 +97,10 @@ pub(crate) fn not_an_input(outputs: &[PathBuf], inputs: &[PathBuf]) -> Result<()
 
 /// The files this call reads besides the spec's own inputs: `--urdf`, `--instance`, `--world`.
 pub(crate) fn given_inputs(args: &Args) -> Vec<PathBuf> {
-    [&args.spec, &args.urdf, &args.instance, &args.world, &args.scenario_file]
+    [&args.spec, &args.urdf, &args.instance, &args.world]
         .into_iter()
         .flatten()
+        .chain(&args.scenario_files)
         .cloned()
         .collect()
 }
@@ -423,9 +424,17 @@ pub(crate) fn simulate_output(rel: &Path) -> bool {
                 || mpc_sim::scenario_run::PLOT_FILES.contains(&f)
         })
     };
-    match rel.strip_prefix("fetch_seed") {
-        Ok(rest) => rest.as_os_str().is_empty() || file(rest),
-        Err(_) => file(rel),
+    // A sweep's run directories: `<stem>-seed<k>`.
+    let run_dir = |c: &std::ffi::OsStr| {
+        c.to_str()
+            .and_then(|c| c.rsplit_once("-seed"))
+            .is_some_and(|(_, k)| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+    };
+    let mut parts = rel.components().map(|c| c.as_os_str());
+    match (parts.next(), parts.next(), parts.next()) {
+        (Some(f), None, None) => file(Path::new(f)) || f == "sweep.json" || f == "fetch_seed" || run_dir(f),
+        (Some(d), Some(f), None) => (d == "fetch_seed" || run_dir(d)) && file(Path::new(f)),
+        _ => false,
     }
 }
 
@@ -442,7 +451,7 @@ fn simulate(args: &Args) -> Result<(), String> {
     if args.scenario.is_some() {
         return reach::simulate(args);
     }
-    if args.scenario_file.is_some() {
+    if !args.scenario_files.is_empty() {
         return scenario::simulate(args);
     }
     let world = world(args)?;

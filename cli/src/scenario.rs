@@ -18,15 +18,20 @@ use crate::Args;
 /// choices they ran with.
 pub(crate) type Runs = (ScenarioRun, Option<ScenarioRun>, mpc_sim::metrics::SolverChoices);
 
-/// Loads the scenario file of `args` and checks it against the spec's `problem`.
+/// Loads every scenario file of `args` and checks each against the spec's `problem`.
 ///
 /// # Errors
-/// The scenario's located error.
-pub(crate) fn load(args: &Args, problem: &mpc_spec::Problem) -> Result<Scenario, String> {
-    let path = args.scenario_file.as_ref().ok_or("error: no --scenario")?;
-    let scenario = Scenario::load(path).map_err(|e| e.to_string())?;
-    scenario.check(&crate::geometry::facts(problem)).map_err(|e| e.to_string())?;
-    Ok(scenario)
+/// The first scenario's located error.
+pub(crate) fn load_all(args: &Args, problem: &mpc_spec::Problem) -> Result<Vec<Scenario>, String> {
+    let facts = crate::geometry::facts(problem);
+    args.scenario_files
+        .iter()
+        .map(|path| {
+            let scenario = Scenario::load(path).map_err(|e| e.to_string())?;
+            scenario.check(&facts).map_err(|e| e.to_string())?;
+            Ok(scenario)
+        })
+        .collect()
 }
 
 /// The solver settings of a scenario run of `P`: the spec's, with the command line's loop
@@ -80,33 +85,167 @@ fn default_out(scenario: &Path) -> PathBuf {
     Path::new("runs").join(stem)
 }
 
-/// `mpc simulate --spec SPEC --scenario FILE.yaml`.
+/// One run of a sweep: its summary, its directory's name and its wall time.
+struct Done {
+    summary: ScenarioSummary,
+    dir: String,
+    wall_s: f64,
+}
+
+/// `mpc simulate --spec SPEC --scenario FILE.yaml [--scenario ...] [--seeds A..B]`: one run, or
+/// every scenario and seed in parallel on all cores.
 ///
 /// # Errors
-/// The spec's or the scenario's errors, or a failed run or write.
+/// The spec's or a scenario's errors, or a failed run or write.
 pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let generated = crate::load(args, args.spec.as_deref())?;
-    let scenario = load(args, &generated.problem)?;
-    let out = args.out.clone().unwrap_or_else(|| default_out(&scenario.path));
+    let scenarios = load_all(args, &generated.problem)?;
+    let mut jobs: Vec<Scenario> = Vec::new();
+    for s in &scenarios {
+        match args.seeds {
+            Some((a, b)) => jobs.extend((a..=b).map(|seed| Scenario { seed, ..s.clone() })),
+            None => jobs.push(s.clone()),
+        }
+    }
+    let first = &scenarios[0].path;
+    let out = args.out.clone().unwrap_or_else(|| default_out(first));
     let mut inputs = generated.problem.inputs.clone();
     inputs.extend(crate::given_inputs(args));
-    inputs.push(scenario.path.clone());
-    crate::not_an_input(&[out.join("summary.json")], &inputs)?;
-    // Refused now (a directory of the user's own files) rather than after the run.
+    crate::not_an_input(&[out.join("summary.json"), out.join("sweep.json")], &inputs)?;
+    // Refused now (a directory of the user's own files) rather than after the runs.
     drop(StagedDir::new(&out, &crate::simulate_output)?);
-    let geometry = crate::geometry::of(&generated.problem, &scenario)?;
     let compiled = crate::find(&generated)?;
-    let runs =
-        (compiled.scenario)(args, &scenario, &geometry).map_err(|e| format!("error: simulate: {e}"))?;
-    let summary = summary(compiled.name, &scenario, &runs);
+    let sweep = jobs.len() > 1;
+    let quiet = Args { quiet: sweep || args.quiet, ..args.clone() };
+    let run_one = |scenario: &Scenario| -> Result<(ScenarioSummary, Runs, Geometry, f64), String> {
+        let started = std::time::Instant::now();
+        let geometry = crate::geometry::of(&generated.problem, scenario)?;
+        let runs = (compiled.scenario)(&quiet, scenario, &geometry)
+            .map_err(|e| format!("error: simulate {}: {e}", scenario.path.display()))?;
+        Ok((summary(compiled.name, scenario, &runs), runs, geometry, started.elapsed().as_secs_f64()))
+    };
     let stage = StagedDir::new(&out, &crate::simulate_output)?;
-    summary.write_json(stage.path()).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
-    let runs_done: Vec<&ScenarioRun> = std::iter::once(&runs.0).chain(runs.1.as_ref()).collect();
-    let plots = mpc_sim::scenario_run::write_plots(stage.path(), &scenario, &geometry, &runs_done)
-        .map_err(|e| format!("error: {}", e.0))?;
+    if !sweep {
+        let (summary, runs, geometry, _) = run_one(&jobs[0])?;
+        let plots = write_run(stage.path(), &jobs[0], &summary, &runs, &geometry)?;
+        stage.commit()?;
+        crate::out::delivered();
+        outln!("{summary}");
+        outln!("wrote {} and {plots} plots in {}", out.join("summary.json").display(), out.display());
+        return Ok(());
+    }
+    let started = std::time::Instant::now();
+    let progress = Progress::note(format!("simulate: {} runs in parallel", jobs.len()));
+    let results: Vec<Result<Done, String>> = {
+        use rayon::prelude::*;
+        jobs.par_iter()
+            .map(|scenario| {
+                let (summary, runs, geometry, wall_s) = run_one(scenario)?;
+                let dir = run_dir(scenario);
+                write_run(&stage.path().join(&dir), scenario, &summary, &runs, &geometry)?;
+                Ok(Done { summary, dir, wall_s })
+            })
+            .collect()
+    };
+    drop(progress);
+    let done: Vec<Done> = results.into_iter().collect::<Result<_, _>>()?;
+    let wall = started.elapsed().as_secs_f64();
+    let table = sweep_json(compiled.name, &done, wall);
+    let text =
+        serde_json::to_string_pretty(&table).map_err(|e| format!("error: cannot encode sweep.json: {e}"))?;
+    std::fs::write(stage.path().join("sweep.json"), text + "\n")
+        .map_err(|e| format!("error: cannot write sweep.json: {e}"))?;
     stage.commit()?;
     crate::out::delivered();
-    outln!("{summary}");
-    outln!("wrote {} and {} plots in {}", out.join("summary.json").display(), plots.len(), out.display());
+    print_sweep(&done, wall);
+    outln!("wrote {} and {} runs in {}", out.join("sweep.json").display(), done.len(), out.display());
     Ok(())
+}
+
+/// A sweep run's directory: `<scenario file stem>-seed<seed>`.
+fn run_dir(scenario: &Scenario) -> String {
+    let stem = scenario.path.file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
+    format!("{stem}-seed{}", scenario.seed)
+}
+
+/// Writes a run's `summary.json` and plots into `dir`; returns the number of plots.
+fn write_run(
+    dir: &Path,
+    scenario: &Scenario,
+    summary: &ScenarioSummary,
+    runs: &Runs,
+    geo: &Geometry,
+) -> Result<usize, String> {
+    summary.write_json(dir).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
+    let done: Vec<&ScenarioRun> = std::iter::once(&runs.0).chain(runs.1.as_ref()).collect();
+    let plots = mpc_sim::scenario_run::write_plots(dir, scenario, geo, &done)
+        .map_err(|e| format!("error: {}", e.0))?;
+    Ok(plots.len())
+}
+
+/// `sweep.json`: one row per run, the batch's wall time and the threads it ran on.
+fn sweep_json(problem: &str, done: &[Done], wall: f64) -> serde_json::Value {
+    let rows: Vec<serde_json::Value> = done
+        .iter()
+        .map(|d| {
+            let (s, w) = (&d.summary, &d.summary.whole_body);
+            serde_json::json!({
+                "scenario": s.scenario,
+                "seed": s.seed,
+                "dir": d.dir,
+                "reached": w.reach_time_s.is_some(),
+                "reach_time_s": w.reach_time_s,
+                "reach_time_sequential_s": s.sequential.as_ref().and_then(|q| q.reach_time_s),
+                "ee_error_final_m": w.ee_error_final_m,
+                "clearance_min_m": w.clearance_min_m,
+                "plan_clearance_min_m": w.plan_clearance_min_m,
+                "steps_inside_margin": w.steps_inside_margin,
+                "converged": w.all_converged() && s.sequential.as_ref().is_none_or(RunFigures::all_converged),
+                "solve_time_max_s": w.solve_time_s[2],
+                "newton_max": w.newton[1],
+                "wall_time_s": d.wall_s,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "problem": problem,
+        "runs": rows,
+        "wall_time_s": wall,
+        "threads": rayon::current_num_threads(),
+    })
+}
+
+fn print_sweep(done: &[Done], wall: f64) {
+    outln!(
+        "{:<28} {:>6} {:>9} {:>11} {:>9} {:>10} {:>9} {:>9}",
+        "run",
+        "seed",
+        "reached",
+        "reach (s)",
+        "seq (s)",
+        "clear (m)",
+        "plan (m)",
+        "worst ms"
+    );
+    let t = |v: Option<f64>| v.map_or("-".to_string(), |t| format!("{t:.1}"));
+    for d in done {
+        let (s, w) = (&d.summary, &d.summary.whole_body);
+        outln!(
+            "{:<28} {:>6} {:>9} {:>11} {:>9} {:>10.3} {:>9.3} {:>9.2}",
+            d.dir,
+            s.seed,
+            w.reach_time_s.is_some(),
+            t(w.reach_time_s),
+            t(s.sequential.as_ref().and_then(|q| q.reach_time_s)),
+            w.clearance_min_m,
+            w.plan_clearance_min_m,
+            w.solve_time_s[2] * 1e3
+        );
+    }
+    let one: f64 = done.iter().map(|d| d.wall_s).sum::<f64>() / done.len().max(1) as f64;
+    outln!(
+        "{} runs in {wall:.2} s on {} threads ({one:.2} s per run on average)",
+        done.len(),
+        rayon::current_num_threads()
+    );
 }

@@ -129,6 +129,9 @@ pub struct ScenarioRun {
     pub steps: Vec<ScenarioStep>,
     /// When each target was reached (s; the start of its held stretch), `None` if it was not.
     pub reached: Vec<Option<f64>>,
+    /// Without targets: when the base reached `base_goal` (within [`BASE_GOAL_TOLERANCE`] for
+    /// [`BASE_GOAL_HOLD`]), `None` if it did not.
+    pub base_reached: Option<f64>,
     /// Each body's name (base points, then `sphere <i>`) and margin (m).
     pub bodies: Vec<(String, f64)>,
 }
@@ -188,6 +191,12 @@ pub fn write_plots(
         geo.sphere_margin,
     )
 }
+
+/// How close (m) the base must come to `base_goal` in a scenario without targets.
+pub const BASE_GOAL_TOLERANCE: f64 = 0.05;
+
+/// How long (s) the base must stay there.
+pub const BASE_GOAL_HOLD: f64 = 0.5;
 
 /// Height (m) of the base's body for its true clearance: boxes whose underside is higher (a
 /// table top, a shelf board) are above it.
@@ -281,6 +290,16 @@ pub fn start_state<P: Ocp>(scenario: &Scenario) -> Vec<f64> {
     x
 }
 
+/// An angle in (-pi, pi].
+fn wrap(a: f64) -> f64 {
+    let t = a.rem_euclid(std::f64::consts::TAU);
+    if t > std::f64::consts::PI {
+        t - std::f64::consts::TAU
+    } else {
+        t
+    }
+}
+
 fn min_jerk(s: f64) -> f64 {
     let s = s.clamp(0.0, 1.0);
     s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
@@ -294,10 +313,20 @@ struct Reference {
     speed: Option<f64>,
     motion_time: f64,
     bs: usize,
+    /// No base goal: the base's reference is where it is (the targets move it).
+    free_base: bool,
+    /// A differential base faces along its path while it moves.
+    differential: bool,
 }
 
 impl Reference {
-    fn new<P: Ocp>(scenario: &Scenario, start: &[f64], bs: usize, goal_base: Option<[f64; 3]>) -> Self {
+    fn new<P: Ocp>(
+        scenario: &Scenario,
+        start: &[f64],
+        layout: BaseLayout,
+        goal_base: Option<[f64; 3]>,
+    ) -> Self {
+        let bs = layout.base_states();
         let mut goal = start.to_vec();
         if let Some(g) = goal_base.filter(|_| bs == 3) {
             goal[..3].copy_from_slice(&g);
@@ -313,7 +342,9 @@ impl Reference {
             (None, None) => Some(0.3),
         };
         let motion_time = scenario.reference.motion_time.unwrap_or(f64::NAN);
-        Reference { start: start.to_vec(), goal, speed, motion_time, bs }
+        let free_base = bs == 3 && goal_base.is_none();
+        let differential = layout == BaseLayout::Differential;
+        Reference { start: start.to_vec(), goal, speed, motion_time, bs, free_base, differential }
     }
 
     /// How far along the reference is at time `t`, 0 to 1.
@@ -340,8 +371,16 @@ impl Reference {
             *r = self.start[i] + s * (self.goal[i] - self.start[i]);
         }
         if self.bs == 3 {
-            // The heading: the goal's, as the demos' references keep it.
-            row[2] = self.goal[2];
+            // The heading: a differential base faces along its path until it arrives, then
+            // turns to the goal's; an omnidirectional one turns along the way.
+            let (dx, dy) = (self.goal[0] - self.start[0], self.goal[1] - self.start[1]);
+            row[2] = if !self.differential {
+                self.start[2] + s * wrap(self.goal[2] - self.start[2])
+            } else if s < 1.0 && dx.hypot(dy) > 1e-6 {
+                dy.atan2(dx)
+            } else {
+                self.goal[2]
+            };
             if let Some(h) = hold_base {
                 row[..3].copy_from_slice(&h);
             }
@@ -690,7 +729,7 @@ pub fn run_scenario<P: Ocp>(
         Mode::WholeBody => scenario.base_goal.map(|g| [g.x, g.y, g.theta]),
         Mode::Sequential => options.pregrasp.or(scenario.base_goal.map(|g| [g.x, g.y, g.theta])),
     };
-    let reference = Reference::new::<P>(scenario, &x0, bs, goal_base);
+    let reference = Reference::new::<P>(scenario, &x0, layout, goal_base);
     let mut phase =
         if mode == Mode::WholeBody || targets.list.is_empty() { Phase::Together } else { Phase::Driving };
     let len = P::NOBS * (n + 1) * dim;
@@ -702,6 +741,19 @@ pub fn run_scenario<P: Ocp>(
     let mut last_base = (f64::NAN, f64::NAN);
     let mut used_count = 0usize;
     let mut out = Vec::with_capacity(steps);
+    // A scenario without targets is reached when its base goal is.
+    let mut base_goal = Targets {
+        list: scenario
+            .base_goal
+            .filter(|_| bs == 3 && scenario.targets.is_empty())
+            .map(|g| ([g.x, g.y, 0.0], [1.0, 0.0, 0.0, 0.0], BASE_GOAL_TOLERANCE, BASE_GOAL_HOLD))
+            .into_iter()
+            .collect(),
+        current: 0,
+        inside_since: None,
+        reached: Vec::new(),
+    };
+    base_goal.reached = vec![None; base_goal.list.len()];
     for step in 0..steps {
         let t = step as f64 * P::DT;
         let mut sensed = Vec::new();
@@ -715,7 +767,7 @@ pub fn run_scenario<P: Ocp>(
         }
         phase = next_phase(phase, step, &x, last_base, bs, ee_of(&x), &targets);
         last_base = if bs == 3 { (x[0], x[1]) } else { (0.0, 0.0) };
-        fill_references::<P>(&reference, &phase, &targets, geo, t, &mut xref, &mut target_rows);
+        fill_references::<P>(&x, &reference, &phase, &targets, geo, t, &mut xref, &mut target_rows);
         let params = Params { x0: &x, xref: &xref, obstacles: &obstacles, targets: &target_rows };
         let started = Instant::now();
         let report = solver.solve(&params, if step == 0 { WarmStart::Cold } else { WarmStart::Previous });
@@ -729,6 +781,9 @@ pub fn run_scenario<P: Ocp>(
         } else {
             targets.update(ee, t + P::DT, P::DT)
         };
+        if bs == 3 {
+            base_goal.update([x[0], x[1], 0.0], t + P::DT, P::DT);
+        }
         clearances(world, geo, &x, bs, &mut clear);
         out.push(ScenarioStep {
             t,
@@ -752,7 +807,16 @@ pub fn run_scenario<P: Ocp>(
     let mut bodies_named: Vec<(String, f64)> =
         if bs == 3 { geo.base_points.iter().map(|b| (b.name.clone(), 0.0)).collect() } else { Vec::new() };
     bodies_named.extend((0..geo.sphere_radii.len()).map(|i| (format!("sphere {i}"), geo.sphere_margin)));
-    Ok(ScenarioRun { mode, dt: P::DT, x0, steps: out, reached: targets.reached, bodies: bodies_named })
+    let base_reached = base_goal.reached.first().copied().flatten();
+    Ok(ScenarioRun {
+        mode,
+        dt: P::DT,
+        x0,
+        steps: out,
+        reached: targets.reached,
+        base_reached,
+        bodies: bodies_named,
+    })
 }
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -786,7 +850,9 @@ fn next_phase(
 }
 
 /// The state reference of stages 0..=N and, with an end-effector task, its targets.
+#[allow(clippy::too_many_arguments)]
 fn fill_references<P: Ocp>(
+    x: &[f64],
     reference: &Reference,
     phase: &Phase,
     targets: &Targets,
@@ -800,6 +866,9 @@ fn fill_references<P: Ocp>(
         let tk = t + k as f64 * P::DT;
         let row = &mut xref[k * nx..(k + 1) * nx];
         match phase {
+            Phase::Together if reference.free_base => {
+                reference.state(tk, row, Some([x[0], x[1], x[2]]), false)
+            }
             Phase::Together => reference.state(tk, row, None, false),
             Phase::Driving => {
                 reference.state(tk, row, None, true);

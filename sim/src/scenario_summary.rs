@@ -28,7 +28,7 @@ pub struct RunFigures {
     /// Steps.
     pub steps: usize,
     /// When every target was reached and held (s): the last one's time; `None` when one was
-    /// not, or there are none.
+    /// not. Without targets: when the base reached its `base_goal` (within 5 cm for 0.5 s).
     pub reach_time_s: Option<f64>,
     /// The end effector's final distance to the target it tracked (m; `None` without targets).
     pub ee_error_final_m: Option<f64>,
@@ -76,7 +76,13 @@ impl RunFigures {
         let all = !run.reached.is_empty() && run.reached.iter().all(Option::is_some);
         RunFigures {
             steps: run.steps.len(),
-            reach_time_s: if all { run.reached.iter().flatten().copied().reduce(f64::max) } else { None },
+            reach_time_s: if run.reached.is_empty() {
+                run.base_reached
+            } else if all {
+                run.reached.iter().flatten().copied().reduce(f64::max)
+            } else {
+                None
+            },
             ee_error_final_m: last.map(|s| s.ee_error).filter(|e| e.is_finite()),
             base_error_final_m: scenario
                 .base_goal
@@ -200,7 +206,12 @@ impl std::fmt::Display for ScenarioSummary {
             write!(f, " {name:>16}")?;
         }
         writeln!(f)?;
-        row(f, "all targets reached (held)", &|r| t(r.reach_time_s))?;
+        let what = if self.whole_body.targets.is_empty() {
+            "base goal reached (held)"
+        } else {
+            "all targets reached (held)"
+        };
+        row(f, what, &|r| t(r.reach_time_s))?;
         row(f, "final EE error (m)", &|r| m(r.ee_error_final_m))?;
         row(f, "final base error (m)", &|r| m(r.base_error_final_m))?;
         row(f, "min true clearance (m)", &|r| format!("{:.3}", r.clearance_min_m))?;
