@@ -422,6 +422,7 @@ pub(crate) fn simulate_output(rel: &Path) -> bool {
                 || mpc_sim::plot::FILES.contains(&f)
                 || mpc_sim::reach_plot::FILES.contains(&f)
                 || mpc_sim::scenario_run::PLOT_FILES.contains(&f)
+                || f == mpc_sim::scenario_run::PLAN_PLOT
         })
     };
     // A sweep's run directories: `<stem>-seed<k>`.

@@ -273,3 +273,22 @@ pub fn write_plots_of(
     )?;
     Ok(written)
 }
+
+/// One plot of a value over time for one or two runs (whole-body, then drive-then-reach), with
+/// horizontal reference `lines`, written atomically to `path`.
+///
+/// # Errors
+/// When it cannot be drawn or written.
+pub fn write_series(
+    path: &Path,
+    caption: &str,
+    y_desc: &str,
+    runs: &[&ReachRun],
+    value: impl Fn(&crate::reach::ReachStep) -> Vec<f64>,
+    lines: &[(f64, &str)],
+) -> Result<(), PlotError> {
+    if runs.is_empty() || runs.iter().any(|r| r.steps.is_empty()) {
+        return Err(PlotError("nothing to plot: a run has no steps".into()));
+    }
+    write_svg(path, &svg((900, 450), |r| over_time(r, caption, y_desc, runs, &value, lines))?)
+}

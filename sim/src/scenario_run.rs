@@ -181,7 +181,7 @@ pub fn write_plots(
     let reach: Vec<crate::reach::ReachRun> = runs.iter().map(|r| r.as_reach_run()).collect();
     let refs: Vec<&crate::reach::ReachRun> = reach.iter().collect();
     let targets: Vec<[f64; 3]> = scenario.targets.iter().map(|t| t.position).collect();
-    crate::reach_plot::write_plots_of(
+    let mut written = crate::reach_plot::write_plots_of(
         dir,
         &PLOT_FILES,
         &scenario.world,
@@ -189,8 +189,37 @@ pub fn write_plots(
         &refs,
         &geo.sphere_radii,
         geo.sphere_margin,
-    )
+    )?;
+    // What the plans predicted beside what happened: the smallest clearance over each plan's
+    // stages and bodies, and the smallest true one, at every step.
+    let planned: Vec<crate::reach::ReachRun> = runs
+        .iter()
+        .zip(&reach)
+        .map(|(run, r)| {
+            let mut r = r.clone();
+            for (step, s) in r.steps.iter_mut().zip(&run.steps) {
+                let now = step.clearance.iter().copied().fold(f64::INFINITY, f64::min);
+                step.clearance = vec![s.plan_clearance, now];
+            }
+            r
+        })
+        .collect();
+    let planned: Vec<&crate::reach::ReachRun> = planned.iter().collect();
+    let path = dir.join(PLAN_PLOT);
+    crate::reach_plot::write_series(
+        &path,
+        "Smallest clearance the plan predicts over its horizon (thick), and the true one (thin)",
+        "clearance (m)",
+        &planned,
+        |s| s.clearance.clone(),
+        &[(0.0, "contact")],
+    )?;
+    written.push(path);
+    Ok(written)
 }
+
+/// The plot of the plans' predicted clearance ([`write_plots`]).
+pub const PLAN_PLOT: &str = "plan_clearance.svg";
 
 /// How close (m) the base must come to `base_goal` in a scenario without targets.
 pub const BASE_GOAL_TOLERANCE: f64 = 0.05;

@@ -189,3 +189,24 @@ fn fetch_drives_to_its_base_goal_in_the_scenario_loop() {
     assert!(f.base_error_final_m.is_some_and(|e| e < 0.1), "{:?}", f.base_error_final_m);
     assert!(f.clearance_min_m >= -0.1, "{}", f.clearance_min_m);
 }
+
+/// A target out of reach (4 m up) ends the run at its duration with the target not reached,
+/// every step still solved.
+#[test]
+fn a_target_out_of_reach_ends_unreached() {
+    let mut scenario = tiago_reach(3.0);
+    scenario.targets[0].position = [2.3, 0.75, 4.0];
+    scenario.compare = None;
+    let (wb, _) = run_compared::<TiagoWb>(
+        &scenario,
+        &tiago_geometry(),
+        Settings::for_problem::<TiagoWb>(),
+        &RunOptions::default(),
+    )
+    .unwrap();
+    let f = RunFigures::of(&wb, &scenario);
+    assert_eq!(wb.steps.len(), 30);
+    assert_eq!(f.reach_time_s, None);
+    assert_eq!(f.targets[0].time_s, None);
+    assert!(f.ee_error_final_m.is_some_and(|e| e > 2.0), "{:?}", f.ee_error_final_m);
+}
