@@ -8,8 +8,8 @@
 //! kinematics, `pub mod fk { <link_fn(link)>, <link_fn(link)>_matrix, ... }`.
 
 /// Every item the generator puts at the top level of a robot's module besides its type: the
-/// sizes, offsets, tables and submodules (`codegen/src/emit.rs`; a codegen test checks that the
-/// emitted module has no other item).
+/// sizes, offsets, tables and submodules (`codegen/src/emit/constants.rs`; a codegen test checks
+/// that the emitted module has no other item).
 pub const MODULE_ITEMS: &[&str] = &[
     "FINGERPRINT",
     "N",
