@@ -690,6 +690,20 @@ where
                     "`--scenario reach` runs TIAGo's own spec and cannot be used with `--spec`; a scenario file (`--scenario FILE.yaml`) runs on any `--spec`",
                 ));
             }
+            // A bare word that is no file is a misspelt short name, not a scenario file.
+            if let Some(bad) = c.scenario.iter().find(|p| {
+                *p != std::path::Path::new("reach")
+                    && !p.exists()
+                    && !p.extension().is_some_and(|e| e == "yaml" || e == "yml")
+            }) {
+                return Err(usage_error(
+                    "simulate",
+                    &format!(
+                        "`--scenario` is `reach`, not `{}` (or a scenario file, FILE.yaml: docs/scenarios.md)",
+                        bad.display()
+                    ),
+                ));
+            }
             if !c.scenario.is_empty() && !reach && c.spec.is_none() {
                 return Err(usage_error(
                     "simulate",
