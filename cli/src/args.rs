@@ -593,6 +593,44 @@ pub(crate) fn usage_error(name: &str, message: &str) -> clap::Error {
     }
 }
 
+/// The usage errors of `simulate --scenario` and `--seeds`; whether it is the `reach` short name.
+fn check_scenarios(c: &Simulate) -> Result<bool, clap::Error> {
+    let reach = c.scenario.iter().any(|s| s == std::path::Path::new("reach"));
+    if reach && c.scenario.len() > 1 {
+        return Err(usage_error("simulate", "`--scenario reach` runs alone, not beside other scenarios"));
+    }
+    if c.seeds.is_some() && (c.scenario.is_empty() || reach) {
+        return Err(usage_error("simulate", "`--seeds` runs scenario files: give `--scenario FILE.yaml`"));
+    }
+    if reach && c.spec.is_some() {
+        return Err(usage_error(
+            "simulate",
+            "`--scenario reach` runs TIAGo's own spec and cannot be used with `--spec`; a scenario file (`--scenario FILE.yaml`) runs on any `--spec`",
+        ));
+    }
+    // A bare word that is no file is a misspelt short name, not a scenario file.
+    if let Some(bad) = c.scenario.iter().find(|p| {
+        *p != std::path::Path::new("reach")
+            && !p.exists()
+            && !p.extension().is_some_and(|e| e == "yaml" || e == "yml")
+    }) {
+        return Err(usage_error(
+            "simulate",
+            &format!(
+                "`--scenario` is `reach`, not `{}` (or a scenario file, FILE.yaml: docs/scenarios.md)",
+                bad.display()
+            ),
+        ));
+    }
+    if !c.scenario.is_empty() && !reach && c.spec.is_none() {
+        return Err(usage_error(
+            "simulate",
+            "`--scenario FILE.yaml` runs on a spec: give it with `--spec SPEC`",
+        ));
+    }
+    Ok(reach)
+}
+
 /// Parses the command line `raw` (without the program's name).
 ///
 /// # Errors
@@ -671,45 +709,7 @@ where
             a
         }
         Command::Simulate(c) => {
-            let reach = c.scenario.iter().any(|s| s == std::path::Path::new("reach"));
-            if reach && c.scenario.len() > 1 {
-                return Err(usage_error(
-                    "simulate",
-                    "`--scenario reach` runs alone, not beside other scenarios",
-                ));
-            }
-            if c.seeds.is_some() && (c.scenario.is_empty() || reach) {
-                return Err(usage_error(
-                    "simulate",
-                    "`--seeds` runs scenario files: give `--scenario FILE.yaml`",
-                ));
-            }
-            if reach && c.spec.is_some() {
-                return Err(usage_error(
-                    "simulate",
-                    "`--scenario reach` runs TIAGo's own spec and cannot be used with `--spec`; a scenario file (`--scenario FILE.yaml`) runs on any `--spec`",
-                ));
-            }
-            // A bare word that is no file is a misspelt short name, not a scenario file.
-            if let Some(bad) = c.scenario.iter().find(|p| {
-                *p != std::path::Path::new("reach")
-                    && !p.exists()
-                    && !p.extension().is_some_and(|e| e == "yaml" || e == "yml")
-            }) {
-                return Err(usage_error(
-                    "simulate",
-                    &format!(
-                        "`--scenario` is `reach`, not `{}` (or a scenario file, FILE.yaml: docs/scenarios.md)",
-                        bad.display()
-                    ),
-                ));
-            }
-            if !c.scenario.is_empty() && !reach && c.spec.is_none() {
-                return Err(usage_error(
-                    "simulate",
-                    "`--scenario FILE.yaml` runs on a spec: give it with `--spec SPEC`",
-                ));
-            }
+            let reach = check_scenarios(&c)?;
             let mut a = Args {
                 command: "simulate".into(),
                 spec: c.spec,

@@ -202,6 +202,28 @@ fn a_cache_planted_by_another_user_is_refused() {
     assert!(text.contains("hint:") && !text.contains("building"), "{text}");
     assert!(!root.join("MARKER").exists(), "the planted binary ran");
 
+    // A cache of ours, but the build's target directory another user's: refused at it.
+    let mine = root.join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    let theirs = root.join("their-target");
+    std::fs::create_dir(&theirs).unwrap();
+    std::os::unix::fs::chown(&theirs, Some(65534), Some(65534)).unwrap();
+    let mut c = mpc(&root, Some(&mine.join("cache")), &args);
+    c.env("MPC_DRIVER_TARGET_DIR", &theirs);
+    let (o, text) = run(c);
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(text.contains(&format!("`{}` is owned by uid 65534", theirs.display())), "{text}");
+    // A directory above the cache that is another user's (not root's): refused.
+    let above = root.join("above");
+    std::fs::create_dir(&above).unwrap();
+    std::os::unix::fs::chown(&above, Some(65534), Some(65534)).unwrap();
+    as_nobody(&format!("mkdir '{}'", above.join("sub").display()));
+    std::os::unix::fs::chown(above.join("sub"), Some(0), Some(0)).unwrap();
+    let (o, text) = run(mpc(&root, Some(&above.join("sub").join("cache")), &args));
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(text.contains("(above the cache) is owned by uid 65534, neither you nor root"), "{text}");
+    assert!(!root.join("MARKER").exists());
+
     // Ours, but writable by others: refused with the chmod that fixes it.
     let open = root.join("open");
     std::fs::create_dir(&open).unwrap();
