@@ -431,6 +431,9 @@ fn inspect(dir: &Path, files: &[(String, String)], bin: &Path) -> Result<Found, 
         return Ok(Found::Stale("not built yet"));
     };
     let stamp = Stamp::parse(&stamp);
+    if trust::private_file(bin).is_err() || trust::digest_file(bin).ok().as_ref() != Some(&stamp.binary) {
+        return Ok(Found::Stale("its binary is missing or is not the one built (damaged or replaced)"));
+    }
     if stamp.exe != exe_identity() {
         return Ok(Found::Stale("built by another `mpc`"));
     }
@@ -445,9 +448,6 @@ fn inspect(dir: &Path, files: &[(String, String)], bin: &Path) -> Result<Found, 
     let lock = trust::digest_file(&dir.join("Cargo.lock")).ok();
     if lock.is_none() || stamp.files.get("Cargo.lock") != lock.as_ref() {
         return Ok(Found::Stale("its Cargo.lock differs from the one it was built with"));
-    }
-    if trust::private_file(bin).is_err() || trust::digest_file(bin).ok().as_ref() != Some(&stamp.binary) {
-        return Ok(Found::Stale("its binary is missing or is not the one built (damaged or replaced)"));
     }
     Ok(Found::Fresh)
 }
