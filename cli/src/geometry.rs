@@ -99,23 +99,7 @@ impl Tf {
 
     /// `Rz(yaw) Ry(pitch) Rx(roll)` and `xyz`, as a URDF `<origin>`.
     fn origin(xyz: [f64; 3], rpy: [f64; 3]) -> Tf {
-        let (sr, cr) = rpy[0].sin_cos();
-        let (sp, cp) = rpy[1].sin_cos();
-        let (sy, cy) = rpy[2].sin_cos();
-        Tf {
-            r: [
-                cy * cp,
-                cy * sp * sr - sy * cr,
-                cy * sp * cr + sy * sr,
-                sy * cp,
-                sy * sp * sr + cy * cr,
-                sy * sp * cr - cy * sr,
-                -sp,
-                cp * sr,
-                cp * cr,
-            ],
-            p: xyz,
-        }
+        Tf { r: mpc_sim::scenario_run::rpy_matrix(rpy), p: xyz }
     }
 
     /// A rotation by `angle` about the unit `axis` (Rodrigues).

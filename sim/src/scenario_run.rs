@@ -453,8 +453,8 @@ fn apply(r: &[f64; 9], v: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// `Rz(yaw) Ry(pitch) Rx(roll)`, as URDF composes `rpy`.
-fn rpy(r: [f64; 3]) -> [f64; 9] {
+/// `Rz(yaw) Ry(pitch) Rx(roll)` (row-major), as URDF composes `rpy`.
+pub fn rpy_matrix(r: [f64; 3]) -> [f64; 9] {
     let (sr, cr) = r[0].sin_cos();
     let (sp, cp) = r[1].sin_cos();
     let (sy, cy) = r[2].sin_cos();
@@ -481,7 +481,7 @@ fn sensor_pose(scenario: &Scenario, geo: &Geometry, x: &[f64], bs: usize) -> Lin
     let o = apply(&link.r, scenario.sensor.offset);
     LinkPose {
         p: [link.p[0] + o[0], link.p[1] + o[1], link.p[2] + o[2]],
-        r: mul(&link.r, &rpy(scenario.sensor.rpy)),
+        r: mul(&link.r, &rpy_matrix(scenario.sensor.rpy)),
     }
 }
 
