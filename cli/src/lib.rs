@@ -20,6 +20,7 @@ mod instance;
 mod out;
 mod publish;
 mod reach;
+mod replay_model;
 mod scenario;
 mod trust;
 
@@ -423,6 +424,7 @@ pub(crate) fn simulate_output(rel: &Path) -> bool {
                 || mpc_sim::reach_plot::FILES.contains(&f)
                 || mpc_sim::scenario_run::PLOT_FILES.contains(&f)
                 || f == mpc_sim::scenario_run::PLAN_PLOT
+                || f == mpc_sim::replay::FILE
         })
     };
     // A sweep's run directories: `<stem>-seed<k>`.
@@ -469,24 +471,34 @@ fn simulate(args: &Args) -> Result<(), String> {
         let generated = load(args, Some(spec))?;
         let mut inputs = generated.problem.inputs.clone();
         inputs.extend(given_inputs(args));
-        let outputs: Vec<PathBuf> = std::iter::once("summary.json")
+        let outputs: Vec<PathBuf> = ["summary.json", mpc_sim::replay::FILE]
+            .into_iter()
             .chain(mpc_sim::plot::FILES)
             .map(|f| out.join(rel).join(f))
             .collect();
         not_an_input(&outputs, &inputs)?;
         let compiled = find(&generated)?;
         let config = sim_config(args, &generated.problem)?;
-        runs.push((spec, rel, compiled, config));
+        let robot = replay_model::robot(&generated.problem).map_err(|e| format!("error: {e}"))?;
+        runs.push((spec, rel, compiled, config, robot));
     }
     // Every file goes into a stage that replaces `out` whole, once all are written.
     let stage = publish::StagedDir::new(&out, &simulate_output)?;
     let mut reports = Vec::new();
-    for (spec, rel, compiled, config) in runs {
+    for (spec, rel, compiled, config, robot) in runs {
         let run = (compiled.simulate)(&world, &config).map_err(|e| format!("error: {e}"))?;
         let summary = Summary::of(&run);
         let dir = stage.path().join(rel);
         summary.write_json(&dir).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
         let plots = mpc_sim::plot::write_plots(&run, &dir).map_err(|e| format!("error: {}", e.0))?;
+        let replay = mpc_sim::replay::Replay {
+            title: format!("{}: {}", compiled.name, shown(spec)),
+            robot,
+            world: world.clone(),
+            targets: Vec::new(),
+            tracks: vec![mpc_sim::replay::from_runs::demo(&run)],
+        };
+        replay.write(&dir).map_err(|e| format!("error: cannot write {}: {e}", mpc_sim::replay::FILE))?;
         reports.push(Report {
             name: compiled.name,
             spec: shown(spec),
@@ -501,6 +513,7 @@ fn simulate(args: &Args) -> Result<(), String> {
         outln!("== {} ({})", r.name, r.spec);
         outln!("{}", r.summary);
         outln!("wrote {} and {} plots in {}", r.dir.join("summary.json").display(), r.plots, r.dir.display());
+        outln!("replay: open {} in a browser", r.dir.join(mpc_sim::replay::FILE).display());
         outln!();
     }
     if let [a, b] = &reports[..] {

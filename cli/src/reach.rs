@@ -27,11 +27,18 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
         None => World::from_yaml(REACH_WORLD_YAML).map_err(|e| format!("error: {e}"))?,
     };
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("docs/reach"));
-    let outputs: Vec<PathBuf> =
-        std::iter::once("summary.json").chain(mpc_sim::reach_plot::FILES).map(|f| out.join(f)).collect();
+    let outputs: Vec<PathBuf> = ["summary.json", mpc_sim::replay::FILE]
+        .into_iter()
+        .chain(mpc_sim::reach_plot::FILES)
+        .map(|f| out.join(f))
+        .collect();
     crate::not_an_input(&outputs, &crate::given_inputs(args))?;
     // Refused now (a directory of the user's own files) rather than after the run.
     drop(StagedDir::new(&out, &crate::simulate_output)?);
+    // The page draws TIAGo from the spec the module was generated from.
+    let spec = std::path::Path::new(crate::SPECS).join("tiago_wb.yaml");
+    let problem = mpc_spec::load(&spec).map_err(|r| r.to_string())?;
+    let robot = crate::replay_model::robot(&problem).map_err(|e| format!("error: {e}"))?;
     let mut config = ReachConfig::tiago();
     if let Some(s) = args.seed {
         config.seed = s;
@@ -81,9 +88,23 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let plots =
         mpc_sim::reach_plot::write_plots(stage.path(), &world, &config, &wb, &seq, TIAGO.radii, TIAGO.margin)
             .map_err(|e| format!("error: {e}"))?;
+    let mut x0 = vec![0.0; 3];
+    x0.extend(&config.home);
+    let replay = mpc_sim::replay::Replay {
+        title: format!("{}: reach, whole-body and drive-then-reach", TiagoWb::NAME),
+        robot,
+        world: world.clone(),
+        targets: vec![config.target],
+        tracks: vec![
+            mpc_sim::replay::from_runs::reach(&wb, &TIAGO, &x0),
+            mpc_sim::replay::from_runs::reach(&seq, &TIAGO, &x0),
+        ],
+    };
+    replay.write(stage.path()).map_err(|e| format!("error: cannot write {}: {e}", mpc_sim::replay::FILE))?;
     stage.commit()?;
     crate::out::delivered();
     outln!("{summary}");
     outln!("wrote {} and {} plots in {}", out.join("summary.json").display(), plots.len(), out.display());
+    outln!("replay: open {} in a browser", out.join(mpc_sim::replay::FILE).display());
     Ok(())
 }

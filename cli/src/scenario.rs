@@ -111,7 +111,12 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let out = args.out.clone().unwrap_or_else(|| default_out(first));
     let mut inputs = generated.problem.inputs.clone();
     inputs.extend(crate::given_inputs(args));
-    crate::not_an_input(&[out.join("summary.json"), out.join("sweep.json")], &inputs)?;
+    let outputs = [out.join("summary.json"), out.join("sweep.json"), out.join(mpc_sim::replay::FILE)];
+    crate::not_an_input(&outputs, &inputs)?;
+    let page = Page {
+        robot: crate::replay_model::robot(&generated.problem).map_err(|e| format!("error: {e}"))?,
+        moving_base: generated.problem.base != mpc_spec::BaseKind::Fixed,
+    };
     // Refused now (a directory of the user's own files) rather than after the runs.
     drop(StagedDir::new(&out, &crate::simulate_output)?);
     let compiled = crate::find(&generated)?;
@@ -127,11 +132,12 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let stage = StagedDir::new(&out, &crate::simulate_output)?;
     if !sweep {
         let (summary, runs, geometry, _) = run_one(&jobs[0])?;
-        let plots = write_run(stage.path(), &jobs[0], &summary, &runs, &geometry)?;
+        let plots = write_run(stage.path(), &jobs[0], &summary, &runs, &geometry, &page)?;
         stage.commit()?;
         crate::out::delivered();
         outln!("{summary}");
         outln!("wrote {} and {plots} plots in {}", out.join("summary.json").display(), out.display());
+        outln!("replay: open {} in a browser", out.join(mpc_sim::replay::FILE).display());
         return Ok(());
     }
     let started = std::time::Instant::now();
@@ -142,7 +148,7 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
             .map(|scenario| {
                 let (summary, runs, geometry, wall_s) = run_one(scenario)?;
                 let dir = run_dir(scenario);
-                write_run(&stage.path().join(&dir), scenario, &summary, &runs, &geometry)?;
+                write_run(&stage.path().join(&dir), scenario, &summary, &runs, &geometry, &page)?;
                 Ok(Done { summary, dir, wall_s })
             })
             .collect()
@@ -168,18 +174,37 @@ fn run_dir(scenario: &Scenario) -> String {
     format!("{stem}-seed{}", scenario.seed)
 }
 
-/// Writes a run's `summary.json` and plots into `dir`; returns the number of plots.
+/// What every run's `replay.html` shares: the robot.
+struct Page {
+    /// The robot as the page draws it (`replay_model`).
+    robot: serde_json::Value,
+    /// Whether the first three states are the base's pose.
+    moving_base: bool,
+}
+
+/// Writes a run's `summary.json`, plots and `replay.html` into `dir`; returns the number of
+/// plots.
 fn write_run(
     dir: &Path,
     scenario: &Scenario,
     summary: &ScenarioSummary,
     runs: &Runs,
     geo: &Geometry,
+    page: &Page,
 ) -> Result<usize, String> {
     summary.write_json(dir).map_err(|e| format!("error: cannot write summary.json: {e}"))?;
     let done: Vec<&ScenarioRun> = std::iter::once(&runs.0).chain(runs.1.as_ref()).collect();
     let plots = mpc_sim::scenario_run::write_plots(dir, scenario, geo, &done)
         .map_err(|e| format!("error: {}", e.0))?;
+    let name = scenario.path.file_name().map_or("scenario".into(), |f| f.to_string_lossy().into_owned());
+    let replay = mpc_sim::replay::Replay {
+        title: format!("{}: {name} (seed {})", summary.problem, scenario.seed),
+        robot: page.robot.clone(),
+        world: scenario.world.clone(),
+        targets: scenario.targets.iter().map(|t| t.position).collect(),
+        tracks: done.iter().map(|r| mpc_sim::replay::from_runs::scenario(r, geo, page.moving_base)).collect(),
+    };
+    replay.write(dir).map_err(|e| format!("error: cannot write {}: {e}", mpc_sim::replay::FILE))?;
     Ok(plots.len())
 }
 

@@ -94,8 +94,15 @@ fn tree(dir: &Path) -> Vec<String> {
 fn old_outputs(out: &Path) {
     for d in [out.to_path_buf(), out.join("fetch_seed")] {
         std::fs::create_dir_all(&d).unwrap();
-        for f in ["summary.json", "map.svg", "clearance.svg", "joints.svg", "solve_time.svg", "overview.svg"]
-        {
+        for f in [
+            "summary.json",
+            "map.svg",
+            "clearance.svg",
+            "joints.svg",
+            "solve_time.svg",
+            "overview.svg",
+            "replay.html",
+        ] {
             std::fs::write(d.join(f), "OLD").unwrap();
         }
     }

@@ -31,6 +31,26 @@ fn simulate_scenario_reach_writes_its_summary() {
         let svg = std::fs::read_to_string(out.join(plot)).unwrap_or_else(|e| panic!("{plot}: {e}"));
         assert!(svg.starts_with("<svg") && svg.len() > 2000, "{plot}: {} bytes", svg.len());
     }
+    // The replay page: both modes' 60 steps, from the start state, TIAGo's tree (docs/replay.md).
+    let html = std::fs::read_to_string(out.join("replay.html")).unwrap();
+    assert!(stdout.contains("replay: open") && html.starts_with("<!doctype html>"), "{stdout}");
+    let start = html.find("id=\"replay-data\">").unwrap() + "id=\"replay-data\">".len();
+    let end = start + html[start..].find("</script>").unwrap();
+    let page: Value = serde_json::from_str(&html[start..end]).unwrap();
+    let names: Vec<&str> =
+        page["tracks"].as_array().unwrap().iter().map(|t| t["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["whole-body", "drive-then-reach"]);
+    for t in page["tracks"].as_array().unwrap() {
+        assert_eq!(t["steps"].as_u64(), Some(60));
+        assert_eq!(t["x"][0].as_array().unwrap()[..3], [0.0, 0.0, 0.0]);
+        assert_eq!(
+            t["plan_base"]["count"][0].as_u64(),
+            Some(<mpc_generated::TiagoWb as mpc_runtime::Ocp>::N as u64 + 1)
+        );
+    }
+    let links: Vec<&str> =
+        page["robot"]["links"].as_array().unwrap().iter().map(|l| l["name"].as_str().unwrap()).collect();
+    assert!(links.contains(&"gripper_link") && links.contains(&"base_footprint"), "{links:?}");
     std::fs::remove_dir_all(&out).unwrap();
     for key in mpc_sim::reach::SUMMARY_KEYS {
         assert!(s.get(key).is_some(), "summary.json lacks `{key}`: {s}");

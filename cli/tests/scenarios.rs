@@ -113,6 +113,7 @@ fn every_reference_robot_runs_its_scenario_from_outside_the_workspace() {
         }
         check(spec, &s);
         assert!(out.join("top.svg").is_file() && out.join("clearance.svg").is_file(), "{text}");
+        assert!(out.join("replay.html").is_file(), "{text}");
     }
     let _ = std::fs::remove_dir_all(&cwd);
 }
@@ -125,13 +126,7 @@ fn a_robot_outside_the_project_runs_a_scenario() {
     let dir = scratch("outside");
     std::fs::write(dir.join("testbot.urdf"), common::URDF).unwrap();
     std::fs::write(dir.join("robot.yaml"), common::SPEC).unwrap();
-    std::fs::write(
-        dir.join("drive.yaml"),
-        "world:\n  walls: [[-1, -2, 5, -2], [5, -2, 5, 2], [5, 2, -1, 2], [-1, 2, -1, -2]]\n  boxes:\n    - { x: [1.2, 1.6], y: [0.5, 0.9] }\n    - { x: [2.4, 2.8], y: [-0.9, -0.5] }\n\
-         start: { lift: 0.1 }\nbase_goal: { x: 3.5, y: 0.0 }\nreference: { base_speed: 0.3, joints: { shoulder: 0.5 } }\n\
-         sensor: { type: lidar_2d, link: torso, offset: [0.1, 0.0, -0.3] }\nduration: 16\nseed: 4\n",
-    )
-    .unwrap();
+    std::fs::write(dir.join("drive.yaml"), common::DRIVE).unwrap();
     let (text, summary) =
         simulate(&dir, Path::new("robot.yaml"), &[Path::new("drive.yaml")], &dir.join("out"), &[]);
     let s = summary.unwrap_or_else(|| panic!("{text}"));
@@ -173,7 +168,8 @@ fn a_sweep_of_eight_seeds_runs_in_parallel_and_writes_sweep_json() {
         assert_eq!(run["seed"], k + 1);
         assert_eq!(run["converged"], true, "{run}");
         assert_eq!(run["reached"], true, "{run}");
-        assert!(cwd.join("batch").join(run["dir"].as_str().unwrap()).join("summary.json").is_file());
+        let dir = cwd.join("batch").join(run["dir"].as_str().unwrap());
+        assert!(dir.join("summary.json").is_file() && dir.join("replay.html").is_file(), "{}", dir.display());
     }
     println!(
         "8 seeds: {batch:.2} s, one run {one:.2} s: {:.2}x on {} threads",

@@ -146,3 +146,110 @@ pub fn tree(path: impl AsRef<Path>) -> Result<Tree, String> {
     }
     Ok(Tree { root: root.to_string(), variables, prismatic: is_prismatic, links })
 }
+
+/// A primitive of a link's `<visual>` or `<collision>`, placed by its `<origin>` in the link
+/// frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shape {
+    /// What it is, with its sizes (m).
+    pub kind: ShapeKind,
+    /// The `<origin>`'s `xyz` (m).
+    pub xyz: [f64; 3],
+    /// The `<origin>`'s `rpy` (rad).
+    pub rpy: [f64; 3],
+}
+
+/// The primitives of URDF geometry (meshes are counted, not read: [`LinkGeometry::meshes`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShapeKind {
+    /// A box of edges `size` along the frame's axes.
+    Box {
+        /// Edges (m).
+        size: [f64; 3],
+    },
+    /// A cylinder along the frame's z axis, centred on the origin.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Length (m).
+        length: f64,
+    },
+    /// A capsule along the frame's z axis: a cylinder of `length` with hemispheres at its ends.
+    Capsule {
+        /// Radius (m).
+        radius: f64,
+        /// Length of the cylinder between the hemispheres' centres (m).
+        length: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+}
+
+/// A link's geometry as the URDF gives it, and where the link hangs in the tree.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkGeometry {
+    /// The link's name.
+    pub link: String,
+    /// The joint of which it is the child, and that joint's parent link (`None` for the root).
+    pub parent: Option<(String, String)>,
+    /// The primitives of its `<visual>` elements.
+    pub visual: Vec<Shape>,
+    /// The primitives of its `<collision>` elements.
+    pub collision: Vec<Shape>,
+    /// How many of its `<visual>` and `<collision>` elements are meshes.
+    pub meshes: usize,
+}
+
+/// Every link of a URDF (in file order: `<link>` elements, then links that only joints name),
+/// with its primitives and its parent, for drawing the robot.
+///
+/// # Errors
+/// A URDF that cannot be read (the message names the file and the place).
+pub fn geometry(path: impl AsRef<Path>) -> Result<Vec<LinkGeometry>, String> {
+    let path = path.as_ref();
+    let urdf = urdf::read(path).map_err(|e| e.describe(path))?;
+    let mut parent: HashMap<&str, (&str, &str)> = HashMap::new();
+    for j in &urdf.robot.joints {
+        parent.entry(j.child.link.as_str()).or_insert((j.name.as_str(), j.parent.link.as_str()));
+    }
+    let shape = |g: &urdf_rs::Geometry, o: &urdf_rs::Pose| -> Option<Shape> {
+        let kind = match *g {
+            urdf_rs::Geometry::Box { ref size } => ShapeKind::Box { size: **size },
+            urdf_rs::Geometry::Cylinder { radius, length } => ShapeKind::Cylinder { radius, length },
+            urdf_rs::Geometry::Capsule { radius, length } => ShapeKind::Capsule { radius, length },
+            urdf_rs::Geometry::Sphere { radius } => ShapeKind::Sphere { radius },
+            urdf_rs::Geometry::Mesh { .. } => return None,
+        };
+        Some(Shape { kind, xyz: *o.xyz, rpy: *o.rpy })
+    };
+    let by_name: HashMap<&str, &urdf_rs::Link> =
+        urdf.robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    let links = urdf.link_names();
+    Ok(links
+        .into_iter()
+        .map(|name| {
+            let link = by_name.get(name);
+            let visual: Vec<Shape> = link
+                .map(|l| l.visual.iter().filter_map(|v| shape(&v.geometry, &v.origin)).collect())
+                .unwrap_or_default();
+            let collision: Vec<Shape> = link
+                .map(|l| l.collision.iter().filter_map(|c| shape(&c.geometry, &c.origin)).collect())
+                .unwrap_or_default();
+            let is_mesh = |g: &urdf_rs::Geometry| matches!(g, urdf_rs::Geometry::Mesh { .. });
+            let meshes = link.map_or(0, |l| {
+                l.visual.iter().filter(|v| is_mesh(&v.geometry)).count()
+                    + l.collision.iter().filter(|c| is_mesh(&c.geometry)).count()
+            });
+            LinkGeometry {
+                link: name.to_string(),
+                parent: parent.get(name).map(|&(j, p)| (j.to_string(), p.to_string())),
+                visual,
+                collision,
+                meshes,
+            }
+        })
+        .collect())
+}

@@ -19,7 +19,8 @@
 //! - [`scenario`]: scenario files, a closed-loop run of any spec as data, and
 //!   [`scenario_run`], its loop for any base, sensor and task;
 //! - [`reach`]: the whole-body reach scenario (depth camera, 3-D voxels, whole-body against
-//!   drive-then-reach) and [`reach_plot`], its plots.
+//!   drive-then-reach) and [`reach_plot`], its plots;
+//! - [`replay`]: `replay.html`, a run drawn in 3-D in the browser (three.js), offline.
 //!
 //! ```no_run
 //! use mpc_sim::{metrics::Summary, plot, run::{simulate, SimConfig}, world::World};
@@ -42,6 +43,7 @@ pub mod plant;
 pub mod plot;
 pub mod reach;
 pub mod reach_plot;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 mod scenario_decode;

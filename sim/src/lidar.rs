@@ -112,3 +112,17 @@ impl Lidar {
         }
     }
 }
+
+/// The points of `scan`'s finite ranges in the map frame, for a sensor at `pose` (`[x, y, yaw]`)
+/// and `height`.
+pub fn scan_points(scan: &Scan<'_>, pose: [f64; 3], height: f64) -> Vec<[f64; 3]> {
+    scan.ranges
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.is_finite())
+        .map(|(i, r)| {
+            let a = pose[2] + scan.angle_min + i as f64 * scan.angle_increment;
+            [pose[0] + r * a.cos(), pose[1] + r * a.sin(), height]
+        })
+        .collect()
+}

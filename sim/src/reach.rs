@@ -131,6 +131,12 @@ pub struct ReachStep {
     pub iterations: usize,
     /// Solve time (s).
     pub solve_time: f64,
+    /// The solve's plan: states `(N + 1) x NX`, stage 0 first.
+    pub plan: Vec<f64>,
+    /// The camera's points of this step's frame (map frame; empty between frames).
+    pub sensed: Vec<[f64; 3]>,
+    /// The obstacle points the solve used (the real ones, not padding).
+    pub used: Vec<[f64; 3]>,
 }
 
 /// A reach run.
@@ -207,7 +213,9 @@ pub fn run_reach<P: Ocp>(
     let (pre, dt) = (config.pregrasp, P::DT);
     let dist = pre[0].hypot(pre[1]);
     let heading = pre[1].atan2(pre[0]);
+    let mut used_count = 0;
     for step in 0..config.steps {
+        let mut sensed = Vec::new();
         if step % config.perception_every.max(1) == 0 {
             (kin.sphere_centers)(&x, &mut centers);
             bodies[0] = Body { center: [x[0], x[1], 0.0], radius: kin.d_safe, planar: true };
@@ -215,13 +223,16 @@ pub fn run_reach<P: Ocp>(
                 *b = Body { center: [c[0], c[1], c[2]], radius: r + kin.margin, planar: false };
             }
             let points = camera.capture(world, x[0], x[1], x[2]);
+            sensed = points.to_vec();
             let found = pipeline.process(points, &bodies).map_err(|e| e.to_string())?;
             pipeline.write_stages(n, &mut published).map_err(|e| e.to_string())?;
             publisher.publish(found as u64, &published).map_err(|e| e.to_string())?;
         }
         // Control reads the latest complete set, never waiting (the first frame is published
         // at step 0, so there always is one).
-        subscriber.read(&mut obstacles).map_err(|e| e.to_string())?;
+        if let Some(stamp) = subscriber.read(&mut obstacles).map_err(|e| e.to_string())? {
+            used_count = (stamp.tag as usize).min(P::NOBS);
+        }
         // Sequential: the reach starts once the base has stopped (moved less than 1 mm in a step).
         if !reaching && step > 10 && (x[0] - last_base.0).hypot(x[1] - last_base.1) < 1e-3 {
             reaching = true;
@@ -268,6 +279,7 @@ pub fn run_reach<P: Ocp>(
         let start = Instant::now();
         let report = solver.solve(&params, if step == 0 { WarmStart::Cold } else { WarmStart::Previous });
         let solve_time = start.elapsed().as_secs_f64();
+        let plan = solver.solution().x.clone();
         crate::plant::step::<P>(&mut x, &solver.u0()[..nu], dt, config.substeps);
         solver.shift();
         let e = (kin.end_effector)(&x);
@@ -298,6 +310,9 @@ pub fn run_reach<P: Ocp>(
             status: report.status,
             iterations: report.iterations,
             solve_time,
+            plan,
+            sensed,
+            used: crate::scenario_run::used_points(&obstacles, used_count, n, 3),
         });
     }
     Ok(ReachRun { mode, dt, steps })

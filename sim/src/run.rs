@@ -130,6 +130,11 @@ pub struct StepLog {
     pub centroids: Vec<[f64; 2]>,
     /// Sequence number of the obstacle set used (0 for none yet).
     pub obstacle_seq: u64,
+    /// The solve's plan: states `(N + 1) x NX`, stage 0 first.
+    pub plan: Vec<f64>,
+    /// The LIDAR's points of this step's scan (map frame, at the scan's height; empty between
+    /// scans).
+    pub sensed: Vec<[f64; 3]>,
 }
 
 /// A finished run.
@@ -310,9 +315,11 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
     let mut stamp = Stamp { seq: 0, tag: 0 };
     for step in 0..steps {
         let t = step as f64 * P::DT;
+        let mut sensed = Vec::new();
         if step % config.perception_every == 0 {
             let pose = Pose { x: x[0], y: x[1], theta: x[2] };
             let scan = lidar.scan(world, x[0], x[1], x[2]);
+            sensed = crate::lidar::scan_points(&scan, [x[0], x[1], x[2]], config.lidar.height);
             let found = pipeline.process(&scan, pose).map_err(|e| SimError(e.to_string()))?;
             pipeline.write_stages(n, &mut published).map_err(|e| SimError(e.to_string()))?;
             publisher.publish(found as u64, &published).map_err(|e| SimError(e.to_string()))?;
@@ -362,6 +369,8 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
             box_clearance: world.box_clearance(x[0], x[1]),
             centroids,
             obstacle_seq: stamp.seq,
+            plan: solver.solution().x.clone(),
+            sensed,
         });
         plant::step::<P>(&mut x, &u, P::DT, config.substeps);
         solver.shift();

@@ -108,6 +108,8 @@ pub struct ScenarioStep {
     pub sensed: Vec<[f64; 3]>,
     /// The obstacle points the solve used (the real ones, not padding).
     pub used: Vec<[f64; 3]>,
+    /// The solve's plan: states `(N + 1) x NX`, stage 0 first.
+    pub plan: Vec<f64>,
     /// Solver status.
     pub status: Status,
     /// Newton steps.
@@ -161,6 +163,9 @@ impl ScenarioRun {
                     status: s.status,
                     iterations: s.iterations,
                     solve_time: s.solve_time,
+                    plan: s.plan.clone(),
+                    sensed: s.sensed.clone(),
+                    used: s.used.clone(),
                 })
                 .collect(),
         }
@@ -555,16 +560,7 @@ fn sense<P: Ocp>(
     match sensing {
         Sensing::Lidar { lidar, pipeline } => {
             let scan = lidar.scan(world, pose.p[0], pose.p[1], yaw);
-            let sensed: Vec<[f64; 3]> = scan
-                .ranges
-                .iter()
-                .enumerate()
-                .filter(|(_, r)| r.is_finite())
-                .map(|(i, r)| {
-                    let a = yaw + scan.angle_min + i as f64 * scan.angle_increment;
-                    [pose.p[0] + r * a.cos(), pose.p[1] + r * a.sin(), pose.p[2]]
-                })
-                .collect();
+            let sensed = crate::lidar::scan_points(&scan, [pose.p[0], pose.p[1], yaw], pose.p[2]);
             let found = pipeline
                 .process(&scan, Pose { x: pose.p[0], y: pose.p[1], theta: yaw })
                 .map_err(|e| e.to_string())?;
@@ -573,11 +569,7 @@ fn sense<P: Ocp>(
         }
         Sensing::Lidar3 { lidar, pipeline, points } => {
             let scan = lidar.scan(world, pose.p[0], pose.p[1], yaw);
-            points.clear();
-            for (i, r) in scan.ranges.iter().enumerate().filter(|(_, r)| r.is_finite()) {
-                let a = yaw + scan.angle_min + i as f64 * scan.angle_increment;
-                points.push([pose.p[0] + r * a.cos(), pose.p[1] + r * a.sin(), pose.p[2]]);
-            }
+            *points = crate::lidar::scan_points(&scan, [pose.p[0], pose.p[1], yaw], pose.p[2]);
             bodies_at(geo, x, bs, bodies);
             let found = pipeline.process(points, bodies).map_err(|e| e.to_string())?;
             pipeline.write_stages(n, published).map_err(|e| e.to_string())?;
@@ -720,7 +712,7 @@ impl Targets {
 }
 
 /// The real obstacle points of a published set (stage 0 of the first `count`).
-fn used_points(obstacles: &[f64], count: usize, n: usize, dim: usize) -> Vec<[f64; 3]> {
+pub(crate) fn used_points(obstacles: &[f64], count: usize, n: usize, dim: usize) -> Vec<[f64; 3]> {
     (0..count)
         .map(|j| {
             let o = &obstacles[j * (n + 1) * dim..];
@@ -801,7 +793,8 @@ pub fn run_scenario<P: Ocp>(
         let started = Instant::now();
         let report = solver.solve(&params, if step == 0 { WarmStart::Cold } else { WarmStart::Previous });
         let solve_time = started.elapsed().as_secs_f64();
-        let plan_clearance = plan_clearance(world, geo, &solver.solution().x, nx, bs, &mut clear);
+        let plan = solver.solution().x.clone();
+        let plan_clearance = plan_clearance(world, geo, &plan, nx, bs, &mut clear);
         layout.step::<P>(&mut x, &solver.u0()[..nu], P::DT, options.substeps);
         solver.shift();
         let ee = ee_of(&x).map_or([f64::NAN; 3], |e| [e[0], e[1], e[2]]);
@@ -828,6 +821,7 @@ pub fn run_scenario<P: Ocp>(
             plan_clearance,
             sensed,
             used: used_points(&obstacles, used_count.min(P::NOBS), n, dim),
+            plan,
             status: report.status,
             iterations: report.iterations,
             solve_time,

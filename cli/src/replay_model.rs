@@ -1,0 +1,160 @@
+//! The robot as `replay.html` draws it (`mpc_sim::replay`, `docs/replay.md`): every link of the
+//! spec's URDF tree with the joint that carries it, each joint driven as the problem drives it
+//! (the spec's own joint motions, couplings and mimics; a joint no state drives stays at 0, as in
+//! `mpc fk`), each link's shapes (its visual primitives, else its collision primitives, else,
+//! for a link drawn only by meshes the repository does not ship, capsules from its origin to its
+//! children's joint origins; so also for a link without any geometry), the base's clearance
+//! circles and the collision spheres' radii.
+
+use std::collections::HashMap;
+
+use mpc_spec::kinematics::{LinkGeometry, Shape, ShapeKind};
+use mpc_spec::{BaseKind, JointMotion, KinJoint, PointLocation, Problem};
+use serde_json::{json, Value};
+
+/// The radius (m) of the capsules drawn for links that only meshes draw.
+const SEGMENT_RADIUS: f64 = 0.035;
+/// A link frame's origin.
+const ORIGIN: [f64; 3] = [0.0; 3];
+
+fn shape_json(s: &Shape) -> Value {
+    let mut v = match s.kind {
+        ShapeKind::Box { size } => json!({ "kind": "box", "size": size }),
+        ShapeKind::Cylinder { radius, length } => {
+            json!({ "kind": "cylinder", "radius": radius, "length": length })
+        }
+        ShapeKind::Capsule { radius, length } => {
+            json!({ "kind": "capsule", "radius": radius, "length": length })
+        }
+        ShapeKind::Sphere { radius } => json!({ "kind": "sphere", "radius": radius }),
+    };
+    v["xyz"] = json!(s.xyz);
+    v["rpy"] = json!(s.rpy);
+    v
+}
+
+/// A link's shapes: visual primitives, else collision primitives, else segments to its
+/// children's joint origins (a sphere for a mesh-only link without children).
+fn shapes_of(g: Option<&LinkGeometry>, children: &[[f64; 3]]) -> (Vec<Value>, &'static str) {
+    if let Some(g) = g {
+        if !g.visual.is_empty() {
+            return (g.visual.iter().map(shape_json).collect(), "visual");
+        }
+        if !g.collision.is_empty() {
+            return (g.collision.iter().map(shape_json).collect(), "collision");
+        }
+    }
+    // Meshes only, or no geometry at all: the skeleton, unless there is nothing to join.
+    if g.is_none_or(|g| g.meshes == 0) && children.is_empty() {
+        return (Vec::new(), "none");
+    }
+    let segments: Vec<Value> = if children.is_empty() {
+        vec![json!({ "kind": "segment", "from": ORIGIN, "to": ORIGIN, "radius": SEGMENT_RADIUS })]
+    } else {
+        children
+            .iter()
+            .map(|c| json!({ "kind": "segment", "from": ORIGIN, "to": c, "radius": SEGMENT_RADIUS }))
+            .collect()
+    };
+    (segments, "joints")
+}
+
+/// `(type, state index, multiplier, offset)` of a joint motion whose variable is a state.
+fn motion_json(
+    m: &JointMotion,
+    state_of: &dyn Fn(usize) -> Option<usize>,
+) -> (&'static str, Value, f64, f64) {
+    match *m {
+        JointMotion::Fixed => ("fixed", Value::Null, 1.0, 0.0),
+        JointMotion::Revolute { var, multiplier, offset } => {
+            ("revolute", json!(state_of(var)), multiplier, offset)
+        }
+        JointMotion::Prismatic { var, multiplier, offset } => {
+            ("prismatic", json!(state_of(var)), multiplier, offset)
+        }
+    }
+}
+
+/// The base's clearance circles, `[{name, offset, radius}]`.
+fn base_points(problem: &Problem) -> Vec<Value> {
+    let Some(o) = problem.obstacles.as_ref() else { return Vec::new() };
+    o.points
+        .iter()
+        .map(|p| {
+            let PointLocation::BaseFrame { x, y } = p.location;
+            json!({ "name": p.name, "offset": [x, y], "radius": p.clearance(o.d_safe) })
+        })
+        .collect()
+}
+
+/// The robot of `problem` as the replay page reads it.
+///
+/// # Errors
+/// A URDF that cannot be read as a tree.
+pub(crate) fn robot(problem: &Problem) -> Result<Value, String> {
+    let k = problem.kinematics.as_ref();
+    let points = base_points(problem);
+    let base_radius = points.iter().filter_map(|p| p["radius"].as_f64()).fold(0.0, f64::max);
+    let mut model = json!({
+        "base": format!("{:?}", problem.base).to_lowercase(),
+        "moving_base": problem.base != BaseKind::Fixed,
+        "state_names": problem.states.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
+        "chain_root": Value::Null,
+        "links": [],
+        "base_points": points,
+        "base_radius": base_radius,
+        "sphere_radii": k.map(|k| k.spheres.iter().map(|s| s.radius).collect::<Vec<_>>()).unwrap_or_default(),
+        "sphere_margin": problem.obstacles.as_ref().map_or(0.0, |o| o.sphere_margin),
+    });
+    let Some(urdf) = crate::geometry::urdf_of(problem) else { return Ok(model) };
+    let tree = mpc_spec::kinematics::tree(urdf)?;
+    let geometry = mpc_spec::kinematics::geometry(urdf)?;
+    let by_name: HashMap<&str, &LinkGeometry> = geometry.iter().map(|g| (g.link.as_str(), g)).collect();
+    let index: HashMap<&str, usize> =
+        tree.links.iter().enumerate().map(|(i, l)| (l.link.as_str(), i)).collect();
+    // The spec's own motion of each joint it drives (by joint name); others by the tree's
+    // variables, where a state has the joint's name.
+    let spec_joint: HashMap<&str, &KinJoint> =
+        k.iter().flat_map(|k| &k.links).flat_map(|l| &l.joints).map(|j| (j.name.as_str(), j)).collect();
+    let tree_state: Vec<Option<usize>> =
+        tree.variables.iter().map(|v| problem.states.iter().position(|s| s.name == *v)).collect();
+    let mut children: Vec<Vec<[f64; 3]>> = vec![Vec::new(); tree.links.len()];
+    let parent_of = |i: usize| -> Option<usize> {
+        let g = by_name.get(tree.links[i].link.as_str())?;
+        g.parent.as_ref().and_then(|(_, p)| index.get(p.as_str()).copied())
+    };
+    for (i, l) in tree.links.iter().enumerate() {
+        if let (Some(p), Some(j)) = (parent_of(i), l.joints.last()) {
+            children[p].push(j.xyz);
+        }
+    }
+    let mut sources: HashMap<&str, usize> = HashMap::new();
+    let links: Vec<Value> = tree
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let (shapes, source) = shapes_of(by_name.get(l.link.as_str()).copied(), &children[i]);
+            *sources.entry(source).or_default() += 1;
+            let joint = match (parent_of(i), l.joints.last()) {
+                (Some(_), Some(j)) => {
+                    let (j, (kind, var, multiplier, offset)) = match spec_joint.get(j.name.as_str()) {
+                        Some(&s) => (s, motion_json(&s.motion, &|v| Some(v))),
+                        None => (j, motion_json(&j.motion, &|v| tree_state.get(v).copied().flatten())),
+                    };
+                    json!({
+                        "name": j.name, "type": kind, "xyz": j.xyz, "rpy": j.rpy, "axis": j.axis,
+                        "var": var, "multiplier": multiplier, "offset": offset,
+                    })
+                }
+                _ => Value::Null,
+            };
+            json!({ "name": l.link, "parent": parent_of(i), "joint": joint, "shapes": shapes, "drawn_from": source })
+        })
+        .collect();
+    let root = k.map_or(tree.root.as_str(), |k| k.root.as_str());
+    model["chain_root"] = json!(index.get(root));
+    model["links"] = Value::Array(links);
+    model["shape_sources"] = json!(sources);
+    Ok(model)
+}
