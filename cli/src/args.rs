@@ -277,13 +277,14 @@ struct Solve {
     urdf: Urdf,
 }
 
-/// Run the closed-loop demo and write its summary.json and plots
+/// Run the closed-loop demo and write its summary.json, plots and replay.html
 ///
 /// Without --scenario: Fetch drives through a room past two boxes with a simulated LIDAR;
 /// without --spec, the safe Fetch spec (generated/specs/fetch_safe.yaml), reported next to the
 /// seed's (plots in docs/demo and docs/demo/fetch_seed). With --scenario reach: TIAGo's
 /// whole-body reach past a table and a shelf with a depth camera, against drive-then-reach
-/// (summary.json in docs/reach).
+/// (summary.json in docs/reach). Every run writes replay.html beside its summary: the run in
+/// 3-D, one self-contained page to open in a browser (docs/replay.md).
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true, after_help = ANY_SPEC)]
 struct Simulate {
@@ -302,8 +303,8 @@ struct Simulate {
     seeds: Option<(u64, u64)>,
     #[command(flatten)]
     sim: Loop,
-    /// The directory of summary.json and the plots (each written atomically) [default:
-    /// docs/demo; docs/reach for --scenario reach]
+    /// The directory of summary.json, the plots and replay.html (each written atomically)
+    /// [default: docs/demo; docs/reach for --scenario reach]
     #[arg(short, long, value_name = "DIR", value_parser = path())]
     out: Option<PathBuf>,
     #[command(flatten)]

@@ -3,12 +3,12 @@
 //! (the spec's own joint motions, couplings and mimics; a joint no state drives stays at 0, as in
 //! `mpc fk`), each link's shapes (its visual primitives, else its collision primitives, else,
 //! for a link drawn only by meshes the repository does not ship, capsules from its origin to its
-//! children's joint origins; so also for a link without any geometry), the base's clearance
-//! circles and the collision spheres' radii.
+//! children's joint origins: [`skeleton`]), the base's clearance circles and the collision
+//! spheres' radii.
 
 use std::collections::HashMap;
 
-use mpc_spec::kinematics::{LinkGeometry, Shape, ShapeKind};
+use mpc_spec::kinematics::{LinkGeometry, Shape, ShapeKind, Tree};
 use mpc_spec::{BaseKind, JointMotion, KinJoint, PointLocation, Problem};
 use serde_json::{json, Value};
 
@@ -33,8 +33,8 @@ fn shape_json(s: &Shape) -> Value {
     v
 }
 
-/// A link's shapes: visual primitives, else collision primitives, else segments to its
-/// children's joint origins (a sphere for a mesh-only link without children).
+/// A link's shapes: visual primitives, else collision primitives, else segments to the joint
+/// origins of `children` (a sphere for a mesh-only link without any).
 fn shapes_of(g: Option<&LinkGeometry>, children: &[[f64; 3]]) -> (Vec<Value>, &'static str) {
     if let Some(g) = g {
         if !g.visual.is_empty() {
@@ -44,7 +44,6 @@ fn shapes_of(g: Option<&LinkGeometry>, children: &[[f64; 3]]) -> (Vec<Value>, &'
             return (g.collision.iter().map(shape_json).collect(), "collision");
         }
     }
-    // Meshes only, or no geometry at all: the skeleton, unless there is nothing to join.
     if g.is_none_or(|g| g.meshes == 0) && children.is_empty() {
         return (Vec::new(), "none");
     }
@@ -57,6 +56,42 @@ fn shapes_of(g: Option<&LinkGeometry>, children: &[[f64; 3]]) -> (Vec<Value>, &'
             .collect()
     };
     (segments, "joints")
+}
+
+/// The skeleton: for each link drawn by capsules, the joint origins of the children it joins.
+/// A mesh-only link joins the children whose subtree has geometry (not a sensor's or a
+/// microphone's bare frame); a link without any geometry joins none (it is a frame), unless the
+/// whole URDF has none (a bare kinematic model), where every link joins all its children.
+fn skeleton(
+    tree: &Tree,
+    geometry: &HashMap<&str, &LinkGeometry>,
+    parents: &[Option<usize>],
+) -> Vec<Vec<[f64; 3]>> {
+    let n = tree.links.len();
+    let has = |i: usize| {
+        geometry
+            .get(tree.links[i].link.as_str())
+            .is_some_and(|g| !g.visual.is_empty() || !g.collision.is_empty() || g.meshes > 0)
+    };
+    let mut substantial: Vec<bool> = (0..n).map(has).collect();
+    let bare = !substantial.iter().any(|&b| b);
+    // Deepest first, so that each link's flag reaches its parent after its children's.
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(tree.links[i].joints.len()));
+    for &i in &order {
+        if let (true, Some(p)) = (substantial[i], parents[i]) {
+            substantial[p] = true;
+        }
+    }
+    let mut children = vec![Vec::new(); n];
+    for i in 0..n {
+        if let (Some(p), Some(j)) = (parents[i], tree.links[i].joints.last()) {
+            if bare || (has(p) && substantial[i]) {
+                children[p].push(j.xyz);
+            }
+        }
+    }
+    children
 }
 
 /// `(type, state index, multiplier, offset)` of a joint motion whose variable is a state.
@@ -118,16 +153,16 @@ pub(crate) fn robot(problem: &Problem) -> Result<Value, String> {
         k.iter().flat_map(|k| &k.links).flat_map(|l| &l.joints).map(|j| (j.name.as_str(), j)).collect();
     let tree_state: Vec<Option<usize>> =
         tree.variables.iter().map(|v| problem.states.iter().position(|s| s.name == *v)).collect();
-    let mut children: Vec<Vec<[f64; 3]>> = vec![Vec::new(); tree.links.len()];
-    let parent_of = |i: usize| -> Option<usize> {
-        let g = by_name.get(tree.links[i].link.as_str())?;
-        g.parent.as_ref().and_then(|(_, p)| index.get(p.as_str()).copied())
-    };
-    for (i, l) in tree.links.iter().enumerate() {
-        if let (Some(p), Some(j)) = (parent_of(i), l.joints.last()) {
-            children[p].push(j.xyz);
-        }
-    }
+    let parents: Vec<Option<usize>> = tree
+        .links
+        .iter()
+        .map(|l| {
+            let g = by_name.get(l.link.as_str())?;
+            g.parent.as_ref().and_then(|(_, p)| index.get(p.as_str()).copied())
+        })
+        .collect();
+    let parent_of = |i: usize| parents[i];
+    let children = skeleton(&tree, &by_name, &parents);
     let mut sources: HashMap<&str, usize> = HashMap::new();
     let links: Vec<Value> = tree
         .links

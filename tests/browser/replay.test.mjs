@@ -150,18 +150,23 @@ async function testCase(c) {
     }
   }
 
-  // Playback: the frame rate while playing at 1x.
+  // Playback: the frame rate while playing at 1x, three windows of 3 s; their median counts.
   if (c.fps) {
-    await page.evaluate(() => { window.replay.seek(0); window.replay.play(); });
-    const r = await page.evaluate(() => new Promise((done) => {
-      const f0 = window.replay.frames;
-      const t0 = performance.now();
-      setTimeout(() => done({ frames: window.replay.frames - f0, s: (performance.now() - t0) / 1000, step: window.replay.step() }), 3000);
-    }));
-    await page.evaluate(() => window.replay.pause());
-    const fps = r.frames / r.s;
-    check(fps >= MIN_FPS, `plays at ${fps.toFixed(1)} fps (${r.frames} frames in ${r.s.toFixed(2)} s, at step ${r.step}) >= ${MIN_FPS}`);
-    writeFileSync(join(shots, `${c.name}-fps.json`), JSON.stringify({ fps, ...r }) + '\n');
+    const windows = [];
+    for (let i = 0; i < 3; i++) {
+      await page.evaluate(() => { window.replay.seek(0); window.replay.play(); });
+      const r = await page.evaluate(() => new Promise((done) => {
+        const f0 = window.replay.frames;
+        const t0 = performance.now();
+        setTimeout(() => done({ frames: window.replay.frames - f0, s: (performance.now() - t0) / 1000 }), 3000);
+      }));
+      await page.evaluate(() => window.replay.pause());
+      windows.push(r.frames / r.s);
+    }
+    const fps = [...windows].sort((a, b) => a - b)[1];
+    const drawn = await page.evaluate(() => window.replay.drawn());
+    check(fps >= MIN_FPS, `plays at ${fps.toFixed(1)} fps, the median of ${windows.map((f) => f.toFixed(1)).join(', ')} (3 s each; ${drawn.calls} draw calls, ${drawn.triangles} triangles a frame) >= ${MIN_FPS}`);
+    writeFileSync(join(shots, `${c.name}-fps.json`), JSON.stringify({ fps, windows, ...drawn }) + '\n');
   }
 
   // The picture of the run, everything on, part-way through.

@@ -519,6 +519,8 @@
       steps: track.steps,
       frames: 0,
       software,
+      // The last frame's draw calls and triangles (three.js's renderer.info).
+      drawn: () => ({ calls: renderer.info.render.calls, triangles: renderer.info.render.triangles }),
       seek: (k) => { seek(k); renderer.render(scene, camera); api.frames += 1; return step; },
       step: () => step,
       modes: tracks.map((t) => t.name),
