@@ -46,6 +46,10 @@ pub(crate) struct Args {
     pub horizons: Option<Vec<usize>>,
     pub state: Option<String>,
     pub json: bool,
+    /// `fk --link NAME` (repeatable): more links of the URDF.
+    pub links: Vec<String>,
+    /// `fk --all`: every link of the URDF.
+    pub all_links: bool,
     /// `reach`.
     pub scenario: Option<String>,
     /// `simulate --scenario FILE.yaml` (repeatable): scenario files run on `--spec`.
@@ -344,14 +348,15 @@ struct Bench {
     urdf: Urdf,
 }
 
-/// Print the map-frame poses of the spec's end-effector and sphere links at one state
+/// Print the map-frame poses of the spec's end-effector and sphere links (or any link) at one state
 ///
 /// Evaluated from the problem's own expression graph: position, quaternion (w, x, y, z) and
 /// roll-pitch-yaw of every link the spec uses, the end-effector point and the sphere centres
 /// with their radii.
 #[derive(Debug, clap::Args)]
 struct Fk {
-    /// The spec (YAML), with end_effector or collision_spheres
+    /// The spec (YAML), with end_effector or collision_spheres (any spec with a URDF for --link
+    /// and --all)
     #[arg(long, value_name = "SPEC", value_parser = path())]
     spec: PathBuf,
     /// The state: exactly NX comma-separated numbers, in the order `mpc check` lists the states
@@ -361,6 +366,13 @@ struct Fk {
     /// "spheres", ...}
     #[arg(long)]
     json: bool,
+    /// Also this link of the URDF (repeatable): any link of its tree, placed as the spec drives
+    /// the joints above it (a joint no state drives at 0)
+    #[arg(long = "link", value_name = "NAME")]
+    links: Vec<String>,
+    /// Also every link of the URDF
+    #[arg(long)]
+    all: bool,
     #[command(flatten)]
     urdf: Urdf,
 }
@@ -743,6 +755,8 @@ where
             spec: Some(c.spec),
             state: c.state,
             json: c.json,
+            links: c.links,
+            all_links: c.all,
             urdf: c.urdf.urdf,
             ..Args::default()
         },
@@ -805,7 +819,7 @@ fn suggest_more(mut e: clap::Error, raw: &[OsString]) -> clap::Error {
 
 /// The edit distance of `a` and `b`: insertions, deletions, substitutions and transpositions
 /// of neighbours (optimal string alignment).
-fn edits(a: &str, b: &str) -> usize {
+pub(crate) fn edits(a: &str, b: &str) -> usize {
     let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
     let mut d = vec![vec![0; b.len() + 1]; a.len() + 1];
     for (i, row) in d.iter_mut().enumerate() {

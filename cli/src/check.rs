@@ -70,7 +70,102 @@ fn table(header: &[&str], rows: &[Vec<String>], right: &[bool]) {
     }
 }
 
-/// Prints the resolved problem: states, controls, limits, sizes, nonzeros, kernels, timing.
+/// The obstacles' soft rows (`points x bodies = NG`) and the base's clearance points.
+fn print_obstacles(p: &mpc_spec::Problem, sz: &mpc_codegen::ocp::Sizes) {
+    let Some(o) = &p.obstacles else {
+        outln!("obstacles: none");
+        return;
+    };
+    let spheres = p.kinematics.as_ref().map_or(0, |k| k.spheres.len());
+    let bodies = o.points.len() + spheres;
+    let plural = |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+    let of = if spheres > 0 {
+        format!(" ({} + {})", plural(o.points.len(), "base point"), plural(spheres, "sphere"))
+    } else {
+        String::new()
+    };
+    outln!(
+        "obstacles: {} points x {bodies} {}{of} = NG = {} soft rows on stages 0..{}; d_safe = {} m, gamma = {}, alpha2 = {}, voxel {} m",
+        o.count,
+        if bodies == 1 { "body" } else { "bodies" },
+        sz.ng,
+        o.stages,
+        short(o.d_safe),
+        short(o.gamma),
+        short(o.slack_weight),
+        short(o.voxel_size)
+    );
+    // The base's clearance points (footprint circles keep their own radius).
+    if o.points.len() > 1 || o.points.iter().any(|c| c.radius.is_some()) {
+        for c in &o.points {
+            let mpc_spec::PointLocation::BaseFrame { x, y } = c.location;
+            let how = if c.radius.is_some() { "circle" } else { "point at d_safe" };
+            outln!(
+                "  {} at ({}, {}) m, clear at {} m ({how})",
+                c.name,
+                short(x),
+                short(y),
+                short(c.clearance(o.d_safe))
+            );
+        }
+    }
+}
+
+/// The end-effector task, the collision spheres and the terminal cost, as the problem has them.
+fn print_tasks(p: &mpc_spec::Problem, sz: &mpc_codegen::ocp::Sizes) {
+    let k = p.kinematics.as_ref();
+    if let Some((k, e)) = k.and_then(|k| k.end_effector.as_ref().map(|e| (k, e))) {
+        outln!(
+            "end effector: `{}` + offset [{}] (link frame), from the root `{}`: position weight {}, orientation weight {} on stages 0..{}; terminal position weight {}, orientation weight {} at x_N",
+            k.links[e.link].link,
+            e.offset.map(short).join(", "),
+            k.root,
+            short(e.position_weight),
+            short(e.orientation_weight),
+            sz.n - 1,
+            short(e.terminal_position_weight),
+            short(e.terminal_orientation_weight)
+        );
+    }
+    if let Some(k) = k.filter(|k| !k.spheres.is_empty()) {
+        let margin = p.obstacles.as_ref().map_or(0.0, |o| o.sphere_margin);
+        outln!(
+            "collision spheres ({}; the CBFs add sphere_margin {} m to each radius):",
+            k.spheres.len(),
+            short(margin)
+        );
+        let rows: Vec<Vec<String>> = k
+            .spheres
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                vec![
+                    i.to_string(),
+                    k.links[s.link].link.clone(),
+                    format!("[{}]", s.center.map(short).join(", ")),
+                    short(s.radius),
+                ]
+            })
+            .collect();
+        table(&["#", "link", "centre (link frame, m)", "radius (m)"], &rows, &[true, false, false, true]);
+    }
+    let states =
+        if p.has_terminal_cost { "Q_N on the states (the table's Q_N column)" } else { "none on the states" };
+    let ee = k
+        .and_then(|k| k.end_effector.as_ref())
+        .filter(|e| e.terminal_position_weight > 0.0 || e.terminal_orientation_weight > 0.0);
+    match ee {
+        Some(e) => outln!(
+            "terminal cost: {states}; the end effector's pose at x_N (weights {} and {})",
+            short(e.terminal_position_weight),
+            short(e.terminal_orientation_weight)
+        ),
+        None => outln!("terminal cost: {states}"),
+    }
+}
+
+/// Prints the resolved problem: states, controls, limits, obstacles, tasks, sizes, nonzeros,
+/// kernels, timing.
 pub fn print_check(g: &Generated, shown: &str) {
     let p = &g.problem;
     let sz = mpc_codegen::ocp::Sizes::of(p);
@@ -147,37 +242,8 @@ pub fn print_check(g: &Generated, shown: &str) {
         ),
         None => outln!("dynamics slacks: none (exact dynamics)"),
     }
-    match &p.obstacles {
-        Some(o) => outln!(
-            "obstacles: {} points x {} clearance point(s) = NG = {} rows on stages 0..{}; d_safe = {} m, gamma = {}, alpha2 = {}, voxel {} m",
-            o.count,
-            o.points.len(),
-            sz.ng,
-            o.stages,
-            short(o.d_safe),
-            short(o.gamma),
-            short(o.slack_weight),
-            short(o.voxel_size)
-        ),
-        None => outln!("obstacles: none"),
-    }
-    // The base's clearance points (footprint circles keep their own radius).
-    if let Some(o) =
-        p.obstacles.as_ref().filter(|o| o.points.len() > 1 || o.points.iter().any(|c| c.radius.is_some()))
-    {
-        for c in &o.points {
-            let mpc_spec::PointLocation::BaseFrame { x, y } = c.location;
-            let how = if c.radius.is_some() { "circle" } else { "point at d_safe" };
-            outln!(
-                "  {} at ({}, {}) m, clear at {} m ({how})",
-                c.name,
-                short(x),
-                short(y),
-                short(c.clearance(o.d_safe))
-            );
-        }
-    }
-    outln!("terminal cost: {}", if p.has_terminal_cost { "yes" } else { "no" });
+    print_obstacles(p, &sz);
+    print_tasks(p, &sz);
     let s = &p.solver;
     outln!(
         "solver: tol {}, acceptable {}, max {} iterations, time limit {} s",

@@ -51,25 +51,75 @@ fn run(args: &Args) -> Result<(), Failure> {
     let spec = args.spec.as_ref().ok_or_else(|| Failure::Usage("error: `fk` needs `--spec SPEC`".into()))?;
     let opts = LoadOptions { urdf_override: args.urdf.clone() };
     let problem = mpc_spec::load_with(spec, &opts).map_err(|r| Failure::Error(r.to_string()))?;
-    let Some(kinematics) =
-        problem.kinematics.as_ref().filter(|k| k.end_effector.is_some() || !k.spheres.is_empty())
-    else {
+    let kinematics =
+        problem.kinematics.as_ref().filter(|k| k.end_effector.is_some() || !k.spheres.is_empty());
+    let any_link = args.all_links || !args.links.is_empty();
+    if kinematics.is_none() && !any_link {
         return Err(Failure::Error(format!(
-            "error: the spec has no kinematics: add end_effector or collision_spheres\n  --> {}",
+            "error: the spec has no kinematics: add end_effector or collision_spheres, or ask for \
+             links with `--link NAME` or `--all`\n  --> {}",
             crate::shown(spec)
         )));
-    };
+    }
     let raw = args.state.as_deref().ok_or_else(|| {
         Failure::Usage(format!("error: `fk` needs `--state v1,v2,...`{}", expected(&problem)))
     })?;
     let state = parse_state(raw, &problem).map_err(Failure::Usage)?;
-    let poses = evaluate(&problem, kinematics, &state);
+    let mut poses = match kinematics {
+        Some(k) => evaluate(&problem, k, &state),
+        None => Poses { links: Vec::new(), rotations: Vec::new(), end_effector: None, spheres: Vec::new() },
+    };
+    if any_link {
+        add_links(args, &problem, &state, &mut poses)?;
+    }
     if args.json {
         let text = serde_json::to_string_pretty(&to_json(&problem, &state, &poses))
             .map_err(|e| Failure::Error(format!("error: cannot encode the poses: {e}")))?;
         outln!("{text}");
     } else {
         print_table(&problem, spec, &state, &poses);
+    }
+    Ok(())
+}
+
+/// Adds the links `--link` names (or every link, `--all`) that `poses` lacks, placed by
+/// [`crate::geometry::Links`].
+fn add_links(args: &Args, problem: &Problem, state: &[f64], poses: &mut Poses) -> Result<(), Failure> {
+    let links = crate::geometry::Links::new(problem).map_err(|e| Failure::Error(format!("error: {e}")))?;
+    let wanted: Vec<usize> = if args.all_links {
+        (0..links.names().count()).collect()
+    } else {
+        let mut found = Vec::new();
+        for name in &args.links {
+            let i = links.find(name).ok_or_else(|| {
+                let mut near: Vec<(usize, &str)> =
+                    links.names().map(|l| (crate::args::edits(name, l), l)).collect();
+                near.sort();
+                let hint = match near.first() {
+                    Some(&(d, l)) if d <= 2 + name.len() / 4 => format!("\n  = did you mean `{l}`?"),
+                    _ => String::new(),
+                };
+                let all: Vec<&str> = links.names().collect();
+                Failure::Usage(format!(
+                    "error: `--link {name}`: the URDF has no such link{hint}\n  = its links: {}",
+                    all.join(", ")
+                ))
+            })?;
+            found.push(i);
+        }
+        found
+    };
+    let names: Vec<String> = links.names().map(str::to_string).collect();
+    for i in wanted {
+        if poses.links.iter().any(|(n, _)| *n == names[i]) {
+            continue;
+        }
+        let p = links.pose(i, state);
+        let mut m = [0.0; 12];
+        m[..9].copy_from_slice(&p.r);
+        m[9..].copy_from_slice(&p.p);
+        poses.links.push((names[i].clone(), pose_from_matrix(&m)));
+        poses.rotations.push(p.r);
     }
     Ok(())
 }
@@ -225,16 +275,16 @@ fn vec3(v: &[f64]) -> String {
 }
 
 fn print_table(problem: &Problem, spec: &std::path::Path, state: &[f64], poses: &Poses) {
-    let k = problem.kinematics.as_ref().expect("checked by the caller");
+    let root = problem.kinematics.as_ref().map_or("the URDF's root", |k| k.root.as_str());
     let base = format!("{:?}", problem.base).to_lowercase();
     outln!("spec `{}`: robot `{}`, {base} base", crate::shown(spec), problem.name);
     let named: Vec<String> =
         problem.states.iter().zip(state).map(|(s, v)| format!("{} = {v}", s.name)).collect();
     outln!("state: {}", named.join(", "));
     if problem.base == BaseKind::Fixed {
-        outln!("poses in the map frame, which is the root link `{}`", k.root);
+        outln!("poses in the map frame, which is the root link `{root}`");
     } else {
-        outln!("poses in the map frame: the root link `{}` at (x, y, 0) with yaw theta", k.root);
+        outln!("poses in the map frame: the root link `{root}` at (x, y, 0) with yaw theta");
     }
     outln!();
     let width = poses.links.iter().map(|(n, _)| n.len()).chain(["link".len()]).max().unwrap_or(4);

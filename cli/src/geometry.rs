@@ -146,39 +146,97 @@ fn path_pose(joints: &[KinJoint], q: &dyn Fn(usize) -> Option<f64>) -> Tf {
     t
 }
 
-/// The pose function of link `link` of the spec's URDF, in the map frame, as a function of the
-/// state: the base pose, the inverse of the chain root's pose in the URDF, the link's pose.
+/// Every link of the spec's URDF, placed in the map frame at any state: the base pose, the
+/// inverse of the chain root's pose in the URDF, the link's pose. A joint on the spec's chain
+/// moves as the spec drives it (its couplings and mimics); another follows the state of its
+/// name, else stays at 0 (the same rule as `mpc fk`'s links and the replay page).
+pub(crate) struct Links {
+    /// Each link's joints from the URDF's root, their variables the problem's states.
+    paths: Vec<LinkPath>,
+    /// The index of the chain's root in `paths`.
+    root: usize,
+    /// Whether the first three states are the base pose.
+    moving: bool,
+}
+
+impl Links {
+    /// The links of `problem`'s URDF.
+    ///
+    /// # Errors
+    /// A spec without a URDF, or a URDF that cannot be read as a tree.
+    pub(crate) fn new(problem: &Problem) -> Result<Links, String> {
+        let urdf = urdf_of(problem).ok_or_else(|| format!("`{}` has no URDF", problem.name))?;
+        let tree = mpc_spec::kinematics::tree(urdf)?;
+        let k = problem.kinematics.as_ref();
+        let spec: std::collections::HashMap<&str, &KinJoint> =
+            k.iter().flat_map(|k| &k.links).flat_map(|l| &l.joints).map(|j| (j.name.as_str(), j)).collect();
+        let state =
+            |v: usize| tree.variables.get(v).and_then(|n| problem.states.iter().position(|s| s.name == *n));
+        let to_states = |j: &KinJoint| -> KinJoint {
+            if let Some(s) = spec.get(j.name.as_str()) {
+                return (*s).clone();
+            }
+            let motion = match j.motion {
+                JointMotion::Revolute { var, multiplier, offset } => state(var)
+                    .map_or(JointMotion::Fixed, |var| JointMotion::Revolute { var, multiplier, offset }),
+                JointMotion::Prismatic { var, multiplier, offset } => state(var)
+                    .map_or(JointMotion::Fixed, |var| JointMotion::Prismatic { var, multiplier, offset }),
+                JointMotion::Fixed => JointMotion::Fixed,
+            };
+            KinJoint { motion, ..j.clone() }
+        };
+        let paths: Vec<LinkPath> = tree
+            .links
+            .iter()
+            .map(|l| LinkPath { link: l.link.clone(), joints: l.joints.iter().map(to_states).collect() })
+            .collect();
+        let root_name = k.map_or(tree.root.as_str(), |k| k.root.as_str());
+        let root = paths
+            .iter()
+            .position(|l| l.link == root_name)
+            .ok_or_else(|| format!("the URDF `{}` has no link `{root_name}`", urdf.display()))?;
+        Ok(Links { paths, root, moving: problem.base != BaseKind::Fixed })
+    }
+
+    /// The links' names, in the URDF's order.
+    pub(crate) fn names(&self) -> impl Iterator<Item = &str> {
+        self.paths.iter().map(|l| l.link.as_str())
+    }
+
+    /// The index of link `name`.
+    pub(crate) fn find(&self, name: &str) -> Option<usize> {
+        self.paths.iter().position(|l| l.link == name)
+    }
+
+    /// The map-frame pose of link `i` at state `x`.
+    pub(crate) fn pose(&self, i: usize, x: &[f64]) -> LinkPose {
+        let q = |v: usize| x.get(v).copied();
+        let rel = path_pose(&self.paths[self.root].joints, &q)
+            .inverse()
+            .then(&path_pose(&self.paths[i].joints, &q));
+        let base = match (self.moving, x.get(..3)) {
+            (true, Some(&[bx, by, th])) => {
+                let (s, c) = th.sin_cos();
+                Tf { r: [c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0], p: [bx, by, 0.0] }
+            }
+            _ => Tf::I,
+        };
+        let t = base.then(&rel);
+        LinkPose { p: t.p, r: t.r }
+    }
+}
+
+/// The pose function of link `link` of the spec's URDF, in the map frame ([`Links::pose`]).
 ///
 /// # Errors
 /// A URDF that cannot be read as a tree, or a link it lacks.
 fn link_pose_fn(problem: &Problem, link: &str) -> Result<StateFn<LinkPose>, String> {
-    let urdf = urdf_of(problem).ok_or_else(|| format!("`{}` has no URDF", problem.name))?;
-    let tree = mpc_spec::kinematics::tree(urdf)?;
-    let root = problem.kinematics.as_ref().map_or(tree.root.clone(), |k| k.root.clone());
-    let find = |name: &str| -> Result<LinkPath, String> {
-        tree.links
-            .iter()
-            .find(|l| l.link == name)
-            .cloned()
-            .ok_or_else(|| format!("the URDF `{}` has no link `{name}`", urdf.display()))
-    };
-    let (root_path, link_path) = (find(&root)?, find(link)?);
-    // Tree variable -> state index, by joint name.
-    let states: Vec<Option<usize>> =
-        tree.variables.iter().map(|v| problem.states.iter().position(|s| s.name == *v)).collect();
-    let moving = problem.base != BaseKind::Fixed;
-    Ok(Arc::new(move |x: &[f64]| {
-        let q = |v: usize| states.get(v).copied().flatten().and_then(|i| x.get(i).copied());
-        let rel = path_pose(&root_path.joints, &q).inverse().then(&path_pose(&link_path.joints, &q));
-        let base = if moving {
-            let (s, c) = x[2].sin_cos();
-            Tf { r: [c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0], p: [x[0], x[1], 0.0] }
-        } else {
-            Tf::I
-        };
-        let t = base.then(&rel);
-        LinkPose { p: t.p, r: t.r }
-    }))
+    let links = Links::new(problem)?;
+    let i = links.find(link).ok_or_else(|| {
+        let urdf = urdf_of(problem).map(|u| u.display().to_string()).unwrap_or_default();
+        format!("the URDF `{urdf}` has no link `{link}`")
+    })?;
+    Ok(Arc::new(move |x: &[f64]| links.pose(i, x)))
 }
 
 /// The loop's geometry of `problem` for `scenario`.

@@ -406,3 +406,53 @@ fn solve_takes_the_barrier_strategy() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("`monotone` or `adaptive`"));
 }
+
+/// `mpc fk --json` with more arguments, parsed.
+fn fk_json_with(spec_file: &str, state: &str, more: &[&str]) -> Value {
+    let s = spec(spec_file);
+    let mut args = vec!["fk", "--spec", s.to_str().unwrap(), "--state", state, "--json"];
+    args.extend(more);
+    let out = mpc(&args);
+    assert!(out.status.success(), "mpc fk failed: {}", stderr(&out));
+    serde_json::from_slice(&out.stdout).expect("mpc fk --json prints JSON")
+}
+
+/// `--all` places every link of the URDF (not only those the spec uses), each matching the
+/// independent FK, the coupled Stretch arm included; `--link head_2_link` adds that one link.
+#[test]
+fn fk_of_any_link_matches_an_independent_fk() {
+    let tiago = "generated/robots/tiago/tiago.urdf";
+    let state = "0.4,-0.3,0.7,0.31,1.1,0.4,-2.0,1.2,0.5,-1.0,1.7";
+    let all = fk_json_with("tiago_wb.yaml", state, &["--all"]);
+    assert_eq!(check_links(&all, tiago, "base_footprint", &state_of(state)), 54, "TIAGo's 54 links");
+    let one = fk_json_with("tiago_wb.yaml", state, &["--link", "head_2_link"]);
+    let spec_links = fk_json("tiago_wb.yaml", state)["links"].as_object().unwrap().len();
+    assert_eq!(one["links"].as_object().unwrap().len(), spec_links + 1);
+    assert_eq!(one["links"]["head_2_link"], all["links"]["head_2_link"]);
+    check_links(&one, tiago, "base_footprint", &state_of(state));
+    let coupled = [
+        ("joint_arm_l2", "joint_arm_l3"),
+        ("joint_arm_l1", "joint_arm_l3"),
+        ("joint_arm_l0", "joint_arm_l3"),
+    ];
+    let s = "0.3,-0.2,0.4,0.8,0.11,0.9,-0.6,1.2";
+    let json = fk_json_with("stretch.yaml", s, &["--all"]);
+    let n =
+        check_links_with(&json, "generated/robots/stretch/stretch.urdf", "base_link", &state_of(s), &coupled);
+    assert!(n > 50, "{n} links");
+}
+
+/// A link the URDF lacks is a usage error (exit 2) with the nearest name and the list.
+#[test]
+fn an_unknown_link_gets_a_suggestion_and_the_list() {
+    let s = spec("tiago_wb.yaml");
+    let out = mpc(&["fk", "--spec", s.to_str().unwrap(), "--state", TIAGO_STATE, "--link", "head_2_lnk"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("did you mean `head_2_link`?")
+            && err.contains("its links: ")
+            && err.contains("base_footprint"),
+        "{err}"
+    );
+}
