@@ -249,7 +249,9 @@ struct Solve {
     /// The spec (YAML)
     #[arg(long, value_name = "SPEC", value_parser = path())]
     spec: PathBuf,
-    /// The instance to solve: x0, xref, obstacles (docs/formats.md)
+    /// The instance to solve (docs/formats.md): x0, xref, obstacles (fewer than the spec's
+    /// count are padded as inactive), and targets when the spec has an end_effector task; xref,
+    /// targets and each obstacle may be one row for the whole horizon
     #[arg(long, value_name = "FILE.json", value_parser = path())]
     instance: PathBuf,
     /// Write the solution file here (docs/formats.md; atomically, never one of the inputs)

@@ -2,7 +2,9 @@
 //! of an instance with a compiled problem.
 //!
 //! Layouts: arrays follow the spec's order of states and controls; `obstacles` is
-//! `[n_obs][N+1][D]` (D = 2 or 3, the spec's `obstacles.dimension`); `targets` is `[N+1][7]`;
+//! `[n_obs][N+1][D]` (D = 2 or 3, the spec's `obstacles.dimension`; fewer obstacles than n_obs
+//! are padded as inactive, and `[1][D]` stands for every stage); `targets` is `[N+1][7]` (or
+//! `[1][7]` for the whole horizon);
 //! `cbf_slack` is `[NG][M]` (NG = n_obs x bodies, obstacle-major, `[n_obs][M]` for one body) in
 //! files and `[M][NG]` (stage-major) inside the solver, so it is transposed on the way in and out.
 
@@ -154,6 +156,23 @@ fn rows(errors: &mut Vec<String>, what: &str, v: &[Vec<f64>], n_rows: usize, n_c
     v.iter().flatten().copied().collect()
 }
 
+/// [`rows`], where one row stands for all `n_rows` (`[1][n_cols]`: the same on every stage).
+fn rows_or_one(
+    errors: &mut Vec<String>,
+    what: &str,
+    v: &[Vec<f64>],
+    n_rows: usize,
+    n_cols: usize,
+) -> Vec<f64> {
+    match v {
+        [_] if n_rows > 1 => {
+            let flat = rows(errors, what, v, 1, n_cols);
+            (0..n_rows).flat_map(|_| flat.iter().copied()).collect()
+        }
+        _ => rows(errors, what, v, n_rows, n_cols),
+    }
+}
+
 /// One error per target row whose quaternion `[qw, qx, qy, qz]` (entries 3..7) is not of unit
 /// norm within the solver's tolerance (`| |q|^2 - 1 | <= 1e-6`), naming the row.
 fn unit_quaternions(errors: &mut Vec<String>, targets: &[Vec<f64>]) {
@@ -248,6 +267,31 @@ pub struct FlatInstance {
 }
 
 impl InstanceFile {
+    /// The obstacles, `n_obs x (N+1) x D`: each given one as `[N+1][D]` or `[1][D]` (the same
+    /// point on every stage); the rest, when fewer are given than the spec's `n_obs`, inactive
+    /// padding as the perception pipeline writes it: a point `PAD_DISTANCE` (1 km) ahead of
+    /// `x0`'s base position (of the origin for a fixed base), whose CBF rows never bind.
+    fn obstacles_padded(&self, e: &mut Vec<String>, d: Dims) -> Vec<f64> {
+        let mut obstacles = Vec::with_capacity(d.nobs * (d.n + 1) * d.obs_dim);
+        for (j, o) in self.obstacles.iter().enumerate().take(d.nobs) {
+            obstacles.extend(rows_or_one(e, &format!("obstacles[{j}]"), o, d.n + 1, d.obs_dim));
+        }
+        let moving = d.nx >= 3 && self.x0.len() >= 2;
+        let mut pad = vec![0.0; d.obs_dim];
+        if let Some(p) = pad.get_mut(..2) {
+            p.copy_from_slice(&if moving { [self.x0[0], self.x0[1]] } else { [0.0, 0.0] });
+        }
+        if let Some(x) = pad.first_mut() {
+            *x += mpc_runtime::perception::PAD_DISTANCE;
+        }
+        for _ in self.obstacles.len()..d.nobs {
+            for _ in 0..=d.n {
+                obstacles.extend(&pad);
+            }
+        }
+        obstacles
+    }
+
     /// Checks every size against `P` and flattens; all problems are reported at once.
     ///
     /// # Errors
@@ -257,26 +301,29 @@ impl InstanceFile {
         check_size(&mut e, "N", self.n, d.n);
         check_size(&mut e, "nx", self.nx, d.nx);
         check_size(&mut e, "nu", self.nu, d.nu);
-        check_size(&mut e, "n_obs", self.n_obs, d.nobs);
-        check_size(&mut e, "M_CBF", self.m_cbf, d.m);
-        if self.x0.len() != d.nx {
-            e.push(format!("`x0` has {} entries, expected nx = {}", self.x0.len(), d.nx));
-        }
-        let xref = rows(&mut e, "xref", &self.xref, d.n + 1, d.nx);
-        if self.obstacles.len() != d.nobs {
+        if let Some(k) = self.n_obs.filter(|&k| k != d.nobs && k != self.obstacles.len()) {
             e.push(format!(
-                "`obstacles` has {} obstacles, expected n_obs = {}",
+                "the instance has n_obs = {k} but {} obstacles, and the compiled spec has n_obs = {}",
                 self.obstacles.len(),
                 d.nobs
             ));
         }
-        let mut obstacles = Vec::with_capacity(d.nobs * (d.n + 1) * d.obs_dim);
-        for (j, o) in self.obstacles.iter().enumerate() {
-            obstacles.extend(rows(&mut e, &format!("obstacles[{j}]"), o, d.n + 1, d.obs_dim));
+        check_size(&mut e, "M_CBF", self.m_cbf, d.m);
+        if self.x0.len() != d.nx {
+            e.push(format!("`x0` has {} entries, expected nx = {}", self.x0.len(), d.nx));
         }
+        let xref = rows_or_one(&mut e, "xref", &self.xref, d.n + 1, d.nx);
+        if self.obstacles.len() > d.nobs {
+            e.push(format!(
+                "`obstacles` has {} obstacles, more than the spec's n_obs = {}",
+                self.obstacles.len(),
+                d.nobs
+            ));
+        }
+        let obstacles = self.obstacles_padded(&mut e, d);
         let targets = match (&self.targets, d.nt) {
             (Some(t), nt) if nt > 0 => {
-                let flat = rows(&mut e, "targets", t, d.n + 1, nt);
+                let flat = rows_or_one(&mut e, "targets", t, d.n + 1, nt);
                 unit_quaternions(&mut e, t);
                 flat
             }
