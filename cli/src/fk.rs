@@ -284,7 +284,11 @@ fn print_table(problem: &Problem, spec: &std::path::Path, state: &[f64], poses: 
     if problem.base == BaseKind::Fixed {
         outln!("poses in the map frame, which is the root link `{root}`");
     } else {
-        outln!("poses in the map frame: the root link `{root}` at (x, y, 0) with yaw theta");
+        let offset = match problem.root_offset {
+            [0.0, 0.0, 0.0] => String::new(),
+            o => format!(", offset by root_offset [{}, {}, {}] in the base frame", o[0], o[1], o[2]),
+        };
+        outln!("poses in the map frame: the root link `{root}` at (x, y, 0) with yaw theta{offset}");
     }
     outln!();
     let width = poses.links.iter().map(|(n, _)| n.len()).chain(["link".len()]).max().unwrap_or(4);

@@ -147,7 +147,8 @@ fn path_pose(joints: &[KinJoint], q: &dyn Fn(usize) -> Option<f64>) -> Tf {
 }
 
 /// Every link of the spec's URDF, placed in the map frame at any state: the base pose, the
-/// inverse of the chain root's pose in the URDF, the link's pose. A joint on the spec's chain
+/// root's offset in the base frame (`base.root_offset`), the inverse of the chain root's pose
+/// in the URDF, the link's pose. A joint on the spec's chain
 /// moves as the spec drives it (its couplings and mimics); another follows the state of its
 /// name, else stays at 0 (the same rule as `mpc fk`'s links and the replay page).
 pub(crate) struct Links {
@@ -157,6 +158,8 @@ pub(crate) struct Links {
     root: usize,
     /// Whether the first three states are the base pose.
     moving: bool,
+    /// Where the chain's root sits in the base frame (`base.root_offset`).
+    offset: [f64; 3],
 }
 
 impl Links {
@@ -195,7 +198,7 @@ impl Links {
             .iter()
             .position(|l| l.link == root_name)
             .ok_or_else(|| format!("the URDF `{}` has no link `{root_name}`", urdf.display()))?;
-        Ok(Links { paths, root, moving: problem.base != BaseKind::Fixed })
+        Ok(Links { paths, root, moving: problem.base != BaseKind::Fixed, offset: problem.root_offset })
     }
 
     /// The links' names, in the URDF's order.
@@ -221,7 +224,7 @@ impl Links {
             }
             _ => Tf::I,
         };
-        let t = base.then(&rel);
+        let t = base.then(&Tf { r: Tf::I.r, p: self.offset }).then(&rel);
         LinkPose { p: t.p, r: t.r }
     }
 }

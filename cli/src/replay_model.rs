@@ -133,6 +133,7 @@ pub(crate) fn robot(problem: &Problem) -> Result<Value, String> {
     let mut model = json!({
         "base": format!("{:?}", problem.base).to_lowercase(),
         "moving_base": problem.base != BaseKind::Fixed,
+        "root_offset": problem.root_offset,
         "state_names": problem.states.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
         "chain_root": Value::Null,
         "links": [],

@@ -456,3 +456,38 @@ fn an_unknown_link_gets_a_suggestion_and_the_list() {
         "{err}"
     );
 }
+
+/// `base.root_offset: [0, 0, 0.05]` lifts every link of TIAGo by 0.05 m (to 1e-12), moves none
+/// sideways and turns none, at a state with the base moved and turned.
+#[test]
+fn a_root_offset_lifts_every_link() {
+    let dir = std::env::temp_dir().join(format!("mpc-root-offset-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = root().join("generated/robots/tiago/tiago.urdf");
+    let text = std::fs::read_to_string(spec("tiago_wb.yaml")).unwrap();
+    let text = text.replace("urdf: ../robots/tiago/tiago.urdf", &format!("urdf: {}", urdf.display()));
+    assert!(text.contains(&format!("urdf: {}", urdf.display())), "the spec names its URDF");
+    let lifted = text.replacen("base:\n", "base:\n  root_offset: [0, 0, 0.05]\n", 1);
+    assert_ne!(lifted, text);
+    std::fs::write(dir.join("flat.yaml"), &text).unwrap();
+    std::fs::write(dir.join("lifted.yaml"), &lifted).unwrap();
+    let state = "0.4,-0.3,0.7,0.31,1.1,0.4,-2.0,1.2,0.5,-1.0,1.7";
+    let run = |name: &str| -> Value {
+        let s = dir.join(name);
+        let out = mpc(&["fk", "--spec", s.to_str().unwrap(), "--state", state, "--all", "--json"]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let (a, b) = (run("flat.yaml"), run("lifted.yaml"));
+    let links = a["links"].as_object().unwrap();
+    assert_eq!(links.len(), 54);
+    for (name, pose) in links {
+        let (p, q) = (array::<3>(&pose["position"]), array::<3>(&b["links"][name]["position"]));
+        let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2] - 0.05];
+        assert!(d.iter().all(|v| v.abs() <= 1e-12), "`{name}`: {p:?} -> {q:?}");
+        assert_eq!(pose["quaternion"], b["links"][name]["quaternion"], "`{name}` turned");
+    }
+    let ee = |v: &Value| array::<3>(&v["end_effector"]["position"])[2];
+    assert!((ee(&b) - ee(&a) - 0.05).abs() <= 1e-12);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -727,6 +727,13 @@ impl Geometry {
             Some((bx, by, th)) => Pose::planar(g, bx, by, th),
             None => Pose::identity(g),
         };
+        // The chain's root sits at `base.root_offset` in the base frame (no node for none).
+        let base = if problem.root_offset == [0.0; 3] {
+            base
+        } else {
+            let p = base.apply_const(g, problem.root_offset);
+            Pose { r: base.r, p }
+        };
         let links = k.links.iter().map(|path| fk::link_pose(g, &base, path, x)).collect();
         Geometry { links }
     }

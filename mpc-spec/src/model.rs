@@ -312,6 +312,10 @@ pub struct Problem {
     /// The limit on the speed norm `sqrt(vx^2 + vy^2)` of an omnidirectional base (m/s), on top
     /// of the per-axis box `|vx| <= max_vx`, `|vy| <= max_vy`; `None` when the spec has none.
     pub max_speed: Option<f64>,
+    /// Where the kinematic chain's root link sits in the base frame (`base.root_offset`, m):
+    /// the map pose of the root is the base pose `(x, y, theta)` times this translation. `[0, 0,
+    /// 0]` (the default) puts the root on the floor at the base's position.
+    pub root_offset: [f64; 3],
     /// States in order (base first, then joints root to tip).
     pub states: Vec<State>,
     /// Controls in order.

@@ -590,3 +590,19 @@ fn footprint_circles_carry_their_radius() {
     let r = err(&text.replace("radius: 0.35", "radius: -0.1"));
     assert_eq!(r.kinds(), [ErrorKind::OutOfRange], "{r}");
 }
+
+/// `base.root_offset`: three numbers (m), `[0, 0, 0]` by default, for every base type; two
+/// numbers are an error at the key's value.
+#[test]
+fn root_offset_is_three_numbers_in_the_base_frame() {
+    let joints = "joints:\n  list:\n    - { name: lift, type: prismatic, lower: 0.0, upper: 0.3, max_velocity: 0.1 }\n";
+    let with_base = |base: &str| format!("robot: demo\nbase: {base}\n{joints}{TAIL}");
+    let p = ok(&with_base("{ type: differential, max_linear_velocity: 0.5, max_angular_velocity: 1.0, root_offset: [0.01, 0, 0.026] }"));
+    assert_eq!(p.root_offset, [0.01, 0.0, 0.026]);
+    let p = ok(&with_base("{ type: differential, max_linear_velocity: 0.5, max_angular_velocity: 1.0 }"));
+    assert_eq!(p.root_offset, [0.0; 3]);
+    let r = err(&with_base(
+        "{ type: differential, max_linear_velocity: 0.5, max_angular_velocity: 1.0, root_offset: [0, 0.1] }",
+    ));
+    assert!(r.to_string().contains("`base.root_offset` has 2 numbers"), "{r}");
+}

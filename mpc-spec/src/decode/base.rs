@@ -9,7 +9,7 @@ use crate::suggest;
 use crate::yaml::Node;
 
 pub(super) const BASE_KEYS: &[&str] =
-    &["type", "max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed"];
+    &["type", "max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed", "root_offset"];
 /// Base keys that only an omnidirectional base reads.
 pub(super) const OMNI_KEYS: &[&str] = &["max_vx", "max_vy", "max_speed"];
 pub(super) const BASE_TYPES: &[&str] = &["differential", "omnidirectional", "fixed"];
@@ -28,11 +28,23 @@ pub(super) struct BaseSpec {
     pub(super) max_vy: f64,
     /// Omnidirectional speed-norm limit (`max_speed`), if given.
     pub(super) max_speed: Option<f64>,
+    /// Where the chain's root link sits in the base frame (`root_offset`, m).
+    pub(super) root_offset: [f64; 3],
 }
 
 impl<'a, 'n> Decoder<'a, 'n> {
     pub(super) fn base(&mut self, node: &'n Node) -> Option<BaseSpec> {
         let f = self.ctx.fields(node, Some(BASE_KEYS), "`base`")?;
+        let root_offset = match f.get("root_offset") {
+            // On a bad offset (reported) the base still decodes: its kind names states and controls.
+            Some(n) => self.ctx.vec3(n, "`base.root_offset`").unwrap_or([0.0; 3]),
+            None => [0.0; 3],
+        };
+        self.base_kind(node, &f).map(|b| BaseSpec { root_offset, ..b })
+    }
+
+    /// The base's type and velocity limits.
+    fn base_kind(&mut self, node: &'n Node, f: &super::ctx::Fields<'n>) -> Option<BaseSpec> {
         let expected_type = format!("one of: {}", list(BASE_TYPES));
         let kind = match f.get("type") {
             None => {
@@ -75,6 +87,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     max_vx: 0.0,
                     max_vy: 0.0,
                     max_speed: None,
+                    root_offset: [0.0; 3],
                 })
             }
             Some(kind) => {
@@ -94,9 +107,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 }
                 let (vx, vy, speed) = if omni {
                     (
-                        self.ctx.opt_num(&f, "max_vx", VELOCITY),
-                        self.ctx.opt_num(&f, "max_vy", VELOCITY),
-                        self.ctx.opt_num(&f, "max_speed", VELOCITY),
+                        self.ctx.opt_num(f, "max_vx", VELOCITY),
+                        self.ctx.opt_num(f, "max_vy", VELOCITY),
+                        self.ctx.opt_num(f, "max_speed", VELOCITY),
                     )
                 } else {
                     (Some(None), Some(None), Some(None))
@@ -104,7 +117,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 // An omnidirectional base given both axes needs no `max_linear_velocity`.
                 let both_axes = matches!((vx, vy), (Some(Some(_)), Some(Some(_))));
                 let lin = if both_axes {
-                    self.ctx.opt_num(&f, "max_linear_velocity", VELOCITY).map(|v| v.unwrap_or(0.0))
+                    self.ctx.opt_num(f, "max_linear_velocity", VELOCITY).map(|v| v.unwrap_or(0.0))
                 } else if omni && f.get("max_linear_velocity").is_none() {
                     self.ctx.missing(
                         node,
@@ -114,9 +127,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     );
                     None
                 } else {
-                    self.ctx.req_num(&f, "max_linear_velocity", VELOCITY)
+                    self.ctx.req_num(f, "max_linear_velocity", VELOCITY)
                 };
-                let ang = self.ctx.req_num(&f, "max_angular_velocity", VELOCITY);
+                let ang = self.ctx.req_num(f, "max_angular_velocity", VELOCITY);
                 // On an invalid limit (already reported) keep the kind: it names the base's
                 // states and controls for the checks of the other sections.
                 let lin = lin.unwrap_or(0.0);
@@ -128,12 +141,13 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     max_vx: axis(vx),
                     max_vy: axis(vy),
                     max_speed: speed.flatten(),
+                    root_offset: [0.0; 3],
                 })
             }
             None => {
                 // Still check what is there.
                 for key in ["max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed"] {
-                    let _ = self.ctx.opt_num(&f, key, VELOCITY);
+                    let _ = self.ctx.opt_num(f, key, VELOCITY);
                 }
                 None
             }

@@ -321,6 +321,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             spec_path: file.to_path_buf(),
             base: base.kind,
             max_speed: base.max_speed,
+            root_offset: base.root_offset,
             states,
             controls,
             mimics: joints.mimics,

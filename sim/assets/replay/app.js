@@ -96,6 +96,12 @@
     return origin([x[0], x[1], 0], [0, 0, x[2]]);
   }
 
+  /** Where the chain's root sits: the base pose times the spec's `base.root_offset`. */
+  function rootPose(model, base) {
+    const o = model.root_offset || [0, 0, 0];
+    return base.clone().multiply(new T.Matrix4().makeTranslation(o[0], o[1], o[2]));
+  }
+
   // ---- the scene ---------------------------------------------------------------------------
   const COLORS = {
     link: 0x8a94a6, sphere: 0x2f80ed, base: 0x27ae60, box: 0xc8a26b, wall: 0x9aa3ad, sensed: 0x5b6b7f,
@@ -344,7 +350,7 @@
       if (robot.links.length) {
         const poses = linkPoses(model, x);
         const rootInv = root === null ? new T.Matrix4() : poses[root].clone().invert();
-        const toMap = base.clone().multiply(rootInv);
+        const toMap = rootPose(model, base).multiply(rootInv);
         robot.links.forEach((g, i) => g.matrix.multiplyMatrices(toMap, poses[i]));
       }
       for (const { c, offset } of circles) {
