@@ -46,6 +46,8 @@ pub(crate) struct Args {
     pub horizons: Option<Vec<usize>>,
     pub state: Option<String>,
     pub json: bool,
+    /// `solve --set NAME=VALUE` (repeatable): run-time values of the spec.
+    pub set: Vec<(String, f64)>,
     /// `fk --link NAME` (repeatable): more links of the URDF.
     pub links: Vec<String>,
     /// `fk --all`: every link of the URDF.
@@ -74,6 +76,7 @@ impl Args {
             tolerance: self.tol,
             max_iterations: self.max_iter,
             time_limit: self.time_limit,
+            tuning: self.set.clone(),
         }
     }
 }
@@ -277,6 +280,11 @@ struct Solve {
     /// `--repeat` then times is a solve without the set-up). Only with `--backend generic`.
     #[arg(long, value_name = "CONFIG", value_parser = OneOf::<GenericConfigArg>::new("--generic-config"))]
     generic_config: Option<GenericConfigArg>,
+    /// A run-time value of the spec for this solve (repeatable): one of the names `mpc check`
+    /// lists (weights `Q.<state>`, `R.<control>`, `terminal.<state>`, `obstacles.d_safe`,
+    /// `end_effector.position_weight`, ...), no rebuild; only with the generated backend
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = tuning_pair)]
+    set: Vec<(String, f64)>,
     #[command(flatten)]
     settings: Settings,
     #[command(flatten)]
@@ -584,6 +592,16 @@ fn steps(v: &str) -> Result<usize, String> {
     }
 }
 
+/// `--set NAME=VALUE`: a name and a finite number.
+fn tuning_pair(v: &str) -> Result<(String, f64), String> {
+    let (name, value) =
+        v.split_once('=').ok_or_else(|| format!("`--set` takes NAME=VALUE (`Q.x=2`), not `{v}`"))?;
+    match value.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && !name.trim().is_empty() => Ok((name.trim().to_string(), x)),
+        _ => Err(format!("`--set {v}`: the value must be a finite number, after a name")),
+    }
+}
+
 fn repeat(v: &str) -> Result<usize, String> {
     match v.parse::<usize>() {
         Ok(k) if k <= MAX_STEPS => Ok(k),
@@ -701,6 +719,12 @@ where
                     "`--mu-strategy` applies to `solve` with the generated backend, not with `--backend generic`",
                 ));
             }
+            if !c.set.is_empty() && matches!(c.backend, Some(Backend::Generic)) {
+                return Err(usage_error(
+                    "solve",
+                    "`--set` applies to `solve` with the generated backend (its run-time values), not with `--backend generic`: edit the spec's value instead",
+                ));
+            }
             if c.generic_config.is_some() && !matches!(c.backend, Some(Backend::Generic)) {
                 return Err(usage_error(
                     "solve",
@@ -713,6 +737,7 @@ where
                 instance: Some(c.instance),
                 out: c.out,
                 repeat: c.repeat,
+                set: c.set,
                 horizon: c.horizon.horizon,
                 backend: c.backend.map(|b| name(&b)),
                 mu_strategy: c.mu_strategy.map(mu),

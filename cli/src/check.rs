@@ -254,8 +254,12 @@ pub fn print_check(g: &Generated, shown: &str) {
     );
     if sz.ntune > 0 {
         outln!(
-            "run-time values (Solver::set_tuning): {}",
-            mpc_codegen::ocp::tuning_layout(p).iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", ")
+            "run-time values (Solver::set_tuning, mpc solve --set NAME=VALUE), with the spec's: {}",
+            mpc_codegen::ocp::tuning_layout(p)
+                .iter()
+                .map(|e| format!("{} = {}", e.name, short(e.default)))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
     }
     outln!();

@@ -458,7 +458,7 @@ fn median(mut times: Vec<f64>) -> Option<f64> {
 
 /// The run-time solver settings of `solve` and `bench` from the command line (`--mu-strategy`,
 /// `--tol`, `--max-iter`, `--time-limit`); `None` keeps the spec's value.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct SolveOptions {
     /// The generated solver's barrier strategy.
     pub mu_strategy: MuStrategy,
@@ -471,6 +471,9 @@ pub struct SolveOptions {
     pub max_iterations: Option<usize>,
     /// Wall-clock limit of one solve (s).
     pub time_limit: Option<f64>,
+    /// Run-time values set before the solve (`--set NAME=VALUE`), checked by
+    /// `mpc_cli`'s `check_tuning` against the spec first.
+    pub tuning: Vec<(String, f64)>,
 }
 
 impl SolveOptions {
@@ -519,6 +522,9 @@ pub fn solve<P: Ocp>(
     let flat = inst.flatten(d)?;
     let settings = options.apply(Settings::for_problem::<P>());
     let mut solver = Solver::<P>::new(settings).map_err(|e| vec![e.to_string()])?;
+    for (name, value) in &options.tuning {
+        solver.set_tuning(name, *value).map_err(|e| vec![format!("`--set {name}={value}`: {e}")])?;
+    }
     let params =
         Params { x0: &flat.x0, xref: &flat.xref, obstacles: &flat.obstacles, targets: &flat.targets };
     let warm = || match &flat.warm {

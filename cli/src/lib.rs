@@ -301,8 +301,43 @@ pub(crate) fn solve_inputs(args: &Args, generated: &Generated) -> Result<Instanc
     Ok(inst)
 }
 
+/// Checks `--set NAME=VALUE` against the spec's run-time values: an unknown name gets the
+/// nearest one and the list, a value out of its range the range (usage errors, exit code 2).
+fn check_tuning(command: &str, set: &[(String, f64)], problem: &mpc_spec::Problem) -> Result<(), String> {
+    let layout = mpc_codegen::ocp::tuning_layout(problem);
+    for (name, value) in set {
+        let Some(e) = layout.iter().find(|e| e.name == *name) else {
+            let mut near: Vec<(usize, &str)> =
+                layout.iter().map(|e| (args::edits(name, &e.name), e.name.as_str())).collect();
+            near.sort();
+            let hint = match near.first() {
+                Some(&(d, n)) if d <= 2 + name.len() / 4 => format!(" (did you mean `{n}`?)"),
+                _ => String::new(),
+            };
+            let names: Vec<&str> = layout.iter().map(|e| e.name.as_str()).collect();
+            let list = if names.is_empty() { "none".into() } else { names.join(", ") };
+            return Err(usage(
+                command,
+                &format!("`--set {name}`: the spec has no run-time value `{name}`{hint}; its values: {list}"),
+            ));
+        };
+        if !e.kind.accepts(*value) {
+            return Err(usage(
+                command,
+                &format!(
+                    "`--set {name}={value}`: `{name}` must be {} (the spec's value: {})",
+                    e.kind.range(),
+                    e.default
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
     let path = args.instance.as_ref().ok_or("error: no --instance")?;
+    check_tuning("solve", &args.set, &generated.problem)?;
     let inst = solve_inputs(args, generated)?;
     let sol = match args.backend.as_deref() {
         Some("generic") => solve_generic(generated, &inst, args.repeat, &args.solve_options()),

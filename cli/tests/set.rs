@@ -1,0 +1,58 @@
+//! `mpc solve --set NAME=VALUE` (issue 32): a run-time value of the spec for one solve, no
+//! rebuild. It changes the objective as the weight says; an unknown name or a value out of its
+//! range is a usage error (exit code 2) with the nearest name and the list, or the range.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn solve(more: &[&str]) -> Output {
+    let r = root();
+    let (spec, inst) = (
+        r.join("generated/specs/tiago_wb.yaml"),
+        r.join("tests/fixtures/wholebody/00_free_reach_cold.instance.json"),
+    );
+    Command::new(env!("CARGO_BIN_EXE_mpc"))
+        .args(["solve", "--spec", spec.to_str().unwrap(), "--instance", inst.to_str().unwrap()])
+        .args(more)
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap()
+}
+
+/// The objective printed on the first line.
+fn objective(o: &Output) -> f64 {
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{text}{}", String::from_utf8_lossy(&o.stderr));
+    let after = text.split("objective ").nth(1).unwrap_or_else(|| panic!("{text}"));
+    after.split(',').next().unwrap().trim().parse().unwrap()
+}
+
+#[test]
+fn set_changes_the_objective_and_refuses_unknown_names() {
+    let spec_value = objective(&solve(&[]));
+    // The spec's own value (50) reproduces the solve exactly; 5 weighs the task less.
+    assert_eq!(objective(&solve(&["--set", "end_effector.position_weight=50"])), spec_value);
+    let lighter = objective(&solve(&["--set", "end_effector.position_weight=5"]));
+    assert!(lighter < spec_value, "{lighter} vs {spec_value}");
+    let two = objective(&solve(&["--set", "end_effector.position_weight=5", "--set", "Q.x=0.5"]));
+    assert_ne!(two, lighter);
+
+    let o = solve(&["--set", "end_effector.positon_weight=5"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("did you mean `end_effector.position_weight`?") && err.contains("its values: Q.x"),
+        "{err}"
+    );
+    let o = solve(&["--set", "obstacles.gamma=2"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("must be in (0, 1]") && err.contains("the spec's value: 0.3"), "{err}");
+    let o = solve(&["--set", "Q.x"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("NAME=VALUE"));
+}
