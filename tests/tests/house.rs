@@ -31,12 +31,6 @@ const CRATES: &[&str] = &["mpc-spec", "codegen", "runtime", "generic", "sim", "c
 /// those measured when this test was added (the same in the last commit and in the working
 /// trees then being edited).
 const ALLOWED: &[(&str, Option<&str>, usize)] = &[
-    // The interior-point solver: issue 30's own split of it (the solver as its algorithm's
-    // parts, `iterate` as their outline) is another session's work, under way.
-    ("runtime/src/solver/ipm.rs", None, 2302),
-    ("runtime/src/solver/ipm.rs", Some("Solver::iterate"), 349),
-    ("runtime/src/solver/ipm.rs", Some("Solver::run_backward"), 253),
-    ("runtime/src/solver/mod.rs", None, 1057),
     // The command line: being edited in another session; `mpc bench`'s loop is split with it.
     ("cli/src/bench.rs", Some("run"), 156),
 ];

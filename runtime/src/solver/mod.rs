@@ -29,13 +29,27 @@
 //!   within the solve, then growing; every solve starts afresh).
 //! - Fraction-to-the-boundary rule with `tau = max(tau_min, 1 - mu)`, separate primal and dual
 //!   step sizes, and IPOPT's filter line search on `(theta, phi_mu)` (constraint violation `||c||_1`
-//!   and barrier objective, switching condition and Armijo on f-type steps) with backtracking;
-//!   no restoration phase (after `max_backtracks` the shortest trial step is taken).
+//!   and barrier objective, switching condition and Armijo on f-type steps) with backtracking.
+//!   When no trial is acceptable after `max_backtracks`, or the steps crawl, the restoration
+//!   phase: the forward simulation of the inputs from `x0`, a new start with its objective
+//!   rescaled and its multipliers estimated (after three that fail to reduce the violation,
+//!   `LocallyInfeasible`).
+//! - The barrier parameter: [`MuStrategy::Monotone`] as above, or [`MuStrategy::Adaptive`]
+//!   (Mehrotra's predictor-corrector while the KKT error falls, IPOPT's globalization).
 //! - Convergence: every scaled KKT residual of [`Kkt`] `<= tolerance` (never a step-size test).
 //! - Real-time iterations ([`Solver::rti_prepare`], [`Solver::rti_feedback`]), the second mode:
 //!   one Newton step per cycle at a fixed barrier parameter, split as acados' SQP-RTI: the
 //!   preparation linearizes at the predicted initial state and runs the backward Riccati pass,
 //!   the feedback runs the forward pass from the measured state's offset to the prediction.
+//!
+//! # Layout
+//! One file per part of the algorithm, `Solver::iterate` (`ipm.rs`) reading as their outline:
+//! `eval.rs` (kernels at an iterate, the objective's scale), `residuals.rs` (KKT residuals and
+//! errors), `barrier.rs` (the barrier's terms and the `mu` strategies behind one interface),
+//! `riccati.rs` (factorization with inertia correction, the Riccati passes; the components'
+//! shapes in `shape.rs`), `line_search.rs` (merit, trial points, the filter, the step),
+//! `restoration.rs`, `warm.rs` (start points, the shift, the export of the solution) and
+//! `state.rs` (the iterate and the main loop's state). `docs/solver.md` has the table.
 //!
 //! # Memory
 //! [`Solver::new`] allocates every buffer: about 30 floats per variable (four iterates, the step,
@@ -46,15 +60,26 @@
 //! TIAGo whole-body problem (`tests/tests/solver_no_alloc.rs` checks it against the allocator).
 //! [`Solver::solve`] and [`Solver::shift`] allocate nothing and do not panic.
 
+mod barrier;
+mod eval;
+mod ipm;
 mod linalg;
+mod line_search;
+mod residuals;
+mod restoration;
+mod riccati;
+mod shape;
+mod state;
 mod structure;
 mod types;
+mod warm;
 
 use alloc::vec;
 use alloc::vec::Vec;
 use core::marker::PhantomData;
 
 use crate::problem::Ocp;
+use state::Iterate;
 use structure::Structure;
 pub use types::{
     Guess, Kkt, MuStrategy, Params, Report, Settings, SettingsError, ShiftPolicy, Solution, Status,
@@ -95,62 +120,6 @@ const DEFAULT_CLOCK: Option<Clock> = {
 /// Capacity of the line-search filter; the oldest entry is dropped when it is full.
 const FILTER_CAPACITY: usize = 256;
 
-/// A primal-dual iterate.
-#[derive(Debug, Clone)]
-struct Iterate {
-    /// `[w_0, .., w_{N-1}, x_N]`.
-    v: Vec<f64>,
-    sigma: Vec<f64>,
-    t: Vec<f64>,
-    y: Vec<f64>,
-    zt: Vec<f64>,
-    zl: Vec<f64>,
-    zu: Vec<f64>,
-    lam: Vec<f64>,
-    /// The speed-norm rows `c(w_k) - tn_k = 0`, one per stage (none without
-    /// [`Ocp::SPEED_NORM`]): the slacks `tn >= 0`, their multipliers `zn` and the rows'
-    /// multipliers `yn`.
-    tn: Vec<f64>,
-    zn: Vec<f64>,
-    yn: Vec<f64>,
-}
-
-impl Iterate {
-    fn new(nv: usize, nsoft: usize, nlam: usize, nnorm: usize) -> Self {
-        Self {
-            v: vec![0.0; nv],
-            sigma: vec![0.0; nsoft],
-            t: vec![0.0; nsoft],
-            y: vec![0.0; nsoft],
-            zt: vec![0.0; nsoft],
-            zl: vec![0.0; nv],
-            zu: vec![0.0; nv],
-            lam: vec![0.0; nlam],
-            tn: vec![0.0; nnorm],
-            zn: vec![0.0; nnorm],
-            yn: vec![0.0; nnorm],
-        }
-    }
-
-    fn is_finite(&self) -> bool {
-        [
-            &self.v,
-            &self.sigma,
-            &self.t,
-            &self.y,
-            &self.zt,
-            &self.zl,
-            &self.zu,
-            &self.lam,
-            &self.tn,
-            &self.zn,
-            &self.yn,
-        ]
-        .iter()
-        .all(|a| all_finite(a))
-    }
-}
-
 /// Whether every entry of `a` is finite, without a branch per entry: `0 x` is `0` for a finite
 /// `x` and NaN otherwise, and a sum of zeros stays zero while any NaN makes it NaN.
 #[inline]
@@ -177,15 +146,6 @@ const RECOVERY_RATE: f64 = 0.9;
 /// Heap bytes of a vector's buffer (its capacity, not its length).
 pub(crate) fn bytes<T>(v: &Vec<T>) -> usize {
     v.capacity() * core::mem::size_of::<T>()
-}
-
-/// Copies stage blocks of length `len` one stage forward (`a[k] = a[k + 1]`), the last of the
-/// `count` blocks duplicated.
-fn shift_blocks(a: &mut [f64], len: usize, count: usize) {
-    if count < 2 || a.len() < len * count {
-        return;
-    }
-    a.copy_within(len..len * count, 0);
 }
 
 /// Primal-dual interior-point solver for problem `P`, with every buffer allocated at construction.
@@ -247,7 +207,7 @@ pub struct Solver<P: Ocp> {
     // Riccati, per decoupled component (packed blocks, see `structure`).
     structure: Structure,
     /// Scratch blocks of one component step (used by the shapes known only at run time).
-    scratch: ipm::Scratch,
+    scratch: shape::Scratch,
     /// Stationarity residual of one stage.
     res: Vec<f64>,
     pmat: Vec<f64>,
@@ -310,15 +270,6 @@ pub struct Solver<P: Ocp> {
     solution: Solution,
     _p: PhantomData<P>,
 }
-
-/// Residuals of an iterate.
-#[derive(Debug, Clone, Copy, Default)]
-struct Errors {
-    kkt: Kkt,
-    /// Scaled barrier error `E_mu`.
-    barrier: f64,
-}
-
 impl<P: Ocp> Default for Solver<P> {
     fn default() -> Self {
         match Self::new(Settings::for_problem::<P>()) {
@@ -514,7 +465,7 @@ impl<P: Ocp> Solver<P> {
             dzn: vec![0.0; Self::NNORM],
             dyn_: vec![0.0; Self::NNORM],
             nhess: vec![0.0; 3 * Self::NNORM],
-            scratch: ipm::Scratch::new(ml, structure.max_group, structure.max_group_rows),
+            scratch: shape::Scratch::new(ml, structure.max_group, structure.max_group_rows),
             structure,
             dx: vec![0.0; nx],
             dxn: vec![0.0; nx],
@@ -702,63 +653,6 @@ impl<P: Ocp> Solver<P> {
         &self.solution.u[..P::NU]
     }
 
-    /// Whether a previous solution is stored for [`WarmStart::Previous`].
-    pub fn has_warm_start(&self) -> bool {
-        self.has_warm
-    }
-
-    /// Stage `k` of the stored previous solution (`w_k` for `k < N`, `x_N` for `k == N`), or
-    /// `None` when there is none or `k > N`.
-    pub fn warm_start_stage(&self, k: usize) -> Option<&[f64]> {
-        if !self.has_warm || k > P::N {
-            return None;
-        }
-        let len = if k < P::N { P::NW } else { P::NX };
-        self.warm.v.get(k * P::NW..k * P::NW + len)
-    }
-
-    /// Forgets the stored previous solution: the next `WarmStart::Previous` starts cold.
-    pub fn reset_warm_start(&mut self) {
-        self.has_warm = false;
-    }
-
-    /// Shifts the stored previous solution one stage for the next control cycle, primal and
-    /// dual: stage `k` takes stage `k + 1`'s values, the last stage is duplicated (`w_{N-1}` keeps
-    /// its controls and takes `x_N` as its state). With [`ShiftPolicy::HoldTail`] the controls
-    /// and slacks of the stages `M - 1..N` (and their bound multipliers) stay where they are.
-    /// No allocation.
-    pub fn shift(&mut self) {
-        if !self.has_warm {
-            return;
-        }
-        let (n, nx, nw) = (P::N, P::NX, P::NW);
-        // The first stage whose controls and slacks stay: `n` (none) for the classic shift.
-        let hold = match self.settings.shift {
-            ShiftPolicy::HoldTail if P::M >= 1 && P::M < n => P::M - 1,
-            _ => n,
-        };
-        let w = &mut self.warm;
-        for a in [&mut w.v, &mut w.zl, &mut w.zu] {
-            if n >= 2 {
-                // Whole stages before `hold` in one move; from `hold` on, the states only.
-                let whole = hold.min(n - 1);
-                a.copy_within(nw..(whole + 1) * nw, 0);
-                for k in whole..n - 1 {
-                    a.copy_within((k + 1) * nw..(k + 1) * nw + nx, k * nw);
-                }
-            }
-            // w_{N-1}: state from x_N, controls duplicated (or held).
-            a.copy_within(n * nw..n * nw + nx, (n - 1) * nw);
-        }
-        shift_blocks(&mut w.lam, nx, n);
-        for a in [&mut w.tn, &mut w.zn, &mut w.yn] {
-            shift_blocks(a, 1, Self::NNORM);
-        }
-        for a in [&mut w.sigma, &mut w.t, &mut w.y, &mut w.zt] {
-            shift_blocks(a, P::NG, P::M);
-        }
-    }
-
     fn check_inputs(params: &Params<'_>, warm: &WarmStart<'_>) -> bool {
         let (n, nx) = (P::N, P::NX);
         let fin = |a: &[f64]| a.iter().all(|v| v.is_finite());
@@ -925,135 +819,7 @@ impl<P: Ocp> Solver<P> {
             pk[P::P_TARGET..P::P_TARGET + nt].copy_from_slice(&params.targets[k * nt..(k + 1) * nt]);
         }
     }
-
-    /// Sets `self.it` from the warm start; returns whether the start was warm (primal-dual).
-    fn initialize(&mut self, warm: &WarmStart<'_>) -> bool {
-        let (n, nx, nu, ns, nw) = (P::N, P::NX, P::NU, P::NS, P::NW);
-        let s = self.settings;
-        let mut from_previous = false;
-        self.inv_current = false;
-        self.it.sigma.fill(0.0);
-        self.it.lam.fill(0.0);
-        match warm {
-            WarmStart::Previous if self.has_warm => {
-                // The previous solution moves in (a swap, not a copy); `warm` is refilled at the end.
-                core::mem::swap(&mut self.it, &mut self.warm);
-                from_previous = true;
-            }
-            WarmStart::Guess(g) => {
-                for k in 0..n {
-                    let w = &mut self.it.v[k * nw..(k + 1) * nw];
-                    w[..nx].copy_from_slice(&g.x[k * nx..(k + 1) * nx]);
-                    w[nx..nx + nu].copy_from_slice(&g.u[k * nu..(k + 1) * nu]);
-                    if g.slack.is_empty() {
-                        w[nx + nu..].fill(0.0);
-                    } else {
-                        w[nx + nu..].copy_from_slice(&g.slack[k * ns..(k + 1) * ns]);
-                    }
-                }
-                self.it.v[n * nw..].copy_from_slice(&g.x[n * nx..(n + 1) * nx]);
-                if !g.sigma.is_empty() {
-                    self.it.sigma.copy_from_slice(g.sigma);
-                }
-                if !g.lam.is_empty() {
-                    self.it.lam.copy_from_slice(g.lam);
-                }
-            }
-            _ => {
-                for k in 0..n {
-                    let w = &mut self.it.v[k * nw..(k + 1) * nw];
-                    w[..nx].copy_from_slice(&self.x0);
-                    w[nx..].fill(0.0);
-                }
-                self.it.v[n * nw..].copy_from_slice(&self.x0);
-            }
-        }
-        self.it.v[..nx].copy_from_slice(&self.x0);
-        // A primal-dual warm start (the previous solution, or a guess with multipliers) starts at
-        // the small warm barrier parameter; a primal-only guess starts at the cold one.
-        let warm_started = from_previous || matches!(warm, WarmStart::Guess(g) if !g.lam.is_empty());
-        // Evaluated with the scale 1 until `set_scale` chooses the solve's.
-        self.scale = 1.0;
-        self.start_scale = if from_previous { self.warm_scale } else { 1.0 };
-        self.start_duals = from_previous;
-        let mu0 = if warm_started { s.warm_mu_init } else { s.mu_init };
-        let push = if warm_started { s.warm_bound_push } else { s.bound_push };
-        // Speed norm: each stage's (vx, vy) pulled strictly inside the disk by the relative push
-        // (towards 0, so that it stays inside its box bounds too).
-        if let Some(sn) = Self::SPEED {
-            for k in 0..n {
-                ipm::push_into_disk(sn, &mut self.it.v[k * nw..(k + 1) * nw], push);
-            }
-        }
-        // Push into the bounds; centre or keep the bound multipliers. Only the bounded variables:
-        // the others have zero multipliers in every buffer, always.
-        let mx = |a: f64, b: f64| if a > b { a } else { b };
-        let mn = |a: f64, b: f64| if a < b { a } else { b };
-        for &(a, b) in &self.spans {
-            for i in a..b {
-                let (l, h) = (self.lo[i], self.hi[i]);
-                let (lf, hf) = (self.has_lo[i], self.has_hi[i]);
-                let v = &mut self.it.v[i];
-                if lf && hf {
-                    let pl = mn(push * mx(l.abs(), 1.0), push * (h - l));
-                    let pu = mn(push * mx(h.abs(), 1.0), push * (h - l));
-                    *v = mn(mx(*v, l + pl), h - pu);
-                } else if lf {
-                    *v = mx(*v, l + push * mx(l.abs(), 1.0));
-                } else {
-                    *v = mn(*v, h - push * mx(h.abs(), 1.0));
-                }
-                let (zl, zu) = (&mut self.it.zl[i], &mut self.it.zu[i]);
-                let cl = if lf { mu0 / (*v - l) } else { 0.0 };
-                let cu = if hf { mu0 / (h - *v) } else { 0.0 };
-                if from_previous {
-                    *zl = if lf { mx(*zl, 1e-2 * cl) } else { 0.0 };
-                    *zu = if hf { mx(*zu, 1e-2 * cu) } else { 0.0 };
-                } else {
-                    *zl = cl;
-                    *zu = cu;
-                }
-            }
-        }
-        // Soft rows: t = max(g + sigma, push), sigma = t - g (feasible).
-        for k in 0..P::M.min(n) {
-            let w = &self.it.v[k * nw..(k + 1) * nw];
-            let pk = &self.p[k * P::NP..(k + 1) * P::NP];
-            P::stage_values(w, pk, &mut self.trial_phi, &mut self.trial_g);
-            for j in 0..P::NG {
-                let r = k * P::NG + j;
-                let g = self.trial_g[j];
-                let tpush = push.max(1e-8);
-                let t = if g.is_finite() { (g + self.it.sigma[r]).max(tpush) } else { 1.0 };
-                self.it.t[r] = t;
-                self.it.sigma[r] = if g.is_finite() { t - g } else { 0.0 };
-                let centred = mu0 / t;
-                if from_previous {
-                    self.it.zt[r] = self.it.zt[r].max(1e-2 * centred);
-                } else {
-                    self.it.zt[r] = centred.max(2.0 * self.soft_weight * self.it.sigma[r]);
-                }
-                self.it.y[r] = self.it.zt[r];
-            }
-        }
-        // Speed norm: the slack on the row (`tn = c`: the point is inside the disk), its
-        // multipliers centred or kept.
-        if let Some(sn) = Self::SPEED {
-            let tpush = push.max(1e-8);
-            for k in 0..n {
-                let c = ipm::speed_slack(sn, &self.it.v[k * nw..(k + 1) * nw]).0;
-                let t = if c > 0.0 { c } else { tpush };
-                self.it.tn[k] = t;
-                let centred = mu0 / t;
-                self.it.zn[k] = if from_previous { mx(self.it.zn[k], 1e-2 * centred) } else { centred };
-                self.it.yn[k] = self.it.zn[k];
-            }
-        }
-        warm_started
-    }
 }
-
-mod ipm;
 
 #[cfg(test)]
 pub(crate) mod tests {
