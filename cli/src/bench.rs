@@ -464,6 +464,66 @@ pub(crate) fn variant(args: &Args, spec: &Path, n: usize) -> Result<mpc_codegen:
     crate::load(&Args { horizon: Some(n), ..own }, Some(spec))
 }
 
+/// Each row's generic/generated ratio decomposed per step: kernels, Clarabel's set-up, the
+/// share of the tapes, and the estimate with generated kernels.
+fn decomposition(rows: &[Row]) {
+    for r in rows {
+        if r.generic.times.is_empty() {
+            continue;
+        }
+        let gen = &r.generated.times;
+        let (base, tuned) = (&r.generic.times, &r.tuned.times);
+        let kernel = ratios(&r.kernel_tape, &r.kernel_generated);
+        // The tuned generic solve with its tape time divided by the kernel ratio of the step:
+        // what generated kernels alone would leave of it (an estimate from measured parts).
+        let with_generated_kernels: Vec<f64> = (0..tuned.len())
+            .map(|i| tuned[i] * (1.0 - r.tuned.eval_share[i] * (1.0 - 1.0 / kernel[i])) / gen[i])
+            .collect();
+        outln!();
+        outln!("{} (N = {}): the ratio decomposed, per step (same instance), median (p10, p90)", r.name, r.n);
+        outln!(
+            "  kernels, ns per stage evaluation (values + Jacobians + Lagrangian Hessian): generated {:.0} ({:.0}, {:.0}), tape {:.0} ({:.0}, {:.0})",
+            pct(&r.kernel_generated, 50.0),
+            pct(&r.kernel_generated, 10.0),
+            pct(&r.kernel_generated, 90.0),
+            pct(&r.kernel_tape, 50.0),
+            pct(&r.kernel_tape, 10.0),
+            pct(&r.kernel_tape, 90.0)
+        );
+        outln!("  kernel ratio tape/generated (code generation, same functions):  {}", spread(&kernel));
+        outln!(
+            "  generic solver, today's / tuned configuration (Clarabel set-up): {}",
+            spread(&ratios(base, tuned))
+        );
+        outln!(
+            "  generic tuned: share of its solve time in the tapes:             {:.1}% (p10 {:.1}%, p90 {:.1}%)",
+            100.0 * pct(&r.tuned.eval_share, 50.0),
+            100.0 * pct(&r.tuned.eval_share, 10.0),
+            100.0 * pct(&r.tuned.eval_share, 90.0)
+        );
+        outln!(
+            "  whole solve, generic tuned / generated:                          {}",
+            spread(&ratios(tuned, gen))
+        );
+        outln!(
+            "  whole solve, generic today's / generated:                        {}",
+            spread(&ratios(base, gen))
+        );
+        outln!(
+            "  estimate, generic tuned with generated kernels / generated (the algorithm's share): {}",
+            spread(&with_generated_kernels)
+        );
+        outln!(
+            "{:<15} {:>3} speedup generic/generated per step: median {:.0}x (p10 {:.0}x, p90 {:.0}x), today's configuration",
+            r.name,
+            r.n,
+            pct(&ratios(base, gen), 50.0),
+            pct(&ratios(base, gen), 10.0),
+            pct(&ratios(base, gen), 90.0)
+        );
+    }
+}
+
 /// `mpc bench`.
 ///
 /// # Errors
@@ -560,61 +620,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             );
         }
     }
-    for r in &rows {
-        if r.generic.times.is_empty() {
-            continue;
-        }
-        let gen = &r.generated.times;
-        let (base, tuned) = (&r.generic.times, &r.tuned.times);
-        let kernel = ratios(&r.kernel_tape, &r.kernel_generated);
-        // The tuned generic solve with its tape time divided by the kernel ratio of the step:
-        // what generated kernels alone would leave of it (an estimate from measured parts).
-        let with_generated_kernels: Vec<f64> = (0..tuned.len())
-            .map(|i| tuned[i] * (1.0 - r.tuned.eval_share[i] * (1.0 - 1.0 / kernel[i])) / gen[i])
-            .collect();
-        outln!();
-        outln!("{} (N = {}): the ratio decomposed, per step (same instance), median (p10, p90)", r.name, r.n);
-        outln!(
-            "  kernels, ns per stage evaluation (values + Jacobians + Lagrangian Hessian): generated {:.0} ({:.0}, {:.0}), tape {:.0} ({:.0}, {:.0})",
-            pct(&r.kernel_generated, 50.0),
-            pct(&r.kernel_generated, 10.0),
-            pct(&r.kernel_generated, 90.0),
-            pct(&r.kernel_tape, 50.0),
-            pct(&r.kernel_tape, 10.0),
-            pct(&r.kernel_tape, 90.0)
-        );
-        outln!("  kernel ratio tape/generated (code generation, same functions):  {}", spread(&kernel));
-        outln!(
-            "  generic solver, today's / tuned configuration (Clarabel set-up): {}",
-            spread(&ratios(base, tuned))
-        );
-        outln!(
-            "  generic tuned: share of its solve time in the tapes:             {:.1}% (p10 {:.1}%, p90 {:.1}%)",
-            100.0 * pct(&r.tuned.eval_share, 50.0),
-            100.0 * pct(&r.tuned.eval_share, 10.0),
-            100.0 * pct(&r.tuned.eval_share, 90.0)
-        );
-        outln!(
-            "  whole solve, generic tuned / generated:                          {}",
-            spread(&ratios(tuned, gen))
-        );
-        outln!(
-            "  whole solve, generic today's / generated:                        {}",
-            spread(&ratios(base, gen))
-        );
-        outln!(
-            "  estimate, generic tuned with generated kernels / generated (the algorithm's share): {}",
-            spread(&with_generated_kernels)
-        );
-        outln!(
-            "{:<15} {:>3} speedup generic/generated per step: median {:.0}x (p10 {:.0}x, p90 {:.0}x), today's configuration",
-            r.name,
-            r.n,
-            pct(&ratios(base, gen), 50.0),
-            pct(&ratios(base, gen), 10.0),
-            pct(&ratios(base, gen), 90.0)
-        );
-    }
+    decomposition(&rows);
     outln!();
     outln!(
         "allocs: allocations per solve, median (the generated solver's must be 0); dJ/J and |dU|: each generic"

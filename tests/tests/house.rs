@@ -30,10 +30,7 @@ const CRATES: &[&str] = &["mpc-spec", "codegen", "runtime", "generic", "sim", "c
 /// here may grow; each entry goes once its file or function is within the rules. The sizes are
 /// those measured when this test was added (the same in the last commit and in the working
 /// trees then being edited).
-const ALLOWED: &[(&str, Option<&str>, usize)] = &[
-    // The command line: being edited in another session; `mpc bench`'s loop is split with it.
-    ("cli/src/bench.rs", Some("run"), 156),
-];
+const ALLOWED: &[(&str, Option<&str>, usize)] = &[];
 
 /// One rule broken: where, what, and how big.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
