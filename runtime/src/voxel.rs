@@ -171,7 +171,7 @@ pub enum SlotOrder {
     /// within one voxel edge of the centroid that slot held (the nearest such free slot; the
     /// points taken nearest first); new centroids take the freed slots in index order, then the
     /// padding. For a closed loop that warm starts the solver: on the demo loops it cuts the
-    /// Newton steps (see the README's "Shift policy and obstacle slots").
+    /// Newton steps (see docs/benchmarks.md, "Shift policy and obstacle slots").
     Stable,
 }
 

@@ -10,7 +10,7 @@ Subcommands:
 
 A spec with `end_effector` / `collision_spheres` keys (generated/specs/tiago_wb.yaml) selects the
 whole-body formulation (WbSpec / WbNlp below, forward kinematics from the URDF, 3-D obstacles, one
-CBF row per obstacle and clearance body); see README.md, "Whole-body formulation (tiago_wb)".
+CBF row per obstacle and clearance body); see docs/solver.md, "End-effector tasks and collision spheres".
 The seed NLP (every number read from the spec YAML, see README.md):
     variables  X (N+1) x nx, U N x nu, slack_dyn N x nx, cbf_slack n_obs x M
     minimize   sum_{i<N} (X_i - xref_i)' Q (X_i - xref_i) + U_i' R U_i + alpha1 |slack_dyn_i|^2
@@ -920,7 +920,7 @@ def markdown_table(out: Path) -> str:
 #
 # An independent implementation of what the Rust generator compiles for such specs: the forward
 # kinematics are written here from the URDF XML (xml.etree), not taken from the project. See the
-# README section "Whole-body formulation (tiago_wb)".
+# docs/solver.md, "End-effector tasks and collision spheres".
 
 DEFAULT_WB_OUT = REPO / "tests" / "fixtures" / "wholebody"
 

@@ -3,7 +3,7 @@
 //! cross-check instance (`tests/fixtures/crosscheck/NN_*.instance.json`), from the instance's own
 //! start (cold, or its warm start as given): objective within 1e-6 relative, U within 2e-6
 //! (largest absolute difference). Measured: worst 2.17e-7 and 7.44e-7 over the 30 fixtures (the
-//! figures the README quotes); the bounds leave 2.7x and more for another machine's rounding.
+//! figures docs/benchmarks.md quotes); the bounds leave 2.7x and more for another machine's rounding.
 //!
 //! Both solve at a tolerance tighter than the spec's: 1e-10 for the generated solver (its dynamics
 //! slacks sit at a bound with a zero multiplier, where an interior point is `O(sqrt(mu))` from the

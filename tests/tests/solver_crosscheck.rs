@@ -75,7 +75,7 @@ fn newton_steps_at_the_spec_tolerance() {
         let (nc, nw) = (cold.len(), warm.len());
         let (mc, mw) = (med(&mut cold), med(&mut warm));
         if strategy == MuStrategy::Adaptive {
-            // The README's figures (measured 8 and 9) against issue 10's target of 10.
+            // docs/benchmarks.md's figures (measured 8 and 9) against issue 10's target of 10.
             assert!(mc <= 10 && mw <= 10, "adaptive medians: cold {mc}, primal warm {mw}");
         }
         println!(

@@ -115,7 +115,7 @@ fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
     // together.
     assert_eq!(held_by_new::<FetchSeed>().1, 263_118);
     assert_eq!(held_by_new::<TiagoWb>().1, 472_694);
-    // The README's memory table (issue 14): the heap above, and the `Solver` value itself (what
+    // docs/firmware.md's memory table (issue 14): the heap above, and the `Solver` value itself (what
     // a firmware's static holds besides it; the same with and without `std`).
     assert_eq!(held_by_new::<Tiago>().1, 265_310);
     let sizes = [core::mem::size_of::<Solver<FetchSeed>>(), core::mem::size_of::<Solver<Tiago>>()];

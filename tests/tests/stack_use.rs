@@ -1,4 +1,4 @@
-//! The stack one `solve` needs (issue 14: the README's memory table), measured without unsafe
+//! The stack one `solve` needs (issue 14: docs/firmware.md's memory table), measured without unsafe
 //! code. A child process (this test binary again, told by `MPC_STACK_PROBE`) runs, on a thread
 //! with a 1 MiB stack, a recursion `depth` frames deep of a function holding a 256-byte array,
 //! and at its bottom either one cold solve or nothing; running off the stack aborts the child.

@@ -33,7 +33,7 @@ pub struct Settings {
     /// guess); `None` (the default): [`Settings::mu_strategy`]. Warm-started solves, and the
     /// restorations within them, keep `mu_strategy`. `Some(MuStrategy::Adaptive)` with a
     /// `Monotone` `mu_strategy` takes each kind of solve the strategy that suits it: on the
-    /// demo loops the cold first cycle took 6 Newton steps instead of 10 (see the README,
+    /// demo loops the cold first cycle took 6 Newton steps instead of 10 (see docs/benchmarks.md,
     /// "Cold starts").
     pub cold_mu_strategy: Option<MuStrategy>,
     /// How [`Solver::shift`](super::Solver::shift) moves the previous solution for the next
@@ -262,7 +262,7 @@ pub enum WarmStep {
     /// active at once, and the filter line search judges the point, backtracking from it as
     /// usual. The trial is off the Newton direction where a component is held; the iterate
     /// stays strictly inside its bounds. On the demo's closed loops, the same trajectories in
-    /// a third fewer Newton steps (see the README, "Per-component warm steps"). Meant for
+    /// a third fewer Newton steps (see docs/benchmarks.md, "Per-component warm steps"). Meant for
     /// [`MuStrategy::Monotone`]: under `Adaptive` the same loops took more, not fewer (697 and
     /// 1,001 Newton steps against 606 and 721).
     PerComponent,
@@ -286,7 +286,7 @@ pub enum ShiftPolicy {
     /// stage past the CBF horizon starts from controls planned under its own constraints and at
     /// its own distance from the horizon's end. The same as `Classic` when there are no CBF
     /// stages or they span the horizon (`M = 0` or `M = N`). On the demo's closed loops it
-    /// takes a third fewer Newton steps than `Classic` for the same trajectory (see the README,
+    /// takes a third fewer Newton steps than `Classic` for the same trajectory (see docs/benchmarks.md,
     /// "Shift policy and obstacle slots"; `tests/tests/shift.rs`). Not the default: where the
     /// problem has two local solutions (round an obstacle on the left or on the right) the warm
     /// start chooses, and on the omnidirectional detour of `docs/porting.md` the held tail takes
