@@ -9,8 +9,8 @@
 //!   while the end-effector target rides with the arm's home posture (the arm held), then, once
 //!   the base has stopped, the base reference is held where it stopped and the target is a via
 //!   point at the goal's height above where the gripper is, then the goal (a straight line from
-//!   the tucked arm would cut through the table's edge). The spec's weights are compile-time constants, so the base is held by its tracking
-//!   weight only (run-time weights are issue 12).
+//!   the tucked arm would cut through the table's edge). The base is held by its tracking
+//!   weight at the spec's value (the loop sets no run-time value, `Solver::set_tuning`).
 //!
 //! The plant is [`crate::plant::step`] (RK4 on the base, exact joints, controls clamped); the
 //! camera runs every `perception_every` control steps (2: 5 Hz beside 10 Hz control), and its
