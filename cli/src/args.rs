@@ -46,7 +46,7 @@ pub(crate) struct Args {
     pub horizons: Option<Vec<usize>>,
     pub state: Option<String>,
     pub json: bool,
-    /// `solve --set NAME=VALUE` (repeatable): run-time values of the spec.
+    /// `solve` and `simulate --set NAME=VALUE` (repeatable): run-time values of the spec.
     pub set: Vec<(String, f64)>,
     /// `fk --link NAME` (repeatable): more links of the URDF.
     pub links: Vec<String>,
@@ -317,6 +317,10 @@ struct Simulate {
     seeds: Option<(u64, u64)>,
     #[command(flatten)]
     sim: Loop,
+    /// A run-time value of the spec for every solve of the run (repeatable): one of the names
+    /// `mpc check` lists, no rebuild (as `solve --set`)
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = tuning_pair)]
+    set: Vec<(String, f64)>,
     /// The directory of summary.json, the plots and replay.html (each written atomically)
     /// [default: docs/demo; docs/reach for --scenario reach]
     #[arg(short, long, value_name = "DIR", value_parser = path())]
@@ -756,6 +760,7 @@ where
                 scenario: reach.then(|| "reach".to_string()),
                 scenario_files: if reach { Vec::new() } else { c.scenario },
                 seeds: c.seeds,
+                set: c.set,
                 out: c.out,
                 horizon: c.horizon.horizon,
                 urdf: c.urdf.urdf,

@@ -303,7 +303,11 @@ pub(crate) fn solve_inputs(args: &Args, generated: &Generated) -> Result<Instanc
 
 /// Checks `--set NAME=VALUE` against the spec's run-time values: an unknown name gets the
 /// nearest one and the list, a value out of its range the range (usage errors, exit code 2).
-fn check_tuning(command: &str, set: &[(String, f64)], problem: &mpc_spec::Problem) -> Result<(), String> {
+pub(crate) fn check_tuning(
+    command: &str,
+    set: &[(String, f64)],
+    problem: &mpc_spec::Problem,
+) -> Result<(), String> {
     let layout = mpc_codegen::ocp::tuning_layout(problem);
     for (name, value) in set {
         let Some(e) = layout.iter().find(|e| e.name == *name) else {
@@ -406,8 +410,13 @@ pub(crate) fn sim_config(args: &Args, problem: &mpc_spec::Problem) -> Result<Sim
         .obstacles
         .as_ref()
         .ok_or_else(|| format!("error: `{}` has no obstacles to simulate against", problem.name))?;
-    let mut config =
-        SimConfig { d_safe: obstacles.d_safe, voxel_size: obstacles.voxel_size, ..SimConfig::default() };
+    check_tuning("simulate", &args.set, problem)?;
+    let mut config = SimConfig {
+        d_safe: obstacles.d_safe,
+        voxel_size: obstacles.voxel_size,
+        tuning: args.set.clone(),
+        ..SimConfig::default()
+    };
     if let Some(s) = args.seed {
         config.seed = s;
     }

@@ -39,7 +39,8 @@ pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let spec = std::path::Path::new(crate::SPECS).join("tiago_wb.yaml");
     let problem = mpc_spec::load(&spec).map_err(|r| r.to_string())?;
     let robot = crate::replay_model::robot(&problem).map_err(|e| format!("error: {e}"))?;
-    let mut config = ReachConfig::tiago();
+    crate::check_tuning("simulate", &args.set, &problem)?;
+    let mut config = ReachConfig { tuning: args.set.clone(), ..ReachConfig::tiago() };
     if let Some(s) = args.seed {
         config.seed = s;
     }

@@ -51,7 +51,7 @@ fn settings<P: Ocp>(args: &Args) -> Settings {
 
 /// Runs `scenario` on `P` (the entry of a compiled problem).
 pub(crate) fn run<P: Ocp>(args: &Args, scenario: &Scenario, geometry: &Geometry) -> Result<Runs, String> {
-    let mut options = RunOptions::default();
+    let mut options = RunOptions { tuning: args.set.clone(), ..RunOptions::default() };
     if let Some(o) = args.slot_order {
         options.slot_order = o;
     }
@@ -99,6 +99,7 @@ struct Done {
 /// The spec's or a scenario's errors, or a failed run or write.
 pub(crate) fn simulate(args: &Args) -> Result<(), String> {
     let generated = crate::load(args, args.spec.as_deref())?;
+    crate::check_tuning("simulate", &args.set, &generated.problem)?;
     let scenarios = load_all(args, &generated.problem)?;
     let mut jobs: Vec<Scenario> = Vec::new();
     for s in &scenarios {

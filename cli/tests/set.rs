@@ -56,3 +56,38 @@ fn set_changes_the_objective_and_refuses_unknown_names() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("NAME=VALUE"));
 }
+
+fn simulate_reach(out: &std::path::Path, more: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mpc"))
+        .args(["simulate", "--scenario", "reach", "--duration", "3", "--out", out.to_str().unwrap()])
+        .args(more)
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap()
+}
+
+/// `simulate --set` applies to every solve of the run: a lighter end-effector weight leaves the
+/// gripper farther from the target after 3 s; a misspelt name stops before any run (exit 2).
+#[test]
+fn simulate_takes_set_too() {
+    let dir = std::env::temp_dir().join(format!("mpc-set-sim-{}", std::process::id()));
+    let error = |name: &str, more: &[&str]| -> f64 {
+        let out = dir.join(name);
+        let o = simulate_reach(&out, more);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        s["ee_error_final_m"].as_f64().unwrap()
+    };
+    let (spec, lighter) =
+        (error("spec", &[]), error("lighter", &["--set", "end_effector.position_weight=0.5"]));
+    assert!(lighter > spec, "{lighter} vs {spec}");
+    let o = simulate_reach(&dir.join("typo"), &["--set", "end_efector.position_weight=5"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("did you mean `end_effector.position_weight`?") && !dir.join("typo").exists(),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

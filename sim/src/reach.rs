@@ -108,6 +108,8 @@ pub struct ReachConfig {
     /// The cloud pipeline's slot order (`NearestFirst`, the pipeline's default; see
     /// [`SlotOrder`]).
     pub slot_order: SlotOrder,
+    /// Run-time values of the spec set before the first solve ([`crate::run::set_tuning`]).
+    pub tuning: Vec<(String, f64)>,
 }
 
 /// One control step of a reach run.
@@ -193,6 +195,7 @@ pub fn run_reach<P: Ocp>(
     }
     let nsphere = kin.radii.len();
     let mut solver = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
+    crate::run::set_tuning(&mut solver, &config.tuning)?;
     let mut camera = DepthCamera::new(config.camera, config.seed);
     let mut pipeline =
         CloudPipeline::new(config.voxel_size, P::NOBS, camera.rays()).map_err(|e| e.to_string())?;
@@ -544,6 +547,7 @@ impl ReachConfig {
             seed: 1,
             substeps: 4,
             slot_order: SlotOrder::NearestFirst,
+            tuning: Vec::new(),
         }
     }
 }

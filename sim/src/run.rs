@@ -73,6 +73,8 @@ pub struct SimConfig {
     /// How a warm-started solve's line search starts when the fraction to the boundary cuts
     /// the step (the runtime's default: `Uniform`; see [`WarmStep`]).
     pub warm_step: WarmStep,
+    /// Run-time values of the spec set before the first solve ([`set_tuning`]).
+    pub tuning: Vec<(String, f64)>,
 }
 
 impl Default for SimConfig {
@@ -98,8 +100,20 @@ impl Default for SimConfig {
             shift: ShiftPolicy::Classic,
             slot_order: SlotOrder::NearestFirst,
             warm_step: WarmStep::Uniform,
+            tuning: Vec::new(),
         }
     }
+}
+
+/// Sets each `(name, value)` of `tuning` on `solver` (`Solver::set_tuning`).
+///
+/// # Errors
+/// The first name the problem lacks or value out of its range, named.
+pub fn set_tuning<P: Ocp>(solver: &mut Solver<P>, tuning: &[(String, f64)]) -> Result<(), String> {
+    for (name, value) in tuning {
+        solver.set_tuning(name, *value).map_err(|e| format!("`--set {name}={value}`: {e}"))?;
+    }
+    Ok(())
 }
 
 /// One control step's record.
@@ -287,6 +301,7 @@ pub fn simulate_observed<P: Ocp, F: FnMut(usize, &Params<'_>, &Report)>(
     settings.shift = config.shift;
     settings.warm_step = config.warm_step;
     let mut solver = Solver::<P>::new(settings).map_err(|e| SimError(e.to_string()))?;
+    set_tuning(&mut solver, &config.tuning).map_err(SimError)?;
     let mut pipeline = ObstaclePipeline::new(config.voxel_size, k).map_err(|e| SimError(e.to_string()))?;
     pipeline.set_slot_order(config.slot_order);
     let mut lidar = Lidar::new(config.lidar, config.seed);

@@ -634,7 +634,7 @@ fn sensing<P: Ocp>(scenario: &Scenario, geo: &Geometry, slot_order: SlotOrder) -
 }
 
 /// How a run is set up besides its scenario.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
     /// The obstacle pipelines' slot order.
     pub slot_order: SlotOrder,
@@ -642,11 +642,13 @@ pub struct RunOptions {
     pub substeps: usize,
     /// Drive-then-reach's base pose to drive to (the whole-body run's final base pose).
     pub pregrasp: Option<[f64; 3]>,
+    /// Run-time values of the spec set before the first solve ([`crate::run::set_tuning`]).
+    pub tuning: Vec<(String, f64)>,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { slot_order: SlotOrder::NearestFirst, substeps: 4, pregrasp: None }
+        RunOptions { slot_order: SlotOrder::NearestFirst, substeps: 4, pregrasp: None, tuning: Vec::new() }
     }
 }
 
@@ -739,6 +741,7 @@ pub fn run_scenario<P: Ocp>(
     let steps = crate::run::steps_of(scenario.duration, P::DT).map_err(|e| e.0)?;
     let every = (1.0 / (scenario.sensor.rate_hz * P::DT)).round().max(1.0) as usize;
     let mut solver = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
+    crate::run::set_tuning(&mut solver, &options.tuning)?;
     let mut sensing = sensing::<P>(scenario, geo, options.slot_order)?;
     let world = &scenario.world;
     let x0 = start_state::<P>(scenario);
@@ -969,7 +972,7 @@ pub fn run_compared<P: Ocp>(
     if scenario.compare.is_none() {
         return Ok((wb, None));
     }
-    let mut o = *options;
+    let mut o = options.clone();
     o.pregrasp = wb
         .steps
         .last()
