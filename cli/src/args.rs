@@ -849,6 +849,14 @@ fn suggest_more(mut e: clap::Error, raw: &[OsString]) -> clap::Error {
     e
 }
 
+/// The candidate nearest to `word` by [`edits`], if it is close enough to suggest: within
+/// `2 + len / 4` edits (ties: the first in order of distance, then name).
+pub(crate) fn nearest<'a>(word: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    let mut near: Vec<(usize, &str)> = candidates.map(|c| (edits(word, c), c)).collect();
+    near.sort();
+    near.first().filter(|(d, _)| *d <= 2 + word.len() / 4).map(|&(_, c)| c)
+}
+
 /// The edit distance of `a` and `b`: insertions, deletions, substitutions and transpositions
 /// of neighbours (optimal string alignment).
 pub(crate) fn edits(a: &str, b: &str) -> usize {

@@ -92,13 +92,8 @@ fn add_links(args: &Args, problem: &Problem, state: &[f64], poses: &mut Poses) -
         let mut found = Vec::new();
         for name in &args.links {
             let i = links.find(name).ok_or_else(|| {
-                let mut near: Vec<(usize, &str)> =
-                    links.names().map(|l| (crate::args::edits(name, l), l)).collect();
-                near.sort();
-                let hint = match near.first() {
-                    Some(&(d, l)) if d <= 2 + name.len() / 4 => format!("\n  = did you mean `{l}`?"),
-                    _ => String::new(),
-                };
+                let hint = crate::args::nearest(name, links.names())
+                    .map_or(String::new(), |l| format!("\n  = did you mean `{l}`?"));
                 let all: Vec<&str> = links.names().collect();
                 Failure::Usage(format!(
                     "error: `--link {name}`: the URDF has no such link{hint}\n  = its links: {}",

@@ -201,6 +201,17 @@ impl Links {
         Ok(Links { paths, root, moving: problem.base != BaseKind::Fixed, offset: problem.root_offset })
     }
 
+    /// Each link's joints from the URDF's root, their variables the problem's states (a joint
+    /// no state drives is fixed at 0), in the URDF's order.
+    pub(crate) fn paths(&self) -> &[LinkPath] {
+        &self.paths
+    }
+
+    /// The index of the chain's root in [`Links::paths`].
+    pub(crate) fn root(&self) -> usize {
+        self.root
+    }
+
     /// The links' names, in the URDF's order.
     pub(crate) fn names(&self) -> impl Iterator<Item = &str> {
         self.paths.iter().map(|l| l.link.as_str())

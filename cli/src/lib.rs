@@ -311,13 +311,8 @@ pub(crate) fn check_tuning(
     let layout = mpc_codegen::ocp::tuning_layout(problem);
     for (name, value) in set {
         let Some(e) = layout.iter().find(|e| e.name == *name) else {
-            let mut near: Vec<(usize, &str)> =
-                layout.iter().map(|e| (args::edits(name, &e.name), e.name.as_str())).collect();
-            near.sort();
-            let hint = match near.first() {
-                Some(&(d, n)) if d <= 2 + name.len() / 4 => format!(" (did you mean `{n}`?)"),
-                _ => String::new(),
-            };
+            let hint = args::nearest(name, layout.iter().map(|e| e.name.as_str()))
+                .map_or(String::new(), |n| format!(" (did you mean `{n}`?)"));
             let names: Vec<&str> = layout.iter().map(|e| e.name.as_str()).collect();
             let list = if names.is_empty() { "none".into() } else { names.join(", ") };
             return Err(usage(

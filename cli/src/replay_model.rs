@@ -8,8 +8,8 @@
 
 use std::collections::HashMap;
 
-use mpc_spec::kinematics::{LinkGeometry, Shape, ShapeKind, Tree};
-use mpc_spec::{BaseKind, JointMotion, KinJoint, PointLocation, Problem};
+use mpc_spec::kinematics::{LinkGeometry, Shape, ShapeKind};
+use mpc_spec::{BaseKind, JointMotion, LinkPath, PointLocation, Problem};
 use serde_json::{json, Value};
 
 /// The radius (m) of the capsules drawn for links that only meshes draw.
@@ -63,21 +63,21 @@ fn shapes_of(g: Option<&LinkGeometry>, children: &[[f64; 3]]) -> (Vec<Value>, &'
 /// microphone's bare frame); a link without any geometry joins none (it is a frame), unless the
 /// whole URDF has none (a bare kinematic model), where every link joins all its children.
 fn skeleton(
-    tree: &Tree,
+    paths: &[LinkPath],
     geometry: &HashMap<&str, &LinkGeometry>,
     parents: &[Option<usize>],
 ) -> Vec<Vec<[f64; 3]>> {
-    let n = tree.links.len();
+    let n = paths.len();
     let has = |i: usize| {
         geometry
-            .get(tree.links[i].link.as_str())
+            .get(paths[i].link.as_str())
             .is_some_and(|g| !g.visual.is_empty() || !g.collision.is_empty() || g.meshes > 0)
     };
     let mut substantial: Vec<bool> = (0..n).map(has).collect();
     let bare = !substantial.iter().any(|&b| b);
     // Deepest first, so that each link's flag reaches its parent after its children's.
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&i| std::cmp::Reverse(tree.links[i].joints.len()));
+    order.sort_by_key(|&i| std::cmp::Reverse(paths[i].joints.len()));
     for &i in &order {
         if let (true, Some(p)) = (substantial[i], parents[i]) {
             substantial[p] = true;
@@ -85,7 +85,7 @@ fn skeleton(
     }
     let mut children = vec![Vec::new(); n];
     for i in 0..n {
-        if let (Some(p), Some(j)) = (parents[i], tree.links[i].joints.last()) {
+        if let (Some(p), Some(j)) = (parents[i], paths[i].joints.last()) {
             if bare || (has(p) && substantial[i]) {
                 children[p].push(j.xyz);
             }
@@ -94,19 +94,12 @@ fn skeleton(
     children
 }
 
-/// `(type, state index, multiplier, offset)` of a joint motion whose variable is a state.
-fn motion_json(
-    m: &JointMotion,
-    state_of: &dyn Fn(usize) -> Option<usize>,
-) -> (&'static str, Value, f64, f64) {
+/// `(type, state index, multiplier, offset)` of a joint motion.
+fn motion_json(m: &JointMotion) -> (&'static str, Value, f64, f64) {
     match *m {
         JointMotion::Fixed => ("fixed", Value::Null, 1.0, 0.0),
-        JointMotion::Revolute { var, multiplier, offset } => {
-            ("revolute", json!(state_of(var)), multiplier, offset)
-        }
-        JointMotion::Prismatic { var, multiplier, offset } => {
-            ("prismatic", json!(state_of(var)), multiplier, offset)
-        }
+        JointMotion::Revolute { var, multiplier, offset } => ("revolute", json!(var), multiplier, offset),
+        JointMotion::Prismatic { var, multiplier, offset } => ("prismatic", json!(var), multiplier, offset),
     }
 }
 
@@ -143,41 +136,30 @@ pub(crate) fn robot(problem: &Problem) -> Result<Value, String> {
         "sphere_margin": problem.obstacles.as_ref().map_or(0.0, |o| o.sphere_margin),
     });
     let Some(urdf) = crate::geometry::urdf_of(problem) else { return Ok(model) };
-    let tree = mpc_spec::kinematics::tree(urdf)?;
+    // The joints as `mpc fk` drives them (the spec's motions on its chain, else by name, else 0).
+    let kin = crate::geometry::Links::new(problem)?;
+    let paths = kin.paths();
     let geometry = mpc_spec::kinematics::geometry(urdf)?;
     let by_name: HashMap<&str, &LinkGeometry> = geometry.iter().map(|g| (g.link.as_str(), g)).collect();
-    let index: HashMap<&str, usize> =
-        tree.links.iter().enumerate().map(|(i, l)| (l.link.as_str(), i)).collect();
-    // The spec's own motion of each joint it drives (by joint name); others by the tree's
-    // variables, where a state has the joint's name.
-    let spec_joint: HashMap<&str, &KinJoint> =
-        k.iter().flat_map(|k| &k.links).flat_map(|l| &l.joints).map(|j| (j.name.as_str(), j)).collect();
-    let tree_state: Vec<Option<usize>> =
-        tree.variables.iter().map(|v| problem.states.iter().position(|s| s.name == *v)).collect();
-    let parents: Vec<Option<usize>> = tree
-        .links
+    let index: HashMap<&str, usize> = paths.iter().enumerate().map(|(i, l)| (l.link.as_str(), i)).collect();
+    let parents: Vec<Option<usize>> = paths
         .iter()
         .map(|l| {
             let g = by_name.get(l.link.as_str())?;
             g.parent.as_ref().and_then(|(_, p)| index.get(p.as_str()).copied())
         })
         .collect();
-    let parent_of = |i: usize| parents[i];
-    let children = skeleton(&tree, &by_name, &parents);
+    let children = skeleton(paths, &by_name, &parents);
     let mut sources: HashMap<&str, usize> = HashMap::new();
-    let links: Vec<Value> = tree
-        .links
+    let links: Vec<Value> = paths
         .iter()
         .enumerate()
         .map(|(i, l)| {
             let (shapes, source) = shapes_of(by_name.get(l.link.as_str()).copied(), &children[i]);
             *sources.entry(source).or_default() += 1;
-            let joint = match (parent_of(i), l.joints.last()) {
+            let joint = match (parents[i], l.joints.last()) {
                 (Some(_), Some(j)) => {
-                    let (j, (kind, var, multiplier, offset)) = match spec_joint.get(j.name.as_str()) {
-                        Some(&s) => (s, motion_json(&s.motion, &|v| Some(v))),
-                        None => (j, motion_json(&j.motion, &|v| tree_state.get(v).copied().flatten())),
-                    };
+                    let (kind, var, multiplier, offset) = motion_json(&j.motion);
                     json!({
                         "name": j.name, "type": kind, "xyz": j.xyz, "rpy": j.rpy, "axis": j.axis,
                         "var": var, "multiplier": multiplier, "offset": offset,
@@ -185,11 +167,10 @@ pub(crate) fn robot(problem: &Problem) -> Result<Value, String> {
                 }
                 _ => Value::Null,
             };
-            json!({ "name": l.link, "parent": parent_of(i), "joint": joint, "shapes": shapes, "drawn_from": source })
+            json!({ "name": l.link, "parent": parents[i], "joint": joint, "shapes": shapes, "drawn_from": source })
         })
         .collect();
-    let root = k.map_or(tree.root.as_str(), |k| k.root.as_str());
-    model["chain_root"] = json!(index.get(root));
+    model["chain_root"] = json!(kin.root());
     model["links"] = Value::Array(links);
     model["shape_sources"] = json!(sources);
     Ok(model)
