@@ -164,7 +164,10 @@ impl<P: Ocp> Solver<P> {
         Errors { kkt, barrier }
     }
 
-    /// Adds `J_phi' lam_k - J_g' y_k` of the components of `run` at stage `k` to `self.res`.
+    /// Adds `J_phi' lam_k - J_g' y_k` of the components of `run` at stage `k` to `self.res`,
+    /// one entry at a time (no scratch block: a closure over one would not be inlined here, and
+    /// its zeroed blocks cost more than the sums); each entry sums its terms in the same order
+    /// as a block accumulator would, so the result is the same to the bit.
     #[inline(always)]
     pub(super) fn run_stationarity<S: Shape>(&mut self, k: usize, run: Run, shape: S) {
         let (nx, ng) = (P::NX, P::NG);
@@ -175,34 +178,27 @@ impl<P: Ocp> Solver<P> {
         let vars_all = &st.vars[run.v_off..][..cnt * nl];
         let lam = &self.it.lam[k * nx..(k + 1) * nx];
         let res = &mut self.res[..P::NW];
-        let (gc, y_all) = (&self.gc, &self.it.y);
-        shape.with_blocks(&mut self.scratch, |b| {
-            let acc = &mut b.w[..nl];
-            for s in 0..cnt {
-                let vars = &vars_all[s * nl..(s + 1) * nl];
-                let blk = &jc[s * m * nl..(s + 1) * m * nl];
-                acc.fill(0.0);
+        let y = &self.it.y[(k * ng).min(self.it.y.len())..];
+        for s in 0..cnt {
+            let vars = &vars_all[s * nl..(s + 1) * nl];
+            let blk = &jc[s * m * nl..(s + 1) * m * nl];
+            let (gb, rows): (&[f64], &[usize]) = if k < P::M {
+                let c = &st.components[run.first + s];
+                let g0 = k * st.g_len + c.g_off;
+                (&self.gc[g0..g0 + c.rows.len() * nl], &c.rows)
+            } else {
+                (&[], &[])
+            };
+            for b in 0..nl {
+                let mut acc = 0.0;
                 for e in 0..m {
-                    let l = lam[vars[e]];
-                    for b in 0..nl {
-                        acc[b] += blk[e * nl + b] * l;
-                    }
+                    acc += blk[e * nl + b] * lam[vars[e]];
                 }
-                if k < P::M {
-                    let c = &st.components[run.first + s];
-                    let g0 = k * st.g_len + c.g_off;
-                    let gb = &gc[g0..g0 + c.rows.len() * nl];
-                    for (row, &j) in gb.chunks_exact(nl).zip(&c.rows) {
-                        let y = y_all[k * ng + j];
-                        for (a, r) in acc.iter_mut().zip(row) {
-                            *a -= r * y;
-                        }
-                    }
+                for (row, &j) in gb.chunks_exact(nl).zip(rows) {
+                    acc -= row[b] * y[j];
                 }
-                for b in 0..nl {
-                    res[vars[b]] += acc[b];
-                }
+                res[vars[b]] += acc;
             }
-        });
+        }
     }
 }
