@@ -164,10 +164,12 @@ impl<P: Ocp> Solver<P> {
         Errors { kkt, barrier }
     }
 
-    /// Adds `J_phi' lam_k - J_g' y_k` of the components of `run` at stage `k` to `self.res`,
-    /// one entry at a time (no scratch block: a closure over one would not be inlined here, and
-    /// its zeroed blocks cost more than the sums); each entry sums its terms in the same order
-    /// as a block accumulator would, so the result is the same to the bit.
+    /// Adds `J_phi' lam_k - J_g' y_k` of the components of `run` at stage `k` to `self.res`.
+    /// A compile-time shape sums each entry in place (no scratch block: a closure over one was
+    /// not inlined here, and its zeroed blocks cost more than the sums); a run-time one, whose
+    /// blocks are large, accumulates row by row in the workspace's scratch vector, reading each
+    /// block in its storage order. Either way each entry sums its terms in the same order, so
+    /// the result is the same to the bit.
     #[inline(always)]
     pub(super) fn run_stationarity<S: Shape>(&mut self, k: usize, run: Run, shape: S) {
         let (nx, ng) = (P::NX, P::NG);
@@ -189,15 +191,34 @@ impl<P: Ocp> Solver<P> {
             } else {
                 (&[], &[])
             };
-            for b in 0..nl {
-                let mut acc = 0.0;
+            if shape.sparse() {
+                let acc = self.scratch.vector(nl);
+                acc.fill(0.0);
                 for e in 0..m {
-                    acc += blk[e * nl + b] * lam[vars[e]];
+                    let l = lam[vars[e]];
+                    for (a, b) in acc.iter_mut().zip(&blk[e * nl..(e + 1) * nl]) {
+                        *a += b * l;
+                    }
                 }
                 for (row, &j) in gb.chunks_exact(nl).zip(rows) {
-                    acc -= row[b] * y[j];
+                    for (a, r) in acc.iter_mut().zip(row) {
+                        *a -= r * y[j];
+                    }
                 }
-                res[vars[b]] += acc;
+                for (b, a) in acc.iter().enumerate() {
+                    res[vars[b]] += a;
+                }
+            } else {
+                for b in 0..nl {
+                    let mut acc = 0.0;
+                    for e in 0..m {
+                        acc += blk[e * nl + b] * lam[vars[e]];
+                    }
+                    for (row, &j) in gb.chunks_exact(nl).zip(rows) {
+                        acc -= row[b] * y[j];
+                    }
+                    res[vars[b]] += acc;
+                }
             }
         }
     }

@@ -114,6 +114,11 @@ impl Scratch {
         }
     }
 
+    /// The scratch vector `w`, its first `n` entries (`n` at most the largest component's size).
+    pub(super) fn vector(&mut self, n: usize) -> &mut [f64] {
+        &mut self.w[..n]
+    }
+
     /// Heap bytes held.
     pub(super) fn heap_bytes(&self) -> usize {
         [
