@@ -1,5 +1,6 @@
 //! Shared helpers for the cross-crate tests.
 
+pub mod instructions;
 pub mod rng;
 pub mod wholebody;
 
