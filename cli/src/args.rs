@@ -11,7 +11,7 @@ use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Arg, CommandFactory, Parser, Subcommand, ValueEnum};
 use clap_complete::Shell;
 use mpc_runtime::perception::SlotOrder;
-use mpc_runtime::solver::{MuStrategy, ShiftPolicy, WarmStep};
+use mpc_runtime::solver::{MuStrategy, Preset, ShiftPolicy, WarmStep};
 
 /// What a command reads from its command line, whichever command it is (`None`: not given).
 #[derive(Debug, Default, Clone)]
@@ -40,8 +40,12 @@ pub(crate) struct Args {
     pub slot_order: Option<SlotOrder>,
     /// The closed loop's warm line-search start (`simulate`, `bench`).
     pub warm_step: Option<WarmStep>,
-    /// The closed loop's barrier strategy for its cold first solve (`simulate`, `bench`).
+    /// The closed loop's barrier strategy for its cold first solve (`simulate`, `bench`;
+    /// `None`: `mu_strategy`'s).
     pub cold_mu_strategy: Option<MuStrategy>,
+    /// `--preset`: the warm-start choices the flags above start from (`solve`, `simulate`,
+    /// `bench`); the loop's four are resolved with it at parsing.
+    pub preset: Preset,
     pub steps: Option<usize>,
     pub horizons: Option<Vec<usize>>,
     pub state: Option<String>,
@@ -71,7 +75,8 @@ impl Args {
     /// The run-time solver settings given on the command line.
     pub(crate) fn solve_options(&self) -> crate::instance::SolveOptions {
         crate::instance::SolveOptions {
-            mu_strategy: self.mu_strategy.unwrap_or_default(),
+            mu_strategy: self.mu_strategy,
+            preset: self.preset,
             generic_tuned: self.generic_tuned,
             tolerance: self.tol,
             max_iterations: self.max_iter,
@@ -191,20 +196,25 @@ struct Loop {
     /// steps) [default: 16; 15 for --scenario reach and for bench]
     #[arg(long, value_name = "SECONDS", value_parser = duration)]
     duration: Option<f64>,
+    /// The warm-start choices the four flags below start from: `default`, the best measured
+    /// on every reference loop (hold-tail, stable, per-component, monotone), or `seed`, the
+    /// seed's (classic, nearest-first, uniform, monotone) [default: default]
+    #[arg(long, value_name = "NAME", value_parser = OneOf::<PresetArg>::new("--preset"))]
+    preset: Option<PresetArg>,
     /// How the solver's previous solution becomes the next cycle's warm start (Settings::shift)
-    /// [default: classic]
+    /// [default: the preset's, hold-tail]
     #[arg(long, value_name = "POLICY", value_parser = OneOf::<Shift>::new("--shift"))]
     shift: Option<Shift>,
     /// The order of the obstacle rows from scan to scan (the pipeline's SlotOrder): the same
-    /// problem either way [default: nearest-first]
+    /// problem either way [default: the preset's, stable]
     #[arg(long, value_name = "ORDER", value_parser = OneOf::<Slots>::new("--slot-order"))]
     slot_order: Option<Slots>,
     /// Where a warm-started solve's line search starts when the fraction to the boundary cuts
-    /// the step (Settings::warm_step) [default: uniform]
+    /// the step (Settings::warm_step) [default: the preset's, per-component]
     #[arg(long, value_name = "STEP", value_parser = OneOf::<Step>::new("--warm-step"))]
     warm_step: Option<Step>,
     /// The barrier strategy of the loop's first solve, which starts cold; the warm-started
-    /// cycles keep monotone (Settings::cold_mu_strategy) [default: monotone]
+    /// cycles keep monotone (Settings::cold_mu_strategy) [default: the preset's, monotone]
     #[arg(long, value_name = "STRATEGY", value_parser = OneOf::<Mu>::new("--cold-mu-strategy"))]
     cold_mu_strategy: Option<Mu>,
 }
@@ -268,11 +278,15 @@ struct Solve {
     /// The solver: the generated one, or the generic Clarabel SQP (sizes known only at run time)
     #[arg(long, value_name = "BACKEND", value_parser = OneOf::<Backend>::new("--backend"))]
     backend: Option<Backend>,
-    /// The generated solver's barrier strategy [default: monotone]
+    /// The generated solver's barrier strategy, for every solve [default: monotone]
     ///
     /// `adaptive` takes fewer Newton steps on one-shot solves; only with the generated backend.
     #[arg(long, value_name = "STRATEGY", value_parser = OneOf::<Mu>::new("--mu-strategy"))]
     mu_strategy: Option<Mu>,
+    /// The generated solver's preset, for a warm start with multipliers: `default`
+    /// (per-component warm steps) or `seed` (uniform ones) [default: default]
+    #[arg(long, value_name = "NAME", value_parser = OneOf::<PresetArg>::new("--preset"))]
+    preset: Option<PresetArg>,
     /// The generic backend's configuration [default: baseline]
     ///
     /// `baseline`: Clarabel set up at every solve (today's); `tuned`: one Clarabel solver kept
@@ -425,6 +439,14 @@ enum Mu {
     Monotone,
     /// Mehrotra's predictor-corrector: fewer Newton steps on one-shot solves
     Adaptive,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum PresetArg {
+    /// The best measured on every reference loop (Settings::for_problem)
+    Default,
+    /// The seed's choices (Settings::seed_compatible, SlotOrder::NearestFirst)
+    Seed,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -686,19 +708,21 @@ where
     };
     let sim = |l: Loop, a: &mut Args| {
         (a.world, a.seed, a.noise, a.duration) = (l.world, l.seed, l.noise, l.duration);
-        a.shift = l.shift.map(|p| match p {
+        a.preset = l.preset.map(preset).unwrap_or_default();
+        let (shift, slots, step, cold) = preset_choices(a.preset);
+        a.shift = Some(l.shift.map_or(shift, |p| match p {
             Shift::Classic => ShiftPolicy::Classic,
             Shift::HoldTail => ShiftPolicy::HoldTail,
-        });
-        a.slot_order = l.slot_order.map(|o| match o {
+        }));
+        a.slot_order = Some(l.slot_order.map_or(slots, |o| match o {
             Slots::NearestFirst => SlotOrder::NearestFirst,
             Slots::Stable => SlotOrder::Stable,
-        });
-        a.warm_step = l.warm_step.map(|w| match w {
+        }));
+        a.warm_step = Some(l.warm_step.map_or(step, |w| match w {
             Step::Uniform => WarmStep::Uniform,
             Step::PerComponent => WarmStep::PerComponent,
-        });
-        a.cold_mu_strategy = l.cold_mu_strategy.map(mu);
+        }));
+        a.cold_mu_strategy = l.cold_mu_strategy.map(mu).or(cold);
     };
     let a = match cli.command {
         Command::Check(c) => Args {
@@ -745,6 +769,7 @@ where
                 horizon: c.horizon.horizon,
                 backend: c.backend.map(|b| name(&b)),
                 mu_strategy: c.mu_strategy.map(mu),
+                preset: c.preset.map(preset).unwrap_or_default(),
                 generic_tuned: matches!(c.generic_config, Some(GenericConfigArg::Tuned)),
                 urdf: c.urdf.urdf,
                 ..Args::default()
@@ -881,6 +906,19 @@ pub(crate) fn edits(a: &str, b: &str) -> usize {
 }
 
 /// The runtime's barrier strategy of a `--mu-strategy` or `--cold-mu-strategy` value.
+fn preset(p: PresetArg) -> Preset {
+    match p {
+        PresetArg::Default => Preset::Default,
+        PresetArg::Seed => Preset::Seed,
+    }
+}
+
+/// The loop's four warm-start choices under `preset`: shift, obstacle slots, warm step and the
+/// cold solve's barrier strategy, the runtime's own.
+fn preset_choices(preset: Preset) -> (ShiftPolicy, SlotOrder, WarmStep, Option<MuStrategy>) {
+    (preset.shift(), preset.slot_order(), preset.warm_step(), preset.cold_mu_strategy())
+}
+
 fn mu(m: Mu) -> MuStrategy {
     match m {
         Mu::Monotone => MuStrategy::Monotone,
@@ -977,13 +1015,45 @@ mod tests {
         assert_eq!((a.cold_mu_strategy, a.mu_strategy), (Some(MuStrategy::Adaptive), None));
         let a = args("bench --cold-mu-strategy monotone").unwrap();
         assert_eq!(a.cold_mu_strategy, Some(MuStrategy::Monotone));
-        assert_eq!(args("bench").unwrap().cold_mu_strategy, None);
-        let a = args("simulate --shift hold-tail --slot-order stable").unwrap();
-        assert_eq!((a.shift, a.slot_order), (Some(ShiftPolicy::HoldTail), Some(SlotOrder::Stable)));
-        let a = args("bench --shift classic --slot-order nearest-first").unwrap();
+        let a = args("simulate --shift classic --slot-order nearest-first").unwrap();
         assert_eq!((a.shift, a.slot_order), (Some(ShiftPolicy::Classic), Some(SlotOrder::NearestFirst)));
-        let a = args("simulate").unwrap();
-        assert_eq!((a.shift, a.slot_order), (None, None));
+        // The defaults are the best measured; `--preset seed` is the seed's, and a flag beside
+        // a preset wins.
+        let choices = |a: &Args| (a.shift, a.slot_order, a.warm_step, a.cold_mu_strategy);
+        let best = (Some(ShiftPolicy::HoldTail), Some(SlotOrder::Stable), Some(WarmStep::PerComponent), None);
+        let seed = (Some(ShiftPolicy::Classic), Some(SlotOrder::NearestFirst), Some(WarmStep::Uniform), None);
+        for cmd in ["simulate", "bench", "simulate --preset default", "bench --preset default"] {
+            assert_eq!(choices(&args(cmd).unwrap()), best, "{cmd}");
+        }
+        for cmd in ["simulate --preset seed", "bench --preset seed"] {
+            assert_eq!(choices(&args(cmd).unwrap()), seed, "{cmd}");
+        }
+        let a = args("simulate --preset seed --shift hold-tail --cold-mu-strategy adaptive").unwrap();
+        assert_eq!(
+            choices(&a),
+            (
+                Some(ShiftPolicy::HoldTail),
+                Some(SlotOrder::NearestFirst),
+                Some(WarmStep::Uniform),
+                Some(MuStrategy::Adaptive)
+            )
+        );
+        // `solve`: the preset's choices; `--mu-strategy` names the strategy of every solve.
+        let settings = |cmd: &str| {
+            let o = args(cmd).unwrap().solve_options();
+            let s = o.apply(mpc_runtime::solver::Settings::for_problem::<mpc_generated::FetchSeed>());
+            (s.mu_strategy, s.cold_mu_strategy, s.shift)
+        };
+        let solve = "solve --spec s.yaml --instance i.json";
+        assert_eq!(settings(solve), (MuStrategy::Monotone, None, ShiftPolicy::HoldTail));
+        assert_eq!(
+            settings(&format!("{solve} --preset seed")),
+            (MuStrategy::Monotone, None, ShiftPolicy::Classic)
+        );
+        assert_eq!(
+            settings(&format!("{solve} --mu-strategy adaptive")),
+            (MuStrategy::Adaptive, None, ShiftPolicy::HoldTail)
+        );
         let a = args("completions zsh").unwrap();
         assert_eq!((a.command.as_str(), a.shell), ("completions", Some(Shell::Zsh)));
     }
@@ -1009,6 +1079,7 @@ mod tests {
         );
         fails("bench --mu-strategy adaptive", "--mu-strategy");
         fails("simulate --shift hold", "`--shift` is `classic` or `hold-tail`, not `hold`");
+        fails("simulate --preset fast", "`--preset` is `default` or `seed`, not `fast`");
         fails("bench --warm-step clipped", "`--warm-step` is `uniform` or `per-component`, not `clipped`");
         fails("bench --slot-order sorted", "`--slot-order` is `nearest-first` or `stable`, not `sorted`");
         fails("solve --spec s.yaml --instance i.json --shift hold-tail", "--shift");

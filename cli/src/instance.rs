@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use mpc_runtime::solver::{Guess, MuStrategy, Params, Report, Settings, Solver, Status, WarmStart};
+use mpc_runtime::solver::{Guess, MuStrategy, Params, Preset, Report, Settings, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
 /// An instance file. Unknown fields are ignored.
@@ -460,8 +460,10 @@ fn median(mut times: Vec<f64>) -> Option<f64> {
 /// `--tol`, `--max-iter`, `--time-limit`); `None` keeps the spec's value.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SolveOptions {
-    /// The generated solver's barrier strategy.
-    pub mu_strategy: MuStrategy,
+    /// The generated solver's barrier strategy for every solve (`None`: the preset's).
+    pub mu_strategy: Option<MuStrategy>,
+    /// The generated solver's preset ([`Settings::with_preset`]).
+    pub preset: Preset,
     /// The generic backend in its tuned configuration (`GenericConfig::Tuned`) instead of
     /// today's (`GenericConfig::Baseline`).
     pub generic_tuned: bool,
@@ -478,8 +480,12 @@ pub struct SolveOptions {
 
 impl SolveOptions {
     /// The generated solver's settings with these options applied.
-    pub fn apply(&self, mut s: Settings) -> Settings {
-        s.mu_strategy = self.mu_strategy;
+    pub fn apply(&self, s: Settings) -> Settings {
+        let mut s = s.with_preset(self.preset);
+        if let Some(m) = self.mu_strategy {
+            // One strategy for every solve, the cold ones included.
+            (s.mu_strategy, s.cold_mu_strategy) = (m, None);
+        }
         if let Some(t) = self.tolerance {
             s = s.with_tolerance(t);
         }

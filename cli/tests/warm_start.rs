@@ -1,6 +1,7 @@
-//! `mpc simulate --shift hold-tail --slot-order stable`, `--warm-step per-component` and
-//! `--cold-mu-strategy adaptive`: the same closed loop as the defaults (the seed's spec, the
-//! demo's room), in fewer Newton steps; the flags reach the simulator and its summary.json.
+//! `mpc simulate --shift hold-tail --slot-order stable --warm-step per-component` (the
+//! defaults) and `--cold-mu-strategy adaptive`: the same closed loop as `--preset seed` (the
+//! seed's spec, the demo's room), in fewer Newton steps; the choices reach the simulator and
+//! its summary.json.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -27,21 +28,29 @@ fn simulate(name: &str, flags: &[&str]) -> Value {
     s
 }
 
-/// Measured (2026-12-22, 160 steps): mean Newton steps per cycle 4.362 by default, 2.856 with
-/// the held tail and stable slots (0.65x), 2.394 with the per-component warm step too (0.55x),
-/// 2.369 with `--cold-mu-strategy adaptive` as well; the most Newton steps of a cycle 18, 10, 10
-/// (7 after the first) and 7; the smallest clearance 0.4364 m under all (differences below
-/// 2e-7). Asserted: the ratios at 0.75 and 0.62, the cold strategy's mean not above and its
-/// maximum at most 7, the clearance and the mean base error within 1e-4, and the choices in
+/// Measured (2026-12-22, 160 steps): mean Newton steps per cycle 4.362 with `--preset seed`,
+/// 2.856 with the held tail and stable slots (0.65x), 2.394 with the per-component warm step too
+/// (0.55x; the defaults), 2.369 with `--cold-mu-strategy adaptive` as well; the most Newton steps
+/// of a cycle 18, 10, 10 (7 after the first) and 7; the smallest clearance 0.4364 m under all
+/// (differences below 2e-7). Asserted: the ratios at 0.75 and 0.62, the cold strategy's mean
+/// not above and its maximum at most 7, the defaults and `--preset default` the same run as the
+/// three flags, the clearance and the mean base error within 1e-4, and the choices in
 /// `summary.json`'s `solver`.
 #[test]
 fn hold_tail_and_stable_slots_drive_the_same_loop_in_fewer_newton_steps() {
-    let a = simulate("default", &[]);
-    let held = ["--shift", "hold-tail", "--slot-order", "stable"];
+    let a = simulate("seed", &["--preset", "seed"]);
+    let held = ["--preset", "seed", "--shift", "hold-tail", "--slot-order", "stable"];
     let b = simulate("held", &held);
     let all = [&held[..], &["--warm-step", "per-component"]].concat();
     let c = simulate("all", &all);
     let d = simulate("cold", &[&all[..], &["--cold-mu-strategy", "adaptive"]].concat());
+    for (name, s) in
+        [("defaults", simulate("defaults", &[])), ("preset", simulate("preset", &["--preset", "default"]))]
+    {
+        for k in ["iterations_mean", "iterations_max", "clearance_min_m", "mean_base_error_m", "solver"] {
+            assert_eq!(s[k], c[k], "{name}: `{k}`");
+        }
+    }
     let f = |s: &Value, k: &str| s[k].as_f64().unwrap_or_else(|| panic!("`{k}` in {s}"));
     let (ia, ib, ic, id) = (
         f(&a, "iterations_mean"),

@@ -113,7 +113,7 @@ impl CloudPipeline {
         self.capacity
     }
 
-    /// The order of the obstacles (default [`SlotOrder::NearestFirst`]: by clearance).
+    /// The order of the obstacles (default [`SlotOrder::Stable`]; [`SlotOrder::NearestFirst`]: by clearance).
     pub fn slot_order(&self) -> SlotOrder {
         self.slots.order()
     }

@@ -181,7 +181,7 @@ impl ObstaclePipeline {
         self.capacity
     }
 
-    /// The order of the obstacles (default [`SlotOrder::NearestFirst`]).
+    /// The order of the obstacles (default [`SlotOrder::Stable`]).
     pub fn slot_order(&self) -> SlotOrder {
         self.slots.order()
     }

@@ -163,15 +163,16 @@ impl<const D: usize> Nearest<D> {
 /// drives past a box, and the warm multipliers land on the wrong obstacles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SlotOrder {
-    /// Nearest first, ties in first-appearance order: the seed's order, bit for bit (the
-    /// default).
-    #[default]
+    /// Nearest first, ties in first-appearance order: the seed's order, bit for bit (preset
+    /// `seed`).
     NearestFirst,
     /// The same `K` points, each centroid in the slot it held in the previous scan when it lies
     /// within one voxel edge of the centroid that slot held (the nearest such free slot; the
     /// points taken nearest first); new centroids take the freed slots in index order, then the
     /// padding. For a closed loop that warm starts the solver: on the demo loops it cuts the
-    /// Newton steps (see docs/benchmarks.md, "Shift policy and obstacle slots").
+    /// Newton steps (see docs/benchmarks.md, "Shift policy and obstacle slots"). The default.
+    /// The rows' order is not the problem's: the same points either way, in other slots.
+    #[default]
     Stable,
 }
 
@@ -190,7 +191,7 @@ pub(crate) struct Slots {
 impl Slots {
     /// Slots for `k >= 1` obstacles, nearest first.
     pub(crate) fn new(k: usize) -> Self {
-        Slots { order: SlotOrder::NearestFirst, taken: vec![false; k], placed: vec![false; k] }
+        Slots { order: SlotOrder::default(), taken: vec![false; k], placed: vec![false; k] }
     }
 
     pub(crate) fn order(&self) -> SlotOrder {

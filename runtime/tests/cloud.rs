@@ -15,6 +15,12 @@ mod common;
 
 use common::Rng;
 
+/// `p` in the seed's obstacle order (the reference's), no longer the pipeline's default.
+fn nearest_first(mut p: CloudPipeline) -> CloudPipeline {
+    p.set_slot_order(SlotOrder::NearestFirst);
+    p
+}
+
 /// The pipeline written plainly:
 ///
 /// ```python
@@ -107,7 +113,7 @@ fn bodies(rng: &mut Rng) -> Vec<Body> {
 #[test]
 fn matches_the_reference_on_random_clouds() {
     let mut rng = Rng(41);
-    let mut pipeline = CloudPipeline::new(0.2, 10, 4096).unwrap();
+    let mut pipeline = nearest_first(CloudPipeline::new(0.2, 10, 4096).unwrap());
     let (mut total_voxels, mut padded) = (0usize, 0usize);
     for case in 0..400 {
         // Every tenth cloud is tiny (a few points: fewer voxels than K, padded).
@@ -138,7 +144,7 @@ fn processing_a_cloud_allocates_nothing() {
     let clouds: Vec<Vec<[f64; 3]>> = (0..50).map(|_| cloud(&mut rng, 3000)).collect();
     let b = bodies(&mut rng);
     let held = live_bytes();
-    let mut pipeline = CloudPipeline::new(0.2, 10, 3000).unwrap();
+    let mut pipeline = nearest_first(CloudPipeline::new(0.2, 10, 3000).unwrap());
     assert_eq!((live_bytes() - held) as usize, pipeline.workspace_bytes(), "workspace_bytes is exact");
     let mut out = vec![0.0; 10 * 21 * 3];
     let before = allocations();
@@ -155,7 +161,7 @@ fn processing_a_cloud_allocates_nothing() {
 #[test]
 fn bad_input_changes_nothing() {
     let b = [Body { center: [0.0; 3], radius: 0.45, planar: true }];
-    let mut pipeline = CloudPipeline::new(0.2, 3, 4).unwrap();
+    let mut pipeline = nearest_first(CloudPipeline::new(0.2, 3, 4).unwrap());
     let pts = [[1.0, 0.0, 0.5], [1.05, 0.05, 0.55], [0.0, 2.0, 1.0]];
     assert_eq!(pipeline.process(&pts, &b), Ok(2));
     let kept = pipeline.obstacles().to_vec();
@@ -183,7 +189,7 @@ fn the_nearest_body_decides() {
         Body { center: [0.0, 0.0, 0.0], radius: 0.45, planar: true },
         Body { center: [0.6, 0.0, 1.0], radius: 0.08, planar: false },
     ];
-    let mut pipeline = CloudPipeline::new(0.2, 1, 8).unwrap();
+    let mut pipeline = nearest_first(CloudPipeline::new(0.2, 1, 8).unwrap());
     let shelf = [0.75, 0.0, 1.05]; // 0.08 m from the sphere's surface, 0.3 m from the base's disc
     let floor = [0.0, 0.6, 0.1]; // 0.15 m from the base's disc
     pipeline.process(&[floor, shelf], &b).unwrap();
@@ -195,9 +201,9 @@ fn the_nearest_body_decides() {
 fn stable_slots_keep_each_obstacle_where_it_was() {
     let (shelf, floor) = ([1.05, 0.05, 0.95], [0.05, 1.25, 0.15]);
     let body = |x: f64, y: f64| [Body { center: [x, y, 0.0], radius: 0.3, planar: true }];
-    let mut nearest = CloudPipeline::new(0.2, 3, 8).unwrap();
+    let mut nearest = nearest_first(CloudPipeline::new(0.2, 3, 8).unwrap());
     let mut stable = CloudPipeline::new(0.2, 3, 8).unwrap();
-    assert_eq!(stable.slot_order(), SlotOrder::NearestFirst);
+    assert_eq!(stable.slot_order(), SlotOrder::Stable);
     stable.set_slot_order(SlotOrder::Stable);
     for p in [&mut nearest, &mut stable] {
         p.process(&[shelf, floor], &body(0.0, 0.0)).unwrap();

@@ -17,6 +17,12 @@ mod common;
 
 use common::Rng;
 
+/// `p` in the seed's obstacle order (the reference's), no longer the pipeline's default.
+fn nearest_first(mut p: ObstaclePipeline) -> ObstaclePipeline {
+    p.set_slot_order(SlotOrder::NearestFirst);
+    p
+}
+
 /// The seed's dictionary version, written plainly:
 ///
 /// ```python
@@ -108,7 +114,7 @@ fn random_scans_match_the_dictionary_reference_exactly() {
     let mut ranges = vec![0.0; 1081];
     let mut pipelines: Vec<ObstaclePipeline> = [(0.2, 10), (0.2, 1), (0.35, 40), (0.05, 200)]
         .iter()
-        .map(|&(v, k)| ObstaclePipeline::new(v, k).unwrap())
+        .map(|&(v, k)| nearest_first(ObstaclePipeline::new(v, k).unwrap()))
         .collect();
     let mut padded_cases = 0;
     for case in 0..400 {
@@ -147,7 +153,7 @@ fn ties_keep_first_appearance_order_and_the_voxel_at_zero_is_twice_as_wide() {
     let ranges = [1.5; 4];
     let scan =
         Scan { ranges: &ranges, angle_min: 0.0, angle_increment: PI / 2.0, range_min: 0.0, range_max: 10.0 };
-    let mut p = ObstaclePipeline::new(0.2, 4).unwrap();
+    let mut p = nearest_first(ObstaclePipeline::new(0.2, 4).unwrap());
     assert_eq!(p.process(&scan, Pose::default()).unwrap(), 4);
     let o = p.obstacles();
     assert!((o[0][0] - 1.5).abs() < 1e-12 && o[0][1].abs() < 1e-12, "{o:?}");
@@ -162,7 +168,7 @@ fn ties_keep_first_appearance_order_and_the_voxel_at_zero_is_twice_as_wide() {
     let scan =
         Scan { ranges: &ranges, angle_min: -a, angle_increment: 2.0 * a, range_min: 0.0, range_max: 10.0 };
     let pose = Pose { x: 0.0, y: -1.0, theta: PI / 2.0 };
-    let mut p = ObstaclePipeline::new(0.2, 3).unwrap();
+    let mut p = nearest_first(ObstaclePipeline::new(0.2, 3).unwrap());
     assert_eq!(p.process(&scan, pose).unwrap(), 1);
     assert_eq!(p.voxel_count(), 1);
     assert!(p.obstacles()[0][0].abs() < 1e-12 && p.obstacles()[0][1].abs() < 1e-12);
@@ -179,7 +185,7 @@ fn bad_beams_are_ignored_and_bad_inputs_refused() {
     let ranges = [f64::NAN, f64::INFINITY, -f64::INFINITY, 0.04, 25.01, -1.0, 2.0];
     let scan =
         Scan { ranges: &ranges, angle_min: 0.0, angle_increment: 0.01, range_min: 0.05, range_max: 25.0 };
-    let mut p = ObstaclePipeline::new(0.2, 2).unwrap();
+    let mut p = nearest_first(ObstaclePipeline::new(0.2, 2).unwrap());
     assert_eq!(p.process(&scan, Pose::default()).unwrap(), 1);
     assert_eq!(p.valid_beams(), 1);
     let a = 6.0 * 0.01f64;
@@ -215,7 +221,7 @@ fn stage_layout_is_obstacle_major() {
 fn processing_a_scan_allocates_nothing() {
     let mut rng = Rng(7);
     let mut ranges = vec![0.0; 2048];
-    let mut p = ObstaclePipeline::new(0.2, 10).unwrap();
+    let mut p = nearest_first(ObstaclePipeline::new(0.2, 10).unwrap());
     let n = 20;
     let mut out = vec![0.0; 10 * (n + 1) * 2];
     let before = allocations();
@@ -271,9 +277,9 @@ fn near(a: [f64; 2], b: [f64; 2]) -> bool {
 #[test]
 fn stable_slots_keep_each_obstacle_where_it_was() {
     let (p1, p2, p3) = ([1.05, 0.05], [0.05, 1.25], [-0.95, -1.35]);
-    let mut nearest = ObstaclePipeline::new(0.2, 3).unwrap();
+    let mut nearest = nearest_first(ObstaclePipeline::new(0.2, 3).unwrap());
     let mut stable = ObstaclePipeline::new(0.2, 3).unwrap();
-    assert_eq!(stable.slot_order(), SlotOrder::NearestFirst, "the seed's order is the default");
+    assert_eq!(stable.slot_order(), SlotOrder::Stable, "the stable order is the default");
     stable.set_slot_order(SlotOrder::Stable);
     // From the origin p1 is nearer: both orders agree on the first scan.
     let a = Pose::default();
@@ -311,7 +317,7 @@ fn stable_slots_hold_the_nearest_set_on_random_scans_without_allocating() {
     let mut rng = Rng(0x5EED_0006);
     let mut ranges = vec![0.0; 1081];
     let (mut nearest, mut stable) =
-        (ObstaclePipeline::new(0.2, 10).unwrap(), ObstaclePipeline::new(0.2, 10).unwrap());
+        (nearest_first(ObstaclePipeline::new(0.2, 10).unwrap()), ObstaclePipeline::new(0.2, 10).unwrap());
     stable.set_slot_order(SlotOrder::Stable);
     let (mut x, mut y) = (vec![[0.0; 2]; 10], vec![[0.0; 2]; 10]);
     let mut pose = Pose::default();

@@ -53,10 +53,10 @@ pub struct DetourConfig {
     pub duration: f64,
     /// RK4 substeps of the plant per control step.
     pub substeps: usize,
-    /// How the warm start is shifted between cycles (the runtime's default, `Classic`; see
+    /// How the warm start is shifted between cycles (the runtime's default, `HoldTail`; see
     /// [`ShiftPolicy`]).
     pub shift: ShiftPolicy,
-    /// The warm-started solves' line-search start (the runtime's default, `Uniform`; see
+    /// The warm-started solves' line-search start (the runtime's default, `PerComponent`; see
     /// [`WarmStep`]).
     pub warm_step: WarmStep,
 }
@@ -75,8 +75,8 @@ impl Default for DetourConfig {
             motion_time: 10.0,
             duration: 20.0,
             substeps: 10,
-            shift: ShiftPolicy::Classic,
-            warm_step: WarmStep::Uniform,
+            shift: ShiftPolicy::default(),
+            warm_step: WarmStep::default(),
         }
     }
 }

@@ -105,7 +105,7 @@ pub struct ReachConfig {
     pub seed: u64,
     /// RK4 substeps of the plant per control step.
     pub substeps: usize,
-    /// The cloud pipeline's slot order (`NearestFirst`, the pipeline's default; see
+    /// The cloud pipeline's slot order (`Stable`, the pipeline's default; see
     /// [`SlotOrder`]).
     pub slot_order: SlotOrder,
     /// Run-time values of the spec set before the first solve ([`crate::run::set_tuning`]).
@@ -546,7 +546,7 @@ impl ReachConfig {
             voxel_size: 0.2,
             seed: 1,
             substeps: 4,
-            slot_order: SlotOrder::NearestFirst,
+            slot_order: SlotOrder::default(),
             tuning: Vec::new(),
         }
     }

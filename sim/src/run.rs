@@ -64,14 +64,14 @@ pub struct SimConfig {
     /// The barrier strategy of the loop's cold first solve (`None`, the runtime's default:
     /// `mu_strategy`; see [`Settings::cold_mu_strategy`]).
     pub cold_mu_strategy: Option<MuStrategy>,
-    /// How the warm start is shifted between cycles (the runtime's default: `Classic`).
+    /// How the warm start is shifted between cycles (the runtime's default: `HoldTail`).
     pub shift: ShiftPolicy,
-    /// The obstacle pipeline's slot order (the pipeline's default, the seed's `NearestFirst`;
-    /// `Stable` gives the same obstacle set and so the same problem, and a better warm start,
-    /// see [`SlotOrder`]).
+    /// The obstacle pipeline's slot order (the pipeline's default, `Stable`: the same obstacle
+    /// set as the seed's `NearestFirst` and so the same problem, and a better warm start; see
+    /// [`SlotOrder`]).
     pub slot_order: SlotOrder,
     /// How a warm-started solve's line search starts when the fraction to the boundary cuts
-    /// the step (the runtime's default: `Uniform`; see [`WarmStep`]).
+    /// the step (the runtime's default: `PerComponent`; see [`WarmStep`]).
     pub warm_step: WarmStep,
     /// Run-time values of the spec set before the first solve ([`set_tuning`]).
     pub tuning: Vec<(String, f64)>,
@@ -97,9 +97,9 @@ impl Default for SimConfig {
             rti: false,
             mu_strategy: MuStrategy::Monotone,
             cold_mu_strategy: None,
-            shift: ShiftPolicy::Classic,
-            slot_order: SlotOrder::NearestFirst,
-            warm_step: WarmStep::Uniform,
+            shift: ShiftPolicy::default(),
+            slot_order: SlotOrder::default(),
+            warm_step: WarmStep::default(),
             tuning: Vec::new(),
         }
     }

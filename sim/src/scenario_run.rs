@@ -648,7 +648,7 @@ pub struct RunOptions {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { slot_order: SlotOrder::NearestFirst, substeps: 4, pregrasp: None, tuning: Vec::new() }
+        RunOptions { slot_order: SlotOrder::default(), substeps: 4, pregrasp: None, tuning: Vec::new() }
     }
 }
 

@@ -103,13 +103,18 @@ fn a_via_point_needs_a_heading_along_the_path() {
     assert!(r.motion_over_last(10.0, DT) > 0.01, "{}", r.motion_over_last(10.0, DT));
 }
 
-/// The straight reference with `WarmStep::PerComponent`: another local solution. The whole
-/// floored step lets the warm start cross into the soft CBFs' penalty, and the base squeezes
-/// past the post inside d_safe instead of stopping in front of it (why the uniform step stays
-/// the default).
+/// The seed's warm-start choices (`Preset::Seed`): the classic shift and the uniform step.
+fn seed_choices() -> DetourConfig {
+    DetourConfig { shift: ShiftPolicy::Classic, warm_step: WarmStep::Uniform, ..DetourConfig::default() }
+}
+
+/// The straight reference with `WarmStep::PerComponent` under the classic shift: another local
+/// solution. The whole floored step lets the warm start cross into the soft CBFs' penalty, and
+/// the base squeezes past the post inside d_safe instead of stopping in front of it (why the
+/// per-component step is the default only with the held tail, below).
 #[test]
 fn per_component_warm_steps_squeeze_the_differential_base_past_the_post() {
-    let config = DetourConfig { warm_step: WarmStep::PerComponent, ..DetourConfig::default() };
+    let config = DetourConfig { warm_step: WarmStep::PerComponent, ..seed_choices() };
     let r = run::<FetchSafe>(&config).unwrap();
     report("straight, per-component warm steps", &r);
     assert!(r.steps.iter().all(|s| s.status == Status::Converged), "{:?}", r.statuses());
@@ -124,18 +129,14 @@ fn per_component_warm_steps_squeeze_the_differential_base_past_the_post() {
 /// stage M (planned without CBFs, through the post) into the CBF horizon, whose last stage's
 /// rows it then violates by about 0.1 (alpha2 = 1e5), and the solve spends its steps getting
 /// that stage back out. The held tail keeps each stage's own plan there: the same stall, in 2
-/// or 3 Newton steps per cycle; with the per-component warm step too, the same.
+/// or 3 Newton steps per cycle; with the per-component warm step too (the defaults), the same:
+/// the defaults are no worse than the seed's choices on the deadlock.
 #[test]
 fn the_held_tail_keeps_the_stall_and_its_newton_steps_low() {
-    let classic = run::<FetchSafe>(&DetourConfig::default()).unwrap();
-    let held =
-        run::<FetchSafe>(&DetourConfig { shift: ShiftPolicy::HoldTail, ..DetourConfig::default() }).unwrap();
-    let both = run::<FetchSafe>(&DetourConfig {
-        shift: ShiftPolicy::HoldTail,
-        warm_step: WarmStep::PerComponent,
-        ..DetourConfig::default()
-    })
-    .unwrap();
+    let classic = run::<FetchSafe>(&seed_choices()).unwrap();
+    let held = run::<FetchSafe>(&DetourConfig { shift: ShiftPolicy::HoldTail, ..seed_choices() }).unwrap();
+    let both = run::<FetchSafe>(&DetourConfig::default()).unwrap();
+    assert_eq!((both.config.shift, both.config.warm_step), (ShiftPolicy::HoldTail, WarmStep::PerComponent));
     let from = settled_at(&classic);
     let (c, h, b) = (newton_steps(&classic, from), newton_steps(&held, from), newton_steps(&both, from));
     println!(

@@ -222,9 +222,9 @@ fn tuning_cost(quick: bool) {
     let runs = if quick { 1 } else { 5 };
     fn fetch(baked: bool) -> Loop {
         if baked {
-            demo_loop::<FetchSeedBaked>(DEFAULT)
+            demo_loop::<FetchSeedBaked>(DEFAULTS)
         } else {
-            demo_loop::<FetchSeed>(DEFAULT)
+            demo_loop::<FetchSeed>(DEFAULTS)
         }
     }
     fn reach(baked: bool) -> Loop {
@@ -317,7 +317,7 @@ fn reach_scenario(quick: bool) {
             let i: Vec<f64> = run.steps.iter().map(|s| s.iterations as f64).collect();
             row.1.push(figures(&t, &i));
         }
-        let (t, i) = demo_loop::<FetchSeed>(DEFAULT);
+        let (t, i) = demo_loop::<FetchSeed>(DEFAULTS);
         rows[2].1.push(figures(&t, &i));
     }
     println!(
@@ -403,33 +403,30 @@ struct Variant {
     step: WarmStep,
 }
 
-/// The default variant: Monotone, `ShiftPolicy::Classic`, `SlotOrder::NearestFirst`,
-/// `WarmStep::Uniform`.
-const DEFAULT: Variant = Variant {
+/// The seed's choices (`Preset::Seed`): Monotone, `ShiftPolicy::Classic`,
+/// `SlotOrder::NearestFirst`, `WarmStep::Uniform`.
+const SEED: Variant = Variant {
     mu: MuStrategy::Monotone,
     cold: None,
     shift: ShiftPolicy::Classic,
     slots: SlotOrder::NearestFirst,
     step: WarmStep::Uniform,
 };
-/// The held tail, stable slots and the per-component step together.
-const ALL_THREE: Variant = Variant {
-    shift: ShiftPolicy::HoldTail,
-    slots: SlotOrder::Stable,
-    step: WarmStep::PerComponent,
-    ..DEFAULT
-};
+/// The held tail, stable slots and the per-component step together: the defaults
+/// (`Preset::Default`).
+const DEFAULTS: Variant =
+    Variant { shift: ShiftPolicy::HoldTail, slots: SlotOrder::Stable, step: WarmStep::PerComponent, ..SEED };
 
-/// The variants of `strategies` with their labels, in their interleaving order: the default
+/// The variants of `strategies` with their labels, in their interleaving order: the seed's
 /// first, the others' ratios are to it.
 const VARIANTS: [(&str, Variant); 7] = [
-    ("default", DEFAULT),
-    ("hold", Variant { shift: ShiftPolicy::HoldTail, ..DEFAULT }),
-    ("hold+slot", Variant { shift: ShiftPolicy::HoldTail, slots: SlotOrder::Stable, ..DEFAULT }),
-    ("percomp", Variant { step: WarmStep::PerComponent, ..DEFAULT }),
-    ("all three", ALL_THREE),
-    ("all three+cold", Variant { cold: Some(MuStrategy::Adaptive), ..ALL_THREE }),
-    ("Adaptive", Variant { mu: MuStrategy::Adaptive, ..DEFAULT }),
+    ("seed", SEED),
+    ("hold", Variant { shift: ShiftPolicy::HoldTail, ..SEED }),
+    ("hold+slot", Variant { shift: ShiftPolicy::HoldTail, slots: SlotOrder::Stable, ..SEED }),
+    ("percomp", Variant { step: WarmStep::PerComponent, ..SEED }),
+    ("defaults", DEFAULTS),
+    ("defaults+cold", Variant { cold: Some(MuStrategy::Adaptive), ..DEFAULTS }),
+    ("Adaptive", Variant { mu: MuStrategy::Adaptive, ..SEED }),
 ];
 /// Times (s) and Newton steps of one closed loop.
 type Loop = (Vec<f64>, Vec<f64>);
@@ -471,7 +468,7 @@ fn reach(v: Variant) -> Loop {
 fn strategies(quick: bool) {
     let runs = if quick { 1 } else { 5 };
     println!(
-        "barrier strategies, shift policies and obstacle slots, same run ({runs} interleaved runs each; median [min, max] over runs): default = Monotone + Classic shift + nearest-first obstacle slots; hold = ShiftPolicy::HoldTail; hold+slot = HoldTail + SlotOrder::Stable; percomp = WarmStep::PerComponent; all three = HoldTail + Stable + PerComponent; +cold = Settings::cold_mu_strategy Adaptive (the cold first solve); Adaptive = Mehrotra, classic shift; warm max = the most Newton steps of a warm-started cycle (all but the first)"
+        "barrier strategies, shift policies and obstacle slots, same run ({runs} interleaved runs each; median [min, max] over runs): seed = the seed's choices, Monotone + Classic shift + nearest-first obstacle slots + uniform warm steps; hold = ShiftPolicy::HoldTail; hold+slot = HoldTail + SlotOrder::Stable; percomp = WarmStep::PerComponent; defaults = HoldTail + Stable + PerComponent; +cold = Settings::cold_mu_strategy Adaptive (the cold first solve); Adaptive = Mehrotra, classic shift; warm max = the most Newton steps of a warm-started cycle (all but the first)"
     );
     println!(
         "{:<16} {:<14} {:>22} {:>24} {:>24} {:>10} {:>10} {:>10} {:>8}",

@@ -9,6 +9,10 @@
 //! (the solutions, each step's state and control) as a 64-bit FNV-1a digest of their bits, with
 //! their first entries and the final state in full.
 //!
+//! Every run has the seed's warm-start choices (`Preset::Seed`: the defaults when the record
+//! was made) unless it names its own: issue 31 made the best measured the defaults, a change of
+//! behaviour on purpose, and the record keeps what it proved.
+//!
 //! The solver's wall-clock limit is off in every run (a loaded machine must not turn a solve into
 //! `TimeLimit`): nothing recorded depends on time.
 //!
@@ -79,9 +83,9 @@ fn steps(it: &[usize]) -> String {
     it.iter().map(usize::to_string).collect::<Vec<_>>().join(" ")
 }
 
-/// The solver settings of a record: the spec's, no wall-clock limit.
+/// The solver settings of a record: the spec's and the seed's choices, no wall-clock limit.
 fn untimed<P: Ocp>() -> Settings {
-    let mut s = Settings::for_problem::<P>();
+    let mut s = Settings::seed_compatible::<P>();
     s.time_limit = f64::INFINITY;
     s
 }
@@ -201,8 +205,8 @@ fn reach_demo(out: &mut String) {
     use mpc_sim::reach::{compare, Kinematics, ReachConfig, REACH_WORLD_YAML};
     const TIAGO: Kinematics = mpc_sim::kinematics!(mpc_generated::tiago_wb, d_safe: 0.35, base_radius: 0.27);
     let world = World::from_yaml(REACH_WORLD_YAML).unwrap();
-    let (wb, seq, _) =
-        compare::<TiagoWb>(&world, &TIAGO, &ReachConfig::tiago(), untimed::<TiagoWb>()).unwrap();
+    let config = ReachConfig { slot_order: SlotOrder::NearestFirst, ..ReachConfig::tiago() };
+    let (wb, seq, _) = compare::<TiagoWb>(&world, &TIAGO, &config, untimed::<TiagoWb>()).unwrap();
     for (label, run) in [("whole_body", &wb), ("sequential", &seq)] {
         let it: Vec<usize> = run.steps.iter().map(|s| s.iterations).collect();
         let st: Vec<Status> = run.steps.iter().map(|s| s.status).collect();
@@ -262,7 +266,13 @@ fn record() -> String {
         fixtures::<TiagoWb>(&mut out, "wholebody", strategy, true);
     }
     solver_closed_loop(&mut out);
-    let base = SimConfig { duration: 150.0 * FetchSeed::DT, ..SimConfig::default() };
+    let base = SimConfig {
+        duration: 150.0 * FetchSeed::DT,
+        shift: ShiftPolicy::Classic,
+        slot_order: SlotOrder::NearestFirst,
+        warm_step: WarmStep::Uniform,
+        ..SimConfig::default()
+    };
     demo::<FetchSeed>(&mut out, "rti", SimConfig { rti: true, ..base.clone() });
     for (label, v) in VARIANTS {
         let config = SimConfig {

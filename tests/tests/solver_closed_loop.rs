@@ -6,7 +6,7 @@ mod common;
 
 use common::{check_first_order, put_obstacle, straight, Instance};
 use mpc_generated::FetchSeed;
-use mpc_runtime::solver::{Solver, Status, WarmStart};
+use mpc_runtime::solver::{Preset, Settings, ShiftPolicy, Solver, Status, WarmStart};
 use mpc_runtime::Ocp;
 
 /// Applies `u` at `x` with zero dynamics slack.
@@ -27,13 +27,23 @@ fn advance(inst: &mut Instance, x: &[f64], step: usize) {
     }
 }
 
+/// 30 warm-started cycles past two obstacles, each solution checked against a cold solve of the
+/// same instance, under both presets. Measured, the most Newton steps of a warm cycle: 14 with
+/// the seed's choices, 39 with the defaults (cycle 21, with a restoration, where the held tail
+/// starts the stages past the CBF horizon from their own earlier plan; the defaults' sum, 121,
+/// is below the seed's 132). Bounds: 25 and 45.
 #[test]
 fn warm_started_closed_loop_converges_in_few_iterations() {
+    closed_loop(Preset::Seed, 25);
+    closed_loop(Preset::Default, 45);
+}
+
+fn closed_loop(preset: Preset, max_warm: usize) {
     let x0 = [0.0, 0.0, 0.0, 0.2, 0.0, 0.5, 0.0, 1.0, 0.0, 0.5, 0.0];
     let mut inst = straight::<FetchSeed>(&x0, 0.6, 0.3);
     put_obstacle::<FetchSeed>(&mut inst, 0, 1.5, 0.35);
     put_obstacle::<FetchSeed>(&mut inst, 1, 2.5, -0.4);
-    let mut solver = Solver::<FetchSeed>::new(common::settings::<FetchSeed>()).unwrap();
+    let mut solver = Solver::<FetchSeed>::new(common::settings::<FetchSeed>().with_preset(preset)).unwrap();
     let cold = solver.solve(&inst.params(), WarmStart::Cold);
     assert_eq!(cold.status, Status::Converged);
     let mut x = x0.to_vec();
@@ -93,9 +103,12 @@ fn warm_started_closed_loop_converges_in_few_iterations() {
         times[times.len() - 1] * 1e3
     );
     let mean = warm_iters.iter().sum::<usize>() as f64 / warm_iters.len() as f64;
-    eprintln!("cold {} iterations; warm iterations {warm_iters:?}, mean {mean:.1}", cold.iterations);
+    eprintln!(
+        "{preset:?}: cold {} iterations; warm iterations {warm_iters:?}, mean {mean:.1}",
+        cold.iterations
+    );
     assert!(mean < cold.iterations as f64, "warm starts should need fewer iterations than a cold start");
-    assert!(*warm_iters.iter().max().unwrap() <= 25);
+    assert!(*warm_iters.iter().max().unwrap() <= max_warm, "{preset:?}: {warm_iters:?}");
 }
 
 #[test]
@@ -103,7 +116,9 @@ fn shift_moves_every_stage_forward() {
     let (n, nx) = (FetchSeed::N, FetchSeed::NX);
     let x0 = [0.0, 0.0, 0.0, 0.2, 0.0, 0.5, 0.0, 1.0, 0.0, 0.5, 0.0];
     let inst = straight::<FetchSeed>(&x0, 0.6, 0.3);
-    let mut solver = Solver::<FetchSeed>::new(common::settings::<FetchSeed>()).unwrap();
+    // The classic shift (the seed's; the held tail is `tests/tests/shift.rs`'s).
+    let settings = Settings { shift: ShiftPolicy::Classic, ..common::settings::<FetchSeed>() };
+    let mut solver = Solver::<FetchSeed>::new(settings).unwrap();
     assert!(!solver.has_warm_start() && solver.warm_start_stage(0).is_none());
     let r = solver.solve(&inst.params(), WarmStart::Cold);
     assert_eq!(r.status, Status::Converged);

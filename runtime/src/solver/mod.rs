@@ -82,7 +82,7 @@ use crate::problem::Ocp;
 use state::Iterate;
 use structure::Structure;
 pub use types::{
-    Guess, Kkt, MuStrategy, Params, Report, Settings, SettingsError, ShiftPolicy, Solution, Status,
+    Guess, Kkt, MuStrategy, Params, Preset, Report, Settings, SettingsError, ShiftPolicy, Solution, Status,
     TuningError, WarmStart, WarmStep,
 };
 

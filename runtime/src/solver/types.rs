@@ -4,9 +4,12 @@ use alloc::vec::Vec;
 
 use crate::problem::Ocp;
 
-/// Settings of [`Solver`](super::Solver). `Default` takes the tolerances and limits from the
-/// spec's [`Ocp::DEFAULTS`] through [`Settings::for_problem`]; the barrier and line-search
-/// parameters are IPOPT's defaults unless noted.
+/// Settings of [`Solver`](super::Solver). [`Settings::for_problem`] gives the defaults: the
+/// tolerances and limits from the spec's [`Ocp::DEFAULTS`], the barrier and line-search
+/// parameters IPOPT's unless noted, and the warm-start choices that measured best on every
+/// reference closed loop ([`ShiftPolicy::HoldTail`], [`WarmStep::PerComponent`]).
+/// [`Settings::seed_compatible`] is the seed's behaviour, as before they became the defaults
+/// (docs/solver.md, "Defaults and presets").
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     /// Convergence tolerance: "converged" means every scaled KKT residual is `<=` this.
@@ -31,10 +34,14 @@ pub struct Settings {
     /// The barrier strategy of a solve that starts cold (no previous solution and no
     /// multipliers: a closed loop's first cycle, a one-shot solve from nothing or from a primal
     /// guess); `None` (the default): [`Settings::mu_strategy`]. Warm-started solves, and the
-    /// restorations within them, keep `mu_strategy`. `Some(MuStrategy::Adaptive)` with a
-    /// `Monotone` `mu_strategy` takes each kind of solve the strategy that suits it: on the
-    /// demo loops the cold first cycle took 6 Newton steps instead of 10 (see docs/benchmarks.md,
-    /// "Cold starts").
+    /// restorations within them, keep `mu_strategy`. `Some(MuStrategy::Adaptive)` with the
+    /// `Monotone` `mu_strategy` takes each kind of solve the strategy that suits it: on the demo
+    /// loops the cold first cycle took 6 Newton steps instead of 10, and one-shot solves from a
+    /// primal guess 9 instead of 14 (see docs/benchmarks.md, "Cold starts"). Not the default:
+    /// on the hostile instances of `tests/tests/solver_hostile.rs` it leaves one at the
+    /// iteration limit where the monotone update converges on all, and on a whole-body fixture
+    /// of `tests/tests/solver_crosscheck_wholebody.rs` (`13_loop_c3`) it finds another local
+    /// optimum than IPOPT (docs/solver.md, "Defaults and presets").
     pub cold_mu_strategy: Option<MuStrategy>,
     /// How [`Solver::shift`](super::Solver::shift) moves the previous solution for the next
     /// cycle (see [`ShiftPolicy`]).
@@ -116,7 +123,9 @@ pub struct Settings {
 }
 
 impl Settings {
-    /// The settings for problem `P`: the spec's defaults and IPOPT's barrier parameters.
+    /// The default settings for problem `P`: the spec's tolerances and limits, IPOPT's barrier
+    /// parameters, and the warm-start choices that measured best on every reference loop (the
+    /// held tail and per-component warm steps).
     pub fn for_problem<P: Ocp>() -> Self {
         let d = P::DEFAULTS;
         Self {
@@ -127,9 +136,9 @@ impl Settings {
             mu_init: 0.1,
             warm_mu_init: d.tolerance / 10.0,
             mu_strategy: MuStrategy::Monotone,
-            cold_mu_strategy: None,
-            shift: ShiftPolicy::Classic,
-            warm_step: WarmStep::Uniform,
+            cold_mu_strategy: Preset::Default.cold_mu_strategy(),
+            shift: Preset::Default.shift(),
+            warm_step: Preset::Default.warm_step(),
             component_floor: 1e-3,
             mu_linear_decrease: 0.2,
             mu_superlinear_power: 1.5,
@@ -152,6 +161,24 @@ impl Settings {
             restoration_short_steps: 5,
             restoration_short_steps_warm: 20,
         }
+    }
+
+    /// The seed's settings for problem `P` (preset `seed`, `mpc simulate --preset seed`): the
+    /// defaults with the choices they had before the best measured became the defaults, the
+    /// classic shift ([`ShiftPolicy::Classic`]), uniform warm steps ([`WarmStep::Uniform`]) and
+    /// a cold start under `mu_strategy` (`cold_mu_strategy = None`, as the default). Its closed loops take more
+    /// Newton steps (docs/solver.md, "Defaults and presets", gives the figures) and reproduce
+    /// the earlier releases' iterates.
+    pub fn seed_compatible<P: Ocp>() -> Self {
+        Self::for_problem::<P>().with_preset(Preset::Seed)
+    }
+
+    /// These settings with the warm-start choices of `preset` (the other fields unchanged).
+    pub fn with_preset(mut self, preset: Preset) -> Self {
+        self.shift = preset.shift();
+        self.warm_step = preset.warm_step();
+        self.cold_mu_strategy = preset.cold_mu_strategy();
+        self
     }
 
     /// These settings with the convergence tolerance `tol`: the warm barrier parameter follows
@@ -252,8 +279,7 @@ pub enum MuStrategy {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum WarmStep {
     /// One primal and one dual step length for every component, cut by the fraction to the
-    /// boundary (IPOPT's). The default.
-    #[default]
+    /// boundary (IPOPT's). The seed's ([`Settings::seed_compatible`]).
     Uniform,
     /// When the fraction to the boundary would cut the step, the first trial takes the whole
     /// Newton step with each component held at the least [`Settings::component_floor`] of its
@@ -264,7 +290,11 @@ pub enum WarmStep {
     /// stays strictly inside its bounds. On the demo's closed loops, the same trajectories in
     /// a third fewer Newton steps (see docs/benchmarks.md, "Per-component warm steps"). Meant for
     /// [`MuStrategy::Monotone`]: under `Adaptive` the same loops took more, not fewer (697 and
-    /// 1,001 Newton steps against 606 and 721).
+    /// 1,001 Newton steps against 606 and 721). The default. Alone, with the classic shift, it
+    /// takes the differential base of `docs/porting.md`'s deadlock past the post inside d_safe;
+    /// with the held tail (the default) the base stops in front of it as with the seed's
+    /// settings (`sim/tests/deadlock.rs`).
+    #[default]
     PerComponent,
 }
 
@@ -276,8 +306,7 @@ pub enum WarmStep {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ShiftPolicy {
     /// Every stage's controls and slacks move one stage forward too, the last stage's
-    /// duplicated (acados' shift initialization). The default.
-    #[default]
+    /// duplicated (acados' shift initialization). The seed's ([`Settings::seed_compatible`]).
     Classic,
     /// The controls and slacks move one stage forward within the CBF horizon only; from its
     /// last stage `M - 1` to `N - 1` each stage keeps its own (held at their index in the
@@ -287,12 +316,61 @@ pub enum ShiftPolicy {
     /// its own distance from the horizon's end. The same as `Classic` when there are no CBF
     /// stages or they span the horizon (`M = 0` or `M = N`). On the demo's closed loops it
     /// takes a third fewer Newton steps than `Classic` for the same trajectory (see docs/benchmarks.md,
-    /// "Shift policy and obstacle slots"; `tests/tests/shift.rs`). Not the default: where the
+    /// "Shift policy and obstacle slots"; `tests/tests/shift.rs`). The default. Where the
     /// problem has two local solutions (round an obstacle on the left or on the right) the warm
-    /// start chooses, and on the omnidirectional detour of `docs/porting.md` the held tail takes
-    /// the post's near side (clearance 0.438 m against d_safe 0.45 m) where the classic shift
-    /// takes the free side (0.471 m).
+    /// start chooses: docs/solver.md, "Defaults and presets", lists where it chooses otherwise
+    /// than the classic shift.
+    #[default]
     HoldTail,
+}
+
+/// A named set of the warm-start choices of [`Settings`] ([`Settings::with_preset`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Preset {
+    /// The best measured on every reference closed loop, the defaults:
+    /// [`ShiftPolicy::HoldTail`], [`WarmStep::PerComponent`], `cold_mu_strategy = None` (and,
+    /// in a perception pipeline, `SlotOrder::Stable`).
+    #[default]
+    Default,
+    /// The seed's: [`ShiftPolicy::Classic`], [`WarmStep::Uniform`], `cold_mu_strategy = None`
+    /// (and `SlotOrder::NearestFirst`), which reproduce the earlier releases' iterates.
+    Seed,
+}
+
+impl Preset {
+    /// [`Settings::shift`] of this preset.
+    pub fn shift(self) -> ShiftPolicy {
+        match self {
+            Preset::Default => ShiftPolicy::HoldTail,
+            Preset::Seed => ShiftPolicy::Classic,
+        }
+    }
+
+    /// [`Settings::warm_step`] of this preset.
+    pub fn warm_step(self) -> WarmStep {
+        match self {
+            Preset::Default => WarmStep::PerComponent,
+            Preset::Seed => WarmStep::Uniform,
+        }
+    }
+
+    /// [`Settings::cold_mu_strategy`] of this preset: `None` in both (`Some(Adaptive)` saves
+    /// Newton steps on the loops' cold first cycles but lost a hostile instance and a
+    /// whole-body cross-check, see [`Settings::cold_mu_strategy`]).
+    pub fn cold_mu_strategy(self) -> Option<MuStrategy> {
+        match self {
+            Preset::Default => None,
+            Preset::Seed => None,
+        }
+    }
+
+    /// The perception pipelines' obstacle order under this preset (`set_slot_order`).
+    pub fn slot_order(self) -> crate::voxel::SlotOrder {
+        match self {
+            Preset::Default => crate::voxel::SlotOrder::Stable,
+            Preset::Seed => crate::voxel::SlotOrder::NearestFirst,
+        }
+    }
 }
 
 /// The parameters of one solve, flat row-major slices.
