@@ -535,7 +535,7 @@ fn strategies(quick: bool) {
             .iter()
             .enumerate()
             .skip(1)
-            .map(|(si, (label, _))| format!("{label} / default {:.2}x", med(si, 0) / med(0, 0)))
+            .map(|(si, (label, _))| format!("{label} / seed {:.2}x", med(si, 0) / med(0, 0)))
             .collect();
         let tails: Vec<String> = VARIANTS
             .iter()
