@@ -54,6 +54,12 @@ pub(crate) struct Args {
     pub set: Vec<(String, f64)>,
     /// `fk --link NAME` (repeatable): more links of the URDF.
     pub links: Vec<String>,
+    /// `instance --reference V1,...`: the reference state of every stage.
+    pub reference: Option<String>,
+    /// `instance --target X,Y,Z[,QW,QX,QY,QZ]`: the end-effector target of every stage.
+    pub target: Option<String>,
+    /// `instance --obstacle X,Y[,Z]` (repeatable): static obstacle points.
+    pub obstacles: Vec<String>,
     /// `fk --all`: every link of the URDF.
     pub all_links: bool,
     /// `reach`.
@@ -118,6 +124,7 @@ enum Command {
     Simulate(Simulate),
     Bench(Bench),
     Fk(Fk),
+    Instance(InstanceCmd),
     Completions(Completions),
 }
 
@@ -372,6 +379,41 @@ struct Bench {
     settings: Settings,
     #[command(flatten)]
     sim: Loop,
+    #[command(flatten)]
+    urdf: Urdf,
+}
+
+/// Write an instance file for SPEC: a state, a reference, a target and obstacle points
+///
+/// Each is one row for the whole horizon (docs/formats.md): `--state` is x0, `--reference`
+/// the reference state of every stage (default: the state), `--target` the end-effector target
+/// (a spec with an end_effector task; default: the end effector's pose at the state), and each
+/// `--obstacle` a static point (fewer than the spec's count are padded as inactive). The sizes
+/// N, nx and nu are written too, so that `mpc solve` checks them.
+#[derive(Debug, clap::Args)]
+struct InstanceCmd {
+    /// The spec (YAML)
+    #[arg(long, value_name = "SPEC", value_parser = path())]
+    spec: PathBuf,
+    /// The state x0: exactly NX comma-separated numbers, in the order `mpc check` lists them
+    #[arg(long, value_name = "V1,V2,...", allow_hyphen_values = true)]
+    state: Option<String>,
+    /// The reference state of every stage, as --state [default: the state]
+    #[arg(long, value_name = "V1,V2,...", allow_hyphen_values = true)]
+    reference: Option<String>,
+    /// The end-effector target of every stage: a map-frame position, or a position and a unit
+    /// quaternion (w, x, y, z) [default: the end effector's pose at the state]
+    #[arg(long, value_name = "X,Y,Z[,QW,QX,QY,QZ]", allow_hyphen_values = true)]
+    target: Option<String>,
+    /// A static obstacle point in the map frame (repeatable): X,Y, or X,Y,Z for a spec with
+    /// `obstacles.dimension: 3`
+    #[arg(long = "obstacle", value_name = "X,Y[,Z]", allow_hyphen_values = true)]
+    obstacles: Vec<String>,
+    /// Write the instance here (atomically) [default: standard output]
+    #[arg(short, long, value_name = "OUT.json", value_parser = path())]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    horizon: Horizon,
     #[command(flatten)]
     urdf: Urdf,
 }
@@ -814,6 +856,18 @@ where
             json: c.json,
             links: c.links,
             all_links: c.all,
+            urdf: c.urdf.urdf,
+            ..Args::default()
+        },
+        Command::Instance(c) => Args {
+            command: "instance".into(),
+            spec: Some(c.spec),
+            state: c.state,
+            reference: c.reference,
+            target: c.target,
+            obstacles: c.obstacles,
+            out: c.out,
+            horizon: c.horizon.horizon,
             urdf: c.urdf.urdf,
             ..Args::default()
         },

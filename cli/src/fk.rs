@@ -64,7 +64,7 @@ fn run(args: &Args) -> Result<(), Failure> {
     let raw = args.state.as_deref().ok_or_else(|| {
         Failure::Usage(format!("error: `fk` needs `--state v1,v2,...`{}", expected(&problem)))
     })?;
-    let state = parse_state(raw, &problem).map_err(Failure::Usage)?;
+    let state = parse_state("--state", raw, &problem).map_err(Failure::Usage)?;
     let mut poses = match kinematics {
         Some(k) => evaluate(&problem, k, &state),
         None => Poses { links: Vec::new(), rotations: Vec::new(), end_effector: None, spheres: Vec::new() },
@@ -120,7 +120,7 @@ fn add_links(args: &Args, problem: &Problem, state: &[f64], poses: &mut Poses) -
 }
 
 /// "`: NX = n values, for the states a, b, c`": what `--state` must hold.
-fn expected(problem: &Problem) -> String {
+pub(crate) fn expected(problem: &Problem) -> String {
     let names: Vec<&str> = problem.states.iter().map(|s| s.name.as_str()).collect();
     format!(
         "\n  = expected {} comma-separated numbers (NX = {}), for the states {}",
@@ -130,17 +130,17 @@ fn expected(problem: &Problem) -> String {
     )
 }
 
-/// The `--state` list: exactly NX finite numbers.
-fn parse_state(raw: &str, problem: &Problem) -> Result<Vec<f64>, String> {
+/// The state list of `flag` (`--state`): exactly NX finite numbers.
+pub(crate) fn parse_state(flag: &str, raw: &str, problem: &Problem) -> Result<Vec<f64>, String> {
     let items: Vec<&str> = raw.split(',').map(str::trim).collect();
     let mut state = Vec::with_capacity(items.len());
     for (i, item) in items.iter().enumerate() {
         let v: f64 = item.parse().map_err(|_| {
-            format!("error: `--state` entry {} is `{item}`, not a number{}", i + 1, expected(problem))
+            format!("error: `{flag}` entry {} is `{item}`, not a number{}", i + 1, expected(problem))
         })?;
         if !v.is_finite() {
             return Err(format!(
-                "error: `--state` entry {} is `{item}`, not a finite number{}",
+                "error: `{flag}` entry {} is `{item}`, not a finite number{}",
                 i + 1,
                 expected(problem)
             ));
@@ -149,7 +149,7 @@ fn parse_state(raw: &str, problem: &Problem) -> Result<Vec<f64>, String> {
     }
     if state.len() != problem.nx() {
         return Err(format!(
-            "error: `--state` has {} value{}, the spec has {} states{}",
+            "error: `{flag}` has {} value{}, the spec has {} states{}",
             state.len(),
             if state.len() == 1 { "" } else { "s" },
             problem.nx(),

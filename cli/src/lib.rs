@@ -17,6 +17,7 @@ pub mod driver;
 mod fk;
 mod geometry;
 mod instance;
+mod make_instance;
 mod out;
 mod publish;
 mod reach;
@@ -140,6 +141,9 @@ pub fn main_with(extra: Vec<Compiled>) -> ExitCode {
     }
     if args.command == "fk" {
         return fk::main(&args);
+    }
+    if args.command == "instance" {
+        return make_instance::main(&args);
     }
     // A spec that no problem of this binary matches: its driver runs the command.
     match driver::needed(&args) {
