@@ -9,6 +9,11 @@
 # Default ROUNDS 5 and bench arguments `--horizons 20 --steps 150` (the seed's loop). Both builds
 # run with their own defaults: the point is what a user of each gets. The machine is shared and
 # noisy; the alternation puts both under the same load, and the ratio is what to read.
+#
+# The old build's worktree and target directory stay in $BENCH_AGAINST_DIR (default
+# $TMPDIR/mpc-bench-against), so that the next run against the same REV builds nothing; the
+# worktree is registered in this repository (`git worktree list`): remove it with
+# `git worktree remove --force <dir>` and the directory with `rm -rf`.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 rev="${1:?usage: tools/bench-against.sh REV [ROUNDS] [-- BENCH ARGS...]}"
