@@ -10,14 +10,8 @@ use mpc_runtime::math::pose_from_matrix;
 use mpc_spec::{BaseKind, Kinematics, LoadOptions, Problem};
 use serde_json::{json, Map, Value};
 
-use crate::out::outln;
+use crate::out::{outln, Failure};
 use crate::Args;
-
-/// Why `fk` stopped: a usage error (exit code 2) or any other error (exit code 1).
-enum Failure {
-    Usage(String),
-    Error(String),
-}
 
 /// The poses at one state.
 struct Poses {
@@ -34,17 +28,7 @@ struct Poses {
 
 /// Runs `mpc fk`, printing its output or its error; returns the exit code.
 pub fn main(args: &Args) -> ExitCode {
-    match run(args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(Failure::Usage(e)) => {
-            crate::out::errln!("{e}");
-            ExitCode::from(2)
-        }
-        Err(Failure::Error(e)) => {
-            crate::out::errln!("{e}");
-            ExitCode::FAILURE
-        }
-    }
+    crate::out::exit_code(run(args))
 }
 
 fn run(args: &Args) -> Result<(), Failure> {

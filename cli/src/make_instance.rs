@@ -7,28 +7,12 @@ use std::process::ExitCode;
 use mpc_spec::{LoadOptions, Problem};
 use serde_json::{json, Value};
 
-use crate::out::outln;
+use crate::out::{outln, Failure};
 use crate::Args;
 
-/// Why `instance` stopped: a usage error (exit code 2) or any other error (exit code 1).
-enum Failure {
-    Usage(String),
-    Error(String),
-}
-
-/// Runs `mpc instance`, writing the file (or printing it) or its error; returns the exit code.
+/// Runs `mpc instance`, printing its output or its error; returns the exit code.
 pub fn main(args: &Args) -> ExitCode {
-    match run(args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(Failure::Usage(e)) => {
-            crate::out::errln!("{e}");
-            ExitCode::from(2)
-        }
-        Err(Failure::Error(e)) => {
-            crate::out::errln!("{e}");
-            ExitCode::FAILURE
-        }
-    }
+    crate::out::exit_code(run(args))
 }
 
 fn run(args: &Args) -> Result<(), Failure> {

@@ -142,3 +142,25 @@ impl Drop for Progress {
         }
     }
 }
+
+/// Why a command that prints its own errors stopped: a usage error (exit code 2) or any other
+/// error (exit code 1); the text is the whole message.
+pub(crate) enum Failure {
+    Usage(String),
+    Error(String),
+}
+
+/// The exit code of a command's `result`, its error printed to stderr.
+pub(crate) fn exit_code(result: Result<(), Failure>) -> std::process::ExitCode {
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(Failure::Usage(e)) => {
+            errln!("{e}");
+            std::process::ExitCode::from(2)
+        }
+        Err(Failure::Error(e)) => {
+            errln!("{e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
