@@ -59,6 +59,43 @@ fn a_spec_outside_the_project_solves_benches_and_simulates() {
     assert!(!second.contains("building"), "{second}");
     assert_eq!(solution(&dir.join("s2.json"))["objective"], s["objective"]);
 
+    // A second new spec (the horizon one stage shorter) and a one-weight change (its default
+    // is in the generated module, so it is a new driver too): each builds its module and the
+    // driver only, in the target directory the first build filled. The times are reported,
+    // not asserted (timing belongs to benchmarks). Measured (2026-12-24, 2 cores, the target
+    // directory of `target/release/mpc`): first 43.5 s, second new spec 6.5 s, one-weight
+    // change 6.1 s, a spec already built 0.075 s.
+    let x0: Vec<String> =
+        instance()["x0"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap().to_string()).collect();
+    std::fs::write(dir.join("robot14.yaml"), SPEC.replace("steps: 15", "steps: 14")).unwrap();
+    std::fs::write(dir.join("robotw.yaml"), SPEC.replace("x: 10.0, y: 10.0", "x: 20.0, y: 10.0")).unwrap();
+    let make = ["instance", "--spec", "robot14.yaml", "--state", &x0.join(","), "-o", "i14.json"];
+    ok(&mpc(&dir, &cache, &make), "instance for N = 14");
+    let shorter = ok(
+        &mpc(&dir, &cache, &["solve", "--spec", "robot14.yaml", "--instance", "i14.json", "-o", "s14.json"]),
+        "solve, second spec",
+    );
+    let weight = ok(
+        &mpc(&dir, &cache, &["solve", "--spec", "robotw.yaml", "--instance", "i.json", "-o", "sw.json"]),
+        "solve, one weight changed",
+    );
+    let built = |out: &str| {
+        out.lines()
+            .find_map(|l| l.strip_prefix("mpc: built in "))
+            .and_then(|r| r.split(' ').next())
+            .and_then(|t| t.parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("no build line in {out}"))
+    };
+    println!(
+        "driver builds: first {} s, a second new spec {} s, a one-weight change {} s",
+        built(&first),
+        built(&shorter),
+        built(&weight)
+    );
+    for f in ["s14.json", "sw.json"] {
+        assert_eq!(solution(&dir.join(f))["status"], "converged", "{f}");
+    }
+
     // At a tight run-time tolerance, the generic backend on the same spec and instance agrees
     // with the generated one (1e-6 in the objective, as in tests/tests/generic_vs_generated.rs).
     let solve = ["solve", "--spec", "robot.yaml", "--instance", "i.json", "--tol", "1e-10", "-o"];
