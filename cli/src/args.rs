@@ -50,7 +50,7 @@ pub(crate) struct Args {
     pub horizons: Option<Vec<usize>>,
     pub state: Option<String>,
     pub json: bool,
-    /// `solve` and `simulate --set NAME=VALUE` (repeatable): run-time values of the spec.
+    /// `solve`, `simulate` and `bench --set NAME=VALUE` (repeatable): run-time values of the spec.
     pub set: Vec<(String, f64)>,
     /// `fk --link NAME` (repeatable): more links of the URDF.
     pub links: Vec<String>,
@@ -379,6 +379,9 @@ struct Bench {
     settings: Settings,
     #[command(flatten)]
     sim: Loop,
+    /// A run-time value of the spec for every solve of both backends (repeatable), as `solve --set`
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = tuning_pair)]
+    set: Vec<(String, f64)>,
     #[command(flatten)]
     urdf: Urdf,
 }
@@ -789,12 +792,6 @@ where
                     "`--mu-strategy` applies to `solve` with the generated backend, not with `--backend generic`",
                 ));
             }
-            if !c.set.is_empty() && matches!(c.backend, Some(Backend::Generic)) {
-                return Err(usage_error(
-                    "solve",
-                    "`--set` applies to `solve` with the generated backend (its run-time values), not with `--backend generic`: edit the spec's value instead",
-                ));
-            }
             if c.generic_config.is_some() && !matches!(c.backend, Some(Backend::Generic)) {
                 return Err(usage_error(
                     "solve",
@@ -842,6 +839,7 @@ where
                 spec: c.spec,
                 steps: c.steps,
                 horizons: c.horizons,
+                set: c.set,
                 urdf: c.urdf.urdf,
                 ..Args::default()
             };

@@ -132,18 +132,21 @@ const KERNEL_PASSES: usize = 6;
 
 #[cfg(feature = "generic")]
 impl GenericSide {
-    fn new<P: Ocp>(problem: &mpc_spec::Problem, options: &crate::instance::SolveOptions) -> GenericSide {
+    fn new<P: Ocp>(
+        problem: &mpc_spec::Problem,
+        options: &crate::instance::SolveOptions,
+    ) -> Result<GenericSide, String> {
         let make = |config| {
             let mut g = mpc_generic::GenericSolver::new(problem);
-            options.apply_generic(&mut g.settings);
+            options.apply_generic(&mut g)?;
             g.settings.config = config;
-            g
+            Ok::<_, String>(g)
         };
         let kernels = mpc_generic::StageKernels::new(problem);
         let len = kernels.values_len().max(kernels.jacobians_len()).max(kernels.hessian_len());
         let (n, nx, nw, ng) = (P::N, P::NX, P::NW, P::NG);
-        GenericSide {
-            solvers: [make(mpc_generic::GenericConfig::Baseline), make(mpc_generic::GenericConfig::Tuned)],
+        Ok(GenericSide {
+            solvers: [make(mpc_generic::GenericConfig::Baseline)?, make(mpc_generic::GenericConfig::Tuned)?],
             kernels,
             w: vec![0.0; n * nw],
             p: vec![0.0; n * P::NP],
@@ -156,7 +159,7 @@ impl GenericSide {
             jg: vec![0.0; ng * nw],
             hess: vec![0.0; nw * nw],
             out: vec![0.0; len],
-        }
+        })
     }
 
     /// Both generic configurations on the step's instance, then the kernel comparison.
@@ -251,8 +254,8 @@ struct GenericSide;
 
 #[cfg(not(feature = "generic"))]
 impl GenericSide {
-    fn new<P: Ocp>(_: &mpc_spec::Problem, _: &crate::instance::SolveOptions) -> GenericSide {
-        GenericSide
+    fn new<P: Ocp>(_: &mpc_spec::Problem, _: &crate::instance::SolveOptions) -> Result<GenericSide, String> {
+        Ok(GenericSide)
     }
 
     fn step<P: Ocp>(&mut self, _: usize, _: &Params<'_>, _: &Solver<P>, _: &mut Row) {}
@@ -303,7 +306,10 @@ pub fn row<P: Ocp>(
     settings.warm_step = config.warm_step;
     settings.cold_mu_strategy = config.cold_mu_strategy;
     let mut generated = Solver::<P>::new(settings).map_err(|e| e.to_string())?;
-    let mut generic = problem.map(|p| GenericSide::new::<P>(p, options));
+    for (name, value) in &options.tuning {
+        generated.set_tuning(name, *value).map_err(|e| format!("error: `--set {name}={value}`: {e}"))?;
+    }
+    let mut generic = problem.map(|p| GenericSide::new::<P>(p, options)).transpose()?;
     if mpc_sim::run::demo_layout::<P>().is_ok() {
         row.instances = "the demo's closed loop";
         let mut observe = |k: usize, params: &Params<'_>, _: &mpc_runtime::solver::Report| {
@@ -566,6 +572,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     );
     if let Some(c) = choices {
         outln!("the generated solver's loop: {c}");
+    }
+    if !args.set.is_empty() {
+        let set: Vec<String> = args.set.iter().map(|(n, v)| format!("{n} = {v}")).collect();
+        outln!("run-time values set for every solver (--set): {}", set.join(", "));
     }
     outln!(
         "{:<15} {:>3} {:<13} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>15} {:>15}",

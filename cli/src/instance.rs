@@ -498,10 +498,15 @@ impl SolveOptions {
         s
     }
 
-    /// The generic solver's settings with these options applied (it has no time limit: its
-    /// QPs run to their own iteration limit).
+    /// The generic solver with these options applied: its settings (it has no time limit: its
+    /// QPs run to their own iteration limit) and the run-time values (`--set`), as the generated
+    /// solver gets them, so that both solve the same problem.
+    ///
+    /// # Errors
+    /// A run-time value the problem does not have, or out of its range.
     #[cfg(feature = "generic")]
-    pub fn apply_generic(&self, s: &mut mpc_generic::GenericSettings) {
+    pub fn apply_generic(&self, g: &mut mpc_generic::GenericSolver) -> Result<(), String> {
+        let s = &mut g.settings;
         if let Some(t) = self.tolerance {
             s.tolerance = t;
         }
@@ -511,6 +516,10 @@ impl SolveOptions {
         if self.generic_tuned {
             s.config = mpc_generic::GenericConfig::Tuned;
         }
+        for (name, value) in &self.tuning {
+            g.set_tuning(name, *value).map_err(|e| format!("`--set {name}={value}`: {e}"))?;
+        }
+        Ok(())
     }
 }
 
@@ -583,7 +592,7 @@ pub fn solve_generic(
 ) -> Result<SolutionFile, Vec<String>> {
     use mpc_generic::{GenericSolver, GenericStatus, Guess as GGuess, WarmStart as GWarm};
     let mut solver = GenericSolver::new(problem);
-    options.apply_generic(&mut solver.settings);
+    options.apply_generic(&mut solver).map_err(|e| vec![e])?;
     let d = Dims::of_sizes(&solver.sizes());
     let flat = inst.flatten(d)?;
     if !solver.set_targets(&flat.targets) {

@@ -409,7 +409,7 @@ pub(crate) fn sim_config(args: &Args, problem: &mpc_spec::Problem) -> Result<Sim
         .obstacles
         .as_ref()
         .ok_or_else(|| format!("error: `{}` has no obstacles to simulate against", problem.name))?;
-    check_tuning("simulate", &args.set, problem)?;
+    check_tuning(&args.command, &args.set, problem)?;
     let mut config = SimConfig {
         d_safe: obstacles.d_safe,
         voxel_size: obstacles.voxel_size,

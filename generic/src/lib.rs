@@ -62,6 +62,7 @@ use mpc_codegen::ocp::Sizes;
 pub use kernels::StageKernels;
 pub use report::{GenericReport, GenericStatus, Kkt};
 pub use settings::{GenericConfig, GenericSettings, S_MAX, TUNED_QP_RATIO};
+pub use solver::GenericTuningError;
 pub use sqp::{Guess, WarmStart};
 
 use crate::assembly::{BoxRow, Csc};
@@ -90,6 +91,10 @@ pub struct GenericSolver {
     p: Csc,
     /// End-effector targets `(N + 1) x NT` ([`GenericSolver::set_targets`]).
     targets: Vec<f64>,
+    /// The run-time problem values: names, kinds and the spec's values
+    /// (`mpc_codegen::ocp::tuning_layout`), and the values in use ([`GenericSolver::set_tuning`]).
+    layout: Vec<mpc_codegen::ocp::TuningEntry>,
+    tuning: Vec<f64>,
     // Per-solve buffers.
     params: Vec<f64>,
     z: Vec<f64>,

@@ -14,6 +14,29 @@ use crate::settings::GenericSettings;
 use crate::sqp::SqpBuffers;
 use crate::GenericSolver;
 
+/// Why [`GenericSolver::set_tuning`] changed nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GenericTuningError {
+    /// The problem has no run-time value of that name.
+    UnknownName,
+    /// The value is outside its kind's range.
+    OutOfRange {
+        /// The valid range in words.
+        range: &'static str,
+    },
+}
+
+impl std::fmt::Display for GenericTuningError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::UnknownName => f.write_str("the problem has no run-time value of that name"),
+            Self::OutOfRange { range } => write!(f, "the value must be {range}"),
+        }
+    }
+}
+
+impl std::error::Error for GenericTuningError {}
+
 impl GenericSolver {
     /// Loads the spec at `path` through [`mpc_spec::load`] and builds its solver (as
     /// [`GenericSolver::new`]).
@@ -87,6 +110,7 @@ impl GenericSolver {
         let n_norm = if norm.is_some() { sz.n } else { 0 };
         let n_rows = n_eq + boxes.len() + sz.m * sz.ng + n_norm;
         let alpha2 = problem.obstacles.as_ref().map_or(0.0, |o| o.slack_weight);
+        let layout = ocp::tuning_layout(problem);
 
         let tmp_len = [&k.values, &k.jacobians, &k.hessian, &k.terminal, &k.terminal_hessian]
             .iter()
@@ -109,17 +133,9 @@ impl GenericSolver {
             a: Csc::new(0, 0, &[], &[]),
             p: Csc::new(0, 0, &[], &[]),
             targets: (0..(sz.n + 1) * sz.nt).map(|i| if i % 7 == 3 { 1.0 } else { 0.0 }).collect(),
-            // Every stage's parameters end with the run-time problem data: the spec's values.
-            params: {
-                let defaults: Vec<f64> = ocp::tuning_layout(problem).iter().map(|e| e.default).collect();
-                let mut p = vec![0.0; (sz.n + 1) * sz.np];
-                if sz.ntune == defaults.len() {
-                    for pk in p.chunks_exact_mut(sz.np) {
-                        pk[sz.p_tune..sz.p_tune + sz.ntune].copy_from_slice(&defaults);
-                    }
-                }
-                p
-            },
+            tuning: layout.iter().map(|e| e.default).collect(),
+            layout,
+            params: vec![0.0; (sz.n + 1) * sz.np],
             z: vec![0.0; nvar],
             y: vec![0.0; n_rows],
             c: vec![0.0; n_rows],
@@ -161,7 +177,53 @@ impl GenericSolver {
             cols.push(c);
         });
         solver.p = Csc::new(nvar, nvar, &rows, &cols);
+        // Every stage's parameters end with the run-time problem data: the spec's values.
+        solver.write_tuning();
         solver
+    }
+
+    /// The run-time problem values in use, in the order of `mpc_codegen::ocp::tuning_layout`
+    /// (the generated module's `TUNING_NAMES`).
+    pub fn tuning(&self) -> &[f64] {
+        &self.tuning
+    }
+
+    /// The run-time problem value `name`, if the problem has it.
+    pub fn tuning_value(&self, name: &str) -> Option<f64> {
+        self.layout.iter().position(|e| e.name == name).map(|i| self.tuning[i])
+    }
+
+    /// Sets the run-time problem value `name` (`"Q.x"`, `"obstacles.d_safe"`, any name of
+    /// `mpc_codegen::ocp::tuning_layout`) for the following solves, as the generated solver's
+    /// `Solver::set_tuning` does: the same names, ranges and effect, so that both backends solve
+    /// the same problem.
+    ///
+    /// # Errors
+    /// [`GenericTuningError::UnknownName`] when the problem has no such value,
+    /// [`GenericTuningError::OutOfRange`] when `value` is outside its kind's range; nothing is
+    /// changed.
+    pub fn set_tuning(&mut self, name: &str, value: f64) -> Result<(), GenericTuningError> {
+        let i = self.layout.iter().position(|e| e.name == name).ok_or(GenericTuningError::UnknownName)?;
+        let kind = self.layout[i].kind;
+        if !kind.accepts(value) {
+            return Err(GenericTuningError::OutOfRange { range: kind.range() });
+        }
+        self.tuning[i] = value;
+        self.write_tuning();
+        Ok(())
+    }
+
+    /// Writes the values in use into every stage's parameters, and the soft rows' weight.
+    fn write_tuning(&mut self) {
+        let sz = self.sz;
+        if sz.ntune == self.tuning.len() && sz.ntune > 0 {
+            for pk in self.params.chunks_exact_mut(sz.np) {
+                pk[sz.p_tune..sz.p_tune + sz.ntune].copy_from_slice(&self.tuning);
+            }
+        }
+        if let Some(i) = self.layout.iter().position(|e| e.kind == mpc_runtime::TuningKind::SoftWeight) {
+            self.alpha2 = self.tuning[i];
+        }
     }
 
     /// The problem sizes.

@@ -112,7 +112,14 @@ fn invalid_tuning_is_refused_and_changes_nothing() {
     assert_eq!(solver.set_tuning_values(&defaults[1..]), Err(TuningError::WrongLength));
     let mut bad = defaults.clone();
     bad[3] = -2.0;
-    assert_eq!(solver.set_tuning_values(&bad), Err(TuningError::OutOfRange { index: 3 }));
+    let err = solver.set_tuning_values(&bad).unwrap_err();
+    let name = FetchSeed::TUNING_NAMES[3];
+    let range = FetchSeed::TUNING_KINDS[3].range();
+    assert_eq!(err, TuningError::OutOfRange { index: 3, name, range, value: -2.0 });
+    // The message names the value and its range.
+    assert_eq!(err.to_string(), format!("run-time value `{name}` must be {range}, not -2"));
+    let err = solver.set_tuning("obstacles.gamma", 1.5).unwrap_err();
+    assert_eq!(err.to_string(), "run-time value `obstacles.gamma` must be in (0, 1], not 1.5");
     assert_eq!(solver.tuning(), &defaults[..]);
     // A valid full set is taken.
     let mut twice = defaults.clone();

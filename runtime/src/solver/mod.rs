@@ -339,7 +339,7 @@ impl<P: Ocp> Solver<P> {
     pub fn set_tuning(&mut self, name: &str, value: f64) -> Result<(), TuningError> {
         let i = P::TUNING_NAMES.iter().position(|n| *n == name).ok_or(TuningError::UnknownName)?;
         if !P::TUNING_KINDS[i].accepts(value) {
-            return Err(TuningError::OutOfRange { index: i });
+            return Err(Self::out_of_range(i, value));
         }
         self.tuning[i] = value;
         self.write_tuning();
@@ -357,11 +357,16 @@ impl<P: Ocp> Solver<P> {
             return Err(TuningError::WrongLength);
         }
         if let Some(index) = values.iter().zip(P::TUNING_KINDS).position(|(v, k)| !k.accepts(*v)) {
-            return Err(TuningError::OutOfRange { index });
+            return Err(Self::out_of_range(index, values[index]));
         }
         self.tuning.copy_from_slice(values);
         self.write_tuning();
         Ok(())
+    }
+
+    fn out_of_range(index: usize, value: f64) -> TuningError {
+        let name = P::TUNING_NAMES[index];
+        TuningError::OutOfRange { index, name, range: P::TUNING_KINDS[index].range(), value }
     }
 
     /// Restores the spec's values ([`Ocp::TUNING_DEFAULTS`]).

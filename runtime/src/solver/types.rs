@@ -556,14 +556,21 @@ pub struct Solution {
 
 /// Why [`Solver::set_tuning`](super::Solver::set_tuning) or
 /// [`Solver::set_tuning_values`](super::Solver::set_tuning_values) changed nothing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TuningError {
-    /// The problem has no run-time value of that name (see `Ocp::TUNING_NAMES`).
+    /// The problem has no run-time value of that name (see `Ocp::TUNING_NAMES`; a weight the spec
+    /// sets to 0 has no term, hence no value).
     UnknownName,
-    /// The value at this index of `Ocp::TUNING_NAMES` is out of its kind's range.
+    /// A value is out of its kind's range.
     OutOfRange {
         /// Index into `Ocp::TUNING_NAMES`.
         index: usize,
+        /// The value's name, `Ocp::TUNING_NAMES[index]`.
+        name: &'static str,
+        /// Its valid range in words ([`TuningKind::range`](crate::TuningKind::range)).
+        range: &'static str,
+        /// The value refused.
+        value: f64,
     },
     /// The slice does not have `Ocp::NTUNE` values.
     WrongLength,
@@ -573,7 +580,9 @@ impl core::fmt::Display for TuningError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             Self::UnknownName => f.write_str("the problem has no run-time value of that name"),
-            Self::OutOfRange { index } => write!(f, "run-time value {index} is out of its range"),
+            Self::OutOfRange { name, range, value, .. } => {
+                write!(f, "run-time value `{name}` must be {range}, not {value}")
+            }
             Self::WrongLength => f.write_str("the tuning values must have NTUNE entries"),
         }
     }
