@@ -104,6 +104,19 @@ pub struct SolutionFile {
     /// generic backend). The dual and complementarity residuals are the scaled problem's.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub objective_scale: Option<f64>,
+    /// The smallest clearance the plan predicts over every stage `0..=N`, body and obstacle point
+    /// (m; absent without obstacles): the CBF rows reach only the first `cbf_stages`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan_clearance_min_m: Option<f64>,
+    /// The stage of `plan_clearance_min_m`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan_clearance_min_stage: Option<usize>,
+    /// Its body: a base point's name, or `sphere <i> (<link>)`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan_clearance_min_body: Option<String>,
+    /// The smallest predicted clearance over the stages the CBF rows reach, `0..=M` (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cbf_clearance_min_m: Option<f64>,
 }
 
 /// Final KKT residuals and their scaling.
@@ -448,6 +461,10 @@ pub fn solution_file(d: Dims, o: Outcome<'_>) -> SolutionFile {
         x0_outside: o.x0_outside,
         restorations: o.restorations,
         objective_scale: o.objective_scale,
+        plan_clearance_min_m: None,
+        plan_clearance_min_stage: None,
+        plan_clearance_min_body: None,
+        cbf_clearance_min_m: None,
     }
 }
 

@@ -19,6 +19,7 @@ mod geometry;
 mod instance;
 mod make_instance;
 mod out;
+mod plan_clearance;
 mod publish;
 mod reach;
 mod replay_model;
@@ -342,13 +343,23 @@ fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
     let path = args.instance.as_ref().ok_or("error: no --instance")?;
     check_tuning("solve", &args.set, &generated.problem)?;
     let inst = solve_inputs(args, generated)?;
-    let sol = match args.backend.as_deref() {
+    let mut sol = match args.backend.as_deref() {
         Some("generic") => solve_generic(generated, &inst, args.repeat, &args.solve_options()),
         _ => (find(generated)?.solve)(&inst, args.repeat, &args.solve_options()),
     }
     .map_err(|errors| {
         errors.iter().map(|e| format!("error: {}: {e}", path.display())).collect::<Vec<_>>().join("\n")
     })?;
+    let dims = instance::Dims::of_sizes(&mpc_codegen::ocp::Sizes::of(&generated.problem));
+    if let Ok(flat) = inst.flatten(dims) {
+        let x: Vec<f64> = sol.x.concat();
+        if let Some(c) = plan_clearance::of(&generated.problem, dims, &x, &flat.obstacles, &args.set) {
+            sol.plan_clearance_min_m = Some(c.min_m);
+            sol.plan_clearance_min_stage = Some(c.stage);
+            sol.plan_clearance_min_body = Some(c.body);
+            sol.cbf_clearance_min_m = Some(c.cbf_min_m);
+        }
+    }
     // The file first: a closed stdout (`| head -1`) must not lose it.
     if let Some(out) = &args.out {
         let json = serde_json::to_string_pretty(&sol)
@@ -372,6 +383,14 @@ fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
     );
     if let Some(u0) = sol.u.first() {
         outln!("U[0] = {u0:?}");
+    }
+    if let (Some(c), Some(k), Some(b), Some(cbf)) = (
+        sol.plan_clearance_min_m,
+        sol.plan_clearance_min_stage,
+        &sol.plan_clearance_min_body,
+        sol.cbf_clearance_min_m,
+    ) {
+        outln!("plan clearance: {c:.4} m at its closest (stage {k}, {b}); {cbf:.4} m over the CBF stages");
     }
     if let Some(out) = &args.out {
         outln!("wrote {}", out.display());
