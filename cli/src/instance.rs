@@ -182,6 +182,14 @@ fn rows_or_one(
             let flat = rows(errors, what, v, 1, n_cols);
             (0..n_rows).flat_map(|_| flat.iter().copied()).collect()
         }
+        _ if v.len() != n_rows && n_rows > 1 => {
+            errors.push(format!(
+                "`{what}` has {} rows, expected {n_rows} (one per stage) or 1 (the same on every stage)",
+                v.len()
+            ));
+            // The rows' own lengths are checked as well: every error of the file at once.
+            rows(errors, what, v, v.len(), n_cols)
+        }
         _ => rows(errors, what, v, n_rows, n_cols),
     }
 }
