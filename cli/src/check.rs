@@ -85,10 +85,11 @@ fn print_obstacles(p: &mpc_spec::Problem, sz: &mpc_codegen::ocp::Sizes) {
         String::new()
     };
     outln!(
-        "obstacles: {} points x {bodies} {}{of} = NG = {} soft rows on stages 0..{}; d_safe = {} m, gamma = {}, alpha2 = {}, voxel {} m",
+        "obstacles: {} points x {bodies} {}{of} = NG = {} soft rows on stages 0..{} (cbf_stages = {}); d_safe = {} m, gamma = {}, alpha2 = {}, voxel {} m",
         o.count,
         if bodies == 1 { "body" } else { "bodies" },
         sz.ng,
+        o.stages.saturating_sub(1),
         o.stages,
         short(o.d_safe),
         short(o.gamma),

@@ -15,7 +15,7 @@ fn check(spec: &str) -> String {
 fn check_shows_the_tasks_the_spheres_and_the_soft_rows() {
     let out = check("tiago_wb.yaml");
     for want in [
-        "obstacles: 10 points x 6 bodies (1 base point + 5 spheres) = NG = 60 soft rows on stages 0..5",
+        "obstacles: 10 points x 6 bodies (1 base point + 5 spheres) = NG = 60 soft rows on stages 0..4 (cbf_stages = 5)",
         "end effector: `gripper_grasping_frame` + offset [0, 0, 0] (link frame), from the root `base_footprint`: \
          position weight 50, orientation weight 2 on stages 0..19; terminal position weight 200, orientation weight 8 at x_N",
         "collision spheres (5; the CBFs add sphere_margin",
