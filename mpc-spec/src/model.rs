@@ -30,9 +30,10 @@ pub enum StateKind {
     BaseX,
     /// Base position along the map's y axis (m).
     BaseY,
-    /// Base heading (rad). Its tracking error wraps to (-pi, pi].
+    /// Base heading (rad). Its tracking error wraps to (-pi, pi] unless the spec says
+    /// `base.wrap_heading: false` ([`State::wraps`]).
     BaseHeading,
-    /// A joint position; the joint's type says whether it wraps.
+    /// A joint position; whether its error wraps is [`State::wraps`] (by default: continuous).
     Joint(JointType),
 }
 
@@ -43,7 +44,8 @@ pub enum JointType {
     Prismatic,
     /// Rotary joint with position limits (rad).
     Revolute,
-    /// Rotary joint without position limits (rad); its tracking error wraps to (-pi, pi].
+    /// Rotary joint without position limits (rad); by default its tracking error wraps to
+    /// (-pi, pi] (`wrap: false` keeps it unwrapped).
     Continuous,
 }
 
@@ -82,7 +84,10 @@ pub struct State {
     pub position_upper: f64,
     /// Whether `position_lower..=position_upper` is imposed as a state bound in the MPC.
     pub bounded: bool,
-    /// Whether the tracking error of this state wraps to (-pi, pi] (heading, continuous joints).
+    /// Whether the tracking error of this state wraps to (-pi, pi]: `base.wrap_heading` for the
+    /// heading (default true), a joint's `wrap` (default: true for continuous joints, false for
+    /// revolute ones; never for prismatic ones). The state itself is never wrapped, only its error
+    /// `x - xref` in the stage and terminal costs.
     pub wraps: bool,
 }
 

@@ -419,6 +419,21 @@ obstacles: { count: 2, d_safe: 0.4, gamma: 0.5, cbf_stages: 3, slack_weight: 100
     assert!(default_cell("obstacles.points").contains("`base_center` at (0, 0)"));
     assert!(p.states.iter().all(|s| !s.bounded), "joints.position_bounds defaults to false");
     assert_eq!(default_cell("joints.position_bounds"), "`false`");
+    // The angle convention: the heading wraps, TIAGo's revolute joints do not (a continuous
+    // joint wraps: tests/wrap.rs).
+    let theta = p.states.iter().find(|s| s.name == "theta").expect("a heading");
+    assert!(theta.wraps);
+    assert!(default_cell("base.wrap_heading").starts_with("`true`"));
+    let revolute = mpc_spec::StateKind::Joint(mpc_spec::JointType::Revolute);
+    assert!(p.states.iter().filter(|s| s.kind == revolute).count() >= 7);
+    assert!(p.states.iter().filter(|s| s.kind == revolute).all(|s| !s.wraps));
+    for key in ["joints.list[].wrap", "joints.overrides.<joint>.wrap"] {
+        let cell = default_cell(key);
+        assert!(
+            cell.contains("`false` for a revolute") || cell.contains("`false` for `revolute`"),
+            "{key}: {cell}"
+        );
+    }
     assert!(!p.has_terminal_cost && p.dynamics_slack.is_none());
     let _ = std::fs::remove_dir_all(&dir);
 }

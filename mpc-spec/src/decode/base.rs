@@ -8,8 +8,16 @@ use crate::model::BaseKind;
 use crate::suggest;
 use crate::yaml::Node;
 
-pub(super) const BASE_KEYS: &[&str] =
-    &["type", "max_linear_velocity", "max_angular_velocity", "max_vx", "max_vy", "max_speed", "root_offset"];
+pub(super) const BASE_KEYS: &[&str] = &[
+    "type",
+    "max_linear_velocity",
+    "max_angular_velocity",
+    "max_vx",
+    "max_vy",
+    "max_speed",
+    "root_offset",
+    "wrap_heading",
+];
 /// Base keys that only an omnidirectional base reads.
 pub(super) const OMNI_KEYS: &[&str] = &["max_vx", "max_vy", "max_speed"];
 pub(super) const BASE_TYPES: &[&str] = &["differential", "omnidirectional", "fixed"];
@@ -30,6 +38,8 @@ pub(super) struct BaseSpec {
     pub(super) max_speed: Option<f64>,
     /// Where the chain's root link sits in the base frame (`root_offset`, m).
     pub(super) root_offset: [f64; 3],
+    /// Whether the heading's tracking error wraps to (-pi, pi] (`wrap_heading`, default true).
+    pub(super) wrap_heading: bool,
 }
 
 impl<'a, 'n> Decoder<'a, 'n> {
@@ -40,7 +50,28 @@ impl<'a, 'n> Decoder<'a, 'n> {
             Some(n) => self.ctx.vec3(n, "`base.root_offset`").unwrap_or([0.0; 3]),
             None => [0.0; 3],
         };
-        self.base_kind(node, &f).map(|b| BaseSpec { root_offset, ..b })
+        let kind = self.base_kind(node, &f);
+        let wrap_heading = self.wrap_heading(&f, kind.map(|b| b.kind));
+        kind.map(|b| BaseSpec { root_offset, wrap_heading, ..b })
+    }
+
+    /// `wrap_heading`: a boolean, `true` when not given; a `forbidden-key` error for a fixed base
+    /// (it has no heading). A bad value (reported) leaves the default.
+    fn wrap_heading(&mut self, f: &super::ctx::Fields<'n>, kind: Option<BaseKind>) -> bool {
+        let Some(n) = f.get("wrap_heading") else { return true };
+        if kind == Some(BaseKind::Fixed) {
+            if let Some(k) = f.key("wrap_heading") {
+                self.ctx.err(
+                    k,
+                    K::ForbiddenKey,
+                    "`wrap_heading` is not allowed for a fixed base".into(),
+                    "no heading setting for a fixed base (it has no `theta` state)".into(),
+                    Some("a fixed base has no heading to wrap: remove this key (a joint's angle wraps with its own `wrap`)".into()),
+                );
+            }
+            return true;
+        }
+        self.ctx.boolean(n).unwrap_or(true)
     }
 
     /// The base's type and velocity limits.
@@ -88,6 +119,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     max_vy: 0.0,
                     max_speed: None,
                     root_offset: [0.0; 3],
+                    wrap_heading: true,
                 })
             }
             Some(kind) => {
@@ -142,6 +174,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                     max_vy: axis(vy),
                     max_speed: speed.flatten(),
                     root_offset: [0.0; 3],
+                    wrap_heading: true,
                 })
             }
             None => {

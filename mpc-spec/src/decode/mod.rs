@@ -124,7 +124,7 @@ impl Variables {
             Some(b) if b.kind != BaseKind::Fixed => {
                 states.push(("x".into(), StateKind::BaseX, false));
                 states.push(("y".into(), StateKind::BaseY, false));
-                states.push(("theta".into(), StateKind::BaseHeading, true));
+                states.push(("theta".into(), StateKind::BaseHeading, b.wrap_heading));
                 if b.kind == BaseKind::Differential {
                     controls.push(("v".into(), ControlKind::BaseForward, -b.max_linear, b.max_linear));
                 } else {
@@ -141,11 +141,7 @@ impl Variables {
             Some(j) => {
                 complete &= j.complete;
                 for (i, joint) in j.joints.iter().enumerate() {
-                    states.push((
-                        joint.name.clone(),
-                        StateKind::Joint(joint.ty),
-                        joint.ty == JointType::Continuous,
-                    ));
+                    states.push((joint.name.clone(), StateKind::Joint(joint.ty), joint.wraps()));
                     let v = joint.velocity;
                     controls.push((
                         joint.name.clone(),

@@ -254,6 +254,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 lower: j.limit.lower,
                 upper: j.limit.upper,
                 velocity: j.limit.velocity,
+                wrap: None,
                 origin: Origin::Urdf,
             });
         }

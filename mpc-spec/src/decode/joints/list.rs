@@ -9,7 +9,7 @@ use crate::model::JointType;
 use crate::suggest;
 use crate::yaml::Node;
 
-pub(in crate::decode) const LIST_KEYS: &[&str] = &["name", "type", "lower", "upper", "max_velocity"];
+pub(in crate::decode) const LIST_KEYS: &[&str] = &["name", "type", "lower", "upper", "max_velocity", "wrap"];
 const JOINT_TYPES: &[&str] = &["prismatic", "revolute", "continuous"];
 
 impl<'a, 'n> Decoder<'a, 'n> {
@@ -56,6 +56,13 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 },
             };
             let velocity = self.ctx.req_num(&e, "max_velocity", VELOCITY);
+            // Without a type (reported) the value is still checked, as for a revolute joint.
+            let wrap = match e.get("wrap") {
+                Some(n) => {
+                    self.wrap_value(n, ty.unwrap_or(JointType::Revolute), name.unwrap_or("?")).map(Some)
+                }
+                None => Some(None),
+            };
             let limits = match ty {
                 Some(JointType::Continuous) => {
                     for key in ["lower", "upper"] {
@@ -122,7 +129,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 );
                 continue;
             }
-            let ok = ty.is_some() && velocity.is_some() && limits.is_some();
+            let ok = ty.is_some() && velocity.is_some() && limits.is_some() && wrap.is_some();
             if !ok {
                 complete = false;
             }
@@ -133,6 +140,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 lower,
                 upper,
                 velocity: velocity.unwrap_or(0.0),
+                wrap: wrap.flatten(),
                 origin: Origin::List(name_node),
             });
         }

@@ -42,7 +42,17 @@ pub(super) struct JointSpec<'n> {
     pub(super) upper: f64,
     /// Velocity limit as given (URDF or list); `None` or non-positive when unusable.
     pub(super) velocity: f64,
+    /// The spec's `wrap` (the list entry's, or the override's over it); `None` when not given.
+    pub(super) wrap: Option<bool>,
     pub(super) origin: Origin<'n>,
+}
+
+impl JointSpec<'_> {
+    /// Whether the joint's tracking error wraps to (-pi, pi]: the spec's `wrap`, else whether
+    /// the joint is continuous.
+    pub(super) fn wraps(&self) -> bool {
+        self.wrap.unwrap_or(self.ty == JointType::Continuous)
+    }
 }
 
 /// A joint that follows another: name, leader, multiplier, offset, and the `follows` node of
@@ -138,6 +148,23 @@ impl<'a, 'n> Decoder<'a, 'n> {
             self.check_names(j);
         }
         out
+    }
+
+    /// A joint's `wrap` value: a boolean; `true` on a prismatic joint is an `invalid-value` error
+    /// (a length does not wrap). `None` when the value is not usable (reported).
+    pub(super) fn wrap_value(&mut self, node: &'n Node, ty: JointType, name: &str) -> Option<bool> {
+        let wrap = self.ctx.boolean(node)?;
+        if wrap && ty == JointType::Prismatic {
+            self.ctx.err(
+                node,
+                K::InvalidValue,
+                format!("the prismatic joint `{name}` cannot wrap"),
+                "`wrap: false` (or no `wrap`) on a prismatic joint: only an angle wraps".into(),
+                Some("a linear joint's position is a length, not an angle: remove `wrap`".into()),
+            );
+            return None;
+        }
+        Some(wrap)
     }
 
     /// Reports more than [`MAX_JOINTS`] joints at the key of `node`.

@@ -1,5 +1,5 @@
-//! `joints.overrides`: per-joint limits, velocity and `type: continuous` over those of the URDF
-//! or the list, and the checks of the limits that result.
+//! `joints.overrides`: per-joint limits, velocity, `type: continuous` and `wrap` over those of
+//! the URDF or the list, and the checks of the limits that result.
 
 use std::collections::{HashMap, HashSet};
 
@@ -13,7 +13,7 @@ use crate::suggest;
 use crate::urdf::Urdf;
 use crate::yaml::Node;
 
-pub(in crate::decode) const OVERRIDE_KEYS: &[&str] = &["lower", "upper", "max_velocity", "type"];
+pub(in crate::decode) const OVERRIDE_KEYS: &[&str] = &["lower", "upper", "max_velocity", "type", "wrap"];
 
 /// An override of one joint.
 pub(super) struct Override<'n> {
@@ -23,6 +23,8 @@ pub(super) struct Override<'n> {
     max_velocity: Option<f64>,
     /// `type: continuous`: the joint wraps and has no position limits (its node).
     continuous: Option<&'n Node>,
+    /// `wrap: true|false` (its node): whether the tracking error wraps, over the type's default.
+    wrap: Option<&'n Node>,
     /// The override had errors (already reported): skip the checks it could have fixed.
     failed: bool,
 }
@@ -61,6 +63,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 upper: None,
                 max_velocity: None,
                 continuous: None,
+                wrap: None,
                 failed: true,
             };
             let Some(of) = self.ctx.fields(value, Some(OVERRIDE_KEYS), &format!("`joints.overrides.{name}`"))
@@ -105,9 +108,11 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 continue;
             };
             let max_velocity = max_velocity.map(|v| v.0);
+            // Checked as a boolean (and against a prismatic joint) where the joint's type is known.
+            let wrap = of.get("wrap");
             out.push((
                 name.to_string(),
-                Override { key, lower, upper, max_velocity, continuous, failed: false },
+                Override { key, lower, upper, max_velocity, continuous, wrap, failed: false },
             ));
         }
         out
@@ -145,7 +150,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
         }
     }
 
-    /// An override's `type: continuous` and `max_velocity` (its limits are applied by
+    /// An override's `type: continuous`, `max_velocity` and `wrap` (its limits are applied by
     /// [`Decoder::check_limits`]); `lower` and `upper` of a continuous joint are errors.
     fn apply_override(&mut self, j: &mut JointSpec<'n>, o: &Override<'n>) {
         if let Some(t) = o.continuous {
@@ -178,6 +183,12 @@ impl<'a, 'n> Decoder<'a, 'n> {
         }
         if let Some(v) = o.max_velocity {
             j.velocity = v;
+        }
+        if let Some(n) = o.wrap {
+            let name = j.name.clone();
+            if let Some(w) = self.wrap_value(n, j.ty, &name) {
+                j.wrap = Some(w);
+            }
         }
     }
 
