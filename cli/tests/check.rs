@@ -4,6 +4,8 @@
 
 use std::process::Command;
 
+mod common;
+
 fn check(spec: &str) -> String {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/specs").join(spec);
     let o = Command::new(env!("CARGO_BIN_EXE_mpc")).arg("check").arg(&path).output().expect("run mpc");
@@ -37,4 +39,42 @@ fn check_shows_the_tasks_the_spheres_and_the_soft_rows() {
         seed.contains("= NG = ") && !seed.contains("end effector:") && !seed.contains("collision spheres"),
         "{seed}"
     );
+}
+
+/// The `wraps` column of the states follows the spec's `base.wrap_heading` and `wrap` (issue 32):
+/// the test robot from a directory outside the workspace, with its defaults (the heading and the
+/// continuous wrist wrap) and with the heading and the wrist unwrapped, a revolute joint wrapped.
+#[test]
+fn check_shows_the_angle_convention_of_each_state() {
+    let dir = std::env::temp_dir().join(format!("mpc-check-wrap-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("testbot.urdf"), common::URDF).unwrap();
+    let wrapping = |spec: &str| -> Vec<String> {
+        std::fs::write(dir.join("robot.yaml"), spec).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_mpc"))
+            .args(["check", "robot.yaml"])
+            .current_dir(&dir)
+            .output()
+            .expect("run mpc");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = String::from_utf8(o.stdout).unwrap();
+        let header = out.lines().find(|l| l.trim_start().starts_with("#  name")).expect("the states table");
+        assert!(header.ends_with("wraps"), "{header}");
+        // The rows up to the blank line; a state wraps when its row ends in `yes`.
+        let rows = out.lines().skip_while(|l| *l != header).skip(1).take_while(|l| !l.trim().is_empty());
+        rows.filter(|r| r.ends_with(" yes"))
+            .map(|r| r.split_whitespace().nth(1).unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(wrapping(common::SPEC), ["theta", "wrist"]);
+    let changed = common::SPEC
+        .replace("max_angular_velocity: 1.2 }", "max_angular_velocity: 1.2, wrap_heading: false }")
+        .replace(
+            "  position_bounds: false\n",
+            "  position_bounds: false\n  overrides:\n    wrist: { wrap: false }\n    shoulder: { wrap: true }\n",
+        );
+    assert_ne!(changed, common::SPEC);
+    assert_eq!(wrapping(&changed), ["shoulder"]);
+    let _ = std::fs::remove_dir_all(&dir);
 }

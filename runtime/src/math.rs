@@ -124,7 +124,8 @@ impl Float for f64 {
 
 /// Wraps an angle difference to (-pi, pi].
 ///
-/// This is the convention of every wrapped tracking error (the base heading, continuous joints):
+/// This is the convention of every wrapped tracking error (by default the base heading and the
+/// continuous joints; the spec's `base.wrap_heading` and `wrap` keys choose, `Ocp::STATE_WRAPS`):
 /// `wrap_angle(a) == a` whenever `-pi < a <= pi`, so the cost equals the seed's unwrapped formula
 /// there. Its derivative is 1 everywhere except at the jumps (odd multiples of pi), where the
 /// generated derivatives use 1 as well. A non-finite input gives NaN.
