@@ -13,10 +13,13 @@ use clap_complete::Shell;
 use mpc_runtime::perception::SlotOrder;
 use mpc_runtime::solver::{MuStrategy, Preset, ShiftPolicy, WarmStep};
 
+use crate::near::edits;
+
 /// What a command reads from its command line, whichever command it is (`None`: not given).
 #[derive(Debug, Default, Clone)]
 pub(crate) struct Args {
-    /// `check`, `generate`, `solve`, `simulate`, `bench`, `fk` or `completions`.
+    /// `check`, `generate`, `solve`, `simulate`, `bench`, `fk`, `instance`, `spheres` or
+    /// `completions`.
     pub command: String,
     pub spec: Option<PathBuf>,
     pub out: Option<PathBuf>,
@@ -62,6 +65,9 @@ pub(crate) struct Args {
     pub obstacles: Vec<String>,
     /// `fk --all`: every link of the URDF.
     pub all_links: bool,
+    /// `spheres --tolerance` (m) and `--max` (spheres per primitive).
+    pub sphere_tolerance: Option<f64>,
+    pub sphere_max: Option<usize>,
     /// `reach`.
     pub scenario: Option<String>,
     /// `simulate --scenario FILE.yaml` (repeatable): scenario files run on `--spec`.
@@ -125,6 +131,7 @@ enum Command {
     Bench(Bench),
     Fk(Fk),
     Instance(InstanceCmd),
+    Spheres(crate::spheres::SpheresCmd),
     Completions(Completions),
 }
 
@@ -154,11 +161,11 @@ impl SpecArg {
 
 /// `--urdf`, which every command takes.
 #[derive(Debug, clap::Args)]
-struct Urdf {
+pub(crate) struct Urdf {
     /// Use this URDF instead of the spec's `urdf:` (relative to the working directory, not to
     /// the spec)
     #[arg(long, value_name = "URDF", value_parser = path())]
-    urdf: Option<PathBuf>,
+    pub(crate) urdf: Option<PathBuf>,
 }
 
 /// `--horizon`, for the commands that load one problem.
@@ -616,7 +623,7 @@ fn time_limit(v: &str) -> Result<f64, String> {
 }
 
 /// A path that is not empty (`--out ""` would mean the working directory).
-fn path() -> impl TypedValueParser<Value = PathBuf> {
+pub(crate) fn path() -> impl TypedValueParser<Value = PathBuf> {
     clap::builder::OsStringValueParser::new().try_map(|v| {
         if v.is_empty() {
             Err("a path cannot be empty")
@@ -871,6 +878,7 @@ where
             urdf: c.urdf.urdf,
             ..Args::default()
         },
+        Command::Spheres(c) => c.into_args(),
         Command::Completions(c) => {
             Args { command: "completions".into(), shell: Some(c.shell), ..Args::default() }
         }
@@ -926,37 +934,6 @@ fn suggest_more(mut e: clap::Error, raw: &[OsString]) -> clap::Error {
     // clap's usage line shows the flag it suggested; the command's own is plainer.
     e.insert(ContextKind::Usage, ContextValue::StyledStr(sub.render_usage()));
     e
-}
-
-/// The candidate nearest to `word` by [`edits`], if it is close enough to suggest: within
-/// `2 + len / 4` edits (ties: the first in order of distance, then name).
-pub(crate) fn nearest<'a>(word: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
-    let mut near: Vec<(usize, &str)> = candidates.map(|c| (edits(word, c), c)).collect();
-    near.sort();
-    near.first().filter(|(d, _)| *d <= 2 + word.len() / 4).map(|&(_, c)| c)
-}
-
-/// The edit distance of `a` and `b`: insertions, deletions, substitutions and transpositions
-/// of neighbours (optimal string alignment).
-pub(crate) fn edits(a: &str, b: &str) -> usize {
-    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
-    let mut d = vec![vec![0; b.len() + 1]; a.len() + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for j in 0..=b.len() {
-        d[0][j] = j;
-    }
-    for i in 1..=a.len() {
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            d[i][j] = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                d[i][j] = d[i][j].min(d[i - 2][j - 2] + 1);
-            }
-        }
-    }
-    d[a.len()][b.len()]
 }
 
 /// The runtime's barrier strategy of a `--mu-strategy` or `--cold-mu-strategy` value.
@@ -1047,6 +1024,9 @@ mod tests {
         assert_eq!((a.state.as_deref(), a.json), (Some("0,-1.5,2"), true));
         let a = args("fk --spec s.yaml --state -1,0,2").unwrap();
         assert_eq!(a.state.as_deref(), Some("-1,0,2"));
+        let a = args("spheres --spec s.yaml --link a --link b --tolerance 0.005 --max 12").unwrap();
+        assert_eq!((a.command.as_str(), a.links.len()), ("spheres", 2));
+        assert_eq!((a.sphere_tolerance, a.sphere_max), (Some(0.005), Some(12)));
         let a = args("solve --spec s.yaml --instance i.json --mu-strategy adaptive").unwrap();
         assert_eq!(a.mu_strategy, Some(MuStrategy::Adaptive));
         let a = args("solve --spec s.yaml --instance i.json --tol 1e-10 --max-iter 200 --time-limit inf")
@@ -1215,16 +1195,6 @@ mod tests {
     }
 
     #[test]
-    fn edit_distances() {
-        for (a, b, d) in
-            [("tl", "tol", 1), ("tol", "tol", 0), ("otl", "tol", 1), ("", "ab", 2), ("jsn", "json", 1)]
-        {
-            assert_eq!(edits(a, b), d, "{a} {b}");
-        }
-        assert_eq!(edits("time-limti", "time-limit"), 1);
-    }
-
-    #[test]
     fn help_and_version_are_not_errors() {
         for s in ["--help", "--version", "solve --help", "help solve", "-V"] {
             let e = parse(s.split_whitespace()).err().unwrap_or_else(|| panic!("`{s}` ran a command"));
@@ -1236,7 +1206,9 @@ mod tests {
     #[test]
     fn completions_name_every_command() {
         let bash = String::from_utf8(completions(Shell::Bash)).unwrap();
-        for c in ["check", "generate", "solve", "simulate", "bench", "fk", "--mu-strategy", "adaptive"] {
+        for c in
+            ["check", "generate", "solve", "simulate", "bench", "fk", "spheres", "--mu-strategy", "adaptive"]
+        {
             assert!(bash.contains(c), "{c}");
         }
     }

@@ -75,15 +75,7 @@ fn add_links(args: &Args, problem: &Problem, state: &[f64], poses: &mut Poses) -
     } else {
         let mut found = Vec::new();
         for name in &args.links {
-            let i = links.find(name).ok_or_else(|| {
-                let hint = crate::args::nearest(name, links.names())
-                    .map_or(String::new(), |l| format!("\n  = did you mean `{l}`?"));
-                let all: Vec<&str> = links.names().collect();
-                Failure::Usage(format!(
-                    "error: `--link {name}`: the URDF has no such link{hint}\n  = its links: {}",
-                    all.join(", ")
-                ))
-            })?;
+            let i = links.find(name).ok_or_else(|| no_such_link(name, &links.names().collect::<Vec<_>>()))?;
             found.push(i);
         }
         found
@@ -101,6 +93,17 @@ fn add_links(args: &Args, problem: &Problem, state: &[f64], poses: &mut Poses) -
         poses.rotations.push(p.r);
     }
     Ok(())
+}
+
+/// The usage error of `--link NAME` for a link the URDF lacks (`links`): the nearest name, and
+/// every name.
+pub(crate) fn no_such_link(name: &str, links: &[&str]) -> Failure {
+    let hint = crate::near::nearest(name, links.iter().copied())
+        .map_or(String::new(), |l| format!("\n  = did you mean `{l}`?"));
+    Failure::Usage(format!(
+        "error: `--link {name}`: the URDF has no such link{hint}\n  = its links: {}\n  = hint: a link is named by its URDF `<link name=\"...\">`, case and all",
+        links.join(", ")
+    ))
 }
 
 /// "`: NX = n values, for the states a, b, c`": what `--state` must hold.

@@ -13,16 +13,19 @@
 mod args;
 mod bench;
 mod check;
+mod cover;
 pub mod driver;
 mod fk;
 mod geometry;
 mod instance;
 mod make_instance;
+mod near;
 mod out;
 mod publish;
 mod reach;
 mod replay_model;
 mod scenario;
+mod spheres;
 mod trust;
 
 use std::ffi::OsString;
@@ -144,6 +147,9 @@ pub fn main_with(extra: Vec<Compiled>) -> ExitCode {
     }
     if args.command == "instance" {
         return make_instance::main(&args);
+    }
+    if args.command == "spheres" {
+        return spheres::main(&args);
     }
     // A spec that no problem of this binary matches: its driver runs the command.
     match driver::needed(&args) {
@@ -315,7 +321,7 @@ pub(crate) fn check_tuning(
     let layout = mpc_codegen::ocp::tuning_layout(problem);
     for (name, value) in set {
         let Some(e) = layout.iter().find(|e| e.name == *name) else {
-            let hint = args::nearest(name, layout.iter().map(|e| e.name.as_str()))
+            let hint = near::nearest(name, layout.iter().map(|e| e.name.as_str()))
                 .map_or(String::new(), |n| format!(" (did you mean `{n}`?)"));
             let names: Vec<&str> = layout.iter().map(|e| e.name.as_str()).collect();
             let list = if names.is_empty() { "none".into() } else { names.join(", ") };

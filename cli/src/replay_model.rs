@@ -94,6 +94,36 @@ fn skeleton(
     children
 }
 
+/// Each link's parent, as its index in `paths`.
+fn parents_of(paths: &[LinkPath], by_name: &HashMap<&str, &LinkGeometry>) -> Vec<Option<usize>> {
+    let index: HashMap<&str, usize> = paths.iter().enumerate().map(|(i, l)| (l.link.as_str(), i)).collect();
+    paths
+        .iter()
+        .map(|l| {
+            let g = by_name.get(l.link.as_str())?;
+            g.parent.as_ref().and_then(|(_, p)| index.get(p.as_str()).copied())
+        })
+        .collect()
+}
+
+/// Joint origins by link name, each in its link's frame.
+pub(crate) type Joined = HashMap<String, Vec<[f64; 3]>>;
+
+/// The joint origins (in the link's frame) that the replay page's skeleton joins each link of
+/// the spec's URDF to ([`skeleton`]), by link name; `None` for a spec without a URDF.
+///
+/// # Errors
+/// A URDF that cannot be read as a tree.
+pub(crate) fn joined(problem: &Problem) -> Result<Option<Joined>, String> {
+    let Some(urdf) = crate::geometry::urdf_of(problem) else { return Ok(None) };
+    let kin = crate::geometry::Links::new(problem)?;
+    let geometry = mpc_spec::kinematics::geometry(urdf)?;
+    let by_name: HashMap<&str, &LinkGeometry> = geometry.iter().map(|g| (g.link.as_str(), g)).collect();
+    let parents = parents_of(kin.paths(), &by_name);
+    let children = skeleton(kin.paths(), &by_name, &parents);
+    Ok(Some(kin.paths().iter().map(|l| l.link.clone()).zip(children).collect()))
+}
+
 /// `(type, state index, multiplier, offset)` of a joint motion.
 fn motion_json(m: &JointMotion) -> (&'static str, Value, f64, f64) {
     match *m {
@@ -141,14 +171,7 @@ pub(crate) fn robot(problem: &Problem) -> Result<Value, String> {
     let paths = kin.paths();
     let geometry = mpc_spec::kinematics::geometry(urdf)?;
     let by_name: HashMap<&str, &LinkGeometry> = geometry.iter().map(|g| (g.link.as_str(), g)).collect();
-    let index: HashMap<&str, usize> = paths.iter().enumerate().map(|(i, l)| (l.link.as_str(), i)).collect();
-    let parents: Vec<Option<usize>> = paths
-        .iter()
-        .map(|l| {
-            let g = by_name.get(l.link.as_str())?;
-            g.parent.as_ref().and_then(|(_, p)| index.get(p.as_str()).copied())
-        })
-        .collect();
+    let parents = parents_of(paths, &by_name);
     let children = skeleton(paths, &by_name, &parents);
     let mut sources: HashMap<&str, usize> = HashMap::new();
     let links: Vec<Value> = paths

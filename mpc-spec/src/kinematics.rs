@@ -201,6 +201,8 @@ pub struct LinkGeometry {
     pub collision: Vec<Shape>,
     /// How many of its `<visual>` and `<collision>` elements are meshes.
     pub meshes: usize,
+    /// How many of its `<collision>` elements are meshes (counted in [`LinkGeometry::meshes`]).
+    pub collision_meshes: usize,
 }
 
 /// Every link of a URDF (in file order: `<link>` elements, then links that only joints name),
@@ -239,16 +241,17 @@ pub fn geometry(path: impl AsRef<Path>) -> Result<Vec<LinkGeometry>, String> {
                 .map(|l| l.collision.iter().filter_map(|c| shape(&c.geometry, &c.origin)).collect())
                 .unwrap_or_default();
             let is_mesh = |g: &urdf_rs::Geometry| matches!(g, urdf_rs::Geometry::Mesh { .. });
-            let meshes = link.map_or(0, |l| {
-                l.visual.iter().filter(|v| is_mesh(&v.geometry)).count()
-                    + l.collision.iter().filter(|c| is_mesh(&c.geometry)).count()
-            });
+            let collision_meshes =
+                link.map_or(0, |l| l.collision.iter().filter(|c| is_mesh(&c.geometry)).count());
+            let meshes = collision_meshes
+                + link.map_or(0, |l| l.visual.iter().filter(|v| is_mesh(&v.geometry)).count());
             LinkGeometry {
                 link: name.to_string(),
                 parent: parent.get(name).map(|&(j, p)| (j.to_string(), p.to_string())),
                 visual,
                 collision,
                 meshes,
+                collision_meshes,
             }
         })
         .collect())

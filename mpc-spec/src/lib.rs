@@ -57,7 +57,8 @@ mod xml_scan;
 mod yaml;
 
 pub use decode::{
-    MAX_HORIZON, MAX_ITERATIONS, MAX_JOINTS, MAX_TIME_LIMIT, MAX_TOLERANCE, MIN_TOLERANCE, SPEC_KEYS,
+    MAX_HORIZON, MAX_ITERATIONS, MAX_JOINTS, MAX_SPHERES, MAX_TIME_LIMIT, MAX_TOLERANCE, MIN_TOLERANCE,
+    SPEC_KEYS,
 };
 pub use diagnostics::{Diagnostic, ErrorKind, Report};
 pub use model::*;

@@ -1,7 +1,8 @@
 //! The ranges of the spec's numbers and the caps on its sizes (docs/spec.md, "Limits").
 
-/// At most this many collision spheres (each adds `count` soft rows per CBF stage).
-pub(super) const MAX_SPHERES: usize = 32;
+/// At most this many collision spheres (each adds `count` soft rows per CBF stage), and
+/// `mpc spheres --max`'s.
+pub const MAX_SPHERES: usize = 32;
 /// The largest horizon (`horizon.steps`), and `mpc --horizon`'s.
 pub const MAX_HORIZON: usize = 1000;
 pub(super) const MAX_STEPS: i64 = MAX_HORIZON as i64;

@@ -24,7 +24,9 @@ mod limits;
 mod obstacles;
 mod solver;
 
-pub use limits::{MAX_HORIZON, MAX_ITERATIONS, MAX_JOINTS, MAX_TIME_LIMIT, MAX_TOLERANCE, MIN_TOLERANCE};
+pub use limits::{
+    MAX_HORIZON, MAX_ITERATIONS, MAX_JOINTS, MAX_SPHERES, MAX_TIME_LIMIT, MAX_TOLERANCE, MIN_TOLERANCE,
+};
 
 use base::{BaseSpec, BASE_KEYS};
 use collision_spheres::SPHERE_KEYS;
