@@ -369,3 +369,27 @@ fn bad_input_is_a_usage_error() {
     assert!(text(&out.stderr).contains("--link <NAME>"), "{}", text(&out.stderr));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn over_the_tolerance_it_says_what_32_spheres_give() {
+    // TIAGo's torso column, a box 0.23 x 0.23 x 0.55 m: 4 spheres stay well over 0.02 m.
+    let dir = outside("tiago");
+    let spec = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../generated/specs/tiago_wb.yaml");
+    let run = |max: &str| {
+        let args =
+            ["spheres", "--spec", spec.to_str().unwrap(), "--link", "torso_fixed_column_link", "--max", max];
+        let o = mpc(&dir, &args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        text(&o.stdout)
+    };
+    let (few, many) = (run("4"), run("32"));
+    let note = few.lines().find(|l| l.contains("# collision 1: box 0.23 x 0.23 x 0.55")).expect(&few);
+    let at_4: f64 = between(note, "overshoot ", " m").parse().unwrap();
+    let at_32: f64 = between(note, "--max 32 gives ", " m)").parse().unwrap();
+    assert!(at_4 > TOLERANCE && at_32 < at_4, "{note}");
+    assert!(spheres(&few).len() <= 4);
+    // The figure it names is the one `--max 32` prints.
+    assert_eq!(stated(&many, "torso_fixed_column_link", 1), at_32, "{many}");
+    assert!(many.contains("(over the tolerance)"), "{many}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
