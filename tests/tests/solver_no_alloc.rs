@@ -120,5 +120,5 @@ fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
     assert_eq!(held_by_new::<Tiago>().1, 265_310);
     let sizes = [core::mem::size_of::<Solver<FetchSeed>>(), core::mem::size_of::<Solver<Tiago>>()];
     println!("size_of::<Solver<_>>(): fetch_seed {} bytes, tiago {} bytes", sizes[0], sizes[1]);
-    assert_eq!(sizes, [3592, 3592]);
+    assert_eq!(sizes, [3608, 3608]);
 }

@@ -71,6 +71,7 @@ mod riccati;
 mod shape;
 mod state;
 mod structure;
+mod typed;
 mod types;
 mod warm;
 
@@ -81,6 +82,7 @@ use core::marker::PhantomData;
 use crate::problem::Ocp;
 use state::Iterate;
 use structure::Structure;
+pub use typed::duration_from_secs;
 pub use types::{
     Guess, Kkt, MuStrategy, Params, Preset, Report, Settings, SettingsError, ShiftPolicy, Solution, Status,
     TuningError, WarmStart, WarmStep,
@@ -493,6 +495,8 @@ impl<P: Ocp> Solver<P> {
             lam_unscaled: vec![0.0; nx],
             filter: Vec::with_capacity(FILTER_CAPACITY),
             solution: Solution {
+                nx,
+                nu: P::NU,
                 x: vec![0.0; (n + 1) * nx],
                 u: vec![0.0; n * P::NU],
                 slack: vec![0.0; n * P::NS],
@@ -554,7 +558,7 @@ impl<P: Ocp> Solver<P> {
     /// Heap bytes held by the solver: the capacity of every buffer it owns (iterates, step,
     /// packed blocks, the component structure, the solution), exactly what its construction left
     /// allocated (a test compares the two through a byte-counting allocator). The `Solver` value
-    /// itself (`size_of::<Solver<P>>()`: 3,592 bytes of lengths, pointers and settings for the
+    /// itself (`size_of::<Solver<P>>()`: 3,608 bytes of lengths, pointers and settings for the
     /// reference problems) is not included: it lives wherever the caller puts it.
     pub fn workspace_bytes(&self) -> usize {
         let s = &self.solution;

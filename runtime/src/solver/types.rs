@@ -536,8 +536,13 @@ impl Report {
 }
 
 /// The trajectories of the last solve that returned an iterate (any status but `InvalidInput`).
+/// Flat, stage-major; [`Solution::state`], [`Solution::control`] and their iterators cut them
+/// into stages.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
+    /// Row widths of `x` and `u` (the problem's `NX` and `NU`), for the per-stage accessors.
+    pub(super) nx: usize,
+    pub(super) nu: usize,
     /// States `(N + 1) x NX`.
     pub x: Vec<f64>,
     /// Controls `N x NU`; the first `NU` entries are the command.
