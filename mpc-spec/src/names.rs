@@ -55,6 +55,11 @@ pub const MODULE_ITEMS: &[&str] = &[
     "HESS_NO_SOFT_NZ",
     "TERMINAL_GRAD_NZ",
     "TERMINAL_HESS_NZ",
+    "NTARGET_ROWS",
+    "Input",
+    "state_at",
+    "control_at",
+    "u0",
     "state",
     "control",
     "kernels",
@@ -74,6 +79,8 @@ pub const FK_ITEMS: &[&str] = &[
     "end_effector",
     "end_effector_matrix",
     "sphere_centers",
+    "sphere_points",
+    "sphere_points_at",
 ];
 
 /// Rust keywords, strict and reserved (2015 to 2024 editions), `Self` included.

@@ -11,7 +11,7 @@
 pub mod fetch_seed {
     /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
     /// generated code, so a tool can tell whether a spec matches a compiled problem.
-    pub const FINGERPRINT: u64 = 4620631809041791456;
+    pub const FINGERPRINT: u64 = 14886692570987050713;
     /// Horizon length (control intervals).
     pub const N: usize = 20;
     /// States per stage.
@@ -711,6 +711,102 @@ pub mod fetch_seed {
                 kernels::terminal_hessian(x, p, hess);
             }
         }
+    }
+    /// Rows of [`Input::targets`]: `N + 1` (one pose per stage) with an end-effector task, 0
+    /// without one (`NT = 0`).
+    pub const NTARGET_ROWS: usize = 0;
+    /// The inputs of one solve with named, fixed-size fields, flattened into the solver's
+    /// flat [`Params`](::mpc_runtime::solver::Params) by [`Input::params`] without a copy.
+    /// It holds `NX (N + 2) + 7 NTARGET_ROWS + OBS_DIM NOBS (N + 1)` floats: construct it
+    /// once and fill it every cycle.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Input {
+        /// The measured state.
+        pub x0: [f64; NX],
+        /// The reference state of each stage `0..=N` (the planner's plan).
+        pub reference: [[f64; NX]; N + 1],
+        /// The end-effector target pose of each stage, `[x, y, z, qw, qx, qy, qz]` in the
+        /// map frame with a unit quaternion (no rows without an end-effector task).
+        pub targets: [[f64; 7]; NTARGET_ROWS],
+        /// Obstacle points `[slot][stage]`, map frame, `OBS_DIM` coordinates (`(x, y)` or
+        /// `(x, y, z)`); a slot with nothing in it holds padding ([`Input::padding`]).
+        pub obstacles: [[[f64; OBS_DIM]; N + 1]; NOBS],
+    }
+    impl Input {
+        /// Holding still at `x0`: the reference is `x0` on every stage.
+        /// Every obstacle slot holds padding ([`Input::padding`]).
+        pub fn at(x0: [f64; NX]) -> Self {
+            Self {
+                x0,
+                reference: [x0; N + 1],
+                targets: [],
+                obstacles: [[Self::padding(&x0); N + 1]; NOBS],
+            }
+        }
+        /// Sets the reference of every stage to `x` (a set point rather than a plan).
+        pub fn set_reference(&mut self, x: [f64; NX]) {
+            self.reference = [x; N + 1];
+        }
+        /// The point an empty obstacle slot holds: `PAD_DISTANCE` (1 km) along the map's x
+        /// axis from the base's position in `x0` (`z = 0` for 3-D points), as `mpc
+        /// instance` and the perception pipelines pad. Its CBF rows never bind, so it
+        /// never changes the solution (`mpc_runtime::perception::PAD_DISTANCE` says why).
+        pub fn padding(x0: &[f64; NX]) -> [f64; OBS_DIM] {
+            let mut p = [0.0; OBS_DIM];
+            p[0] = x0[0] + ::mpc_runtime::perception::PAD_DISTANCE;
+            p[1] = x0[1];
+            p
+        }
+        /// Puts `points` into the obstacle slots in order, each on every stage, and pads the
+        /// rest ([`Input::padding`] at the current `x0`: set `x0` first). Returns how many were
+        /// taken: at most `NOBS`, the rest of `points` is ignored.
+        pub fn set_obstacles(&mut self, points: &[[f64; OBS_DIM]]) -> usize {
+            let pad = Self::padding(&self.x0);
+            for (j, slot) in self.obstacles.iter_mut().enumerate() {
+                *slot = [points.get(j).copied().unwrap_or(pad); N + 1];
+            }
+            points.len().min(NOBS)
+        }
+        /// The solver's flat parameters, borrowing these arrays.
+        pub fn params(&self) -> ::mpc_runtime::solver::Params<'_> {
+            ::mpc_runtime::solver::Params {
+                x0: &self.x0,
+                xref: self.reference.as_flattened(),
+                obstacles: self.obstacles.as_flattened().as_flattened(),
+                targets: self.targets.as_flattened(),
+            }
+        }
+        /// Solves for these inputs from `warm`: `solver.solve(&self.params(), warm)`, which
+        /// allocates nothing and never panics.
+        pub fn solve(
+            &self,
+            solver: &mut ::mpc_runtime::Solver<FetchSeed>,
+            warm: ::mpc_runtime::solver::WarmStart<'_>,
+        ) -> ::mpc_runtime::solver::Report {
+            solver.solve(&self.params(), warm)
+        }
+    }
+    /// The states of stage `k` (`0..=N`) of a solution of this problem; `None` past the
+    /// horizon.
+    pub fn state_at(
+        solution: &::mpc_runtime::solver::Solution,
+        k: usize,
+    ) -> Option<&[f64; NX]> {
+        solution.state(k)?.try_into().ok()
+    }
+    /// The controls of stage `k` (`0..N`) of a solution of this problem; `None` past the
+    /// horizon.
+    pub fn control_at(
+        solution: &::mpc_runtime::solver::Solution,
+        k: usize,
+    ) -> Option<&[f64; NU]> {
+        solution.control(k)?.try_into().ok()
+    }
+    /// The command `U[0]` of the solver's last solution (`Solver::u0`) as an array. (The
+    /// solver sizes `u0` to `NU`: the zeros of the fallback are never returned, they keep
+    /// this free of panics.)
+    pub fn u0(solver: &::mpc_runtime::Solver<FetchSeed>) -> &[f64; NU] {
+        solver.u0().try_into().unwrap_or(&[0.0; NU])
     }
     /// The kernels on fixed-size arrays: straight-line code, no allocation, no panic.
     pub mod kernels {

@@ -103,6 +103,7 @@ pub(super) fn fk_module(
         let (tokens, ops) = kernel(g, &def, names)?;
         stats.kernel_ops.push(("fk::sphere_centers".into(), ops));
         items.push(tokens);
+        items.push(super::typed::sphere_items());
         let nsl = Literal::usize_unsuffixed(ns);
         let margin = problem.obstacles.as_ref().map_or(0.0, |o| o.sphere_margin);
         let radii: Vec<TokenStream> = kin

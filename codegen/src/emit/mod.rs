@@ -10,8 +10,9 @@
 //!
 //! One module per kind of output: [`constants`] (sizes, offsets, the index modules `state` and
 //! `control`, names, bounds, sparsity tables), [`kernels`] (the stage and terminal kernels, one
-//! [`kernel`] each), [`fk`] (the forward-kinematics functions) and [`header`] (the module's
-//! wrapper and the `// @generated` lines). [`emit`] is the outline; the problem's type and its
+//! [`kernel`] each), [`fk`] (the forward-kinematics functions), [`typed`] (the typed `Input`
+//! and accessors beside the flat slices) and [`header`] (the module's wrapper and the
+//! `// @generated` lines). [`emit`] is the outline; the problem's type and its
 //! `Ocp` implementation are here.
 
 use std::collections::BTreeMap;
@@ -28,6 +29,7 @@ mod fk;
 mod header;
 mod kernel;
 mod kernels;
+mod typed;
 
 /// Why emission failed.
 #[derive(Debug, Clone, PartialEq)]
@@ -119,10 +121,12 @@ pub fn emit(
     let kernels = kernels::kernels(funcs, &names, &mut stats)?;
     let fk_module = fk::fk_module(problem, funcs, &names, &mut stats)?;
     let ocp = ocp_type(problem, &ty_ident, &constants.defaults, &kernels.trait_fns);
+    let typed = typed::items(problem, sz, &ty_ident);
     let (items, kernels_module) = (&constants.items, &kernels.module);
     let inner = quote! {
         #items
         #ocp
+        #typed
         #kernels_module
         #fk_module
     };
