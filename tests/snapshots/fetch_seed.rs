@@ -11,7 +11,7 @@
 pub mod fetch_seed {
     /// FNV-1a hash of everything else this module emits: equal fingerprints mean equal
     /// generated code, so a tool can tell whether a spec matches a compiled problem.
-    pub const FINGERPRINT: u64 = 14886692570987050713;
+    pub const FINGERPRINT: u64 = 10594247137580911043;
     /// Horizon length (control intervals).
     pub const N: usize = 20;
     /// States per stage.
@@ -729,7 +729,7 @@ pub mod fetch_seed {
         /// map frame with a unit quaternion (no rows without an end-effector task).
         pub targets: [[f64; 7]; NTARGET_ROWS],
         /// Obstacle points `[slot][stage]`, map frame, `OBS_DIM` coordinates (`(x, y)` or
-        /// `(x, y, z)`); a slot with nothing in it holds padding ([`Input::padding`]).
+        /// `(x, y, z)`); a slot with nothing in it holds padding (`Input::padding`).
         pub obstacles: [[[f64; OBS_DIM]; N + 1]; NOBS],
     }
     impl Input {

@@ -84,7 +84,7 @@ fn input(problem: &Problem, sz: Sizes, ty: &Ident) -> TokenStream {
             /// map frame with a unit quaternion (no rows without an end-effector task).
             pub targets: [[f64; 7]; NTARGET_ROWS],
             /// Obstacle points `[slot][stage]`, map frame, `OBS_DIM` coordinates (`(x, y)` or
-            /// `(x, y, z)`); a slot with nothing in it holds padding ([`Input::padding`]).
+            /// `(x, y, z)`); a slot with nothing in it holds padding (`Input::padding`).
             pub obstacles: [[[f64; OBS_DIM]; N + 1]; NOBS],
         }
 
