@@ -359,7 +359,10 @@ fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
     let dims = instance::Dims::of_sizes(&mpc_codegen::ocp::Sizes::of(&generated.problem));
     if let Ok(flat) = inst.flatten(dims) {
         let x: Vec<f64> = sol.x.concat();
-        if let Some(c) = plan_clearance::of(&generated.problem, dims, &x, &flat.obstacles, &args.set) {
+        // The obstacle points the instance gives, not the inactive padding.
+        let given = instance::Dims { nobs: inst.obstacles.len().min(dims.nobs), ..dims };
+        let points = &flat.obstacles[..given.nobs * (dims.n + 1) * dims.obs_dim];
+        if let Some(c) = plan_clearance::of(&generated.problem, given, &x, points, &args.set) {
             sol.plan_clearance_min_m = Some(c.min_m);
             sol.plan_clearance_min_stage = Some(c.stage);
             sol.plan_clearance_min_body = Some(c.body);
@@ -389,6 +392,11 @@ fn solve(args: &Args, generated: &Generated) -> Result<(), String> {
     );
     if let Some(u0) = sol.u.first() {
         outln!("U[0] = {u0:?}");
+    }
+    if let Some(n) = sol.x0_outside.filter(|n| *n > 0) {
+        outln!(
+            "note: {n} state(s) of x0 outside their position bounds: their bounds were relaxed along the first stages to what their rate limits recover (`x0_outside`; docs/solver.md)"
+        );
     }
     if let (Some(c), Some(k), Some(b), Some(cbf)) = (
         sol.plan_clearance_min_m,

@@ -33,9 +33,9 @@ struct Body {
 }
 
 /// The plan clearance of the states `x` (`(N + 1) x NX`, stage-major) against the obstacle points
-/// `obstacles` (`[NOBS][N + 1][D]`), with the run-time values `tuning` applied over the spec's
+/// `obstacles` (`[d.nobs][N + 1][D]`: the points an instance gives, without its padding), with the run-time values `tuning` applied over the spec's
 /// (`obstacles.d_safe`, `obstacles.sphere_margin`, `obstacles.points.<name>.radius`). `None` when
-/// the problem has no obstacles or no clearance body.
+/// the problem has no obstacles or no clearance body, or no point is given.
 pub(crate) fn of(
     problem: &Problem,
     d: Dims,
@@ -43,7 +43,7 @@ pub(crate) fn of(
     obstacles: &[f64],
     tuning: &[(String, f64)],
 ) -> Option<PlanClearance> {
-    let obs = problem.obstacles.as_ref().filter(|o| o.count > 0)?;
+    let obs = problem.obstacles.as_ref().filter(|o| o.count > 0 && d.nobs > 0)?;
     let value =
         |name: &str, spec: f64| tuning.iter().rev().find(|(n, _)| n == name).map_or(spec, |(_, v)| *v);
     let d_safe = value("obstacles.d_safe", obs.d_safe);

@@ -146,3 +146,26 @@ fn bad_input_is_a_usage_error_that_names_the_flag() {
     assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "nothing written on an error");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A state outside its bounds is solved (its bounds relaxed along the first stages) and `solve`
+/// says so on the terminal, not only in the file's `x0_outside`: TIAGo's torso 0.1 m below its
+/// lower limit (0 m). Without obstacle points given, the solution has no plan clearance (the
+/// padding is not an obstacle).
+#[test]
+fn a_state_outside_its_bounds_is_reported() {
+    let dir = outside("outside");
+    let s = spec("tiago_wb.yaml");
+    let s = s.to_str().unwrap();
+    let state = "0,0,0,-0.1,0.2,-1.0,-0.2,1.9,-1.57,1.2,0";
+    let o = mpc(&dir, &["instance", "--spec", s, "--state", state, "-o", "i.json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = mpc(&dir, &["solve", "--spec", s, "--instance", "i.json", "-o", "s.json"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("note: 1 state(s) of x0 outside their position bounds"), "{stdout}");
+    assert!(!stdout.contains("plan clearance"), "{stdout}");
+    let sol: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
+    assert_eq!(sol["x0_outside"].as_u64(), Some(1));
+    assert!(sol.get("plan_clearance_min_m").is_none(), "{sol}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

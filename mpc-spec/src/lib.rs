@@ -196,13 +196,17 @@ pub fn load_str(spec_name: &Path, source: &str, opts: &LoadOptions) -> Result<Pr
                     (line, column) = (i + 1, text.chars().count() + 1);
                 }
             }
-            let d = Diagnostic::new(
+            let mut d = Diagnostic::new(
                 ErrorKind::YamlSyntax,
                 spec_name,
                 format!("invalid YAML: {}", e.message),
                 "well-formed YAML",
             )
             .at(line, column, 1, line_text(line));
+            // A bare `*` (the weights' "every other name") starts a YAML alias.
+            if e.message.contains("unknown anchor") && line_text(line).is_some_and(|t| t.contains('*')) {
+                d = d.hint("a bare `*` starts a YAML alias: quote it, as in `{ \"*\": 1.0 }`");
+            }
             return Err(Report::new(spec_name, vec![d], inputs));
         }
     };

@@ -219,3 +219,15 @@ fn three_independent_mistakes_are_all_reported_in_line_order() {
     assert_eq!(report.diagnostics[1].hint.as_deref(), Some("did you mean `wrist_roll_joint`?"));
     assert!(report.to_string().ends_with("error: 3 errors in tests/ui/three-mistakes.yaml"));
 }
+
+/// A bare `*` in a weight map is a YAML alias: the syntax error says to quote it.
+#[test]
+fn bare_star_weight_gets_a_quoting_hint() {
+    let spec = "robot: r\nbase: { type: differential, max_linear_velocity: 1.0, max_angular_velocity: 1.0 }\n\
+                joints:\n  list:\n    - { name: j, type: prismatic, lower: 0.0, upper: 1.0, max_velocity: 1.0 }\n\
+                horizon: { steps: 5, dt: 0.1 }\ncost:\n  Q: { x: 1.0, *: 1.0 }\n  R: { \"*\": 1.0 }\n";
+    let r = mpc_spec::load_str(Path::new("bare.yaml"), spec, &mpc_spec::LoadOptions::default()).unwrap_err();
+    assert_eq!(r.kinds(), [ErrorKind::YamlSyntax], "{r}");
+    let text = r.to_string();
+    assert!(text.contains("bare.yaml:8:") && text.contains("quote it, as in `{ \"*\": 1.0 }`"), "{text}");
+}

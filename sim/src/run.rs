@@ -249,9 +249,10 @@ impl Layout {
             }
             return Err(SimError(format!(
                 "`{name}` has {}: the demo's loop feeds it 2-D LIDAR centroids and no end-effector target \
-                 (a spec with `obstacles.dimension: 2` and no `end_effector`); hint: `mpc bench --spec` \
-                 runs any spec in its model loop, and `mpc simulate --scenario reach` is TIAGo's \
-                 whole-body loop",
+                 (a spec with `obstacles.dimension: 2` and no `end_effector`); hint: give it a scenario of \
+                 your own, `mpc simulate --spec SPEC --scenario FILE.yaml` (any base, 3-D points, \
+                 targets: docs/scenarios.md), or `mpc bench --spec` for its model loop; `mpc \
+                 simulate --scenario reach` is TIAGo's whole-body loop",
                 has.join(" and ")
             )));
         }
