@@ -91,7 +91,12 @@ fn simulate_refuses_a_spec_the_demo_loop_cannot_feed() {
         );
         let what = format!("error: simulate: `{name}` has 3-D obstacle points and an end-effector task");
         assert!(err.contains(&what), "{err}");
-        assert!(err.contains("hint: `mpc bench --spec`"), "{err}");
+        assert!(
+            err.contains(
+                "hint: give it a scenario of your own, `mpc simulate --spec SPEC --scenario FILE.yaml`"
+            ) && err.contains("or `mpc bench --spec` for its model loop"),
+            "{err}"
+        );
         assert!(!err.contains("building its solver"), "a driver was built:\n{err}");
         assert!(!out.exists(), "{} was written", out.display());
     }
