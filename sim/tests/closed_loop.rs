@@ -171,6 +171,11 @@ fn a_spec_the_demo_loop_cannot_feed_is_refused_with_a_hint() {
             .to_string();
     assert!(e.contains("`tiago_wb` has 3-D obstacle points and an end-effector task"), "{e}");
     assert!(e.contains("`obstacles.dimension: 2` and no `end_effector`"), "{e}");
-    assert!(e.contains("hint: `mpc bench --spec`") && e.contains("--scenario reach"), "{e}");
+    assert!(
+        e.contains("hint: give it a scenario of your own, `mpc simulate --spec SPEC --scenario FILE.yaml`")
+            && e.contains("`mpc bench --spec` for its model loop")
+            && e.contains("--scenario reach"),
+        "{e}"
+    );
     assert_eq!(demo_layout::<TiagoWb>().unwrap_err().to_string(), e);
 }
