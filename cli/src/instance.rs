@@ -76,6 +76,9 @@ pub struct SolutionFile {
     pub slack_dyn: Vec<Vec<f64>>,
     /// CBF slacks, obstacle-major `[n_obs][M]` (rows of `NG` when there are several clearance points).
     pub cbf_slack: Vec<Vec<f64>>,
+    /// The clearance rows' slacks past the CBF stages, `[bodies][N - M]` (absent without them).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub clearance_slack: Vec<Vec<f64>>,
     /// J as the seed writes it.
     pub objective: f64,
     /// converged, acceptable, iteration limit, time limit, locally infeasible, invalid input,
@@ -231,6 +234,8 @@ pub struct Dims {
     pub ng: usize,
     /// CBF stages.
     pub m: usize,
+    /// Clearance rows per stage past the CBF stages.
+    pub ng_tail: usize,
     /// Coordinates per obstacle point.
     pub obs_dim: usize,
     /// End-effector target parameters per stage (7 or 0).
@@ -238,6 +243,16 @@ pub struct Dims {
 }
 
 impl Dims {
+    /// The CBF rows of the whole horizon (`M x NG`): the first entries of the solvers' sigma.
+    pub fn cbf_rows(&self) -> usize {
+        self.m.min(self.n) * self.ng
+    }
+
+    /// The soft rows of the whole horizon: the CBF rows, then `(N - M) x NG_TAIL` clearance rows.
+    pub fn soft_rows(&self) -> usize {
+        self.cbf_rows() + (self.n - self.m.min(self.n)) * self.ng_tail
+    }
+
     /// The sizes of a compiled problem.
     pub fn of<P: Ocp>() -> Dims {
         Dims {
@@ -248,6 +263,7 @@ impl Dims {
             nobs: P::NOBS,
             ng: P::NG,
             m: P::M,
+            ng_tail: P::NG_TAIL,
             obs_dim: P::OBS_DIM,
             nt: P::NT,
         }
@@ -263,6 +279,7 @@ impl Dims {
             nobs: s.nobs,
             ng: s.ng,
             m: s.m,
+            ng_tail: s.ng_tail,
             obs_dim: s.obs_dim,
             nt: s.nt,
         }
@@ -380,7 +397,10 @@ impl InstanceFile {
                 Some(c) if d.ng > 0 => {
                     let obstacle_major = rows(&mut e, "warm_start.cbf_slack", c, d.ng, d.m);
                     if obstacle_major.len() == d.ng * d.m {
-                        transpose(&obstacle_major, d.ng, d.m)
+                        // The clearance rows past the CBF stages start feasible (0).
+                        let mut sigma = transpose(&obstacle_major, d.ng, d.m);
+                        sigma.resize(d.soft_rows(), 0.0);
+                        sigma
                     } else {
                         Vec::new()
                     }
@@ -449,8 +469,14 @@ pub fn solution_file(d: Dims, o: Outcome<'_>) -> SolutionFile {
             v.chunks(n).map(<[f64]>::to_vec).collect()
         }
     };
-    let sigma = if d.ng > 0 && o.sigma.len() == d.m * d.ng {
-        chunk(&transpose(o.sigma, d.m, d.ng), d.m)
+    let sigma = if d.ng > 0 && o.sigma.len() == d.soft_rows() {
+        chunk(&transpose(&o.sigma[..d.cbf_rows()], d.m, d.ng), d.m)
+    } else {
+        Vec::new()
+    };
+    let tail_stages = d.n - d.m.min(d.n);
+    let clearance = if d.ng_tail > 0 && o.sigma.len() == d.soft_rows() {
+        chunk(&transpose(&o.sigma[d.cbf_rows()..], tail_stages, d.ng_tail), tail_stages)
     } else {
         Vec::new()
     };
@@ -459,6 +485,7 @@ pub fn solution_file(d: Dims, o: Outcome<'_>) -> SolutionFile {
         u: chunk(o.u, d.nu),
         slack_dyn: if d.ns > 0 { chunk(o.slack, d.ns) } else { vec![Vec::new(); d.n] },
         cbf_slack: sigma,
+        clearance_slack: clearance,
         objective: o.objective,
         status: o.status.to_string(),
         iterations: o.iterations,

@@ -20,6 +20,7 @@ pub mod emit;
 pub mod fk;
 pub mod ocp;
 pub mod sym;
+pub mod tail;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

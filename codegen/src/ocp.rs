@@ -11,6 +11,7 @@ use mpc_spec::{BaseKind, ControlKind, Kinematics, Obstacles, PointLocation, Prob
 
 use crate::fk::{self, Pose};
 use crate::sym::{Arg, Graph, Id, Input};
+use crate::tail::{self, TailBody, TailRows};
 
 /// Sizes of the generated problem (the consts of the emitted module).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,6 +32,9 @@ pub struct Sizes {
     pub ng: usize,
     /// Stages that carry the soft rows.
     pub m: usize,
+    /// Clearance rows per stage on the stages `m..n` ([`crate::tail`]): one per clearance body,
+    /// or none (`obstacles.clearance_rows: false`, or no stage past the CBF stages).
+    pub ng_tail: usize,
     /// Parameters per stage.
     pub np: usize,
     /// Offset of xref in the parameters.
@@ -74,6 +78,8 @@ impl Sizes {
         let nsphere = if nobs > 0 { problem.kinematics.as_ref().map_or(0, |k| k.spheres.len()) } else { 0 };
         let nt = if problem.kinematics.as_ref().is_some_and(|k| k.end_effector.is_some()) { 7 } else { 0 };
         let nbody = npts + nsphere;
+        let tail = problem.obstacles.as_ref().is_some_and(|o| o.clearance_rows && o.stages < problem.horizon);
+        let ng_tail = if tail && nobs > 0 { nbody } else { 0 };
         let ntune = if runtime_tuning { tuning_layout(problem).len() } else { 0 };
         let p_tune = nx + 2 * dim * nobs + nt;
         Sizes {
@@ -85,6 +91,7 @@ impl Sizes {
             nobs,
             ng: nobs * nbody,
             m,
+            ng_tail,
             np: p_tune + ntune,
             p_xref: 0,
             p_obs: nx,
@@ -97,6 +104,38 @@ impl Sizes {
             ntune,
             p_tune,
         }
+    }
+}
+
+impl Sizes {
+    /// Stages that carry the CBF rows, within the horizon.
+    fn cbf_stages(&self) -> usize {
+        self.m.min(self.n)
+    }
+
+    /// Soft rows of stage `k`: `ng` on the CBF stages, `ng_tail` past them.
+    pub fn rows_at(&self, k: usize) -> usize {
+        if k < self.m {
+            self.ng
+        } else {
+            self.ng_tail
+        }
+    }
+
+    /// Index of stage `k`'s first soft row in the horizon's soft rows (stage-major: the CBF
+    /// rows of the stages `0..m`, then the clearance rows of the stages `m..n`).
+    pub fn soft_at(&self, k: usize) -> usize {
+        let m = self.cbf_stages();
+        if k < m {
+            k * self.ng
+        } else {
+            m * self.ng + (k - m) * self.ng_tail
+        }
+    }
+
+    /// Soft rows of the whole horizon.
+    pub fn nsoft(&self) -> usize {
+        self.soft_at(self.n)
     }
 }
 
@@ -221,8 +260,13 @@ pub struct StageFunctions {
     pub g_jac: Vec<Id>,
     /// Hessian of `l + lam_phi' phi + lam_g' g`, nw * nw entries, row-major, symmetric.
     pub hess: Vec<Id>,
-    /// Hessian of `l + lam_phi' phi` (the stages without soft rows), nw * nw entries.
-    pub hess_no_soft: Vec<Id>,
+    /// The clearance rows of the stages past the CBF stages ([`crate::tail`]), ng_tail entries.
+    pub g_tail: Vec<Id>,
+    /// `d g_tail / d w`, ng_tail * nw entries, row-major.
+    pub g_tail_jac: Vec<Id>,
+    /// Hessian of `l + lam_phi' phi + lam_t' g_tail` (the stages past the CBF stages), nw * nw
+    /// entries; with no clearance rows, that of `l + lam_phi' phi`.
+    pub hess_tail: Vec<Id>,
     /// Terminal cost `l_N(x, p)` (inputs `W` 0..nx are the state).
     pub terminal: Id,
     /// Gradient of the terminal cost, nx entries.
@@ -266,8 +310,9 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
     }
     let cost = g.sum(terms);
     let cbf = cbf_rows(&mut g, problem, &sz, x, &phi, &p, &tune, geometry.as_ref());
+    let tail = tail_rows(&mut g, problem, &sz, &cbf, &p);
     let terminal = terminal_cost(&mut g, problem, x, xref, target, &tune, geometry.as_ref());
-    let d = derivatives(&mut g, problem, &sz, &p, cost, &phi, &cbf, terminal);
+    let d = derivatives(&mut g, problem, &sz, &p, cost, &phi, &cbf, &tail, terminal);
 
     let (mut link_poses, mut sphere_centers, mut end_effector) = (Vec::new(), Vec::new(), None);
     if let (Some(geo), Some(k)) = (&geometry, &problem.kinematics) {
@@ -284,12 +329,14 @@ pub fn build_with(problem: &Problem, runtime_tuning: bool) -> StageFunctions {
         sizes: sz,
         phi,
         g: cbf.rows,
+        g_tail: tail.rows,
+        g_tail_jac: d.g_tail_jac,
         cost,
         cost_grad: d.cost_grad,
         phi_jac: d.phi_jac,
         g_jac: d.g_jac,
         hess: d.hess,
-        hess_no_soft: d.hess_no_soft,
+        hess_tail: d.hess_tail,
         terminal,
         terminal_grad: d.terminal_grad,
         terminal_hess: d.terminal_hess,
@@ -379,9 +426,16 @@ fn tracking_terms(
     terms
 }
 
-/// One clearance body: its position now and next, its radius squared, and whether its distance
-/// is taken in the plane.
-type Body = ([Id; 3], [Id; 3], Id, bool);
+/// One clearance body: its position now and next, its radius and radius squared, and whether
+/// its distance is taken in the plane.
+#[derive(Debug, Clone, Copy)]
+struct Body {
+    now: [Id; 3],
+    next: [Id; 3],
+    r: Id,
+    r2: Id,
+    planar: bool,
+}
 
 /// The soft CBF rows, with the bodies they keep clear and the decay `1 - gamma`.
 struct Cbf {
@@ -427,24 +481,24 @@ fn cbf_rows(
                 let a = geo.sphere_center(g, k, si);
                 let b = next.sphere_center(g, k, si);
                 // r^2 = (radius + margin)^2, the margin run-time data when tuned.
-                let r2 = if sz.ntune > 0 {
+                let (r, r2) = if sz.ntune > 0 {
                     let radius = g.constant(sphere.radius);
                     let margin = tune.value(g, "obstacles.sphere_margin", obs.sphere_margin);
                     let r = g.add(radius, margin);
-                    g.square(r)
+                    (r, g.square(r))
                 } else {
                     let r = sphere.radius + obs.sphere_margin;
-                    g.constant(r * r)
+                    (g.constant(r), g.constant(r * r))
                 };
-                bodies.push((a, b, r2, dim == 2));
+                bodies.push(Body { now: a, next: b, r, r2, planar: dim == 2 });
             }
         }
         for j in 0..obs.count {
             let o: Vec<Id> = (0..dim).map(|c| p[sz.p_obs + dim * j + c]).collect();
             let on: Vec<Id> = (0..dim).map(|c| p[sz.p_obs_next + dim * j + c]).collect();
-            for &(now, next, r2, planar) in &bodies {
-                let h_now = barrier(g, &now, &o, r2, planar);
-                let h_next = barrier(g, &next, &on, r2, planar);
+            for b in &bodies {
+                let h_now = barrier(g, &b.now, &o, b.r2, b.planar);
+                let h_next = barrier(g, &b.next, &on, b.r2, b.planar);
                 let scaled = g.mul(decay, h_now);
                 rows.push(g.sub(h_next, scaled));
             }
@@ -464,27 +518,40 @@ fn base_bodies(
     bodies: &mut Vec<Body>,
 ) {
     let zero = g.constant(0.0);
-    // r^2 = d_safe^2, or the point's own radius squared (a footprint circle): a
-    // constant, or the square of the run-time value.
-    let radius2 = |g: &mut Graph, name: String, r: f64| {
+    // (r, r^2): d_safe, or the point's own radius (a footprint circle): constants, or the
+    // run-time value and its square.
+    let radius = |g: &mut Graph, name: String, r: f64| {
         if sz.ntune > 0 {
             let d = tune.value(g, &name, r);
-            g.square(d)
+            (d, g.square(d))
         } else {
-            g.constant(r * r)
+            (g.constant(r), g.constant(r * r))
         }
     };
-    let d_safe2 = radius2(g, "obstacles.d_safe".into(), obs.d_safe);
+    let d_safe = radius(g, "obstacles.d_safe".into(), obs.d_safe);
     for pt in &obs.points {
-        let r2 = match pt.radius {
-            Some(r) => radius2(g, format!("obstacles.points.{}.radius", pt.name), r),
-            None => d_safe2,
+        let (r, r2) = match pt.radius {
+            Some(r) => radius(g, format!("obstacles.points.{}.radius", pt.name), r),
+            None => d_safe,
         };
         let PointLocation::BaseFrame { x: ox, y: oy } = pt.location;
         let a = point(g, now, (ox, oy));
         let b = point(g, next, (ox, oy));
-        bodies.push(([a.0, a.1, zero], [b.0, b.1, zero], r2, true));
+        bodies.push(Body { now: [a.0, a.1, zero], next: [b.0, b.1, zero], r, r2, planar: true });
     }
+}
+
+/// The clearance rows of the stages past the CBF stages (none when `sz.ng_tail` is 0), of the
+/// CBF rows' bodies at the next state against the next stage's obstacle points.
+fn tail_rows(g: &mut Graph, problem: &Problem, sz: &Sizes, cbf: &Cbf, p: &[Id]) -> TailRows {
+    let smoothing = problem.obstacles.as_ref().map_or(tail::SOFTMIN_LENGTH, |o| o.clearance_smoothing);
+    if sz.ng_tail == 0 {
+        return TailRows { rows: Vec::new(), center_grads: Vec::new() };
+    }
+    let bodies: Vec<TailBody> =
+        cbf.bodies.iter().map(|b| TailBody { next: b.next, r: b.r, r2: b.r2, planar: b.planar }).collect();
+    let o_next = &p[sz.p_obs_next..sz.p_obs_next + sz.obs_dim * sz.nobs];
+    tail::clearance_rows(g, &bodies, o_next, (sz.nobs, sz.obs_dim), smoothing)
 }
 
 /// The terminal cost over x = W[0..nx]: the terminal weights' tracking, and the end effector's.
@@ -517,14 +584,16 @@ struct Derivatives {
     cost_grad: Vec<Id>,
     phi_jac: Vec<Id>,
     g_jac: Vec<Id>,
+    g_tail_jac: Vec<Id>,
     terminal_grad: Vec<Id>,
     hess: Vec<Id>,
-    hess_no_soft: Vec<Id>,
+    hess_tail: Vec<Id>,
     terminal_hess: Vec<Id>,
 }
 
-/// Differentiates the stage cost, the dynamics, the CBF rows and the terminal cost: the
-/// Jacobians, then the Hessians of the Lagrangians (with and without the soft rows).
+/// Differentiates the stage cost, the dynamics, the CBF rows, the clearance rows and the
+/// terminal cost: the Jacobians, then the Hessians of the Lagrangians of the CBF stages and of
+/// the stages past them.
 #[allow(clippy::too_many_arguments)]
 fn derivatives(
     g: &mut Graph,
@@ -534,6 +603,7 @@ fn derivatives(
     cost: Id,
     phi: &[Id],
     cbf: &Cbf,
+    tail: &TailRows,
     terminal: Id,
 ) -> Derivatives {
     // Derivatives: one memo per variable, shared by every expression.
@@ -557,16 +627,17 @@ fn derivatives(
     let lam_phi: Vec<Id> = (0..sz.nx).map(|i| g.input(Arg::LamPhi, i)).collect();
     let lam_g: Vec<Id> = (0..sz.ng).map(|i| g.input(Arg::LamG, i)).collect();
     let mut grad_l = Vec::with_capacity(sz.nw);
-    let mut grad_l_no_soft = Vec::with_capacity(sz.nw);
+    let mut grad_l_tail = Vec::with_capacity(sz.nw);
     let npts = sz.nbody - sz.nsphere;
     let soft = soft_gradient(g, problem, sz, &cbf.bodies, cbf.decay, npts, p, &lam_g, &vars, &mut memos);
+    let (g_tail_jac, tail_grad) = tail_derivatives(g, sz, cbf, tail, &vars, &mut memos);
     for j in 0..sz.nw {
         let mut t = vec![cost_grad[j]];
         for i in 0..sz.nx {
             t.push(g.mul(lam_phi[i], phi_jac[i * sz.nw + j]));
         }
-        let no_soft = g.sum(t.clone());
-        grad_l_no_soft.push(no_soft);
+        let with_tail: Vec<Id> = t.iter().copied().chain([tail_grad[j]]).collect();
+        grad_l_tail.push(g.sum(with_tail));
         // Base points row by row (the seed's form, unchanged); spheres factored by body.
         for r in 0..sz.ng {
             if r % sz.nbody < npts {
@@ -577,9 +648,46 @@ fn derivatives(
         grad_l.push(g.sum(t));
     }
     let hess = symmetric_hessian(g, &grad_l, &vars, &mut memos, sz.nw);
-    let hess_no_soft = symmetric_hessian(g, &grad_l_no_soft, &vars, &mut memos, sz.nw);
+    let hess_tail = symmetric_hessian(g, &grad_l_tail, &vars, &mut memos, sz.nw);
     let terminal_hess = symmetric_hessian(g, &terminal_grad, &vars, &mut memos, sz.nx);
-    Derivatives { cost_grad, phi_jac, g_jac, terminal_grad, hess, hess_no_soft, terminal_hess }
+    Derivatives { cost_grad, phi_jac, g_jac, g_tail_jac, terminal_grad, hess, hess_tail, terminal_hess }
+}
+
+/// The clearance rows' Jacobian (`ng_tail x nw`) and their part of the Lagrangian gradient,
+/// `sum_b lam_b grad c_b`, both through the chain rule at the body centres: `grad c_b = J_b'
+/// (d c_b / d p)`, with `J_b` the centre's Jacobian. Differentiating that sum again gives the
+/// centres' second derivatives once per body, not once per obstacle point.
+fn tail_derivatives(
+    g: &mut Graph,
+    sz: &Sizes,
+    cbf: &Cbf,
+    tail: &TailRows,
+    vars: &[Input],
+    memos: &mut [HashMap<Id, Id>],
+) -> (Vec<Id>, Vec<Id>) {
+    let zero = g.constant(0.0);
+    let mut jac = vec![zero; tail.rows.len() * sz.nw];
+    let mut grad = vec![zero; sz.nw];
+    for (b, (body, dc)) in cbf.bodies.iter().zip(&tail.center_grads).enumerate().take(tail.rows.len()) {
+        let lam = g.input(Arg::LamG, b);
+        for (k, memo) in memos.iter_mut().enumerate().take(sz.nw) {
+            let mut terms = Vec::new();
+            for i in 0..3 {
+                if g.is_zero(dc[i]) {
+                    continue;
+                }
+                let d = g.diff(body.next[i], vars[k], memo);
+                if !g.is_zero(d) {
+                    terms.push(g.mul(dc[i], d));
+                }
+            }
+            let e = g.sum(terms);
+            jac[b * sz.nw + k] = e;
+            let t = g.mul(lam, e);
+            grad[k] = g.add(grad[k], t);
+        }
+    }
+    (jac, grad)
 }
 
 /// The soft rows' part of the Lagrangian gradient, `sum_r lam_r grad g_r`, factored by body.
@@ -597,7 +705,7 @@ fn soft_gradient(
     g: &mut Graph,
     problem: &Problem,
     sz: &Sizes,
-    bodies: &[([Id; 3], [Id; 3], Id, bool)],
+    bodies: &[Body],
     decay: Id,
     skip: usize,
     p: &[Id],
@@ -616,8 +724,9 @@ fn soft_gradient(
     } else {
         g.constant(-2.0 * (1.0 - obs.gamma))
     };
-    for (b, (now, next, _, planar)) in bodies.iter().enumerate().skip(skip) {
-        let dims = if *planar { 2 } else { dim.min(3) };
+    for (b, body) in bodies.iter().enumerate().skip(skip) {
+        let (now, next) = (&body.now, &body.next);
+        let dims = if body.planar { 2 } else { dim.min(3) };
         let lams: Vec<Id> = (0..obs.count).map(|j| lam_g[j * nb + b]).collect();
         let a = g.sum(lams.iter().copied());
         for (pos, off, scale) in [(next, sz.p_obs_next, two), (now, sz.p_obs, minus_two_decay)] {

@@ -66,6 +66,12 @@ pub enum Node {
     Cos(Id),
     /// `wrap_angle(a)`: `a` wrapped to (-pi, pi]; its derivative is taken as 1.
     Wrap(Id),
+    /// `e^a`.
+    Exp(Id),
+    /// `ln(a)` (natural logarithm; the graph's users keep `a > 0`).
+    Ln(Id),
+    /// `1 / a` (the graph's users keep `a` away from 0).
+    Recip(Id),
 }
 
 /// An arena of hash-consed expression nodes.
@@ -346,6 +352,33 @@ impl Graph {
         }
     }
 
+    /// `e^a`.
+    pub fn exp(&mut self, a: Id) -> Id {
+        match self.as_const(a) {
+            Some(x) => self.constant(x.exp()),
+            None => self.intern(Node::Exp(a)),
+        }
+    }
+
+    /// `ln(a)`; `ln(e^x) = x`. A constant `a <= 0` folds to a non-finite constant, which
+    /// [`Graph::non_finite`] reports.
+    pub fn ln(&mut self, a: Id) -> Id {
+        match (self.as_const(a), self.node(a)) {
+            (Some(x), _) => self.constant(x.ln()),
+            (None, Node::Exp(x)) => x,
+            _ => self.intern(Node::Ln(a)),
+        }
+    }
+
+    /// `1 / a`; `1 / (1 / x) = x`. A constant 0 folds to a non-finite constant.
+    pub fn recip(&mut self, a: Id) -> Id {
+        match (self.as_const(a), self.node(a)) {
+            (Some(x), _) => self.constant(1.0 / x),
+            (None, Node::Recip(x)) => x,
+            _ => self.intern(Node::Recip(a)),
+        }
+    }
+
     /// Sum of many terms (zero for none).
     pub fn sum(&mut self, terms: impl IntoIterator<Item = Id>) -> Id {
         let mut acc = self.constant(0.0);
@@ -399,6 +432,22 @@ impl Graph {
                 self.mul(ns, da)
             }
             Node::Wrap(a) => self.diff(a, var, memo),
+            Node::Exp(a) => {
+                let da = self.diff(a, var, memo);
+                self.mul(e, da)
+            }
+            Node::Ln(a) => {
+                let da = self.diff(a, var, memo);
+                let r = self.recip(a);
+                self.mul(r, da)
+            }
+            Node::Recip(a) => {
+                // d(1/a) = -(1/a)^2 da
+                let da = self.diff(a, var, memo);
+                let r2 = self.square(e);
+                let t = self.mul(r2, da);
+                self.neg(t)
+            }
         };
         memo.insert(e, d);
         d
@@ -422,6 +471,9 @@ impl Graph {
                 Node::Sin(a) => v[a.index()].sin(),
                 Node::Cos(a) => v[a.index()].cos(),
                 Node::Wrap(a) => wrap_angle(v[a.index()]),
+                Node::Exp(a) => v[a.index()].exp(),
+                Node::Ln(a) => v[a.index()].ln(),
+                Node::Recip(a) => 1.0 / v[a.index()],
             };
         }
         outputs.iter().map(|o| v[o.index()]).collect()
@@ -432,7 +484,13 @@ impl Graph {
         let (a, b) = match self.node(id) {
             Node::Const(_) | Node::Input(_) => (None, None),
             Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => (Some(a), Some(b)),
-            Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Wrap(a) => (Some(a), None),
+            Node::Neg(a)
+            | Node::Sin(a)
+            | Node::Cos(a)
+            | Node::Wrap(a)
+            | Node::Exp(a)
+            | Node::Ln(a)
+            | Node::Recip(a) => (Some(a), None),
         };
         a.into_iter().chain(b)
     }

@@ -45,6 +45,7 @@ obstacles:
   cbf_stages: 5               # M
   slack_weight: 1.0e3         # alpha2
   voxel_size: 0.2
+  clearance_rows: false       # the seed's formulation: obstacle rows on the first M stages only
 
 solver:
   tolerance: 1.0e-6

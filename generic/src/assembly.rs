@@ -119,13 +119,16 @@ impl GenericSolver {
         }
         let r0 = self.n_eq + self.boxes.len();
         let so = self.sig_off();
-        for k in 0..sz.m {
-            let jg = &self.jg[k * sz.ng * sz.nw..(k + 1) * sz.ng * sz.nw];
-            for &(j, c) in &self.k.g_nz {
-                f(r0 + k * sz.ng + j, k * sz.nw + c, -jg[j * sz.nw + c]);
+        let ngm = self.ng_max();
+        for k in 0..sz.n {
+            let (s0, nr) = (sz.soft_at(k), sz.rows_at(k));
+            let g_nz = if k < sz.m { &self.k.g_nz } else { &self.k.g_tail_nz };
+            let jg = &self.jg[k * ngm * sz.nw..][..nr * sz.nw];
+            for &(j, c) in g_nz {
+                f(r0 + s0 + j, k * sz.nw + c, -jg[j * sz.nw + c]);
             }
-            for j in 0..sz.ng {
-                f(r0 + k * sz.ng + j, so + k * sz.ng + j, -1.0);
+            for j in 0..nr {
+                f(r0 + s0 + j, so + s0 + j, -1.0);
             }
         }
         if let Some((ix, iy, v)) = self.norm {
@@ -167,7 +170,7 @@ impl GenericSolver {
             }
         }
         let so = self.sig_off();
-        for j in 0..sz.m * sz.ng {
+        for j in 0..sz.nsoft() {
             f(so + j, so + j, 2.0 * self.alpha2);
         }
     }
@@ -185,22 +188,21 @@ impl GenericSolver {
         }
         let soft0 = self.n_eq + self.boxes.len();
         let so = self.sig_off();
-        let out = &mut self.tmp[..sz.nx + sz.ng + 1];
         for k in 0..sz.n {
+            let (s0, nr) = (sz.soft_at(k), sz.rows_at(k));
+            let out = &mut self.tmp[..sz.nx + nr + 1];
             let w = &z[k * sz.nw..(k + 1) * sz.nw];
             let p = &self.params[k * sz.np..(k + 1) * sz.np];
-            self.k.values.eval(&Inputs { w, p, ..Default::default() }, out);
-            f += out[sz.nx + sz.ng];
+            self.k.stage(k).values.eval(&Inputs { w, p, ..Default::default() }, out);
+            f += out[sz.nx + nr];
             let next = (k + 1) * sz.nw;
             for i in 0..sz.nx {
                 c[sz.nx + k * sz.nx + i] = z[next + i] - out[i];
             }
-            if k < sz.m {
-                for j in 0..sz.ng {
-                    let s = z[so + k * sz.ng + j];
-                    c[soft0 + k * sz.ng + j] = -(out[sz.nx + j] + s);
-                    f += self.alpha2 * s * s;
-                }
+            for j in 0..nr {
+                let s = z[so + s0 + j];
+                c[soft0 + s0 + j] = -(out[sz.nx + j] + s);
+                f += self.alpha2 * s * s;
             }
         }
         let xn = &z[sz.n * sz.nw..sz.n * sz.nw + sz.nx];
@@ -225,27 +227,25 @@ impl GenericSolver {
     pub(crate) fn derivatives(&mut self) {
         let start = Instant::now();
         let sz = self.sz;
-        let nj = self.k.jacobians.len();
-        let ng_ = self.k.grad_nz.len();
-        let np_ = self.k.phi_nz.len();
+        let ngm = self.ng_max();
         self.grad.iter_mut().for_each(|g| *g = 0.0);
         for k in 0..sz.n {
             let w = &self.z[k * sz.nw..(k + 1) * sz.nw];
             let p = &self.params[k * sz.np..(k + 1) * sz.np];
-            let out = &mut self.tmp[..nj];
-            self.k.jacobians.eval(&Inputs { w, p, ..Default::default() }, out);
-            for (t, &i) in self.k.grad_nz.iter().enumerate() {
-                self.grad[k * sz.nw + i] = out[t];
+            let t = self.k.stage(k);
+            let out = &mut self.tmp[..t.jacobians.len()];
+            t.jacobians.eval(&Inputs { w, p, ..Default::default() }, out);
+            let (ng_, np_) = (t.grad_nz.len(), t.phi_nz.len());
+            for (e, &i) in t.grad_nz.iter().enumerate() {
+                self.grad[k * sz.nw + i] = out[e];
             }
             let jp = &mut self.jphi[k * sz.nx * sz.nw..(k + 1) * sz.nx * sz.nw];
-            for (t, &(r, c)) in self.k.phi_nz.iter().enumerate() {
-                jp[r * sz.nw + c] = out[ng_ + t];
+            for (e, &(r, c)) in t.phi_nz.iter().enumerate() {
+                jp[r * sz.nw + c] = out[ng_ + e];
             }
-            if k < sz.m {
-                let jg = &mut self.jg[k * sz.ng * sz.nw..(k + 1) * sz.ng * sz.nw];
-                for (t, &(r, c)) in self.k.g_nz.iter().enumerate() {
-                    jg[r * sz.nw + c] = out[ng_ + np_ + t];
-                }
+            let jg = &mut self.jg[k * ngm * sz.nw..(k + 1) * ngm * sz.nw];
+            for (e, &(r, c)) in t.g_nz.iter().enumerate() {
+                jg[r * sz.nw + c] = out[ng_ + np_ + e];
             }
         }
         let x_n = sz.n * sz.nw;
@@ -256,7 +256,7 @@ impl GenericSolver {
             self.grad[x_n + i] = out[1 + t];
         }
         let so = self.sig_off();
-        for j in 0..sz.m * sz.ng {
+        for j in 0..sz.nsoft() {
             self.grad[so + j] = 2.0 * self.alpha2 * self.z[so + j];
         }
         self.eval_time += start.elapsed().as_secs_f64();
@@ -278,24 +278,25 @@ impl GenericSolver {
         let mut lam_phi = std::mem::take(&mut self.lam_phi);
         let mut lam_g = std::mem::take(&mut self.lam_g);
         let soft0 = self.n_eq + self.boxes.len();
-        let nh = self.k.hessian.len();
         for k in 0..sz.n {
             for i in 0..sz.nx {
                 lam_phi[i] = -self.y[sz.nx + k * sz.nx + i];
             }
-            for j in 0..sz.ng {
-                lam_g[j] = if k < sz.m { -self.y[soft0 + k * sz.ng + j] } else { 0.0 };
+            let (s0, nr) = (sz.soft_at(k), sz.rows_at(k));
+            for (j, l) in lam_g.iter_mut().enumerate() {
+                *l = if j < nr { -self.y[soft0 + s0 + j] } else { 0.0 };
             }
             let w = &self.z[k * nw..(k + 1) * nw];
             let p = &self.params[k * sz.np..(k + 1) * sz.np];
-            let out = &mut self.tmp[..nh];
+            let t = self.k.stage(k);
+            let out = &mut self.tmp[..t.hessian.len()];
             let start = Instant::now();
-            self.k.hessian.eval(&Inputs { w, p, lam_phi: &lam_phi, lam_g: &lam_g }, out);
+            t.hessian.eval(&Inputs { w, p, lam_phi: &lam_phi, lam_g: &lam_g[..nr] }, out);
             self.eval_time += start.elapsed().as_secs_f64();
             let h = &mut blocks[k * nw * nw..(k + 1) * nw * nw];
-            for (t, &(r, c)) in self.k.hess_nz.iter().enumerate() {
-                h[r * nw + c] = out[t];
-                h[c * nw + r] = out[t];
+            for (e, &(r, c)) in t.hess_nz.iter().enumerate() {
+                h[r * nw + c] = out[e];
+                h[c * nw + r] = out[e];
             }
             if let Some((ix, iy, v)) = self.norm {
                 // The speed-norm row's curvature `y / V` in vx and vy.

@@ -7,6 +7,17 @@ use mpc_spec::Problem;
 use crate::assembly::{nonzero_dense, nonzero_lower};
 use crate::tape::{Inputs, Tape};
 
+/// One stage's tapes and patterns ([`StageKernels::stage`]).
+pub(crate) struct StageTapes<'a> {
+    pub(crate) values: &'a mut Tape,
+    pub(crate) jacobians: &'a mut Tape,
+    pub(crate) hessian: &'a mut Tape,
+    pub(crate) g_nz: &'a [(usize, usize)],
+    pub(crate) hess_nz: &'a [(usize, usize)],
+    pub(crate) grad_nz: &'a [usize],
+    pub(crate) phi_nz: &'a [(usize, usize)],
+}
+
 /// The stage functions of a problem compiled into [`Tape`]s, with their sparsity: what the
 /// generic path evaluates where the generated one calls its kernels (`mpc_runtime::Ocp`). The
 /// same outputs as the generated `stage_values`, `stage_jacobians` and `stage_hessian`, written
@@ -24,10 +35,17 @@ pub struct StageKernels {
     pub(crate) terminal: Tape,
     /// Terminal Hessian at `thess_nz` (lower triangle).
     pub(crate) terminal_hessian: Tape,
+    /// The stages past the CBF stages: `[phi (nx), g_tail (ng_tail), l]`, `[grad l at grad_nz,
+    /// phi_jac at phi_nz, g_tail_jac at g_tail_nz]`, and their Hessian at `hess_tail_nz`.
+    pub(crate) values_tail: Tape,
+    pub(crate) jacobians_tail: Tape,
+    pub(crate) hessian_tail: Tape,
     pub(crate) grad_nz: Vec<usize>,
     pub(crate) phi_nz: Vec<(usize, usize)>,
     pub(crate) g_nz: Vec<(usize, usize)>,
     pub(crate) hess_nz: Vec<(usize, usize)>,
+    pub(crate) g_tail_nz: Vec<(usize, usize)>,
+    pub(crate) hess_tail_nz: Vec<(usize, usize)>,
     pub(crate) tgrad_nz: Vec<usize>,
     pub(crate) thess_nz: Vec<(usize, usize)>,
     pub(crate) sizes: Sizes,
@@ -58,7 +76,21 @@ impl StageKernels {
         let mut term = vec![f.terminal];
         term.extend(tgrad_nz.iter().map(|&i| f.terminal_grad[i]));
         let thess: Vec<Id> = thess_nz.iter().map(|&(r, c)| f.terminal_hess[r * sz.nx + c]).collect();
+        let g_tail_nz = nonzero_dense(g, &f.g_tail_jac, sz.nw);
+        let hess_tail_nz = nonzero_lower(g, &f.hess_tail, sz.nw);
+        let mut vals_tail: Vec<Id> = f.phi.clone();
+        vals_tail.extend(&f.g_tail);
+        vals_tail.push(f.cost);
+        let mut jac_tail: Vec<Id> = grad_nz.iter().map(|&i| f.cost_grad[i]).collect();
+        jac_tail.extend(phi_nz.iter().map(|&(r, c)| f.phi_jac[r * sz.nw + c]));
+        jac_tail.extend(g_tail_nz.iter().map(|&(r, c)| f.g_tail_jac[r * sz.nw + c]));
+        let hess_tail: Vec<Id> = hess_tail_nz.iter().map(|&(r, c)| f.hess_tail[r * sz.nw + c]).collect();
         StageKernels {
+            values_tail: Tape::new(g, &vals_tail),
+            jacobians_tail: Tape::new(g, &jac_tail),
+            hessian_tail: Tape::new(g, &hess_tail),
+            g_tail_nz,
+            hess_tail_nz,
             values: Tape::new(g, &vals),
             jacobians: Tape::new(g, &jac),
             hessian: Tape::new(g, &hess),
@@ -77,6 +109,32 @@ impl StageKernels {
     /// The problem sizes.
     pub fn sizes(&self) -> Sizes {
         self.sizes
+    }
+
+    /// Stage `k`'s tapes and soft-row patterns: the CBF stages' or those of the stages past
+    /// them: `(values, jacobians, hessian, g_nz, hess_nz)`.
+    pub(crate) fn stage(&mut self, k: usize) -> StageTapes<'_> {
+        if k < self.sizes.m {
+            StageTapes {
+                values: &mut self.values,
+                jacobians: &mut self.jacobians,
+                hessian: &mut self.hessian,
+                g_nz: &self.g_nz,
+                hess_nz: &self.hess_nz,
+                grad_nz: &self.grad_nz,
+                phi_nz: &self.phi_nz,
+            }
+        } else {
+            StageTapes {
+                values: &mut self.values_tail,
+                jacobians: &mut self.jacobians_tail,
+                hessian: &mut self.hessian_tail,
+                g_nz: &self.g_tail_nz,
+                hess_nz: &self.hess_tail_nz,
+                grad_nz: &self.grad_nz,
+                phi_nz: &self.phi_nz,
+            }
+        }
     }
 
     /// Stage values at `w` (NW) with parameters `p` (NP) into `out` (`NX + NG + 1`):

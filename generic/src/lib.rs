@@ -3,9 +3,10 @@
 //!
 //! # The NLP
 //! Exactly the one `mpc_runtime::problem` documents: stage vectors `w_k = [x_k, u_k, s_k]` for
-//! `k < N`, the final state `x_N` and the soft-row slacks `sigma_k` (`k < M`);
+//! `k < N`, the final state `x_N` and the soft-row slacks `sigma_k` (`k < N`);
 //! `min sum_k l(w_k, p_k) + alpha2 sum_k ||sigma_k||^2 + l_N(x_N)` subject to `x_0 = x0`,
-//! `x_{k+1} = phi(w_k)`, box bounds on `w_k` and `x_N`, and `g(w_k, p_k) + sigma_k >= 0`.
+//! `x_{k+1} = phi(w_k)`, box bounds on `w_k` and `x_N`, and `g(w_k, p_k) + sigma_k >= 0`
+//! (the CBF rows for `k < M`, the clearance rows `g_tail` past them).
 //! Sizes are known only at run time: the stage functions come from
 //! [`mpc_codegen::ocp::build`], compiled into flat [`tape::Tape`]s.
 //!
@@ -43,7 +44,7 @@
 //! `x0` `[NX]`; `xref` `[(N+1) x NX]` stage-major; `obstacles` `[NOBS][N+1][D]` obstacle-major (D = 2 or 3); end-effector targets through
 //! [`GenericSolver::set_targets`].
 //! The solution: `X` `[(N+1) x NX]`, `U` `[N x NU]`, dynamics slacks `[N x NS]`, soft-row slacks
-//! `sigma` `[M x NG]`, all stage-major.
+//! `sigma` `[M x NG]` then `[(N - M) x NG_TAIL]`, all stage-major.
 
 pub mod psd;
 pub mod tape;

@@ -56,7 +56,9 @@ impl GenericSolver {
     pub fn new(problem: &Problem) -> GenericSolver {
         let k = StageKernels::new(problem);
         let sz = k.sizes;
-        let stage_proj = PsdProjector::new(sz.nw, &k.hess_nz);
+        // One pattern for every stage: the CBF stages' and the clearance stages' together.
+        let stage_nz: Vec<(usize, usize)> = k.hess_nz.iter().chain(&k.hess_tail_nz).copied().collect();
+        let stage_proj = PsdProjector::new(sz.nw, &stage_nz);
         let term_proj = PsdProjector::new(sz.nx, &k.thess_nz);
 
         // Bounds.
@@ -97,7 +99,7 @@ impl GenericSolver {
             push(&mut boxes, sz.n * sz.nw + i, lw[i], uw[i]);
         }
 
-        let nvar = sz.n * sz.nw + sz.nx + sz.m * sz.ng;
+        let nvar = sz.n * sz.nw + sz.nx + sz.nsoft();
         let n_eq = (sz.n + 1) * sz.nx;
         let norm = match (
             problem.max_speed,
@@ -108,15 +110,24 @@ impl GenericSolver {
             _ => None,
         };
         let n_norm = if norm.is_some() { sz.n } else { 0 };
-        let n_rows = n_eq + boxes.len() + sz.m * sz.ng + n_norm;
+        let n_rows = n_eq + boxes.len() + sz.nsoft() + n_norm;
         let alpha2 = problem.obstacles.as_ref().map_or(0.0, |o| o.slack_weight);
         let layout = ocp::tuning_layout(problem);
 
-        let tmp_len = [&k.values, &k.jacobians, &k.hessian, &k.terminal, &k.terminal_hessian]
-            .iter()
-            .map(|t| t.len())
-            .max()
-            .unwrap_or(0);
+        let tmp_len = [
+            &k.values,
+            &k.jacobians,
+            &k.hessian,
+            &k.values_tail,
+            &k.jacobians_tail,
+            &k.hessian_tail,
+            &k.terminal,
+            &k.terminal_hessian,
+        ]
+        .iter()
+        .map(|t| t.len())
+        .max()
+        .unwrap_or(0);
         let mut solver = GenericSolver {
             sz,
             alpha2,
@@ -141,7 +152,7 @@ impl GenericSolver {
             c: vec![0.0; n_rows],
             grad: vec![0.0; nvar],
             jphi: vec![0.0; sz.n * sz.nx * sz.nw],
-            jg: vec![0.0; sz.m * sz.ng * sz.nw],
+            jg: vec![0.0; sz.n * sz.ng.max(sz.ng_tail) * sz.nw],
             hbuf: vec![0.0; sz.n * sz.nw * sz.nw + sz.nx * sz.nx],
             tmp: vec![0.0; tmp_len],
             a_vals: Vec::new(),
@@ -156,14 +167,14 @@ impl GenericSolver {
             },
             resid: vec![0.0; nvar],
             lam_phi: vec![0.0; sz.nx],
-            lam_g: vec![0.0; sz.ng],
+            lam_g: vec![0.0; sz.ng.max(sz.ng_tail)],
             eval_time: 0.0,
             qp: None,
             has_solution: false,
             sol_x: vec![0.0; (sz.n + 1) * sz.nx],
             sol_u: vec![0.0; sz.n * sz.nu],
             sol_s: vec![0.0; sz.n * sz.ns],
-            sol_sigma: vec![0.0; sz.m * sz.ng],
+            sol_sigma: vec![0.0; sz.nsoft()],
         };
         let (mut rows, mut cols) = (Vec::new(), Vec::new());
         solver.a_triplets(&mut |r, c, _| {
@@ -257,14 +268,15 @@ impl GenericSolver {
         &self.sol_s
     }
 
-    /// Soft-row slacks of the last solution `[M x NG]`.
+    /// Soft-row slacks of the last solution, stage-major: `[M x NG]` CBF rows, then
+    /// `[(N - M) x NG_TAIL]` clearance rows.
     pub fn sigma(&self) -> &[f64] {
         &self.sol_sigma
     }
 
     /// Multipliers of the last solution, in row order: `x_0` rows (NX), dynamics rows (N x NX),
     /// box rows (finite bounds of each `w_k`, lower before upper, then of `x_N`), soft rows
-    /// (M x NG), speed-norm rows (N, when the base has `max_speed`). Box, soft and speed-norm
+    /// (stage-major, as [`GenericSolver::sigma`]), speed-norm rows (N, when the base has `max_speed`). Box, soft and speed-norm
     /// multipliers are `>= 0`; the Lagrangian is `f + y' c` with every constraint written
     /// `c = 0` or `c <= 0`.
     pub fn duals(&self) -> &[f64] {
@@ -278,7 +290,12 @@ impl GenericSolver {
 
     /// The first speed-norm row.
     pub(crate) fn norm_off(&self) -> usize {
-        self.n_eq + self.boxes.len() + self.sz.m * self.sz.ng
+        self.n_eq + self.boxes.len() + self.sz.nsoft()
+    }
+
+    /// The most soft rows of one stage (the stride of `jg`).
+    pub(crate) fn ng_max(&self) -> usize {
+        self.sz.ng.max(self.sz.ng_tail)
     }
 
     pub(crate) fn sig_off(&self) -> usize {

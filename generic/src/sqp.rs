@@ -91,7 +91,7 @@ impl GenericSolver {
             if !opt(g.x, (sz.n + 1) * sz.nx)
                 || !opt(g.u, sz.n * sz.nu)
                 || !opt(g.slacks, sz.n * sz.ns)
-                || !opt(g.sigma, sz.m * sz.ng)
+                || !opt(g.sigma, sz.nsoft())
                 || !opt(g.duals, self.n_rows)
             {
                 return false;
@@ -162,9 +162,14 @@ impl GenericSolver {
         let last = (sz.n - 1) * nw;
         let x_n = sz.n * nw;
         self.z.copy_within(x_n..x_n + sz.nx, last);
+        // The CBF rows within their stages, the clearance rows within theirs.
         let so = self.sig_off();
-        if sz.m > 1 {
-            self.z.copy_within(so + sz.ng..so + sz.m * sz.ng, so);
+        let (mh, head) = (sz.m.min(sz.n), sz.soft_at(sz.m.min(sz.n)));
+        if mh > 1 {
+            self.z.copy_within(so + sz.ng..so + head, so);
+        }
+        if sz.n - mh > 1 {
+            self.z.copy_within(so + head + sz.ng_tail..so + sz.nsoft(), so + head);
         }
         // Multipliers: dynamics rows, box rows of the stages, soft rows.
         self.y.copy_within(2 * sz.nx..self.n_eq, sz.nx);
@@ -174,8 +179,11 @@ impl GenericSolver {
             self.y.copy_within(b0 + bps..b0 + sz.n * bps, b0);
         }
         let s0 = self.n_eq + self.boxes.len();
-        if sz.m > 1 {
-            self.y.copy_within(s0 + sz.ng..s0 + sz.m * sz.ng, s0);
+        if mh > 1 {
+            self.y.copy_within(s0 + sz.ng..s0 + head, s0);
+        }
+        if sz.n - mh > 1 {
+            self.y.copy_within(s0 + head + sz.ng_tail..s0 + sz.nsoft(), s0 + head);
         }
         if self.norm.is_some() && sz.n > 1 {
             let r0 = self.norm_off();

@@ -15,6 +15,9 @@ enum Op {
     Sin(u32),
     Cos(u32),
     Wrap(u32),
+    Exp(u32),
+    Ln(u32),
+    Recip(u32),
 }
 
 /// The argument vectors a [`Tape`] reads. An input index past the end of its slice reads 0.
@@ -80,6 +83,9 @@ impl Tape {
                 Node::Sin(a) => Op::Sin(s(a)),
                 Node::Cos(a) => Op::Cos(s(a)),
                 Node::Wrap(a) => Op::Wrap(s(a)),
+                Node::Exp(a) => Op::Exp(s(a)),
+                Node::Ln(a) => Op::Ln(s(a)),
+                Node::Recip(a) => Op::Recip(s(a)),
             });
         }
         let outputs = outputs.iter().map(|o| slot[o.index()]).collect();
@@ -116,6 +122,9 @@ impl Tape {
                 Op::Sin(a) => v[a as usize].sin(),
                 Op::Cos(a) => v[a as usize].cos(),
                 Op::Wrap(a) => wrap_angle(v[a as usize]),
+                Op::Exp(a) => v[a as usize].exp(),
+                Op::Ln(a) => v[a as usize].ln(),
+                Op::Recip(a) => 1.0 / v[a as usize],
             };
             v[k] = r;
         }

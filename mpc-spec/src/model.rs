@@ -189,6 +189,14 @@ pub struct Obstacles {
     pub dimension: usize,
     /// Added to every collision sphere's radius in its barrier `|c - o|^2 - (radius + margin)^2`.
     pub sphere_margin: f64,
+    /// Whether the stages past the CBF stages (`M..N`) carry clearance rows: one soft row per
+    /// clearance body, a smooth minimum of its clearance over the obstacle points at the stage's
+    /// next state (`obstacles.clearance_rows`, default true). Without them only the first `M`
+    /// states of the plan are kept clear.
+    pub clearance_rows: bool,
+    /// The smoothing length `1 / kappa` (m) of the clearance rows' soft minimum over the
+    /// obstacle points (`obstacles.clearance_smoothing`, default 0.005 m).
+    pub clearance_smoothing: f64,
 }
 
 /// How a joint on a kinematic path moves, as a function of the problem's variables.

@@ -27,6 +27,24 @@ pub fn cos(x: f64) -> f64 {
     return libm::cos(x);
 }
 
+/// `e^x`: `f64::exp` with `std`, `libm::exp` without.
+#[inline]
+pub fn exp(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    return x.exp();
+    #[cfg(not(feature = "std"))]
+    return libm::exp(x);
+}
+
+/// `ln(x)`: `f64::ln` with `std`, `libm::log` without.
+#[inline]
+pub fn ln(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    return x.ln();
+    #[cfg(not(feature = "std"))]
+    return libm::log(x);
+}
+
 /// `(sin(x), cos(x))`: `f64::sin_cos` with `std`, `libm::sincos` without.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {

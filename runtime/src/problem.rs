@@ -4,12 +4,13 @@
 //! A generated problem is the stage-wise nonlinear program
 //!
 //! ```text
-//! minimize    sum_{k<N} l(w_k, p_k) + alpha2 * sum_{k<M} ||sigma_k||^2 + l_N(x_N, p_N)
+//! minimize    sum_{k<N} l(w_k, p_k) + alpha2 * sum_{k<N} ||sigma_k||^2 + l_N(x_N, p_N)
 //! subject to  x_0 = x0 (given)
 //!             x_{k+1} = phi(w_k)                      k < N   (dynamics)
 //!             W_LOWER <= w_k <= W_UPPER               k < N   (box bounds)
 //!             XN_LOWER <= x_N <= XN_UPPER                     (terminal box bounds)
-//!             g(w_k, p_k) + sigma_k >= 0              k < M   (soft rows, sigma_k free)
+//!             g(w_k, p_k) + sigma_k >= 0              k < M   (soft CBF rows, sigma_k free)
+//!             g_tail(w_k, p_k) + sigma_k >= 0         M <= k < N   (soft clearance rows)
 //!             V^2 - w_k[vx]^2 - w_k[vy]^2 >= 0        k < N   (speed norm, if SPEED_NORM)
 //! ```
 //!
@@ -19,6 +20,10 @@
 //! dynamics (as acados does): with `p_{k+1}` the clearance point of `phi(w_k)`,
 //! `g_j = h(p_{k+1}, o_{j,k+1}) - (1 - gamma) h(p_k, o_{j,k})`, `h(p, o) = ||p - o||^2 - d_safe^2`.
 //! Wherever the dynamics hold this is exactly the seed's constraint on `(x_k, x_{k+1})`.
+//! The stages past the CBF stages carry [`Ocp::NG_TAIL`] clearance rows (`sigma_k` then has
+//! `NG_TAIL` entries): one per clearance body, a smooth minimum over the obstacle points of the
+//! body's clearance at `phi(w_k)` in metres (`mpc_codegen::tail`), so that every state of the
+//! plan, not only the first `M`, is kept clear.
 //!
 //! # Parameters
 //! Each stage reads `p_k` of length [`Ocp::NP`]:
@@ -131,6 +136,9 @@ pub trait Ocp {
     const NG: usize;
     /// Number of stages `0..M` that carry the soft rows.
     const M: usize;
+    /// Clearance rows per stage on the stages `M..N` (the tail): one per clearance body, or 0.
+    /// Soft like the CBF rows, with the same weight.
+    const NG_TAIL: usize = 0;
     /// Parameters per stage.
     const NP: usize;
     /// Offset of `xref_k` in the stage parameters.
@@ -195,9 +203,10 @@ pub trait Ocp {
     const COST_GRAD_NZ: &'static [u16];
     /// Structural nonzeros (lower triangle) of the stage Lagrangian Hessian (NW x NW).
     const HESS_NZ: &'static [(u16, u16)];
-    /// Structural nonzeros (lower triangle) of [`Ocp::stage_hessian_no_soft`], a subset of
-    /// `HESS_NZ`.
-    const HESS_NO_SOFT_NZ: &'static [(u16, u16)];
+    /// Structural nonzeros of the clearance-row Jacobian `d g_tail / d w` (NG_TAIL x NW).
+    const G_TAIL_JAC_NZ: &'static [(u16, u16)] = &[];
+    /// Structural nonzeros (lower triangle) of [`Ocp::stage_hessian_tail`] (NW x NW).
+    const HESS_TAIL_NZ: &'static [(u16, u16)];
     /// Structural nonzeros of the terminal cost gradient (indices into `x`).
     const TERMINAL_GRAD_NZ: &'static [u16];
     /// Structural nonzeros (lower triangle) of the terminal cost Hessian (NX x NX).
@@ -215,18 +224,18 @@ pub trait Ocp {
     /// with `lam_phi` (NX) and `lam_g` (NG) as given (the caller chooses the signs).
     fn stage_hessian(w: &[f64], p: &[f64], lam_phi: &[f64], lam_g: &[f64], hess: &mut [f64]);
 
-    /// [`Ocp::stage_values`] of a stage without soft rows (`k >= M`): writes `phi(w)` only and
-    /// returns the stage cost, without the work of `g`.
-    fn stage_values_no_soft(w: &[f64], p: &[f64], phi: &mut [f64]) -> f64;
+    /// [`Ocp::stage_values`] of a stage past the CBF stages (`k >= M`): writes `phi(w)` and
+    /// the clearance rows `g_tail(w, p)` (NG_TAIL), returns the stage cost.
+    fn stage_values_tail(w: &[f64], p: &[f64], phi: &mut [f64], g: &mut [f64]) -> f64;
 
-    /// [`Ocp::stage_jacobians`] of a stage without soft rows: the cost gradient and
-    /// `d phi / d w` only.
-    fn stage_jacobians_no_soft(w: &[f64], p: &[f64], grad: &mut [f64], phi_jac: &mut [f64]);
+    /// [`Ocp::stage_jacobians`] of a stage past the CBF stages: the cost gradient,
+    /// `d phi / d w` and `d g_tail / d w` (NG_TAIL x NW).
+    fn stage_jacobians_tail(w: &[f64], p: &[f64], grad: &mut [f64], phi_jac: &mut [f64], g_jac: &mut [f64]);
 
-    /// Hessian of `l(w, p) + lam_phi' phi(w)`: [`Ocp::stage_hessian`] with `lam_g = 0`, without
-    /// the work of the soft rows' second derivatives. It writes the structural nonzeros of its
-    /// own (smaller) pattern, a subset of `HESS_NZ`.
-    fn stage_hessian_no_soft(w: &[f64], p: &[f64], lam_phi: &[f64], hess: &mut [f64]);
+    /// Hessian of `l(w, p) + lam_phi' phi(w) + lam_g' g_tail(w, p)` (`lam_g`: NG_TAIL) of a
+    /// stage past the CBF stages. It writes the structural nonzeros of its own pattern,
+    /// [`Ocp::HESS_TAIL_NZ`].
+    fn stage_hessian_tail(w: &[f64], p: &[f64], lam_phi: &[f64], lam_g: &[f64], hess: &mut [f64]);
 
     /// Terminal cost `l_N(x, p)` (0 when the spec has none).
     fn terminal_value(x: &[f64], p: &[f64]) -> f64;

@@ -132,7 +132,7 @@ pub fn reach_loop<P: Ocp>(fk: &TiagoFk, steps: usize, settings: Settings) -> Loo
             obstacles[(j * (n + 1) + k) * 3..][..3].copy_from_slice(o);
         }
     }
-    let (mut w, mut phi) = (vec![0.0; P::NW], vec![0.0; NX]);
+    let (mut w, mut phi, mut g) = (vec![0.0; P::NW], vec![0.0; NX], vec![0.0; P::NG_TAIL]);
     let p0 = vec![0.0; P::NP];
     let mut rec = LoopRecord {
         times: Vec::with_capacity(steps),
@@ -165,7 +165,7 @@ pub fn reach_loop<P: Ocp>(fk: &TiagoFk, steps: usize, settings: Settings) -> Loo
         w[NX..NX + nu].copy_from_slice(solver.u0());
         solver.shift();
         rec.allocations += allocations() - before;
-        P::stage_values_no_soft(&w, &p0, &mut phi);
+        P::stage_values_tail(&w, &p0, &mut phi, &mut g);
         x.copy_from_slice(&phi);
         let ee = (fk.end_effector)(&x);
         let err = ((ee[0] - goal[0]).powi(2) + (ee[1] - goal[1]).powi(2) + (ee[2] - goal[2]).powi(2)).sqrt();

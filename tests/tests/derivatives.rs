@@ -62,7 +62,7 @@ fn point<P: Ocp>(rng: &mut Rng) -> Point {
         }
     }
     let lam_phi = (0..P::NX).map(|_| rng.uniform(-50.0, 50.0)).collect();
-    let lam_g = (0..P::NG).map(|_| rng.uniform(-50.0, 50.0)).collect();
+    let lam_g = (0..P::NG.max(P::NG_TAIL)).map(|_| rng.uniform(-50.0, 50.0)).collect();
     Point { w, p, lam_phi, lam_g }
 }
 
@@ -79,11 +79,24 @@ fn close(analytic: f64, fd: f64, what: &str) {
     );
 }
 
-/// Values of the stage at `w`: cost, phi, g.
-fn values<P: Ocp>(w: &[f64], p: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
+/// Soft rows of a stage: the CBF stages' (`tail: false`) or the clearance rows past them.
+fn rows<P: Ocp>(tail: bool) -> usize {
+    if tail {
+        P::NG_TAIL
+    } else {
+        P::NG
+    }
+}
+
+/// Values of the stage at `w`: cost, phi, g (of the CBF stages, or `tail`: of the stages past them).
+fn values<P: Ocp>(w: &[f64], p: &[f64], tail: bool) -> (f64, Vec<f64>, Vec<f64>) {
     let mut phi = vec![0.0; P::NX];
-    let mut g = vec![0.0; P::NG];
-    let c = P::stage_values(w, p, &mut phi, &mut g);
+    let mut g = vec![0.0; rows::<P>(tail)];
+    let c = if tail {
+        P::stage_values_tail(w, p, &mut phi, &mut g)
+    } else {
+        P::stage_values(w, p, &mut phi, &mut g)
+    };
     (c, phi, g)
 }
 
@@ -93,26 +106,30 @@ struct Jacobians {
     g_jac: Vec<f64>,
 }
 
-fn jacobians<P: Ocp>(w: &[f64], p: &[f64]) -> Jacobians {
+fn jacobians<P: Ocp>(w: &[f64], p: &[f64], tail: bool) -> Jacobians {
     let mut j = Jacobians {
         grad: vec![0.0; P::NW],
         phi_jac: vec![0.0; P::NX * P::NW],
-        g_jac: vec![0.0; P::NG * P::NW],
+        g_jac: vec![0.0; rows::<P>(tail) * P::NW],
     };
-    P::stage_jacobians(w, p, &mut j.grad, &mut j.phi_jac, &mut j.g_jac);
+    if tail {
+        P::stage_jacobians_tail(w, p, &mut j.grad, &mut j.phi_jac, &mut j.g_jac);
+    } else {
+        P::stage_jacobians(w, p, &mut j.grad, &mut j.phi_jac, &mut j.g_jac);
+    }
     j
 }
 
 /// Gradient of `l + lam_phi' phi + lam_g' g` from the generated Jacobians.
-fn lagrangian_gradient<P: Ocp>(w: &[f64], pt: &Point) -> Vec<f64> {
-    let j = jacobians::<P>(w, &pt.p);
+fn lagrangian_gradient<P: Ocp>(w: &[f64], pt: &Point, tail: bool) -> Vec<f64> {
+    let j = jacobians::<P>(w, &pt.p, tail);
     (0..P::NW)
         .map(|c| {
             let mut s = j.grad[c];
             for r in 0..P::NX {
                 s += pt.lam_phi[r] * j.phi_jac[r * P::NW + c];
             }
-            for r in 0..P::NG {
+            for r in 0..rows::<P>(tail) {
                 s += pt.lam_g[r] * j.g_jac[r * P::NW + c];
             }
             s
@@ -120,23 +137,35 @@ fn lagrangian_gradient<P: Ocp>(w: &[f64], pt: &Point) -> Vec<f64> {
         .collect()
 }
 
+/// The stage kernels of the CBF stages and of the stages past them against finite differences.
 fn check_stage<P: Ocp>(seed: u64) {
+    check_family::<P>(seed, false);
+    check_family::<P>(seed + 1000, true);
+}
+
+fn check_family<P: Ocp>(seed: u64, tail: bool) {
     let mut rng = Rng::new(seed);
     let in_pattern =
         |nz: &[(u16, u16)], r: usize, c: usize| nz.iter().any(|&(a, b)| (a as usize, b as usize) == (r, c));
+    let (ng, g_nz, hess_nz) =
+        if tail { (P::NG_TAIL, P::G_TAIL_JAC_NZ, P::HESS_TAIL_NZ) } else { (P::NG, P::G_JAC_NZ, P::HESS_NZ) };
     for k in 0..POINTS {
         let pt = point::<P>(&mut rng);
-        let jac = jacobians::<P>(&pt.w, &pt.p);
+        let jac = jacobians::<P>(&pt.w, &pt.p, tail);
         let mut hess = vec![0.0; P::NW * P::NW];
-        P::stage_hessian(&pt.w, &pt.p, &pt.lam_phi, &pt.lam_g, &mut hess);
+        if tail {
+            P::stage_hessian_tail(&pt.w, &pt.p, &pt.lam_phi, &pt.lam_g[..ng], &mut hess);
+        } else {
+            P::stage_hessian(&pt.w, &pt.p, &pt.lam_phi, &pt.lam_g[..ng], &mut hess);
+        }
         for c in 0..P::NW {
             let h = step(pt.w[c]);
             let mut wp = pt.w.clone();
             let mut wm = pt.w.clone();
             wp[c] += h;
             wm[c] -= h;
-            let (cp, phip, gp) = values::<P>(&wp, &pt.p);
-            let (cm, phim, gm) = values::<P>(&wm, &pt.p);
+            let (cp, phip, gp) = values::<P>(&wp, &pt.p, tail);
+            let (cm, phim, gm) = values::<P>(&wm, &pt.p, tail);
             let d = wp[c] - wm[c];
             close(jac.grad[c], (cp - cm) / d, &format!("{} point {k}: d cost / d w[{c}]", P::NAME));
             for r in 0..P::NX {
@@ -155,10 +184,10 @@ fn check_stage<P: Ocp>(seed: u64) {
                     );
                 }
             }
-            for r in 0..P::NG {
+            for r in 0..ng {
                 let fd = (gp[r] - gm[r]) / d;
                 close(jac.g_jac[r * P::NW + c], fd, &format!("{} point {k}: d g[{r}] / d w[{c}]", P::NAME));
-                if !in_pattern(P::G_JAC_NZ, r, c) {
+                if !in_pattern(g_nz, r, c) {
                     assert!(
                         fd.abs() < 1e-9,
                         "{}: d g[{r}]/d w[{c}] is outside the pattern but {fd:e}",
@@ -167,14 +196,14 @@ fn check_stage<P: Ocp>(seed: u64) {
                 }
             }
             // Hessian column c from differences of the Lagrangian gradient.
-            let gp = lagrangian_gradient::<P>(&wp, &pt);
-            let gm = lagrangian_gradient::<P>(&wm, &pt);
+            let gp = lagrangian_gradient::<P>(&wp, &pt, tail);
+            let gm = lagrangian_gradient::<P>(&wm, &pt, tail);
             for r in 0..P::NW {
                 let fd = (gp[r] - gm[r]) / d;
                 close(hess[r * P::NW + c], fd, &format!("{} point {k}: Hessian [{r}][{c}]", P::NAME));
                 assert_eq!(hess[r * P::NW + c], hess[c * P::NW + r], "{}: Hessian not symmetric", P::NAME);
                 let (a, b) = if r >= c { (r, c) } else { (c, r) };
-                if !in_pattern(P::HESS_NZ, a, b) {
+                if !in_pattern(hess_nz, a, b) {
                     assert!(
                         fd.abs() < 1e-7,
                         "{}: Hessian [{r}][{c}] outside the pattern but {fd:e}",
@@ -288,8 +317,8 @@ fn footprint_circles_stage_derivatives_match_finite_differences() {
 }
 
 #[test]
-fn tiago_wb_no_soft_kernels_equal_the_full_ones_without_soft_rows() {
-    check_no_soft::<TiagoWb>(33);
+fn tiago_wb_tail_kernels_share_cost_and_dynamics() {
+    check_tail_shares::<TiagoWb>(33);
 }
 
 #[test]
@@ -304,6 +333,8 @@ fn patterns_are_sorted_unique_and_in_range() {
         ok(P::PHI_JAC_NZ, P::NX, P::NW, false);
         ok(P::G_JAC_NZ, P::NG, P::NW, false);
         ok(P::HESS_NZ, P::NW, P::NW, true);
+        ok(P::G_TAIL_JAC_NZ, P::NG_TAIL, P::NW, false);
+        ok(P::HESS_TAIL_NZ, P::NW, P::NW, true);
         ok(P::TERMINAL_HESS_NZ, P::NX, P::NX, true);
     }
     check::<FetchSeed>();
@@ -314,53 +345,55 @@ fn patterns_are_sorted_unique_and_in_range() {
     check::<Hsrb>();
 }
 
-/// The kernels of the stages without soft rows (`k >= M`) are the full kernels with the soft
-/// rows dropped and `lam_g = 0`: equal values, gradients, dynamics Jacobians and Hessians, to
-/// rounding (they are the same expressions minus the soft rows' terms).
-fn check_no_soft<P: Ocp>(seed: u64) {
-    assert!(P::HESS_NO_SOFT_NZ.iter().all(|e| P::HESS_NZ.contains(e)), "no-soft pattern within HESS_NZ");
+/// The kernels of the stages past the CBF stages (`k >= M`) share the cost and the dynamics
+/// with the CBF stages' kernels: equal values, gradients, dynamics Jacobians, and Hessians at
+/// zero soft-row multipliers, to rounding (the same expressions with other soft rows). Every
+/// Hessian entry the tail kernel writes is in its pattern.
+fn check_tail_shares<P: Ocp>(seed: u64) {
     let mut rng = Rng::new(seed);
     let close = |a: f64, b: f64, what: &str| {
         let scale = a.abs().max(b.abs()).max(1.0);
         assert!((a - b).abs() <= 1e-12 * scale, "{what}: {a:e} vs {b:e}");
     };
-    let (nw, nx, ng) = (P::NW, P::NX, P::NG);
+    let (nw, nx, ng, nt) = (P::NW, P::NX, P::NG, P::NG_TAIL);
     for _ in 0..POINTS {
         let pt = point::<P>(&mut rng);
-        let (mut phi, mut g, mut phi_ns) = (vec![0.0; nx], vec![0.0; ng], vec![f64::NAN; nx]);
+        let (mut phi, mut g, mut phi_ns, mut g_ns) =
+            (vec![0.0; nx], vec![0.0; ng], vec![f64::NAN; nx], vec![0.0; nt]);
         let c = P::stage_values(&pt.w, &pt.p, &mut phi, &mut g);
-        let c_ns = P::stage_values_no_soft(&pt.w, &pt.p, &mut phi_ns);
-        close(c_ns, c, "no-soft stage cost");
+        let c_ns = P::stage_values_tail(&pt.w, &pt.p, &mut phi_ns, &mut g_ns);
+        close(c_ns, c, "tail stage cost");
         for (a, b) in phi_ns.iter().zip(&phi) {
-            close(*a, *b, "no-soft phi");
+            close(*a, *b, "tail phi");
         }
         let (mut grad, mut jac, mut gj) = (vec![0.0; nw], vec![0.0; nx * nw], vec![0.0; ng * nw]);
-        let (mut grad_ns, mut jac_ns) = (vec![0.0; nw], vec![0.0; nx * nw]);
+        let (mut grad_ns, mut jac_ns, mut gj_ns) = (vec![0.0; nw], vec![0.0; nx * nw], vec![0.0; nt * nw]);
         P::stage_jacobians(&pt.w, &pt.p, &mut grad, &mut jac, &mut gj);
-        P::stage_jacobians_no_soft(&pt.w, &pt.p, &mut grad_ns, &mut jac_ns);
+        P::stage_jacobians_tail(&pt.w, &pt.p, &mut grad_ns, &mut jac_ns, &mut gj_ns);
         for (a, b) in grad_ns.iter().zip(&grad).chain(jac_ns.iter().zip(&jac)) {
-            close(*a, *b, "no-soft first derivatives");
+            close(*a, *b, "tail first derivatives");
         }
         let (mut h, mut h_ns) = (vec![0.0; nw * nw], vec![0.0; nw * nw]);
         P::stage_hessian(&pt.w, &pt.p, &pt.lam_phi, &vec![0.0; ng], &mut h);
-        P::stage_hessian_no_soft(&pt.w, &pt.p, &pt.lam_phi, &mut h_ns);
+        P::stage_hessian_tail(&pt.w, &pt.p, &pt.lam_phi, &vec![0.0; nt], &mut h_ns);
         for (a, b) in h_ns.iter().zip(&h) {
-            close(*a, *b, "no-soft Hessian");
+            close(*a, *b, "tail Hessian at zero soft-row multipliers");
         }
-        // Its pattern: every nonzero it writes is listed, and the list is part of HESS_NZ.
-        for (i, &v) in h_ns.iter().enumerate() {
+        let mut h_t = vec![0.0; nw * nw];
+        P::stage_hessian_tail(&pt.w, &pt.p, &pt.lam_phi, &pt.lam_g[..nt], &mut h_t);
+        for (i, &v) in h_t.iter().enumerate() {
             let (r, c) = ((i / nw).max(i % nw) as u16, (i / nw).min(i % nw) as u16);
-            assert!(v == 0.0 || P::HESS_NO_SOFT_NZ.contains(&(r, c)), "unlisted no-soft entry {r},{c}");
+            assert!(v == 0.0 || P::HESS_TAIL_NZ.contains(&(r, c)), "unlisted tail entry {r},{c}");
         }
     }
 }
 
 #[test]
-fn fetch_seed_no_soft_kernels_equal_the_full_ones_without_soft_rows() {
-    check_no_soft::<FetchSeed>(31);
+fn fetch_seed_tail_kernels_share_cost_and_dynamics() {
+    check_tail_shares::<FetchSeed>(31);
 }
 
 #[test]
-fn tiago_no_soft_kernels_equal_the_full_ones_without_soft_rows() {
-    check_no_soft::<Tiago>(32);
+fn tiago_tail_kernels_share_cost_and_dynamics() {
+    check_tail_shares::<Tiago>(32);
 }

@@ -106,9 +106,14 @@ pub fn stage_w<P: Ocp>(sol: &Solution, k: usize) -> Vec<f64> {
 /// Objective J recomputed with the kernels.
 pub fn objective<P: Ocp>(inst: &Instance, sol: &Solution) -> f64 {
     let mut j = 0.0;
-    let (mut phi, mut g) = (vec![0.0; P::NX], vec![0.0; P::NG]);
+    let (mut phi, mut g) = (vec![0.0; P::NX], vec![0.0; P::NG.max(P::NG_TAIL)]);
     for k in 0..P::N {
-        j += P::stage_values(&stage_w::<P>(sol, k), &stage_params::<P>(inst, k), &mut phi, &mut g);
+        let (w, p) = (stage_w::<P>(sol, k), stage_params::<P>(inst, k));
+        j += if k < P::M {
+            P::stage_values(&w, &p, &mut phi, &mut g[..P::NG])
+        } else {
+            P::stage_values_tail(&w, &p, &mut phi, &mut g[..P::NG_TAIL])
+        };
     }
     j += P::terminal_value(&sol.x[P::N * P::NX..], &stage_params::<P>(inst, P::N));
     j + P::G_SOFT_WEIGHT * sol.sigma.iter().map(|s| s * s).sum::<f64>()
@@ -119,23 +124,33 @@ pub fn objective<P: Ocp>(inst: &Instance, sol: &Solution) -> f64 {
 /// stationarity of the Lagrangian, the implied bound multipliers `z_l - z_u = grad L` being
 /// complementary to their bounds. Returns the largest violation.
 pub fn check_first_order<P: Ocp>(inst: &Instance, sol: &Solution) -> f64 {
-    let (n, nx, nw, ng) = (P::N, P::NX, P::NW, P::NG);
+    let (n, nx, nw) = (P::N, P::NX, P::NW);
+    let ng_max = P::NG.max(P::NG_TAIL);
     let mut worst = 0.0f64;
     for i in 0..nx {
         worst = worst.max((sol.x[i] - inst.x0[i]).abs());
     }
     let mut phi = vec![0.0; nx];
-    let mut g = vec![0.0; ng];
+    let mut g = vec![0.0; ng_max];
     let mut grad = vec![0.0; nw];
     let mut jphi = vec![0.0; nx * nw];
-    let mut jg = vec![0.0; ng * nw];
+    let mut jg = vec![0.0; ng_max * nw];
+    // Stage k's soft rows: the CBF rows (k < M), then the clearance rows, stage-major.
+    let m = P::M.min(n);
+    let soft_at = |k: usize| if k < m { k * P::NG } else { m * P::NG + (k - m) * P::NG_TAIL };
     // Gradient of the Lagrangian per variable: stage k's block, then x_N.
     let mut gl = vec![0.0; n * nw + nx];
     for k in 0..n {
         let w = stage_w::<P>(sol, k);
         let p = stage_params::<P>(inst, k);
-        P::stage_values(&w, &p, &mut phi, &mut g);
-        P::stage_jacobians(&w, &p, &mut grad, &mut jphi, &mut jg);
+        let (r0, ng) = (soft_at(k), if k < P::M { P::NG } else { P::NG_TAIL });
+        if k < P::M {
+            P::stage_values(&w, &p, &mut phi, &mut g[..ng]);
+            P::stage_jacobians(&w, &p, &mut grad, &mut jphi, &mut jg[..ng * nw]);
+        } else {
+            P::stage_values_tail(&w, &p, &mut phi, &mut g[..ng]);
+            P::stage_jacobians_tail(&w, &p, &mut grad, &mut jphi, &mut jg[..ng * nw]);
+        }
         for i in 0..nx {
             worst = worst.max((phi[i] - sol.x[(k + 1) * nx + i]).abs());
         }
@@ -144,25 +159,21 @@ pub fn check_first_order<P: Ocp>(inst: &Instance, sol: &Solution) -> f64 {
             for a in 0..nx {
                 r += jphi[a * nw + i] * sol.lam[k * nx + a];
             }
-            if k < P::M {
-                for j in 0..ng {
-                    r -= jg[j * nw + i] * sol.y[k * ng + j];
-                }
+            for j in 0..ng {
+                r -= jg[j * nw + i] * sol.y[r0 + j];
             }
             gl[k * nw + i] += r;
         }
         for a in 0..nx {
             gl[(k + 1) * nw + a] -= sol.lam[k * nx + a];
         }
-        if k < P::M {
-            for j in 0..ng {
-                let (s, y) = (sol.sigma[k * ng + j], sol.y[k * ng + j]);
-                worst = worst.max((2.0 * P::G_SOFT_WEIGHT * s - y).abs());
-                worst = worst.max((-y).max(0.0));
-                let row = g[j] + s;
-                worst = worst.max((-row).max(0.0));
-                worst = worst.max((y * row).abs());
-            }
+        for j in 0..ng {
+            let (s, y) = (sol.sigma[r0 + j], sol.y[r0 + j]);
+            worst = worst.max((2.0 * P::G_SOFT_WEIGHT * s - y).abs());
+            worst = worst.max((-y).max(0.0));
+            let row = g[j] + s;
+            worst = worst.max((-row).max(0.0));
+            worst = worst.max((y * row).abs());
         }
         for i in 0..nw {
             if k == 0 && i < nx {
@@ -238,11 +249,12 @@ pub fn flatten(v: &serde_json::Value) -> Vec<f64> {
     }
 }
 
-/// `[n_obs][M]` obstacle-major (files) to the solvers' `[M][NG]` stage-major layout.
+/// `[n_obs][M]` obstacle-major (files) to the solvers' `[M][NG]` stage-major layout, followed
+/// by zeros for the clearance rows of the stages past the CBF stages (`[N - M][NG_TAIL]`).
 pub fn cbf_to_stage_major<P: Ocp>(v: &[f64]) -> Vec<f64> {
     let (m, ng) = (P::M, P::NG);
     assert_eq!(v.len(), m * ng, "cbf slack size");
-    let mut out = vec![0.0; m * ng];
+    let mut out = vec![0.0; m * ng + (P::N - m) * P::NG_TAIL];
     for j in 0..ng {
         for k in 0..m {
             out[k * ng + j] = v[j * m + k];

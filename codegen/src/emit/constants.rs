@@ -191,6 +191,7 @@ fn solver_defaults(problem: &Problem) -> Result<TokenStream, EmitError> {
 fn size_items(sz: Sizes, dt: &TokenStream, tuning: &Tuning) -> TokenStream {
     let (n, nx, nu, ns, nw) = (lit(sz.n), lit(sz.nx), lit(sz.nu), lit(sz.ns), lit(sz.nw));
     let (nobs, ng, m, np) = (lit(sz.nobs), lit(sz.ng), lit(sz.m), lit(sz.np));
+    let ng_tail = lit(sz.ng_tail);
     let (p_xref, p_obs, p_obs_next) = (lit(sz.p_xref), lit(sz.p_obs), lit(sz.p_obs_next));
     let (obs_dim, nbody, nt, p_target) = (lit(sz.obs_dim), lit(sz.nbody), lit(sz.nt), lit(sz.p_target));
     let Tuning { ntune, p_tune, names: tuning_names, defaults: tuning_defaults, kinds: tuning_kinds } =
@@ -215,6 +216,8 @@ fn size_items(sz: Sizes, dt: &TokenStream, tuning: &Tuning) -> TokenStream {
             pub const NG: usize = #ng;
             /// Stages `0..M` that carry the CBF rows.
             pub const M: usize = #m;
+            /// Clearance rows per stage on the stages `M..N` (one per clearance body, or none).
+            pub const NG_TAIL: usize = #ng_tail;
             /// Parameters per stage: `[xref (NX), o_k (OBS_DIM NOBS), o_{k+1} (OBS_DIM NOBS), target (NT), tuning (NTUNE)]`.
             pub const NP: usize = #np;
             /// Offset of `xref` in the stage parameters.
@@ -316,7 +319,8 @@ struct Sparsity {
     g_jac: Vec<TokenStream>,
     cost_grad: Vec<Literal>,
     hess: Vec<TokenStream>,
-    hess_no_soft: Vec<TokenStream>,
+    g_tail_jac: Vec<TokenStream>,
+    hess_tail: Vec<TokenStream>,
     terminal_grad: Vec<Literal>,
     terminal_hess: Vec<TokenStream>,
 }
@@ -354,13 +358,15 @@ impl Sparsity {
         let phi_jac_nz = pattern(&funcs.phi_jac, sz.nw, false);
         let g_jac_nz = pattern(&funcs.g_jac, sz.nw.max(1), false);
         let hess_nz = pattern(&funcs.hess, sz.nw, true);
-        let hess_ns_nz = pattern(&funcs.hess_no_soft, sz.nw, true);
+        let g_tail_jac_nz = pattern(&funcs.g_tail_jac, sz.nw.max(1), false);
+        let hess_tail_nz = pattern(&funcs.hess_tail, sz.nw, true);
         let thess_nz = pattern(&funcs.terminal_hess, sz.nx, true);
         let count_nz = |ids: &[Id]| ids.iter().filter(|&&id| !g.is_zero(id)).count();
         stats.blocks = vec![
             ("cost gradient".into(), count_nz(&funcs.cost_grad), sz.nw),
             ("dynamics Jacobian".into(), count_nz(&funcs.phi_jac), sz.nx * sz.nw),
             ("CBF Jacobian".into(), count_nz(&funcs.g_jac), sz.ng * sz.nw),
+            ("clearance-row Jacobian".into(), count_nz(&funcs.g_tail_jac), sz.ng_tail * sz.nw),
             ("Lagrangian Hessian".into(), count_nz(&funcs.hess), sz.nw * sz.nw),
             ("terminal gradient".into(), count_nz(&funcs.terminal_grad), sz.nx),
             ("terminal Hessian".into(), count_nz(&funcs.terminal_hess), sz.nx * sz.nx),
@@ -370,7 +376,8 @@ impl Sparsity {
             g_jac: pairs(&g_jac_nz),
             cost_grad: singles(&funcs.cost_grad),
             hess: pairs(&hess_nz),
-            hess_no_soft: pairs(&hess_ns_nz),
+            g_tail_jac: pairs(&g_tail_jac_nz),
+            hess_tail: pairs(&hess_tail_nz),
             terminal_grad: singles(&funcs.terminal_grad),
             terminal_hess: pairs(&thess_nz),
         }
@@ -378,9 +385,11 @@ impl Sparsity {
 
     /// The sparsity tables.
     fn items(&self) -> TokenStream {
-        let Sparsity { phi_jac, g_jac, cost_grad, hess, hess_no_soft, terminal_grad, terminal_hess } = self;
+        let Sparsity { phi_jac, g_jac, cost_grad, hess, g_tail_jac, hess_tail, terminal_grad, terminal_hess } =
+            self;
         let (n_phi_jac, n_g_jac, n_cost_grad) = (lit(phi_jac.len()), lit(g_jac.len()), lit(cost_grad.len()));
-        let (n_hess, n_hess_ns) = (lit(hess.len()), lit(hess_no_soft.len()));
+        let (n_hess, n_g_tail_jac, n_hess_tail) =
+            (lit(hess.len()), lit(g_tail_jac.len()), lit(hess_tail.len()));
         let (n_tgrad, n_thess) = (lit(terminal_grad.len()), lit(terminal_hess.len()));
         quote! {
             /// Structural nonzeros `(row, col)` of `d phi / d w`.
@@ -391,9 +400,11 @@ impl Sparsity {
             pub const COST_GRAD_NZ: [u16; #n_cost_grad] = [#(#cost_grad),*];
             /// Structural nonzeros `(row, col)`, lower triangle, of the stage Lagrangian Hessian.
             pub const HESS_NZ: [(u16, u16); #n_hess] = [#(#hess),*];
+            /// Structural nonzeros `(row, col)` of `d g_tail / d w` (the stages past the CBF stages).
+            pub const G_TAIL_JAC_NZ: [(u16, u16); #n_g_tail_jac] = [#(#g_tail_jac),*];
             /// Structural nonzeros `(row, col)`, lower triangle, of the Hessian of the stages
-            /// without soft rows (`stage_hessian_no_soft`; a subset of `HESS_NZ`).
-            pub const HESS_NO_SOFT_NZ: [(u16, u16); #n_hess_ns] = [#(#hess_no_soft),*];
+            /// past the CBF stages (`stage_hessian_tail`).
+            pub const HESS_TAIL_NZ: [(u16, u16); #n_hess_tail] = [#(#hess_tail),*];
             /// Structural nonzeros of the terminal cost gradient.
             pub const TERMINAL_GRAD_NZ: [u16; #n_tgrad] = [#(#terminal_grad),*];
             /// Structural nonzeros `(row, col)`, lower triangle, of the terminal cost Hessian.

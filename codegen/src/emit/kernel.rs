@@ -164,6 +164,18 @@ impl Body<'_> {
                 let (a, _) = self.expr(a);
                 (quote!(::mpc_runtime::math::wrap_angle(#a)), PREC_ATOM)
             }
+            Node::Exp(a) => {
+                let (a, _) = self.expr(a);
+                (quote!(::mpc_runtime::math::exp(#a)), PREC_ATOM)
+            }
+            Node::Ln(a) => {
+                let (a, _) = self.expr(a);
+                (quote!(::mpc_runtime::math::ln(#a)), PREC_ATOM)
+            }
+            Node::Recip(a) => {
+                let a = self.operand(a, PREC_UNARY);
+                (quote!(1.0 / #a), PREC_PRODUCT)
+            }
         }
     }
 
@@ -339,6 +351,8 @@ fn statements(
             Node::Mul(..) => ops.mul += 1,
             Node::Neg(_) => ops.neg += 1,
             Node::Wrap(_) => ops.wrap += 1,
+            Node::Exp(_) | Node::Ln(_) => ops.elementary += 1,
+            Node::Recip(_) => ops.div += 1,
             Node::Sin(a) | Node::Cos(a) => {
                 if let Some(&(Some(s), Some(c))) = trig_pairs.get(&a) {
                     if body.bound.contains_key(&id) {

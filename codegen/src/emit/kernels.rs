@@ -1,5 +1,5 @@
-//! The kernels of the stage functions (values, first and second derivatives, with and without
-//! the soft rows, and the terminal cost's), their `kernels` module and the `Ocp` methods that
+//! The kernels of the stage functions (values, first and second derivatives, of the CBF stages
+//! and of the stages past them, and the terminal cost's), their `kernels` module and the `Ocp` methods that
 //! forward to them.
 
 use proc_macro2::TokenStream;
@@ -38,7 +38,7 @@ pub(super) fn kernels(
     let module = quote! {
         /// The kernels on fixed-size arrays: straight-line code, no allocation, no panic.
         pub mod kernels {
-            use super::{NG, NP, NW, NX};
+            use super::{NG, NG_TAIL, NP, NW, NX};
 
             #(#helpers)*
 
@@ -105,35 +105,47 @@ fn stage_kernels(funcs: &StageFunctions) -> [KernelDef; 9] {
             writes: block("hess", &funcs.hess, sz.nw, "w_at"),
         },
         KernelDef {
-            name: "stage_values_no_soft".into(),
-            doc: "`stage_values` of a stage without soft rows (`k >= M`): writes `phi(w)`, returns the stage cost.".into(),
-            params: vec![Param::input("w", Arg::W, "NW"), Param::input("p", Arg::P, "NP"), Param::output("phi", "NX")],
+            name: "stage_values_tail".into(),
+            doc: "`stage_values` of a stage past the CBF stages (`k >= M`): writes `phi(w)` and the clearance rows `g_tail(w, p)`, returns the stage cost.".into(),
+            params: vec![
+                Param::input("w", Arg::W, "NW"),
+                Param::input("p", Arg::P, "NP"),
+                Param::output("phi", "NX"),
+                Param::output("g", "NG_TAIL"),
+            ],
             ret: Some(funcs.cost),
-            writes: flat("phi", &funcs.phi),
+            writes: [flat("phi", &funcs.phi), flat("g", &funcs.g_tail)].concat(),
         },
         KernelDef {
-            name: "stage_jacobians_no_soft".into(),
-            doc: "`stage_jacobians` of a stage without soft rows: cost gradient and `d phi / d w`.".into(),
+            name: "stage_jacobians_tail".into(),
+            doc: "`stage_jacobians` of a stage past the CBF stages: cost gradient, `d phi / d w` and `d g_tail / d w` (row-major).".into(),
             params: vec![
                 Param::input("w", Arg::W, "NW"),
                 Param::input("p", Arg::P, "NP"),
                 Param::output("grad", "NW"),
                 Param::output("phi_jac", "NX * NW"),
+                Param::output("g_jac", "NG_TAIL * NW"),
             ],
             ret: None,
-            writes: [flat("grad", &funcs.cost_grad), block("phi_jac", &funcs.phi_jac, sz.nw, "w_at")].concat(),
+            writes: [
+                flat("grad", &funcs.cost_grad),
+                block("phi_jac", &funcs.phi_jac, sz.nw, "w_at"),
+                block("g_jac", &funcs.g_tail_jac, sz.nw, "w_at"),
+            ]
+            .concat(),
         },
         KernelDef {
-            name: "stage_hessian_no_soft".into(),
-            doc: "Hessian of `l + lam_phi' phi` (a stage without soft rows; row-major, both triangles).".into(),
+            name: "stage_hessian_tail".into(),
+            doc: "Hessian of `l + lam_phi' phi + lam_g' g_tail` (a stage past the CBF stages; row-major, both triangles).".into(),
             params: vec![
                 Param::input("w", Arg::W, "NW"),
                 Param::input("p", Arg::P, "NP"),
                 Param::input("lam_phi", Arg::LamPhi, "NX"),
+                Param::input("lam_g", Arg::LamG, "NG_TAIL"),
                 Param::output("hess", "NW * NW"),
             ],
             ret: None,
-            writes: block("hess", &funcs.hess_no_soft, sz.nw, "w_at"),
+            writes: block("hess", &funcs.hess_tail, sz.nw, "w_at"),
         },
         KernelDef {
             name: "terminal_value".into(),

@@ -80,6 +80,10 @@ pub struct OpCount {
     pub trig: usize,
     /// `wrap_angle` calls.
     pub wrap: usize,
+    /// Divisions.
+    pub div: usize,
+    /// `exp` and `ln` calls.
+    pub elementary: usize,
 }
 
 impl std::fmt::Display for OpCount {
@@ -88,7 +92,12 @@ impl std::fmt::Display for OpCount {
             f,
             "{} add/sub, {} mul, {} neg, {} trig, {} wrap",
             self.add, self.mul, self.neg, self.trig, self.wrap
-        )
+        )?;
+        // Only problems with smooth clearance rows have these; the others' headers read as before.
+        if self.div + self.elementary > 0 {
+            write!(f, ", {} div, {} exp/ln", self.div, self.elementary)?;
+        }
+        Ok(())
     }
 }
 
@@ -159,6 +168,7 @@ fn ocp_type(
                 const NOBS: usize = NOBS;
                 const NG: usize = NG;
                 const M: usize = M;
+                const NG_TAIL: usize = NG_TAIL;
                 const NP: usize = NP;
                 const P_XREF: usize = P_XREF;
                 const P_OBS: usize = P_OBS;
@@ -189,7 +199,8 @@ fn ocp_type(
                 const G_JAC_NZ: &'static [(u16, u16)] = &G_JAC_NZ;
                 const COST_GRAD_NZ: &'static [u16] = &COST_GRAD_NZ;
                 const HESS_NZ: &'static [(u16, u16)] = &HESS_NZ;
-                const HESS_NO_SOFT_NZ: &'static [(u16, u16)] = &HESS_NO_SOFT_NZ;
+                const G_TAIL_JAC_NZ: &'static [(u16, u16)] = &G_TAIL_JAC_NZ;
+                const HESS_TAIL_NZ: &'static [(u16, u16)] = &HESS_TAIL_NZ;
                 const TERMINAL_GRAD_NZ: &'static [u16] = &TERMINAL_GRAD_NZ;
                 const TERMINAL_HESS_NZ: &'static [(u16, u16)] = &TERMINAL_HESS_NZ;
                 #(#trait_fns)*

@@ -20,7 +20,12 @@ pub(super) const OBSTACLE_KEYS: &[&str] = &[
     "points",
     "dimension",
     "sphere_margin",
+    "clearance_rows",
+    "clearance_smoothing",
 ];
+/// The default smoothing length of the clearance rows' soft minimum (m).
+pub(crate) const DEFAULT_SMOOTHING: f64 = 0.005;
+
 pub(super) const POINT_KEYS: &[&str] = &["name", "x", "y", "radius"];
 
 impl<'a, 'n> Decoder<'a, 'n> {
@@ -127,6 +132,12 @@ impl<'a, 'n> Decoder<'a, 'n> {
             None => Some(2),
         };
         let sphere_margin = self.ctx.opt_num(&f, "sphere_margin", MARGIN).map(|v| v.unwrap_or(0.0));
+        let clearance_smoothing =
+            self.ctx.opt_num(&f, "clearance_smoothing", DISTANCE).map(|v| v.unwrap_or(DEFAULT_SMOOTHING));
+        let clearance_rows = match f.get("clearance_rows") {
+            Some(n) => self.ctx.boolean(n),
+            None => Some(true),
+        };
         Some(Obstacles {
             count: count? as usize,
             d_safe: d_safe?,
@@ -137,6 +148,8 @@ impl<'a, 'n> Decoder<'a, 'n> {
             points: points?,
             dimension: dimension? as usize,
             sphere_margin: sphere_margin?,
+            clearance_rows: clearance_rows?,
+            clearance_smoothing: clearance_smoothing?,
         })
     }
 

@@ -8,18 +8,15 @@ use crate::problem::Ocp;
 impl<P: Ocp> Solver<P> {
     /// Objective `J` of an iterate (no barrier terms) and, into `self.phi`/`self.g`, its values.
     pub(super) fn eval_values(&mut self, which_trial: bool) -> f64 {
-        let (n, nw, nx, np, ng) = (P::N, P::NW, P::NX, P::NP, P::NG);
+        let (n, nw, nx, np) = (P::N, P::NW, P::NX, P::NP);
         let it = if which_trial { &self.trial } else { &self.it };
         let mut j = 0.0;
         for k in 0..n {
             let w = &it.v[k * nw..(k + 1) * nw];
             let pk = &self.p[k * np..(k + 1) * np];
             let phi = &mut self.phi[k * nx..(k + 1) * nx];
-            let c = if k < P::M {
-                P::stage_values(w, pk, phi, &mut self.g[k * ng..(k + 1) * ng])
-            } else {
-                P::stage_values_no_soft(w, pk, phi)
-            };
+            let g = &mut self.g[Self::soft_at(k)..Self::soft_at(k) + Self::rows_at(k)];
+            let c = Self::values_at(k, w, pk, phi, g);
             let c = c * self.scale;
             self.cost[k] = c;
             j += c;
@@ -95,25 +92,25 @@ impl<P: Ocp> Solver<P> {
     /// First derivatives at `self.it`: the gradient, and the Jacobians packed per component.
     pub(super) fn eval_jacobians(&mut self) {
         let (n, nw, nx, np) = (P::N, P::NW, P::NX, P::NP);
-        let (jl, gl) = (self.structure.j_len, self.structure.g_len);
+        let jl = self.structure.j_len;
         for k in 0..n {
             let w = &self.it.v[k * nw..(k + 1) * nw];
             let pk = &self.p[k * np..(k + 1) * np];
+            let (f, g0) = (Self::family(k), self.gc_at(k));
             let grad = &mut self.grad[k * nw..(k + 1) * nw];
+            let jg = &mut self.jg_dense[..Self::rows_at(k) * nw];
             if k < P::M {
-                P::stage_jacobians(w, pk, grad, &mut self.jphi_dense, &mut self.jg_dense);
+                P::stage_jacobians(w, pk, grad, &mut self.jphi_dense, jg);
             } else {
-                P::stage_jacobians_no_soft(w, pk, grad, &mut self.jphi_dense);
+                P::stage_jacobians_tail(w, pk, grad, &mut self.jphi_dense, jg);
             }
             let jc = &mut self.jc[k * jl..(k + 1) * jl];
             for &(dst, src) in &self.structure.jac_gather {
                 jc[dst] = self.jphi_dense[src];
             }
-            if k < P::M {
-                let gc = &mut self.gc[k * gl..(k + 1) * gl];
-                for &(dst, src) in &self.structure.g_gather {
-                    gc[dst] = self.jg_dense[src];
-                }
+            let gc = &mut self.gc[g0..g0 + self.structure.g_len[f]];
+            for &(dst, src) in &self.structure.g_gather[f] {
+                gc[dst] = self.jg_dense[src];
             }
         }
         P::terminal_gradient(
@@ -132,7 +129,7 @@ impl<P: Ocp> Solver<P> {
     /// Hessians of the Lagrangian at `self.it` (`lam_phi = lam_k`, `lam_g = -y`), packed per
     /// component.
     pub(super) fn eval_hessians(&mut self) {
-        let (n, nw, nx, np, ng) = (P::N, P::NW, P::NX, P::NP, P::NG);
+        let (n, nw, nx, np) = (P::N, P::NW, P::NX, P::NP);
         let hl = self.structure.h_len;
         for k in 0..n {
             let w = &self.it.v[k * nw..(k + 1) * nw];
@@ -148,18 +145,19 @@ impl<P: Ocp> Solver<P> {
                 }
                 &self.lam_unscaled[..]
             };
-            // Stages without soft rows use their own kernel and dense buffer: it writes fewer
-            // entries, and the entries outside its smaller pattern are never written (zero).
+            // The stages past the CBF stages use their own kernel and dense buffer: each writes
+            // its own pattern, and a stage's packed entries outside it are never written (zero).
+            let (r0, nr) = (Self::soft_at(k), Self::rows_at(k));
+            let lg = &mut self.trial_g[..nr];
+            for (l, y) in lg.iter_mut().zip(&self.it.y[r0..r0 + nr]) {
+                *l = -y / sf;
+            }
             let (dense, gather) = if k < P::M {
-                let lg = &mut self.trial_g;
-                for j in 0..ng {
-                    lg[j] = -self.it.y[k * ng + j] / sf;
-                }
                 P::stage_hessian(w, pk, lam, lg, &mut self.hess_dense);
                 (&self.hess_dense, &self.structure.hess_gather)
             } else {
-                P::stage_hessian_no_soft(w, pk, lam, &mut self.hess_dense_no_soft);
-                (&self.hess_dense_no_soft, &self.structure.hess_gather_no_soft)
+                P::stage_hessian_tail(w, pk, lam, lg, &mut self.hess_dense_tail);
+                (&self.hess_dense_tail, &self.structure.hess_gather_tail)
             };
             let hc = &mut self.hc[k * hl..(k + 1) * hl];
             if sf == 1.0 {

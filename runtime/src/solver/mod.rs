@@ -189,11 +189,12 @@ pub struct Solver<P: Ocp> {
     jphi_dense: Vec<f64>,
     jg_dense: Vec<f64>,
     hess_dense: Vec<f64>,
-    /// The stage Hessian kernel's output for the stages without soft rows.
-    hess_dense_no_soft: Vec<f64>,
+    /// The stage Hessian kernel's output for the stages past the CBF stages.
+    hess_dense_tail: Vec<f64>,
     hterm_dense: Vec<f64>,
     /// Packed per-component blocks of every stage: dynamics Jacobians (`N j_len`), soft-row
-    /// Jacobians (`M g_len`), stage Hessians (`N h_len`) and the terminal Hessian (`p_len`).
+    /// Jacobians (`M g_len[0] + (N - M) g_len[1]`, see [`Solver::gc_at`]), stage Hessians
+    /// (`N h_len`) and the terminal Hessian (`p_len`).
     jc: Vec<f64>,
     gc: Vec<f64>,
     hc: Vec<f64>,
@@ -291,7 +292,65 @@ impl<P: Ocp> Default for Solver<P> {
 
 impl<P: Ocp> Solver<P> {
     const NV: usize = P::N * P::NW + P::NX;
-    const NSOFT: usize = P::M * P::NG;
+    /// Stages that carry the CBF rows (`M`, within the horizon).
+    const MH: usize = if P::M < P::N { P::M } else { P::N };
+    /// Soft rows of the whole horizon: the CBF rows of the stages `0..M`, then the clearance
+    /// rows of the stages `M..N`, stage-major.
+    const NSOFT: usize = Self::MH * P::NG + (P::N - Self::MH) * P::NG_TAIL;
+    /// The most soft rows of one stage.
+    const NG_MAX: usize = if P::NG > P::NG_TAIL { P::NG } else { P::NG_TAIL };
+    /// The soft-row family of stage `k`: 0 for the CBF rows (`k < M`), 1 for the clearance rows.
+    #[inline(always)]
+    pub(crate) const fn family(k: usize) -> usize {
+        if k < P::M {
+            0
+        } else {
+            1
+        }
+    }
+
+    /// Soft rows of stage `k`.
+    #[inline(always)]
+    pub(crate) const fn rows_at(k: usize) -> usize {
+        if k < P::M {
+            P::NG
+        } else {
+            P::NG_TAIL
+        }
+    }
+
+    /// Index of stage `k`'s first soft row in the soft-row vectors (`t`, `y`, `sigma`, `g`, ...).
+    #[inline(always)]
+    pub(crate) const fn soft_at(k: usize) -> usize {
+        if k < Self::MH {
+            k * P::NG
+        } else {
+            Self::MH * P::NG + (k - Self::MH) * P::NG_TAIL
+        }
+    }
+
+    /// The stage values of stage `k` with its family's kernel: `phi(w)` and the stage's soft
+    /// rows (`g`: [`Solver::rows_at`] entries), the stage cost returned.
+    #[inline(always)]
+    pub(crate) fn values_at(k: usize, w: &[f64], p: &[f64], phi: &mut [f64], g: &mut [f64]) -> f64 {
+        if k < P::M {
+            P::stage_values(w, p, phi, g)
+        } else {
+            P::stage_values_tail(w, p, phi, g)
+        }
+    }
+
+    /// Offset of stage `k`'s packed soft-row Jacobian blocks in `gc`.
+    #[inline(always)]
+    pub(crate) fn gc_at(&self, k: usize) -> usize {
+        let st = &self.structure;
+        if k < Self::MH {
+            k * st.g_len[0]
+        } else {
+            Self::MH * st.g_len[0] + (k - Self::MH) * st.g_len[1]
+        }
+    }
+
     /// Speed-norm rows: one per stage with [`Ocp::SPEED_NORM`], else none.
     const NNORM: usize = if Self::SPEED.is_some() { P::N } else { 0 };
     /// [`Ocp::SPEED_NORM`] when it names two distinct controls of `w` and a finite positive limit
@@ -392,7 +451,7 @@ impl<P: Ocp> Solver<P> {
     }
 
     fn build(settings: Settings) -> Self {
-        let (n, nx, nw, ng) = (P::N, P::NX, P::NW, P::NG);
+        let (n, nx, nw) = (P::N, P::NX, P::NW);
         let nq = nw - nx;
         let nv = Self::NV;
         let mut lo = vec![f64::NEG_INFINITY; nv];
@@ -445,12 +504,12 @@ impl<P: Ocp> Solver<P> {
             g: vec![0.0; Self::NSOFT],
             grad: vec![0.0; nv],
             jphi_dense: vec![0.0; nx * nw],
-            jg_dense: vec![0.0; ng * nw],
+            jg_dense: vec![0.0; Self::NG_MAX * nw],
             hess_dense: vec![0.0; nw * nw],
-            hess_dense_no_soft: vec![0.0; nw * nw],
+            hess_dense_tail: vec![0.0; nw * nw],
             hterm_dense: vec![0.0; nx * nx],
             jc: vec![0.0; n * structure.j_len],
-            gc: vec![0.0; P::M.min(n) * structure.g_len],
+            gc: vec![0.0; Self::MH * structure.g_len[0] + (n - Self::MH) * structure.g_len[1]],
             hc: vec![0.0; n * structure.h_len],
             hterm: vec![0.0; structure.p_len],
             bsig: vec![0.0; nv],
@@ -479,7 +538,7 @@ impl<P: Ocp> Solver<P> {
             dx0: vec![0.0; nx],
             rti_ready: false,
             rti_report: Report::invalid(),
-            jdw: vec![0.0; ng],
+            jdw: vec![0.0; Self::NG_MAX],
             dv: vec![0.0; nv],
             dsigma: vec![0.0; Self::NSOFT],
             dt: vec![0.0; Self::NSOFT],
@@ -489,7 +548,7 @@ impl<P: Ocp> Solver<P> {
             dzu: vec![0.0; nv],
             lam_new: vec![0.0; n * nx],
             trial_phi: vec![0.0; nx],
-            trial_g: vec![0.0; ng],
+            trial_g: vec![0.0; Self::NG_MAX],
             reg_last: 0.0,
             x0_outside: 0,
             scale: 1.0,
@@ -593,7 +652,7 @@ impl<P: Ocp> Solver<P> {
             &self.jphi_dense,
             &self.jg_dense,
             &self.hess_dense,
-            &self.hess_dense_no_soft,
+            &self.hess_dense_tail,
             &self.hterm_dense,
             &self.jc,
             &self.gc,
@@ -926,7 +985,7 @@ pub(crate) mod tests {
         const G_JAC_NZ: &'static [(u16, u16)] = &[];
         const COST_GRAD_NZ: &'static [u16] = &[0, 1];
         const HESS_NZ: &'static [(u16, u16)] = &[(0, 0), (1, 1)];
-        const HESS_NO_SOFT_NZ: &'static [(u16, u16)] = &[(0, 0), (1, 1)];
+        const HESS_TAIL_NZ: &'static [(u16, u16)] = &[(0, 0), (1, 1)];
         const TERMINAL_GRAD_NZ: &'static [u16] = &[0];
         const TERMINAL_HESS_NZ: &'static [(u16, u16)] = &[(0, 0)];
         fn stage_values(w: &[f64], p: &[f64], phi: &mut [f64], _g: &mut [f64]) -> f64 {
@@ -943,14 +1002,14 @@ pub(crate) mod tests {
             h[0] = 2.0;
             h[3] = 2.0;
         }
-        fn stage_values_no_soft(w: &[f64], p: &[f64], phi: &mut [f64]) -> f64 {
-            Self::stage_values(w, p, phi, &mut [])
+        fn stage_values_tail(w: &[f64], p: &[f64], phi: &mut [f64], g: &mut [f64]) -> f64 {
+            Self::stage_values(w, p, phi, g)
         }
-        fn stage_jacobians_no_soft(w: &[f64], p: &[f64], grad: &mut [f64], jac: &mut [f64]) {
-            Self::stage_jacobians(w, p, grad, jac, &mut [])
+        fn stage_jacobians_tail(w: &[f64], p: &[f64], grad: &mut [f64], jac: &mut [f64], g: &mut [f64]) {
+            Self::stage_jacobians(w, p, grad, jac, g)
         }
-        fn stage_hessian_no_soft(w: &[f64], p: &[f64], l: &[f64], h: &mut [f64]) {
-            Self::stage_hessian(w, p, l, &[], h)
+        fn stage_hessian_tail(w: &[f64], p: &[f64], l: &[f64], lg: &[f64], h: &mut [f64]) {
+            Self::stage_hessian(w, p, l, lg, h)
         }
         fn terminal_value(x: &[f64], p: &[f64]) -> f64 {
             (x[0] - p[0]).powi(2)

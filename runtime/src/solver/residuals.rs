@@ -172,7 +172,8 @@ impl<P: Ocp> Solver<P> {
     /// the result is the same to the bit.
     #[inline(always)]
     pub(super) fn run_stationarity<S: Shape>(&mut self, k: usize, run: Run, shape: S) {
-        let (nx, ng) = (P::NX, P::NG);
+        let nx = P::NX;
+        let (f, g0) = (Self::family(k), self.gc_at(k));
         let st = &self.structure;
         let (m, nl) = (shape.m(), shape.nl());
         let cnt = run.count;
@@ -180,17 +181,13 @@ impl<P: Ocp> Solver<P> {
         let vars_all = &st.vars[run.v_off..][..cnt * nl];
         let lam = &self.it.lam[k * nx..(k + 1) * nx];
         let res = &mut self.res[..P::NW];
-        let y = &self.it.y[(k * ng).min(self.it.y.len())..];
+        let y = &self.it.y[Self::soft_at(k).min(self.it.y.len())..];
         for s in 0..cnt {
             let vars = &vars_all[s * nl..(s + 1) * nl];
             let blk = &jc[s * m * nl..(s + 1) * m * nl];
-            let (gb, rows): (&[f64], &[usize]) = if k < P::M {
-                let c = &st.components[run.first + s];
-                let g0 = k * st.g_len + c.g_off;
-                (&self.gc[g0..g0 + c.rows.len() * nl], &c.rows)
-            } else {
-                (&[], &[])
-            };
+            let soft = &st.components[run.first + s].soft[f];
+            let rows = &soft.rows[..];
+            let gb = &self.gc[g0 + soft.g_off..][..rows.len() * nl];
             if shape.sparse() {
                 let acc = self.scratch.vector(nl);
                 acc.fill(0.0);

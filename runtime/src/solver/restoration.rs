@@ -59,7 +59,7 @@ impl<P: Ocp> Solver<P> {
     /// next steps off the boundary. The main loop then rescales the objective there and
     /// estimates the multipliers (`estimate_multipliers`).
     pub(super) fn restore(&mut self, mu_r: f64) -> (f64, f64) {
-        let (n, nx, nw, np, ng) = (P::N, P::NX, P::NW, P::NP, P::NG);
+        let (n, nx, nw, np) = (P::N, P::NX, P::NW, P::NP);
         let push = self.settings.bound_push;
         self.trial.v.copy_from_slice(&self.it.v);
         self.trial.sigma.copy_from_slice(&self.it.sigma);
@@ -84,22 +84,19 @@ impl<P: Ocp> Solver<P> {
             }
             let w = &self.trial.v[a..a + nw];
             let pk = &self.p[k * np..(k + 1) * np];
-            if k < P::M {
-                P::stage_values(w, pk, &mut self.trial_phi, &mut self.trial_g);
-                for j in 0..ng {
-                    let r = k * ng + j;
-                    let g = self.trial_g[j];
-                    let t = (g + self.trial.sigma[r]).max(push);
-                    self.trial.t[r] = t;
-                    self.trial.sigma[r] = t - g;
-                    let z = mu_r / t;
-                    self.trial.zt[r] = z;
-                    self.trial.y[r] = z;
-                    theta += (g + self.trial.sigma[r] - t).abs();
-                    magnitude += g.abs() + self.trial.sigma[r].abs() + t;
-                }
-            } else {
-                P::stage_values_no_soft(w, pk, &mut self.trial_phi);
+            let (r0, nr) = (Self::soft_at(k), Self::rows_at(k));
+            Self::values_at(k, w, pk, &mut self.trial_phi, &mut self.trial_g[..nr]);
+            for j in 0..nr {
+                let r = r0 + j;
+                let g = self.trial_g[j];
+                let t = (g + self.trial.sigma[r]).max(push);
+                self.trial.t[r] = t;
+                self.trial.sigma[r] = t - g;
+                let z = mu_r / t;
+                self.trial.zt[r] = z;
+                self.trial.y[r] = z;
+                theta += (g + self.trial.sigma[r] - t).abs();
+                magnitude += g.abs() + self.trial.sigma[r].abs() + t;
             }
             // A simulated state inside its bounds stays where it is (strictly inside, the
             // barrier is defined there); one outside, or on a bound, is pushed inside and

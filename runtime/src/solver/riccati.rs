@@ -256,7 +256,8 @@ impl<P: Ocp> Solver<P> {
     /// blocks in the local order of its variables (states first).
     #[inline(always)]
     pub(super) fn run_backward<S: Shape>(&mut self, k: usize, run: Run, delta: f64, shape: S) -> bool {
-        let (nw, nx, ng) = (P::NW, P::NX, P::NG);
+        let (nw, nx) = (P::NW, P::NX);
+        let (f, g0k, r0) = (Self::family(k), self.gc_at(k), Self::soft_at(k));
         let a2 = self.a2();
         let st = &self.structure;
         let (m, nl) = (shape.m(), shape.nl());
@@ -310,21 +311,21 @@ impl<P: Ocp> Solver<P> {
                     z[ay * nl + ax] += h[1];
                 }
                 // Soft rows, condensed: Z += D J' J, gz += J' e.
-                if k < P::M && shape.sparse() {
+                let soft = &c.soft[f];
+                let blk = &gc[g0k + soft.g_off..][..soft.rows.len() * nl];
+                if shape.sparse() {
                     // Z += J' D J, gz += J' e, one group of rows with one pattern at a time:
                     // gather the group's columns (u = D J, v = J, transposed), then each entry
                     // of Z is one dot product over the group's rows.
-                    let g0 = k * st.g_len + c.g_off;
-                    let blk = &gc[g0..g0 + c.rows.len() * nl];
-                    for grp in &c.g_groups {
-                        let cols = &c.g_group_cols[grp.cols.clone()];
-                        let rows = &c.g_group_rows[grp.rows.clone()];
+                    for grp in &soft.groups {
+                        let cols = &soft.group_cols[grp.cols.clone()];
+                        let rows = &soft.group_rows[grp.rows.clone()];
                         let nr = rows.len();
                         let (u, v) = (&mut b.gu[..cols.len() * nr], &mut b.gv[..cols.len() * nr]);
                         let ev = &mut b.ge[..nr];
                         for (ir, &ri) in rows.iter().enumerate() {
                             let row = &blk[ri * nl..(ri + 1) * nl];
-                            let rr = k * ng + c.rows[ri];
+                            let rr = r0 + soft.rows[ri];
                             let (tt, zt) = (tvec[rr], ztvec[rr]);
                             let d = soft_row_weight(zt / tt, a2);
                             ev[ir] = -d * (tt - gvals[rr] + tgt[rr] / zt);
@@ -342,12 +343,10 @@ impl<P: Ocp> Solver<P> {
                             }
                         }
                     }
-                } else if k < P::M {
-                    let g0 = k * st.g_len + c.g_off;
-                    let blk = &gc[g0..g0 + c.rows.len() * nl];
-                    for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
+                } else {
+                    for (row, &j) in blk.chunks_exact(nl).zip(&soft.rows) {
                         let row = &row[..nl];
-                        let rr = k * ng + j;
+                        let rr = r0 + j;
                         let (tt, zt) = (tvec[rr], ztvec[rr]);
                         let d = soft_row_weight(zt / tt, a2);
                         let e = -d * (tt - gvals[rr] + tgt[rr] / zt);
@@ -409,7 +408,8 @@ impl<P: Ocp> Solver<P> {
     /// [`Solver::riccati_backward_vectors`] at stage `k` for the components of `run`.
     #[inline(always)]
     pub(super) fn run_backward_vec<S: Shape>(&mut self, k: usize, run: Run, shape: S) {
-        let (nw, nx, ng) = (P::NW, P::NX, P::NG);
+        let (nw, nx) = (P::NW, P::NX);
+        let (f, g0k, r0) = (Self::family(k), self.gc_at(k), Self::soft_at(k));
         let a2 = self.a2();
         let st = &self.structure;
         let (m, nl) = (shape.m(), shape.nl());
@@ -441,12 +441,11 @@ impl<P: Ocp> Solver<P> {
                     let i = vars[a];
                     gz[a] = grad[i] + bgrad[i];
                 }
-                if k < P::M {
-                    let c = &st.components[run.first + s];
-                    let g0 = k * st.g_len + c.g_off;
-                    let blk = &gc[g0..g0 + c.rows.len() * nl];
-                    for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
-                        let rr = k * ng + j;
+                {
+                    let soft = &st.components[run.first + s].soft[f];
+                    let blk = &gc[g0k + soft.g_off..][..soft.rows.len() * nl];
+                    for (row, &j) in blk.chunks_exact(nl).zip(&soft.rows) {
+                        let rr = r0 + j;
                         let (tt, zt) = (tvec[rr], ztvec[rr]);
                         let d = soft_row_weight(zt / tt, a2);
                         let e = -d * (tt - gvals[rr] + tgt[rr] / zt);
@@ -492,7 +491,7 @@ impl<P: Ocp> Solver<P> {
     /// returns the fraction-to-the-boundary step sizes `(primal, dual)` (`tau`) over the bounds
     /// and the soft-row slacks.
     pub(super) fn riccati_forward(&mut self, tau: f64, x0_step: bool) -> (f64, f64) {
-        let (n, nw, nx, ng) = (P::N, P::NW, P::NX, P::NG);
+        let (n, nw, nx) = (P::N, P::NW, P::NX);
         let a2 = self.a2();
         // The step of x_0: zero (x_0 is fixed at x0), or `x0 - x_0` in a real-time iteration's
         // feedback, where the linearization point's x_0 was the prediction.
@@ -504,16 +503,17 @@ impl<P: Ocp> Solver<P> {
         for k in 0..n {
             // Constant lengths: inlined moves, not library calls.
             self.dv[k * nw..k * nw + nx].copy_from_slice(&self.dx[..nx]);
-            self.jdw[..ng].fill(0.0);
+            let (r0, nr) = (Self::soft_at(k), Self::rows_at(k));
+            self.jdw[..nr].fill(0.0);
             for ri in 0..self.structure.runs.len() {
                 let run = self.structure.runs[ri];
                 with_shape!(run.m, run.nl, |shape| self.run_forward(k, run, shape));
             }
             core::mem::swap(&mut self.dx, &mut self.dxn);
             // Soft rows of stage k.
-            if k < P::M {
-                for j in 0..ng {
-                    let r = k * ng + j;
+            {
+                for j in 0..nr {
+                    let r = r0 + j;
                     let (t, zt, y, sg) = (self.it.t[r], self.it.zt[r], self.it.y[r], self.it.sigma[r]);
                     let mu = self.tgt_t[r];
                     let st = zt / t;
@@ -580,6 +580,7 @@ impl<P: Ocp> Solver<P> {
     #[inline(always)]
     pub(super) fn run_forward<S: Shape>(&mut self, k: usize, run: Run, shape: S) {
         let (nw, nx) = (P::NW, P::NX);
+        let (f, g0k) = (Self::family(k), self.gc_at(k));
         let st = &self.structure;
         let (m, nl) = (shape.m(), shape.nl());
         let r = nl - m;
@@ -649,24 +650,22 @@ impl<P: Ocp> Solver<P> {
                     }
                     lam[i] = acc;
                 }
-                if k < P::M && shape.sparse() {
-                    let g0 = k * st.g_len + c.g_off;
-                    let blk = &gc[g0..g0 + c.rows.len() * nl];
-                    for grp in &c.g_groups {
-                        let cols = &c.g_group_cols[grp.cols.clone()];
-                        for &ri in &c.g_group_rows[grp.rows.clone()] {
+                let soft = &c.soft[f];
+                let blk = &gc[g0k + soft.g_off..][..soft.rows.len() * nl];
+                if shape.sparse() {
+                    for grp in &soft.groups {
+                        let cols = &soft.group_cols[grp.cols.clone()];
+                        for &ri in &soft.group_rows[grp.rows.clone()] {
                             let row = &blk[ri * nl..(ri + 1) * nl];
                             let mut acc = 0.0;
                             for &a in cols {
                                 acc += row[a] * dwl[a];
                             }
-                            jdw[c.rows[ri]] = acc;
+                            jdw[soft.rows[ri]] = acc;
                         }
                     }
-                } else if k < P::M {
-                    let g0 = k * st.g_len + c.g_off;
-                    let blk = &gc[g0..g0 + c.rows.len() * nl];
-                    for (row, &j) in blk.chunks_exact(nl).zip(&c.rows) {
+                } else {
+                    for (row, &j) in blk.chunks_exact(nl).zip(&soft.rows) {
                         let mut acc = 0.0;
                         for (a, b) in row.iter().zip(dwl.iter()) {
                             acc += a * b;

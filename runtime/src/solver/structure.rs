@@ -32,34 +32,51 @@ pub(crate) struct Component {
     /// Offset of its `r x r` Cholesky factor of the reduced input Hessian in a stage's packed
     /// `L` storage (kept so that a second right-hand side reuses the factorization).
     pub(crate) l_off: usize,
-    /// Soft rows (indices `0..NG`) whose nonzeros lie in this component.
-    pub(crate) rows: Vec<usize>,
+    /// Its soft rows: `[0]` the CBF rows of the stages `0..M`, `[1]` the clearance rows of the
+    /// stages past them.
+    pub(crate) soft: [SoftRows; 2],
     /// Offset of its `nl x nl` stage Hessian block in a stage's packed Hessian storage.
     pub(crate) h_off: usize,
     /// Offset of its `m x nl` dynamics Jacobian block (rows: its states of `x_{k+1}`) in a
     /// stage's packed Jacobian storage.
     pub(crate) j_off: usize,
-    /// Offset of its `rows.len() x nl` soft-row Jacobian block in a stage's packed storage.
-    pub(crate) g_off: usize,
     /// The structural nonzeros `(row, col)` of its dynamics Jacobian block in local indices
     /// (row-major order): the sparse path of a large component's Riccati step reads only these
     /// (a coupled 11-state TIAGo stage has 24 of 231).
     pub(crate) jac_nz: Vec<(usize, usize)>,
-    /// Its soft rows grouped by their pattern of structural nonzeros (the rows of one body
-    /// against every obstacle point share one), for the sparse path's condensation
-    /// `Z += J' D J`, one small dense product per group.
-    pub(crate) g_groups: Vec<RowGroup>,
-    /// The groups' local column indices (ascending), concatenated.
-    pub(crate) g_group_cols: Vec<usize>,
-    /// The groups' rows as positions in `rows` (ascending), concatenated.
-    pub(crate) g_group_rows: Vec<usize>,
     /// The local indices of `vx` and `vy` when this component holds the speed-norm row
     /// ([`Ocp::SPEED_NORM`]), whose barrier couples them.
     pub(crate) norm: Option<(usize, usize)>,
 }
 
+/// A component's soft rows of one family (the CBF rows, or the clearance rows of the stages
+/// past them).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub(crate) struct SoftRows {
+    /// The rows (indices into the family's rows of a stage) whose nonzeros lie in this
+    /// component.
+    pub(crate) rows: Vec<usize>,
+    /// Offset of its `rows.len() x nl` Jacobian block in a stage's packed storage.
+    pub(crate) g_off: usize,
+    /// Its rows grouped by their pattern of structural nonzeros (the rows of one body against
+    /// every obstacle point share one), for the sparse path's condensation `Z += J' D J`, one
+    /// small dense product per group.
+    pub(crate) groups: Vec<RowGroup>,
+    /// The groups' local column indices (ascending), concatenated.
+    pub(crate) group_cols: Vec<usize>,
+    /// The groups' rows as positions in `rows` (ascending), concatenated.
+    pub(crate) group_rows: Vec<usize>,
+}
+
+impl SoftRows {
+    fn heap_bytes(&self) -> usize {
+        use super::bytes;
+        bytes(&self.rows) + bytes(&self.groups) + bytes(&self.group_cols) + bytes(&self.group_rows)
+    }
+}
+
 /// Soft rows with one pattern of nonzeros: `cols` and `rows` are ranges of
-/// [`Component::g_group_cols`] and [`Component::g_group_rows`].
+/// [`SoftRows::group_cols`] and [`SoftRows::group_rows`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct RowGroup {
     pub(crate) cols: core::ops::Range<usize>,
@@ -70,12 +87,7 @@ impl Component {
     /// Heap bytes held.
     pub(crate) fn heap_bytes(&self) -> usize {
         use super::bytes;
-        bytes(&self.vars)
-            + bytes(&self.rows)
-            + bytes(&self.jac_nz)
-            + bytes(&self.g_groups)
-            + bytes(&self.g_group_cols)
-            + bytes(&self.g_group_rows)
+        bytes(&self.vars) + bytes(&self.jac_nz) + self.soft.iter().map(SoftRows::heap_bytes).sum::<usize>()
     }
 
     /// `m + r`.
@@ -126,8 +138,8 @@ pub(crate) struct Structure {
     pub(crate) h_len: usize,
     /// Sum of `m nl`: one stage's packed dynamics Jacobian blocks.
     pub(crate) j_len: usize,
-    /// Sum of `rows nl`: one stage's packed soft-row Jacobian blocks.
-    pub(crate) g_len: usize,
+    /// Sum of `rows nl`: one stage's packed soft-row Jacobian blocks, per family.
+    pub(crate) g_len: [usize; 2],
     /// Largest `cols x rows` of a soft-row group (the sparse path's scratch).
     pub(crate) max_group: usize,
     /// Most rows in a soft-row group.
@@ -135,15 +147,15 @@ pub(crate) struct Structure {
     /// `(packed, dense)` index pairs of the structural nonzeros of the stage Hessian (both
     /// triangles): `packed` into the stage's packed blocks, `dense` into the `NW x NW` matrix.
     pub(crate) hess_gather: Vec<(usize, usize)>,
-    /// The entries of `hess_gather` in the pattern of the stages without soft rows.
-    pub(crate) hess_gather_no_soft: Vec<(usize, usize)>,
+    /// Likewise for the Hessian of the stages past the CBF stages.
+    pub(crate) hess_gather_tail: Vec<(usize, usize)>,
     /// Likewise for the terminal Hessian: into the packed `m x m` blocks (laid out as `P`'s) from
     /// the `NX x NX` matrix.
     pub(crate) term_gather: Vec<(usize, usize)>,
     /// Likewise for the dynamics Jacobian (`NX x NW`).
     pub(crate) jac_gather: Vec<(usize, usize)>,
-    /// Likewise for the soft-row Jacobian (`NG x NW`).
-    pub(crate) g_gather: Vec<(usize, usize)>,
+    /// Likewise for the soft-row Jacobians (`NG x NW`, `NG_TAIL x NW`), per family.
+    pub(crate) g_gather: [Vec<(usize, usize)>; 2],
     /// Every component's `vars`, concatenated in component order.
     pub(crate) vars: Vec<usize>,
     /// The components as runs of one shape, in order.
@@ -174,20 +186,21 @@ impl Structure {
         bytes(&self.components)
             + self.components.iter().map(Component::heap_bytes).sum::<usize>()
             + bytes(&self.hess_gather)
-            + bytes(&self.hess_gather_no_soft)
+            + bytes(&self.hess_gather_tail)
             + bytes(&self.term_gather)
             + bytes(&self.jac_gather)
-            + bytes(&self.g_gather)
+            + bytes(&self.g_gather[0])
+            + bytes(&self.g_gather[1])
             + bytes(&self.vars)
             + bytes(&self.runs)
     }
 
     /// The components of `P`'s stage (allocates; called once, at construction).
     pub(crate) fn of<P: Ocp>() -> Structure {
-        let (nx, nw, ng) = (P::NX, P::NW, P::NG);
+        let (nx, nw) = (P::NX, P::NW);
         let mut parent: Vec<usize> = (0..nw).collect();
         let ok = |i: usize| i < nw;
-        for &(r, c) in P::PHI_JAC_NZ.iter().chain(P::HESS_NZ) {
+        for &(r, c) in P::PHI_JAC_NZ.iter().chain(P::HESS_NZ).chain(P::HESS_TAIL_NZ) {
             let (r, c) = (r as usize, c as usize);
             if ok(r) && ok(c) {
                 union(&mut parent, r, c);
@@ -205,22 +218,26 @@ impl Structure {
                 union(&mut parent, sn.vx, sn.vy);
             }
         }
-        let mut first_in_row: Vec<Option<usize>> = vec![None; ng];
-        for &(r, c) in P::G_JAC_NZ {
-            let (r, c) = (r as usize, c as usize);
-            if r >= ng || !ok(c) {
-                continue;
-            }
-            match first_in_row[r] {
-                Some(f) => union(&mut parent, f, c),
-                None => first_in_row[r] = Some(c),
+        // Each soft row couples the variables it reads.
+        let families = [(P::G_JAC_NZ, P::NG), (P::G_TAIL_JAC_NZ, P::NG_TAIL)];
+        let mut first_in_row: [Vec<Option<usize>>; 2] = [vec![None; P::NG], vec![None; P::NG_TAIL]];
+        for (f, &(nz, ng)) in families.iter().enumerate() {
+            for &(r, c) in nz {
+                let (r, c) = (r as usize, c as usize);
+                if r >= ng || !ok(c) {
+                    continue;
+                }
+                match first_in_row[f][r] {
+                    Some(first) => union(&mut parent, first, c),
+                    None => first_in_row[f][r] = Some(c),
+                }
             }
         }
         let roots: Vec<usize> = (0..nw).map(|i| find(&mut parent, i)).collect();
         let mut components = Vec::new();
         let (mut p_len, mut k_len, mut q_len, mut max_len) = (0, 0, 0, 0);
         let mut l_len = 0;
-        let (mut h_len, mut j_len, mut g_len) = (0, 0, 0);
+        let (mut h_len, mut j_len, mut g_len) = (0, 0, [0, 0]);
         for root in 0..nw {
             if roots[root] != root {
                 continue;
@@ -230,9 +247,14 @@ impl Structure {
             let (m, r) = (states.len(), inputs.len());
             let local = |i: usize| states.iter().chain(&inputs).position(|&v| v == i);
             let norm = P::SPEED_NORM.and_then(|sn| Some((local(sn.vx)?, local(sn.vy)?)));
-            let rows: Vec<usize> =
-                (0..ng).filter(|&j| first_in_row[j].is_some_and(|c| roots[c] == root)).collect();
-            let nrows = rows.len();
+            let soft: [SoftRows; 2] = core::array::from_fn(|f| {
+                let rows: Vec<usize> = (0..first_in_row[f].len())
+                    .filter(|&j| first_in_row[f][j].is_some_and(|c| roots[c] == root))
+                    .collect();
+                let g_off = g_len[f];
+                g_len[f] += rows.len() * (m + r);
+                SoftRows { rows, g_off, ..SoftRows::default() }
+            });
             components.push(Component {
                 vars: states.into_iter().chain(inputs).collect(),
                 m,
@@ -241,14 +263,10 @@ impl Structure {
                 k_off: k_len,
                 q_off: q_len,
                 l_off: l_len,
-                rows,
+                soft,
                 h_off: h_len,
                 j_off: j_len,
-                g_off: g_len,
                 jac_nz: Vec::new(),
-                g_groups: Vec::new(),
-                g_group_cols: Vec::new(),
-                g_group_rows: Vec::new(),
                 norm,
             });
             p_len += m * m;
@@ -258,7 +276,6 @@ impl Structure {
             max_len = max_len.max(m + r);
             h_len += (m + r) * (m + r);
             j_len += m * (m + r);
-            g_len += nrows * (m + r);
         }
         let mut s = Structure {
             components,
@@ -273,10 +290,10 @@ impl Structure {
             max_group: 0,
             max_group_rows: 0,
             hess_gather: Vec::new(),
-            hess_gather_no_soft: Vec::new(),
+            hess_gather_tail: Vec::new(),
             term_gather: Vec::new(),
             jac_gather: Vec::new(),
-            g_gather: Vec::new(),
+            g_gather: [Vec::new(), Vec::new()],
             vars: Vec::new(),
             runs: Vec::new(),
         };
@@ -319,12 +336,11 @@ impl Structure {
             .find_map(|(ci, c)| c.vars.iter().position(|&v| v == i).map(|a| (ci, a)))
     }
 
-    /// The gather lists from the generated sparsity patterns (entries out of range or linking
-    /// two components cannot occur by construction and are skipped).
-    fn build_gathers<P: Ocp>(&mut self) {
-        let (nx, nw, ng) = (P::NX, P::NW, P::NG);
+    /// The `(packed, dense)` pairs of a stage Hessian pattern (lower triangle given, both
+    /// triangles gathered).
+    fn hessian_gather(&self, nz: &[(u16, u16)], nw: usize) -> Vec<(usize, usize)> {
         let mut hess = Vec::new();
-        for &(r, c) in P::HESS_NZ {
+        for &(r, c) in nz {
             let (r, c) = (r as usize, c as usize);
             if let (Some((ca, a)), Some((cb, b))) = (self.locate(r), self.locate(c)) {
                 if ca == cb && r < nw && c < nw {
@@ -337,6 +353,37 @@ impl Structure {
                 }
             }
         }
+        hess.sort_unstable();
+        hess.dedup();
+        hess
+    }
+
+    /// The `(packed, dense)` pairs of soft-row family `f`'s Jacobian pattern `nz` (`ng` rows).
+    fn soft_gather(&self, f: usize, nz: &[(u16, u16)], ng: usize, nw: usize) -> Vec<(usize, usize)> {
+        let mut g = Vec::new();
+        for &(j, c) in nz {
+            let (j, c) = (j as usize, c as usize);
+            if let Some((cb, b)) = self.locate(c) {
+                let comp = &self.components[cb];
+                let soft = &comp.soft[f];
+                if let Some(ri) = soft.rows.iter().position(|&row| row == j) {
+                    if j < ng && c < nw {
+                        g.push((soft.g_off + ri * comp.len() + b, j * nw + c));
+                    }
+                }
+            }
+        }
+        g.sort_unstable();
+        g.dedup();
+        g
+    }
+
+    /// The gather lists from the generated sparsity patterns (entries out of range or linking
+    /// two components cannot occur by construction and are skipped).
+    fn build_gathers<P: Ocp>(&mut self) {
+        let (nx, nw) = (P::NX, P::NW);
+        let hess = self.hessian_gather(P::HESS_NZ, nw);
+        let hess_tail = self.hessian_gather(P::HESS_TAIL_NZ, nw);
         let mut term = Vec::new();
         for &(r, c) in P::TERMINAL_HESS_NZ {
             let (r, c) = (r as usize, c as usize);
@@ -361,22 +408,14 @@ impl Structure {
                 }
             }
         }
-        let mut g = Vec::new();
-        for &(j, c) in P::G_JAC_NZ {
-            let (j, c) = (j as usize, c as usize);
-            if let Some((cb, b)) = self.locate(c) {
-                let comp = &self.components[cb];
-                if let Some(ri) = comp.rows.iter().position(|&row| row == j) {
-                    if j < ng && c < nw {
-                        g.push((comp.g_off + ri * comp.len() + b, j * nw + c));
-                    }
-                }
-            }
-        }
-        for list in [&mut hess, &mut term, &mut jac, &mut g] {
+        for list in [&mut term, &mut jac] {
             list.sort_unstable();
             list.dedup();
         }
+        let g = [
+            self.soft_gather(0, P::G_JAC_NZ, P::NG, nw),
+            self.soft_gather(1, P::G_TAIL_JAC_NZ, P::NG_TAIL, nw),
+        ];
         // The local nonzero lists of each component, from the packed indices just found.
         for comp in &mut self.components {
             let nl = comp.len();
@@ -386,51 +425,46 @@ impl Structure {
                 .filter(|e| jb.contains(&e.0))
                 .map(|e| ((e.0 - jb.start) / nl, (e.0 - jb.start) % nl))
                 .collect();
-            let gb = comp.g_off..comp.g_off + comp.rows.len() * nl;
-            let mut per_row: Vec<Vec<usize>> = vec![Vec::new(); comp.rows.len()];
-            for e in g.iter().filter(|e| gb.contains(&e.0)) {
-                let local = e.0 - gb.start;
-                per_row[local / nl].push(local % nl);
-            }
-            for row in &mut per_row {
-                row.sort_unstable();
-                row.dedup();
-            }
-            // Group by pattern, in the order of each pattern's first row.
-            let mut patterns: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
-            for (ri, row) in per_row.into_iter().enumerate() {
-                match patterns.iter_mut().find(|(cols, _)| *cols == row) {
-                    Some((_, rows)) => rows.push(ri),
-                    None => patterns.push((row, vec![ri])),
-                }
-            }
-            for (cols, rows) in patterns {
-                let (c0, r0) = (comp.g_group_cols.len(), comp.g_group_rows.len());
-                comp.g_group_cols.extend_from_slice(&cols);
-                comp.g_group_rows.extend_from_slice(&rows);
-                comp.g_groups
-                    .push(RowGroup { cols: c0..comp.g_group_cols.len(), rows: r0..comp.g_group_rows.len() });
+            for (soft, g) in comp.soft.iter_mut().zip(&g) {
+                group_rows(soft, g, nl);
             }
         }
-        self.max_group = self
-            .components
-            .iter()
-            .flat_map(|c| c.g_groups.iter().map(|g| g.cols.len() * g.rows.len()))
-            .max()
-            .unwrap_or(0);
-        self.max_group_rows =
-            self.components.iter().flat_map(|c| c.g_groups.iter().map(|g| g.rows.len())).max().unwrap_or(0);
-        let nw = P::NW;
-        let in_no_soft = |src: usize| {
-            let (r, c) = (src / nw.max(1), src % nw.max(1));
-            let (r, c) = (r.max(c), r.min(c));
-            P::HESS_NO_SOFT_NZ.iter().any(|&(a, b)| (a as usize, b as usize) == (r, c))
-        };
-        self.hess_gather_no_soft = hess.iter().copied().filter(|&(_, src)| in_no_soft(src)).collect();
+        let groups = || self.components.iter().flat_map(|c| c.soft.iter().flat_map(|s| s.groups.iter()));
+        self.max_group = groups().map(|g| g.cols.len() * g.rows.len()).max().unwrap_or(0);
+        self.max_group_rows = groups().map(|g| g.rows.len()).max().unwrap_or(0);
         self.hess_gather = hess;
+        self.hess_gather_tail = hess_tail;
         self.term_gather = term;
         self.jac_gather = jac;
         self.g_gather = g;
+    }
+}
+
+/// Groups a component's soft rows of one family by their pattern of nonzeros (from the packed
+/// indices `g` of the family's gather list), in the order of each pattern's first row.
+fn group_rows(soft: &mut SoftRows, g: &[(usize, usize)], nl: usize) {
+    let gb = soft.g_off..soft.g_off + soft.rows.len() * nl;
+    let mut per_row: Vec<Vec<usize>> = vec![Vec::new(); soft.rows.len()];
+    for e in g.iter().filter(|e| gb.contains(&e.0)) {
+        let local = e.0 - gb.start;
+        per_row[local / nl].push(local % nl);
+    }
+    for row in &mut per_row {
+        row.sort_unstable();
+        row.dedup();
+    }
+    let mut patterns: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+    for (ri, row) in per_row.into_iter().enumerate() {
+        match patterns.iter_mut().find(|(cols, _)| *cols == row) {
+            Some((_, rows)) => rows.push(ri),
+            None => patterns.push((row, vec![ri])),
+        }
+    }
+    for (cols, rows) in patterns {
+        let (c0, r0) = (soft.group_cols.len(), soft.group_rows.len());
+        soft.group_cols.extend_from_slice(&cols);
+        soft.group_rows.extend_from_slice(&rows);
+        soft.groups.push(RowGroup { cols: c0..soft.group_cols.len(), rows: r0..soft.group_rows.len() });
     }
 }
 

@@ -398,7 +398,8 @@ pub struct Guess<'a> {
     pub u: &'a [f64],
     /// Dynamics slacks `N x NS`, or empty for zeros.
     pub slack: &'a [f64],
-    /// Soft-row slacks `M x NG` (stage-major), or empty to start feasible with `sigma = max(0, -g)`.
+    /// Soft-row slacks (stage-major: `M x NG` CBF rows, then `(N - M) x NG_TAIL` clearance
+    /// rows), or empty to start feasible with `sigma = max(0, -g)`.
     pub sigma: &'a [f64],
     /// Dynamics multipliers `N x NX` (the multiplier of `phi(w_k) - x_{k+1} = 0` in
     /// `L = J + lam' (phi - x) + ...`), or empty for zeros.
@@ -549,11 +550,12 @@ pub struct Solution {
     pub u: Vec<f64>,
     /// Dynamics slacks `N x NS`.
     pub slack: Vec<f64>,
-    /// Soft-row slacks `sigma`, `M x NG` stage-major.
+    /// Soft-row slacks `sigma`, stage-major: `M x NG` CBF rows, then `(N - M) x NG_TAIL`
+    /// clearance rows.
     pub sigma: Vec<f64>,
     /// Dynamics multipliers `N x NX`.
     pub lam: Vec<f64>,
-    /// Soft-row multipliers `y = 2 alpha2 sigma >= 0` at a solution, `M x NG`.
+    /// Soft-row multipliers `y = 2 alpha2 sigma >= 0` at a solution, laid out as `sigma`.
     pub y: Vec<f64>,
     /// The report of the solve that produced it.
     pub report: Report,

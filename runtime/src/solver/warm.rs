@@ -66,8 +66,14 @@ impl<P: Ocp> Solver<P> {
         for a in [&mut w.tn, &mut w.zn, &mut w.yn] {
             shift_blocks(a, 1, Self::NNORM);
         }
+        // The CBF rows within their stages, the clearance rows within theirs (the last CBF
+        // stage keeps its own rows).
+        let head = Self::MH * P::NG;
         for a in [&mut w.sigma, &mut w.t, &mut w.y, &mut w.zt] {
-            shift_blocks(a, P::NG, P::M);
+            let at = head.min(a.len());
+            let (cbf, clearance) = a.split_at_mut(at);
+            shift_blocks(cbf, P::NG, Self::MH);
+            shift_blocks(clearance, P::NG_TAIL, n - Self::MH);
         }
     }
 
@@ -161,12 +167,16 @@ impl<P: Ocp> Solver<P> {
             }
         }
         // Soft rows: t = max(g + sigma, push), sigma = t - g (feasible).
-        for k in 0..P::M.min(n) {
+        for k in 0..n {
             let w = &self.it.v[k * nw..(k + 1) * nw];
             let pk = &self.p[k * P::NP..(k + 1) * P::NP];
-            P::stage_values(w, pk, &mut self.trial_phi, &mut self.trial_g);
-            for j in 0..P::NG {
-                let r = k * P::NG + j;
+            let (r0, nr) = (Self::soft_at(k), Self::rows_at(k));
+            if nr == 0 {
+                continue;
+            }
+            Self::values_at(k, w, pk, &mut self.trial_phi, &mut self.trial_g[..nr]);
+            for j in 0..nr {
+                let r = r0 + j;
                 let g = self.trial_g[j];
                 let tpush = push.max(1e-8);
                 let t = if g.is_finite() { (g + self.it.sigma[r]).max(tpush) } else { 1.0 };
