@@ -129,26 +129,47 @@ fn print_tasks(p: &mpc_spec::Problem, sz: &mpc_codegen::ocp::Sizes) {
         );
     }
     if let Some(k) = k.filter(|k| !k.spheres.is_empty()) {
-        let margin = p.obstacles.as_ref().map_or(0.0, |o| o.sphere_margin);
-        outln!(
-            "collision spheres ({}; the CBFs add sphere_margin {} m to each radius):",
-            k.spheres.len(),
-            short(margin)
-        );
+        match &p.obstacles {
+            Some(o) => outln!(
+                "collision spheres ({}; the CBFs add sphere_margin {} m to each radius):",
+                k.spheres.len(),
+                short(o.sphere_margin)
+            ),
+            None => outln!(
+                "collision spheres ({}; no obstacles: they keep clear of each other):",
+                k.spheres.len()
+            ),
+        }
+        // A name column when a sphere has a name.
+        let named = k.spheres.iter().any(|s| s.name.is_some());
         let rows: Vec<Vec<String>> = k
             .spheres
             .iter()
             .enumerate()
             .map(|(i, s)| {
-                vec![
+                let mut row = vec![
                     i.to_string(),
                     k.links[s.link].link.clone(),
                     format!("[{}]", s.center.map(short).join(", ")),
                     short(s.radius),
-                ]
+                ];
+                if named {
+                    row.insert(1, s.name.clone().unwrap_or_default());
+                }
+                row
             })
             .collect();
-        table(&["#", "link", "centre (link frame, m)", "radius (m)"], &rows, &[true, false, false, true]);
+        let mut header = vec!["#", "link", "centre (link frame, m)", "radius (m)"];
+        let mut right = vec![true, false, false, true];
+        if named {
+            header.insert(1, "name");
+            right.insert(1, false);
+        }
+        table(&header, &rows, &right);
+    }
+    if let Some(k) = k.filter(|k| !k.self_pairs.is_empty()) {
+        outln!("{}", crate::self_pairs::heading(k));
+        table(&crate::self_pairs::HEADER, &crate::self_pairs::rows(k), &crate::self_pairs::RIGHT);
     }
     let states =
         if p.has_terminal_cost { "Q_N on the states (the table's Q_N column)" } else { "none on the states" };

@@ -13,6 +13,9 @@ use serde_json::{json, Map, Value};
 use crate::out::{outln, Failure};
 use crate::Args;
 
+/// A sphere at one state: link, centre in the link frame, map-frame centre, radius, name.
+type SpherePose = (String, [f64; 3], [f64; 3], f64, Option<String>);
+
 /// The poses at one state.
 struct Poses {
     /// Each link the spec uses: name and `[x, y, z, qw, qx, qy, qz]`.
@@ -22,8 +25,8 @@ struct Poses {
     /// The end-effector link, its offset, point and `[x, y, z, qw, qx, qy, qz]` (the point and
     /// the link's orientation).
     end_effector: Option<(String, [f64; 3], [f64; 7])>,
-    /// Each sphere: link, centre in the link frame, map-frame centre, radius.
-    spheres: Vec<(String, [f64; 3], [f64; 3], f64)>,
+    /// Each sphere: link, centre in the link frame, map-frame centre, radius, name.
+    spheres: Vec<SpherePose>,
 }
 
 /// Runs `mpc fk`, printing its output or its error; returns the exit code.
@@ -195,7 +198,7 @@ fn evaluate(problem: &Problem, k: &Kinematics, state: &[f64]) -> Poses {
         .map(|s| {
             let c = [values[at], values[at + 1], values[at + 2]];
             at += 3;
-            (k.links[s.link].link.clone(), s.center, c, s.radius)
+            (k.links[s.link].link.clone(), s.center, c, s.radius, s.name.clone())
         })
         .collect();
     Poses { links, rotations, end_effector, spheres }
@@ -221,7 +224,9 @@ fn to_json(problem: &Problem, state: &[f64], poses: &Poses) -> Value {
     let spheres: Vec<Value> = poses
         .spheres
         .iter()
-        .map(|(link, local, c, r)| json!({ "link": link, "center_in_link": local, "center": c, "radius": r }))
+        .map(|(link, local, c, r, name)| {
+            json!({ "name": name, "link": link, "center_in_link": local, "center": c, "radius": r })
+        })
         .collect();
     json!({
         "state_names": problem.states.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
@@ -313,8 +318,9 @@ fn print_table(problem: &Problem, spec: &std::path::Path, state: &[f64], poses: 
         );
         let w = poses.spheres.iter().map(|s| s.0.len()).chain(["link".len()]).max().unwrap_or(4);
         outln!("  {:>2}  {:<w$}  {:<33}  radius (m)", "#", "link", "centre (m) [x, y, z]");
-        for (i, (link, _, c, r)) in poses.spheres.iter().enumerate() {
-            outln!("  {:>2}  {:<w$}  {}  {r}", i, link, vec3(c));
+        for (i, (link, _, c, r, name)) in poses.spheres.iter().enumerate() {
+            let name = name.as_deref().map_or(String::new(), |n| format!("  ({n})"));
+            outln!("  {:>2}  {:<w$}  {}  {r}{name}", i, link, vec3(c));
         }
     }
 }

@@ -26,6 +26,7 @@ mod publish;
 mod reach;
 mod replay_model;
 mod scenario;
+mod self_pairs;
 mod spheres;
 mod trust;
 

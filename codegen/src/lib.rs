@@ -19,6 +19,7 @@
 pub mod emit;
 pub mod fk;
 pub mod ocp;
+pub mod self_collision;
 pub mod sym;
 
 use std::path::{Path, PathBuf};

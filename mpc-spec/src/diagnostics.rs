@@ -51,7 +51,8 @@ error_kinds! {
     /// A name that collides with a base state or control name, or whose generated identifier
     /// collides with another item of the generated code.
     NameCollision => "name-collision",
-    /// The same joint (or clearance point) name given twice.
+    /// The same joint, clearance point or collision sphere name (or self-collision pair) given
+    /// twice.
     DuplicateName => "duplicate-name",
     /// A key that is not allowed in this context (e.g. limits on a continuous joint).
     ForbiddenKey => "forbidden-key",
@@ -94,6 +95,9 @@ error_kinds! {
     /// An end-effector or sphere link that is not below the chain root, or that moves with a
     /// joint that is not a state of the problem.
     LinkOffChain => "link-off-chain",
+    /// A name in `self_collision.pairs` or `self_collision.skip` that is not the name of a
+    /// collision sphere.
+    UnknownSphere => "unknown-sphere",
 }
 
 impl fmt::Display for ErrorKind {

@@ -24,8 +24,13 @@
 //!   terminal_position_weight, terminal_orientation_weight }`: a point of a link (below the
 //!   chain root) that tracks a per-stage target pose in the map frame ([`EndEffector`]);
 //!   `position_weight` is required, the rest default to 0 (`offset` to the link origin);
-//! - `collision_spheres: [{ link, center: [x, y, z], radius }, ...]`: spheres (1 to 32) that get
-//!   the base's soft CBF against every obstacle point ([`CollisionSphere`]); they need
+//! - `collision_spheres: [{ name, link, center: [x, y, z], radius }, ...]`: spheres (1 to 32)
+//!   that get the base's soft CBF against every obstacle point ([`CollisionSphere`]); they need
+//!   `obstacles` (unless the spec has `self_collision`); `name` (optional) pairs them in
+//! - `self_collision: { margin, pairs: [[name_a, name_b], ...], auto, skip }`: pairs of spheres
+//!   that keep clear of each other ([`Kinematics::self_pairs`], [`Kinematics::self_margin`]);
+//!   `auto: true` takes every pair on links two or more movable joints apart
+//!   ([`Kinematics::joints_between`]), minus `skip`; spheres with `self_collision` need no
 //!   `obstacles`;
 //! - `obstacles.dimension` (2 or 3, default 2: see [`Obstacles::dimension`]) and
 //!   `obstacles.sphere_margin` (>= 0, default 0, added to every sphere radius).

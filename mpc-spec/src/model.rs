@@ -243,6 +243,10 @@ pub struct LinkPath {
 /// A sphere rigidly attached to a link that keeps clear of the obstacle points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CollisionSphere {
+    /// The sphere's name (`collision_spheres[].name`: ASCII letters, digits and `_`, not
+    /// starting with a digit, unique among the spheres), `None` when the spec gives none. Only
+    /// named spheres can be paired in `self_collision.pairs` and `skip`.
+    pub name: Option<String>,
     /// Index into [`Kinematics::links`] of the link carrying it.
     pub link: usize,
     /// Centre in the link frame (m).
@@ -284,6 +288,31 @@ pub struct Kinematics {
     pub end_effector: Option<EndEffector>,
     /// Collision spheres, in spec order.
     pub spheres: Vec<CollisionSphere>,
+    /// The sphere pairs that keep clear of each other (`self_collision`): indices into
+    /// [`Kinematics::spheres`], each pair `(a, b)` with `a < b`, the list sorted and without
+    /// repeats. Empty when the spec has no `self_collision`.
+    pub self_pairs: Vec<(usize, usize)>,
+    /// Added to the sum of a pair's radii in its barrier
+    /// `|c_a - c_b|^2 - (r_a + r_b + self_margin)^2` (m; `self_collision.margin`, default
+    /// [`DEFAULT_SELF_MARGIN`]).
+    pub self_margin: f64,
+}
+
+/// The default of `self_collision.margin` (m): the clearance a pair of spheres keeps beyond
+/// touching.
+pub const DEFAULT_SELF_MARGIN: f64 = 0.02;
+
+impl Kinematics {
+    /// The movable joints between links `a` and `b` (indices into [`Kinematics::links`]) along
+    /// the kinematic tree: the joints of either path from the root below the paths' last common
+    /// joint that are not [`JointMotion::Fixed`], those of `a` first. None for one link, or for
+    /// two links joined by fixed (or skipped) joints only: the distance of their spheres never
+    /// changes.
+    pub fn joints_between(&self, a: usize, b: usize) -> Vec<&KinJoint> {
+        let (pa, pb) = (&self.links[a].joints, &self.links[b].joints);
+        let common = pa.iter().zip(pb).take_while(|(x, y)| x == y).count();
+        pa[common..].iter().chain(&pb[common..]).filter(|j| j.motion != JointMotion::Fixed).collect()
+    }
 }
 
 /// Solver settings carried by the spec; the runtime takes them as its defaults.

@@ -435,6 +435,17 @@ obstacles: { count: 2, d_safe: 0.4, gamma: 0.5, cbf_stages: 3, slack_weight: 100
         );
     }
     assert!(!p.has_terminal_cost && p.dynamics_slack.is_none());
+    // `self_collision` without `margin` (the base against the forearm, five joints apart).
+    let paired = spec.replace(
+        "  - { link: arm_4_link, radius: 0.05 }\n",
+        "  - { link: arm_4_link, radius: 0.05 }\n  - { link: base_link, radius: 0.2 }\n",
+    ) + "self_collision: { auto: true }\n";
+    std::fs::write(&path, paired).expect("spec written");
+    let k = mpc_spec::load(&path).unwrap_or_else(|r| panic!("{r}")).kinematics.expect("kinematics");
+    assert_eq!(k.self_pairs, [(0, 1)]);
+    assert_eq!(documented_default("self_collision.margin"), k.self_margin);
+    assert!(k.spheres.iter().all(|s| s.name.is_none()));
+    assert_eq!(default_cell("collision_spheres[].name"), "none (unnamed)");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

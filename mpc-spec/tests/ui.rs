@@ -130,6 +130,7 @@ ui_tests! {
     fixed_base_obstacles: FixedBaseObstacles, Some((12, 1)), true;
     no_kinematics: NoKinematics, Some((11, 1)), true;
     link_off_chain: LinkOffChain, Some((12, 13)), true;
+    unknown_sphere: UnknownSphere, Some((15, 21)), true;
 }
 
 #[test]

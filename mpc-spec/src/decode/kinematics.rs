@@ -152,6 +152,15 @@ impl<'a, 'n> Decoder<'a, 'n> {
                 None => ok = false,
             }
         }
-        ok.then(|| Some(Kinematics { root: root.clone(), links, end_effector, spheres: out }))
+        ok.then(|| {
+            Some(Kinematics {
+                root: root.clone(),
+                links,
+                end_effector,
+                spheres: out,
+                self_pairs: Vec::new(),
+                self_margin: DEFAULT_SELF_MARGIN,
+            })
+        })
     }
 }

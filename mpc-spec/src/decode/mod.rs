@@ -5,10 +5,11 @@
 //!
 //! One module per section of the spec, in the order `docs/spec.md` reads: [`base`], [`joints`]
 //! (a URDF chain or a list, overrides, couplings), [`cost`], [`dynamics_slack`],
-//! [`obstacles`], [`end_effector`], [`collision_spheres`], [`solver`], and the [`kinematics`] of
-//! the links the last two name. The top level (`robot`, `urdf`, `horizon`) and the assembly of
-//! the [`Problem`] are here; the shared plumbing (located diagnostics, the checks of a map's keys
-//! and of values) is [`ctx`], and the ranges of every number are [`limits`].
+//! [`obstacles`], [`end_effector`], [`collision_spheres`], [`self_collision`], [`solver`], and the
+//! [`kinematics`] of the links the end effector and the spheres name. The top level (`robot`,
+//! `urdf`, `horizon`) and the assembly of the [`Problem`] are here; the shared plumbing (located
+//! diagnostics, the checks of a map's keys and of values) is [`ctx`], and the ranges of every
+//! number are [`limits`].
 
 use std::path::{Path, PathBuf};
 
@@ -22,6 +23,7 @@ mod joints;
 mod kinematics;
 mod limits;
 mod obstacles;
+mod self_collision;
 mod solver;
 
 pub use limits::{
@@ -37,6 +39,7 @@ use end_effector::EE_KEYS;
 use joints::{Joints, CHAIN_KEYS, COUPLING_KEYS, JOINTS_KEYS, LIST_KEYS, OVERRIDE_KEYS};
 use limits::{DT, MAX_STEPS};
 use obstacles::{OBSTACLE_KEYS, POINT_KEYS};
+use self_collision::SELF_KEYS;
 use solver::SOLVER_KEYS;
 
 use crate::diagnostics::{Diagnostic, ErrorKind as K};
@@ -58,6 +61,7 @@ const TOP_KEYS: &[&str] = &[
     "obstacles",
     "end_effector",
     "collision_spheres",
+    "self_collision",
     "solver",
 ];
 const HORIZON_KEYS: &[&str] = &["steps", "dt"];
@@ -94,6 +98,7 @@ pub const SPEC_KEYS: &[(&str, &[&str])] = &[
     ("obstacles.points[]", POINT_KEYS),
     ("end_effector", EE_KEYS),
     ("collision_spheres[]", SPHERE_KEYS),
+    ("self_collision", SELF_KEYS),
     ("solver", SOLVER_KEYS),
 ];
 
@@ -239,11 +244,13 @@ impl<'a, 'n> Decoder<'a, 'n> {
             None => Some(None),
         };
         // Without the joints there is no chain to resolve links on (their errors are reported).
-        let kinematics = match &joints {
+        let mut kinematics = match &joints {
             Some(j) => self.kinematics(&top, j, vars.base_states),
             None => Some(None),
         };
         let spheres = kinematics.as_ref().and_then(|k| k.as_ref()).map_or(0, |k| k.spheres.len());
+        let self_ok = self.self_collision(&top, kinematics.as_mut());
+        let kinematics = kinematics.filter(|_| self_ok);
         let obstacles = self.obstacles_section(&top, base, horizon.0, spheres);
         let solver = match top.get("solver") {
             Some(n) => self.solver(n),

@@ -35,7 +35,9 @@ impl<'a, 'n> Decoder<'a, 'n> {
         match top.get("obstacles") {
             Some(n) => self.obstacles(n, base, steps, spheres).map(Some),
             None => {
-                if let Some(key) = top.key("collision_spheres").filter(|_| spheres > 0) {
+                // Spheres that only keep clear of each other need no obstacles.
+                let self_only = top.get("self_collision").is_some();
+                if let Some(key) = top.key("collision_spheres").filter(|_| spheres > 0 && !self_only) {
                     self.ctx.err(
                         key,
                         K::MissingKey,
