@@ -3,7 +3,7 @@
 //! board at arm height, and brings its grasp frame to a point above a table; at step
 //! [`SECOND_TARGET_STEP`] the target moves (a lift), so the active set changes twice.
 //!
-//! The plant is the model's own Euler step (`stage_values_no_soft`): this loop measures the
+//! The plant is the model's own Euler step (`stage_values_tail`): this loop measures the
 //! solver, not model mismatch. The ten obstacle points are fixed in the world and the same on
 //! every stage (`[x, y, z]`, the spec's 3-D obstacles).
 

@@ -40,6 +40,8 @@ pub enum EmitError {
     NonFinite(String),
     /// The emitted tokens did not parse (a generator bug).
     Syntax(String),
+    /// The spec asks for something this generator does not emit yet.
+    Unsupported(String),
 }
 
 impl std::fmt::Display for EmitError {
@@ -48,6 +50,7 @@ impl std::fmt::Display for EmitError {
             EmitError::NameCollision(s) => write!(f, "name collision in generated code: {s}"),
             EmitError::NonFinite(s) => write!(f, "non-finite number in generated code: {s}"),
             EmitError::Syntax(s) => write!(f, "generated code does not parse (generator bug): {s}"),
+            EmitError::Unsupported(s) => write!(f, "not generated yet: {s}"),
         }
     }
 }
@@ -118,6 +121,15 @@ pub fn emit(
 ) -> Result<(String, EmitStats), EmitError> {
     if let Some(v) = funcs.graph.non_finite() {
         return Err(EmitError::NonFinite(format!("a constant of the stage functions folds to {v}")));
+    }
+    // The self-collision pairs are checked and listed (`mpc check`, `mpc fk`), but their rows are
+    // not in the stage functions yet: refuse rather than emit a solver that ignores them.
+    if let Some(k) = problem.kinematics.as_ref().filter(|k| !k.self_pairs.is_empty()) {
+        return Err(EmitError::Unsupported(format!(
+            "`self_collision` declares {} sphere pairs, but this version does not generate their soft rows \
+             yet (issue 34); remove `self_collision` to build the controller without self-collision avoidance",
+            k.self_pairs.len()
+        )));
     }
     let sz = funcs.sizes;
     let (module, ty) = names(problem);
