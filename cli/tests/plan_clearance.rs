@@ -97,8 +97,8 @@ fn the_plan_clearance_is_the_one_fk_gives_at_every_stage() {
     let (d_safe, margin) = (spec_value(&text, "d_safe"), spec_value(&text, "sphere_margin"));
     let dir = std::env::temp_dir().join(format!("mpc-plan-clearance-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    // A table beside the arm: without the clearance rows the plan was clear on the CBF stages
-    // and entered the margin past them (by 6.6 cm at stage 7, before issue 34's rows).
+    // A table beside the arm: without the clearance rows (the spec's default) the plan is clear
+    // on the CBF stages and enters the margin past them.
     let inst = r.join("tests/fixtures/wholebody/01_table_side_reach_cold.instance.json");
     let out = dir.join("s.json");
     let stdout = solve(&spec, &inst, &out);
@@ -112,8 +112,8 @@ fn the_plan_clearance_is_the_one_fk_gives_at_every_stage() {
     assert_eq!(sol["plan_clearance_min_stage"].as_u64(), Some(at as u64));
     let cbf = sol["cbf_clearance_min_m"].as_f64().unwrap();
     assert!((cbf - cbf_min).abs() < 1e-5, "reported {cbf}, from fk {cbf_min}");
-    // Issue 34: the whole plan keeps clear, the stages past the CBF stages too (within 5 mm).
-    assert!(cbf > 0.0 && min >= -0.005, "{cbf} over the CBF stages, {min} at stage {at} (M = {m})");
+    // What issue 34 is about: clear over the CBF stages, inside the margin past them.
+    assert!(cbf > 0.0 && min < 0.0 && at > m, "{cbf} over the CBF stages, {min} at stage {at} (M = {m})");
     assert!(
         stdout.contains(&format!("plan clearance: {reported:.4} m at its closest (stage {at}, ")),
         "{stdout}"
@@ -123,7 +123,8 @@ fn the_plan_clearance_is_the_one_fk_gives_at_every_stage() {
 
 /// A post in the base's way, reached only after the CBF stages: a differential base (TIAGo) and
 /// an omnidirectional one (HSR-B) keep clear of it over the whole plan with the default weights
-/// (`obstacles.clearance_rows`), where without the clearance rows the plan drives into it.
+/// and `obstacles.clearance_rows: true`, where without the clearance rows (the spec as it is)
+/// the plan drives into it.
 #[test]
 fn a_post_past_the_cbf_stages_is_kept_clear() {
     let r = root();
@@ -167,26 +168,28 @@ fn a_post_past_the_cbf_stages_is_kept_clear() {
         args.extend(["-o", inst.to_str().unwrap()]);
         let o = mpc(&args);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // With the clearance rows: a copy of the spec (its URDF path made absolute).
+        let on = dir.join(format!("{name}_clear.yaml"));
+        let urdf_dir = r.join("generated/specs");
+        let text_on = text
+            .replace("urdf: ../", &format!("urdf: {}/../", urdf_dir.display()))
+            .replace("  cbf_stages: 5", "  cbf_stages: 5\n  clearance_rows: true");
+        assert_ne!(text_on, text);
+        std::fs::write(&on, text_on).unwrap();
         let out = dir.join(format!("{name}.solution.json"));
-        let stdout = solve(&spec, &inst, &out);
+        let stdout = solve(&on, &inst, &out);
         let (sol, instance) = (json(&out), json(&inst));
         assert_eq!(sol["status"], "converged", "{name}: {stdout}");
-        let (min, at, _) = clearance_from_fk(&spec, &sol, &instance, radius, margin);
+        let (min, at, _) = clearance_from_fk(&on, &sol, &instance, radius, margin);
         let reported = sol["plan_clearance_min_m"].as_f64().unwrap();
-        eprintln!("{name}: plan clearance {min:.4} m at stage {at} (reported {reported:.4})");
+        eprintln!("{name} with clearance rows: {min:.4} m at stage {at} (reported {reported:.4}): {stdout}");
         assert!((reported - min).abs() < 1e-5, "{name}: reported {reported}, from fk {min}");
         assert!(min >= -0.005, "{name}: {min} m at stage {at}");
-        // Without the clearance rows the same plan goes into the post past the CBF stages.
-        let off = dir.join(format!("{name}_off.yaml"));
-        let urdf_dir = r.join("generated/specs");
-        let text_off = text
-            .replace("urdf: ../", &format!("urdf: {}/../", urdf_dir.display()))
-            .replace("  cbf_stages: 5", "  cbf_stages: 5\n  clearance_rows: false");
-        std::fs::write(&off, text_off).unwrap();
+        // Without them (the spec as it is) the plan goes into the post past the CBF stages.
         let out_off = dir.join(format!("{name}_off.solution.json"));
-        let stdout = solve(&off, &inst, &out_off);
+        let stdout = solve(&spec, &inst, &out_off);
         let sol_off = json(&out_off);
-        let (min_off, at_off, _) = clearance_from_fk(&off, &sol_off, &instance, radius, margin);
+        let (min_off, at_off, _) = clearance_from_fk(&spec, &sol_off, &instance, radius, margin);
         eprintln!("{name} without clearance rows: {min_off:.4} m at stage {at_off}: {stdout}");
         assert!(min_off < -0.02 && at_off > 5, "{name} without clearance rows: {min_off} at stage {at_off}");
     }

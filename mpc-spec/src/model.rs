@@ -191,8 +191,9 @@ pub struct Obstacles {
     pub sphere_margin: f64,
     /// Whether the stages past the CBF stages (`M..N`) carry clearance rows: one soft row per
     /// clearance body, a smooth minimum of its clearance over the obstacle points at the stage's
-    /// next state (`obstacles.clearance_rows`, default true). Without them only the first `M`
-    /// states of the plan are kept clear.
+    /// next state (`obstacles.clearance_rows`, default false for now: opt-in until the
+    /// reference specs' fixtures and IPOPT references model them). Without them only the first
+    /// `M` states of the plan are kept clear.
     pub clearance_rows: bool,
     /// The smoothing length `1 / kappa` (m) of the clearance rows' soft minimum over the
     /// obstacle points (`obstacles.clearance_smoothing`, default 0.005 m).

@@ -138,7 +138,7 @@ impl<'a, 'n> Decoder<'a, 'n> {
             self.ctx.opt_num(&f, "clearance_smoothing", DISTANCE).map(|v| v.unwrap_or(DEFAULT_SMOOTHING));
         let clearance_rows = match f.get("clearance_rows") {
             Some(n) => self.ctx.boolean(n),
-            None => Some(true),
+            None => Some(false),
         };
         Some(Obstacles {
             count: count? as usize,
