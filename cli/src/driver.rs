@@ -121,6 +121,10 @@ fn spec_layout(p: &mpc_spec::Problem) -> mpc_sim::run::Layout {
 /// Builds (or reuses) the driver of `generated` and runs the command line `raw` in it; its exit
 /// status is the command's (128 + the signal's number, with a message, when a signal ended it).
 pub(crate) fn hand_over(generated: &[Generated], raw: &[OsString]) -> ExitCode {
+    if let Some(e) = generated.iter().find_map(|g| mpc_codegen::emit::unsupported(&g.problem)) {
+        crate::out::errln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
     let bin = match build(generated) {
         Ok(bin) => bin,
         Err(e) => {

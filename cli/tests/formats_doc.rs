@@ -315,7 +315,7 @@ fn every_documented_solution_shape_is_the_one_solve_writes() {
     let names: Vec<&str> = fields.iter().map(|f| f.name.as_str()).collect();
     assert_eq!(
         names,
-        ["X", "U", "slack_dyn", "cbf_slack"],
+        ["X", "U", "slack_dyn", "cbf_slack", "clearance_slack"],
         "docs/formats.md's Solution table's array fields"
     );
     let mut failures = Vec::new();
@@ -326,6 +326,14 @@ fn every_documented_solution_shape_is_the_one_solve_writes() {
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(sol["status"], "converged", "{name}");
         for f in &fields {
+            if f.name == "clearance_slack" && !p.obstacles.as_ref().is_some_and(|o| o.clearance_rows) {
+                // Documented as absent without `obstacles.clearance_rows: true`.
+                assert!(f.row.contains("absent without them"), "{}", f.row);
+                if sol.get(&f.name).is_some() {
+                    failures.push(format!("{name}: `{}` written without clearance rows", f.name));
+                }
+                continue;
+            }
             let mut dims: Vec<usize> = f.shapes[0].iter().map(|d| dim(d, &s)).collect();
             if f.name == "slack_dyn" && p.dynamics_slack.is_none() {
                 assert!(f.row.contains("empty rows when the spec has none"), "{}", f.row);

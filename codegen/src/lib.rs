@@ -195,6 +195,9 @@ impl Builder {
     /// As [`Builder::generate`], plus [`Error::Io`] and [`Error::Config`] (no out dir).
     pub fn compile(&self) -> Result<PathBuf, Error> {
         let generated = self.generate()?;
+        if let Some(e) = emit::unsupported(&generated.problem) {
+            return Err(Error::Emit(e));
+        }
         let out_dir = match &self.out_dir {
             Some(d) => d.clone(),
             None => std::env::var_os("OUT_DIR").map(PathBuf::from).ok_or_else(|| {

@@ -6,11 +6,12 @@
 //! `c_b = -(1/kappa) ln sum_j exp(-kappa s_j)`, with `s_j` the point's clearance in metres,
 //! saturated far away. A row per body instead of a row per body and point (as the CBF rows have)
 //! keeps these stages cheap: for TIAGo 6 rows per stage instead of 60. The smooth minimum lies
-//! below the true minimum by at most `ln(count) / kappa` (1.2 cm for 10 points, less where one
-//! point is nearest), so it errs on the safe side.
+//! below the smallest `s_j` by at most `ln(count) / kappa` (1.2 cm for 10 points, less where one
+//! point is nearest).
 //!
-//! - `hh_j = (|c - o_j|^2 - r^2) / (2 r)`: the barrier of the CBF rows scaled to metres (equal
-//!   to the distance to the surface `|c - o_j| - r` at the surface, below it inside);
+//! - `hh_j = (|c - o_j|^2 - r^2) / (2 r)`: the barrier of the CBF rows scaled to metres: equal
+//!   to the distance to the surface `d - r` on it, below it inside, above it outside by
+//!   `(d - r)^2 / (2 r)` (0.5 mm at 1 cm from a 0.1 m sphere);
 //! - `s_j = hh_j / (1 + hh_j / CAP)`: saturates at `CAP` far away (points kilometres off, such
 //!   as an instance's padding, stay finite and drop out), equals `hh_j` to first order near it.
 
@@ -137,9 +138,11 @@ mod tests {
         outs.extend(rows.center_grads[0]);
         let v = g.eval(&outs, &read);
         assert!((v[0] - f(p)).abs() < 1e-12, "{} vs {}", v[0], f(p));
-        // Below the nearest point's clearance (|c - o| - r = 0.0118 m), by less than ln(2)/kappa.
-        let nearest = ((0.05f64).powi(2) + 0.1f64.powi(2) + 0.05f64.powi(2)).sqrt() - 0.1;
-        assert!(v[0] < nearest && v[0] > nearest - 0.006, "{} vs {nearest}", v[0]);
+        // Below the nearest point's scaled clearance (hh = (0.0125 - 0.01) / 0.2, saturated), by
+        // less than ln(3)/kappa; above the true clearance |c - o| - r = 0.0118 m by less than
+        // hh's excess (d - r)^2 / (2 r) = 0.7 mm.
+        let nearest = 0.0125 / (1.0 + 0.0125 / CLEARANCE_CAP);
+        assert!(v[0] < nearest && v[0] > nearest - 3f64.ln() * SOFTMIN_LENGTH, "{} vs {nearest}", v[0]);
         for i in 0..3 {
             let mut a = p;
             let mut b = p;

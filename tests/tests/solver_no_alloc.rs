@@ -113,12 +113,12 @@ fn workspace_bytes_is_exactly_the_heap_the_solver_holds() {
     }
     // The figures the runtime's docs state (runtime/src/solver/mod.rs, "Memory"): update them
     // together.
-    assert_eq!(held_by_new::<FetchSeed>().1, 263_118);
-    assert_eq!(held_by_new::<TiagoWb>().1, 472_694);
+    assert_eq!(held_by_new::<FetchSeed>().1, 264_782);
+    assert_eq!(held_by_new::<TiagoWb>().1, 473_110);
     // docs/firmware.md's memory table (issue 14): the heap above, and the `Solver` value itself (what
     // a firmware's static holds besides it; the same with and without `std`).
-    assert_eq!(held_by_new::<Tiago>().1, 265_310);
+    assert_eq!(held_by_new::<Tiago>().1, 266_974);
     let sizes = [core::mem::size_of::<Solver<FetchSeed>>(), core::mem::size_of::<Solver<Tiago>>()];
     println!("size_of::<Solver<_>>(): fetch_seed {} bytes, tiago {} bytes", sizes[0], sizes[1]);
-    assert_eq!(sizes, [3608, 3608]);
+    assert_eq!(sizes, [3640, 3640]);
 }

@@ -57,6 +57,18 @@ impl std::fmt::Display for EmitError {
 
 impl std::error::Error for EmitError {}
 
+/// What `problem` asks for that the generated solver does not do yet, if anything: a solver
+/// built from it would ignore it, so the builders ([`crate::Builder::compile`], the CLI's
+/// drivers) refuse it with this message, while `mpc check` still decodes and lists it.
+pub fn unsupported(problem: &Problem) -> Option<EmitError> {
+    let k = problem.kinematics.as_ref().filter(|k| !k.self_pairs.is_empty())?;
+    Some(EmitError::Unsupported(format!(
+        "`self_collision` declares {} sphere pairs, but this version does not generate their soft rows \
+         yet (issue 34); remove `self_collision` to build the controller without self-collision avoidance",
+        k.self_pairs.len()
+    )))
+}
+
 /// Statistics of one emitted module, for `check` and the closing report.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct EmitStats {
@@ -121,15 +133,6 @@ pub fn emit(
 ) -> Result<(String, EmitStats), EmitError> {
     if let Some(v) = funcs.graph.non_finite() {
         return Err(EmitError::NonFinite(format!("a constant of the stage functions folds to {v}")));
-    }
-    // The self-collision pairs are checked and listed (`mpc check`, `mpc fk`), but their rows are
-    // not in the stage functions yet: refuse rather than emit a solver that ignores them.
-    if let Some(k) = problem.kinematics.as_ref().filter(|k| !k.self_pairs.is_empty()) {
-        return Err(EmitError::Unsupported(format!(
-            "`self_collision` declares {} sphere pairs, but this version does not generate their soft rows \
-             yet (issue 34); remove `self_collision` to build the controller without self-collision avoidance",
-            k.self_pairs.len()
-        )));
     }
     let sz = funcs.sizes;
     let (module, ty) = names(problem);

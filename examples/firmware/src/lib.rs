@@ -8,7 +8,7 @@
 //! global allocator of the firmware binary, and never again: a bump allocator over a static array
 //! (as `link-check` uses, `static_alloc::Bump`) is enough, since nothing is ever freed. After that
 //! a step allocates nothing (`tests/tests/solver_no_alloc.rs` proves it for the solver). The
-//! static [`Solver`] value itself is 3,608 bytes; docs/firmware.md gives the measured heap, stack
+//! static [`Solver`] value itself is 3,640 bytes; docs/firmware.md gives the measured heap, stack
 //! and code figures.
 //!
 //! # Time

@@ -56,7 +56,7 @@
 //! the barrier terms), the stages' Jacobians and Hessians packed per component (only the
 //! components' blocks, not dense `NW x NW` matrices: 136 instead of 1,024 Hessian entries per
 //! stage for the seed's robot), and one stage's dense kernel outputs; [`Solver::workspace_bytes`]
-//! gives the exact heap figure: 263,118 bytes for the seed's problem at N = 20, 472,694 for the
+//! gives the exact heap figure: 264,782 bytes for the seed's problem at N = 20, 473,110 for the
 //! TIAGo whole-body problem (`tests/tests/solver_no_alloc.rs` checks it against the allocator).
 //! [`Solver::solve`] and [`Solver::shift`] allocate nothing and do not panic.
 
@@ -622,7 +622,7 @@ impl<P: Ocp> Solver<P> {
     /// Heap bytes held by the solver: the capacity of every buffer it owns (iterates, step,
     /// packed blocks, the component structure, the solution), exactly what its construction left
     /// allocated (a test compares the two through a byte-counting allocator). The `Solver` value
-    /// itself (`size_of::<Solver<P>>()`: 3,608 bytes of lengths, pointers and settings for the
+    /// itself (`size_of::<Solver<P>>()`: 3,640 bytes of lengths, pointers and settings for the
     /// reference problems) is not included: it lives wherever the caller puts it.
     pub fn workspace_bytes(&self) -> usize {
         let s = &self.solution;
