@@ -799,7 +799,7 @@ fn point(g: &mut Graph, pose: (Id, Id, Id), offset: (f64, f64)) -> (Id, Id) {
 }
 
 /// `h(p, o) = ||p - o||^2 - r^2` (`r2 = r^2`), in the plane or in space.
-fn barrier(g: &mut Graph, p: &[Id; 3], o: &[Id], r2: Id, planar: bool) -> Id {
+pub(crate) fn barrier(g: &mut Graph, p: &[Id; 3], o: &[Id], r2: Id, planar: bool) -> Id {
     let dims = if planar { 2 } else { o.len().min(3) };
     let squares: Vec<Id> = (0..dims)
         .map(|c| {

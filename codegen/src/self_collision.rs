@@ -35,16 +35,9 @@ pub fn self_rows(
         .collect()
 }
 
-/// `|p - q|^2 - r2`.
+/// `|p - q|^2 - r2`: the obstacle rows' barrier, in space.
 fn pair_barrier(g: &mut Graph, p: &[Id; 3], q: &[Id; 3], r2: Id) -> Id {
-    let squares: Vec<Id> = (0..3)
-        .map(|c| {
-            let d = g.sub(p[c], q[c]);
-            g.square(d)
-        })
-        .collect();
-    let d2 = g.sum(squares);
-    g.sub(d2, r2)
+    crate::ocp::barrier(g, p, q, r2, false)
 }
 
 #[cfg(test)]
